@@ -1,0 +1,102 @@
+# reflect - turns the sky on a framebuffer into a lake.
+#
+#   make            build build/reflect
+#   make demo       render the bundled sky to build/demo.png (installs deps)
+#   make check      every test: unit tests (plain and sanitized), CLI tests,
+#                   the qemu board (real kernel framebuffers, gpio-sim)
+#   make report     docs/accuracy.md and its plot (error against run time)
+#   make install    PREFIX=/usr/local DESTDIR=
+
+CC ?= cc
+PREFIX ?= /usr/local
+DESTDIR ?=
+
+# Warnings modelled on Lua's Makefile: the ones that have found real bugs.
+WARN = -Wall -Wextra -Werror -Wshadow -Wundef -Wwrite-strings \
+       -Wredundant-decls -Wdisabled-optimization -Wmissing-declarations \
+       -Wmissing-prototypes -Wstrict-prototypes -Wold-style-definition \
+       -Wdouble-promotion -Wpointer-arith -Wcast-qual -Wvla -Wformat=2 \
+       -Wnull-dereference -Wimplicit-fallthrough
+STD = -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE
+OPT ?= -O2 -g
+CFLAGS_ALL = $(STD) $(WARN) $(OPT) $(CFLAGS) -Isrc -MMD -MP
+LIBS = -lpng -lz -lgpiod -lm -lpthread
+SAN = -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+
+SRC  := $(sort $(wildcard src/*.c))
+LIBSRC := $(filter-out src/main.c,$(SRC))
+TSRC := $(sort $(wildcard tests/*.c))
+
+B := build
+OBJ   := $(LIBSRC:src/%.c=$(B)/obj/%.o)
+SOBJ  := $(LIBSRC:src/%.c=$(B)/san/%.o)
+TOBJ  := $(TSRC:tests/%.c=$(B)/tobj/%.o)
+STOBJ := $(TSRC:tests/%.c=$(B)/stobj/%.o)
+
+.PHONY: all deps demo check unit cli qemu report bench install clean static
+all: $(B)/reflect
+
+$(B)/obj/%.o: src/%.c | $(B)/obj
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
+$(B)/san/%.o: src/%.c | $(B)/san
+	$(CC) $(CFLAGS_ALL) -O1 $(SAN) -c $< -o $@
+$(B)/tobj/%.o: tests/%.c | $(B)/tobj
+	$(CC) $(CFLAGS_ALL) -Itests -c $< -o $@
+$(B)/stobj/%.o: tests/%.c | $(B)/stobj
+	$(CC) $(CFLAGS_ALL) -O1 $(SAN) -Itests -c $< -o $@
+$(B)/obj $(B)/san $(B)/tobj $(B)/stobj $(B)/static:
+	mkdir -p $@
+
+$(B)/reflect: $(B)/obj/main.o $(OBJ)
+	$(CC) $(OPT) $^ -o $@ $(LIBS)
+$(B)/obj/main.o: src/main.c | $(B)/obj
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
+$(B)/reflect-san: $(B)/san/main.o $(SOBJ)
+	$(CC) $(SAN) $^ -o $@ $(LIBS)
+$(B)/san/main.o: src/main.c | $(B)/san
+	$(CC) $(CFLAGS_ALL) -O1 $(SAN) -c $< -o $@
+$(B)/unit: $(TOBJ) $(OBJ)
+	$(CC) $(OPT) $^ -o $@ $(LIBS)
+$(B)/unit-san: $(STOBJ) $(SOBJ)
+	$(CC) $(SAN) $^ -o $@ $(LIBS)
+
+# A static binary for the qemu board's initramfs and for boards without the
+# shared libraries.
+$(B)/reflect-static: $(SRC) | $(B)/static
+	$(CC) $(STD) $(WARN) $(OPT) $(CFLAGS) -Isrc -static $(SRC) -o $@ $(LIBS)
+
+deps:
+	sh tests/deps.sh
+
+demo: deps $(B)/reflect
+	$(B)/reflect --image data/sky.png --out $(B)/demo.png
+	@echo "wrote $(B)/demo.png"
+
+unit: $(B)/unit $(B)/unit-san
+	$(B)/unit
+	$(B)/unit-san
+
+cli: $(B)/reflect $(B)/reflect-san
+	sh tests/cli.sh $(B)/reflect-san
+
+qemu: $(B)/reflect-static
+	sh board/qemu/test.sh $(B)/reflect-static $(B)
+
+check: deps
+	$(MAKE) unit
+	$(MAKE) cli
+	$(MAKE) qemu
+	@echo "all test groups passed"
+
+bench: $(B)/reflect-bench
+report: $(B)/reflect-bench
+	sh tools/report.sh $(B)
+
+install: $(B)/reflect
+	install -D -m 0755 $(B)/reflect $(DESTDIR)$(PREFIX)/bin/reflect
+	install -D -m 0644 data/sky.png $(DESTDIR)$(PREFIX)/share/reflect/sky.png
+
+clean:
+	rm -rf $(B)
+
+-include $(wildcard $(B)/*/*.d)

@@ -1,0 +1,46 @@
+/*
+ * options.h - the command line: program options and scene overrides.
+ *
+ * Scene keys (distance, height, fov, ...) are the same on the command line
+ * (--key value or --key=value) and in a scene file (key = value); the
+ * scene file is read first and the command line overrides it.
+ */
+#ifndef OPTIONS_H
+#define OPTIONS_H
+
+#include <stddef.h>
+
+#include "canvas.h"
+#include "scene.h"
+
+typedef enum opt_renderer {
+	OPT_RENDER_FIXED,
+	OPT_RENDER_FLOAT,
+	OPT_RENDER_REFERENCE
+} opt_renderer;
+
+typedef struct options {
+	const char *image;  /* --image: a PNG as the screen */
+	const char *out;    /* --out: the result PNG (or DIR/ for frames) */
+	const char *scene_file;
+	canvas_format format; /* --format, for --image */
+	opt_renderer renderer;
+	int help, version;
+	scene sc;
+} options;
+
+/* Exit codes: 0 success, 1 runtime failure, 2 usage error. */
+enum { OPT_EXIT_OK = 0, OPT_EXIT_FAIL = 1, OPT_EXIT_USAGE = 2 };
+
+/*
+ * Parses argv into opts (scene defaults, then the scene file, then the
+ * options).  Returns 0; OPT_EXIT_USAGE with a one-line message naming the
+ * option and value; OPT_EXIT_FAIL when the scene file cannot be used.
+ */
+int options_parse(options *opts, int argc, char **argv, char *err,
+		  size_t errlen);
+
+/* The --help text. */
+const char *options_help(void);
+
+#endif

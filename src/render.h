@@ -1,0 +1,35 @@
+/*
+ * render.h - one interface over the renderers (reference, fixed, float).
+ *
+ * A render object is built for one scene on one screen: it saves the sky
+ * (rows 0 .. sky_rows-1 of the screen as it is now: saved once, before
+ * anything is written, so no renderer ever reads its own output) and
+ * builds whatever tables its engine needs.  render_frame() then writes the
+ * water pixels of any canvas of the same size and format, for the time set
+ * last.  A new viewpoint is a new render object.
+ */
+#ifndef RENDER_H
+#define RENDER_H
+
+#include <stddef.h>
+
+#include "canvas.h"
+#include "options.h"
+#include "scene.h"
+
+typedef struct render render;
+
+/* NULL with a message in err (ENOMEM, a scene the engine cannot do). */
+render *render_new(opt_renderer engine, const scene *sc, const scene_geom *g,
+		   const canvas *screen, char *err, size_t errlen);
+void render_free(render *rd);
+
+void render_set_time(render *rd, scene_time t);
+void render_frame(render *rd, canvas *out);
+
+/* The saved sky (height = the number of rows any sample may come from). */
+const canvas *render_sky(const render *rd);
+
+const char *render_engine_name(opt_renderer engine);
+
+#endif

@@ -7,6 +7,7 @@
 
 #include "actions.h"
 #include "buttons.h"
+#include "buttons_gpiod.h"
 
 #define MS 1000000LL
 
@@ -473,4 +474,58 @@ TEST(buttons_late_tick_keeps_repeats_before_release)
 	buttons_tick(&bs, at_ms(1000), &q);
 	CHECK(q.count == 2);
 	CHECK(!buttons_pressed(&bs, 0));
+}
+
+/* What buttons_gpiod reports without GPIO hardware; the qemu board's
+ * gpio-sim selftest covers real lines (busy, out of range, removal). */
+TEST(buttons_gpiod_open_faults_without_hardware)
+{
+	static const struct { const char *chip, *spec; int err; const char *msg; } cases[] = {
+		{ "reflect-no-such-chip", "pause=1", ENOENT, "reflect-no-such-chip: no such GPIO chip" },
+		{ "/dev/reflect-no-such-chip", "pause=1", ENOENT, "no such GPIO chip" },
+		{ "/dev/null", "pause=1", ENOTTY, "/dev/null: not a GPIO chip" },
+		{ NULL, "pause=reflect-no-such-line", ENOENT,
+		  "no GPIO line named 'reflect-no-such-line' on any chip" },
+	};
+	for (size_t i = 0; i < ARRAY_LEN(cases); i++) {
+		struct buttons_spec s;
+		char err[200] = "";
+		REQUIRE(buttons_parse_spec(cases[i].spec, &s, NULL, 0) == 0);
+		errno = 0;
+		struct buttons_gpiod *bg = buttons_gpiod_open(cases[i].chip, &s, 1, NULL, 0, err,
+							      sizeof(err));
+		CHECKF(!bg && errno == cases[i].err, "%s %s: errno %d", cases[i].chip,
+		       cases[i].spec, errno);
+		CHECKF(strstr(err, cases[i].msg) != NULL, "message '%s'", err);
+		buttons_gpiod_close(bg);
+	}
+}
+
+TEST(buttons_gpiod_empty_set_and_null)
+{
+	struct pollfd fds[2] = { { .fd = 99 }, { .fd = 98 } };
+	struct actions_queue q;
+	struct buttons_spec many[BUTTONS_MAX + 1];
+	char err[100];
+
+	actions_queue_init(&q);
+	struct buttons_gpiod *bg = buttons_gpiod_open("reflect-no-such-chip", NULL, 0, NULL, 0,
+						      err, sizeof(err));
+	REQUIRE(bg != NULL);
+	CHECK(buttons_gpiod_fds(bg, fds, 2) == 0);
+	CHECK(fds[0].fd == 99);
+	CHECK(buttons_gpiod_handle(bg, fds, 0, 0, &q) == 0);
+	buttons_gpiod_tick(bg, 1000, &q);
+	CHECK(buttons_gpiod_next_deadline(bg) == BUTTONS_NO_DEADLINE);
+	CHECK(buttons_gpiod_alive(bg) == 0);
+	buttons_gpiod_close(bg);
+	buttons_gpiod_close(NULL);
+	CHECK(buttons_gpiod_fds(NULL, fds, 2) == 0);
+	CHECK(buttons_gpiod_handle(NULL, fds, 2, 0, &q) == 0);
+	CHECK(buttons_gpiod_next_deadline(NULL) == BUTTONS_NO_DEADLINE);
+	memset(many, 0, sizeof(many));
+	errno = 0;
+	CHECK(!buttons_gpiod_open(NULL, many, BUTTONS_MAX + 1, NULL, 0, err, sizeof(err)));
+	CHECK(errno == ENOSPC && strstr(err, "at most") != NULL);
+	CHECK(q.count == 0);
 }

@@ -99,4 +99,9 @@ install: $(B)/reflect
 clean:
 	rm -rf $(B)
 
+# Redraws the bundled sky (tools/mksky.py: deterministic pixels, stdlib only).
+.PHONY: sky
+sky:
+	python3 tools/mksky.py data/sky.png
+
 -include $(wildcard $(B)/*/*.d)

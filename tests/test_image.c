@@ -715,3 +715,34 @@ TEST(image_save_interrupted_keeps_old_file)
 	memfb_free(b);
 	tdir_rm(dir);
 }
+
+/* The bundled sky keeps the shape the rest of the program and its tests
+ * rely on: 800x480, a picture in rows 0..263 whose bottom row is tree line
+ * in every column, and rows 264..479 one flat colour. */
+TEST(image_bundled_sky_shape)
+{
+	const char *path = "data/sky.png";
+	char err[256];
+	canvas_format f;
+	memfb *fb = NULL;
+
+	REQUIRE(canvas_format_by_name("xrgb8888", &f) == 0);
+	CHECKF(image_load_png(path, &f, &fb, err, sizeof err) == 0,
+	       "%s (run the tests from the repository root)", err);
+	REQUIRE(fb);
+	CHECK(fb->cv.width == 800 && fb->cv.height == 480);
+	canvas_rgb flat = canvas_get(&fb->cv, 0, 479);
+	for (int y = 264; y < fb->cv.height; y++)
+		for (int x = 0; x < fb->cv.width; x++)
+			CHECKF(canvas_get(&fb->cv, x, y) == flat, "(%d,%d) not flat",
+			       x, y);
+	for (int x = 0; x < fb->cv.width; x++)
+		CHECKF(canvas_get(&fb->cv, x, 263) != flat,
+		       "column %d: row 263 is already the flat colour", x);
+	for (int y = 0; y < 264; y++)
+		CHECKF(canvas_get(&fb->cv, 400, y) != flat, "(400,%d) is flat", y);
+	/* Blue at the zenith, brighter than the tree line near the shore. */
+	canvas_rgb top = canvas_get(&fb->cv, 400, 0);
+	CHECK((top & 0xff) > (top >> 16 & 0xff));
+	memfb_free(fb);
+}

@@ -227,7 +227,7 @@ int image_load_png(const char *path, const canvas_format *f, memfb **out,
 	L.f = f;
 	if (out)
 		*out = NULL;
-	if (!path || !f || !out) {
+	if (!path || !path[0] || !f || !out) {
 		set_msg(&L.m, EINVAL, "image_load_png: missing argument");
 		goto fail;
 	}
@@ -419,7 +419,7 @@ int image_save_png(const canvas *c, const char *path, char *err,
 	memset(&S, 0, sizeof S);
 	S.m.path = path;
 	S.c = c;
-	if (!c || !path) {
+	if (!c || !path || !path[0]) {
 		set_msg(&S.m, EINVAL, "image_save_png: missing argument");
 		goto fail;
 	}

@@ -5,7 +5,9 @@
  * without tRNS), RGB, RGBA, 1/2/4/8/16 bits, interlaced or not.  16-bit
  * samples are scaled (rounded) to 8 bits.  Alpha is composited on black:
  * out = colour * alpha / 255, rounded, so a transparent pixel loads as black
- * whatever colour it stores.
+ * whatever colour it stores.  No gamma or colour-profile conversion is
+ * done: samples are used as stored (gAMA, cHRM, iCCP, sRGB are ignored), as
+ * a framebuffer shows them.
  *
  * Saving writes 8-bit RGB, never interlaced, atomically: the data goes to a
  * temporary file in the target's directory, is fsync'ed and renamed over the

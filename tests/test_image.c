@@ -664,6 +664,12 @@ TEST(image_save_failures_leave_nothing)
 	CHECK(image_save_png(&bad, path, err, sizeof err) == -1);
 	CHECKF(strstr(err, "cannot save a 0x3 image") != NULL, "%s", err);
 	CHECK(image_save_png(NULL, path, err, sizeof err) == -1);
+	CHECK(image_save_png(&fb->cv, "", err, sizeof err) == -1);
+	CHECK(image_save_png(&fb->cv, NULL, err, sizeof err) == -1);
+	memfb *none = NULL;
+	CHECK(image_load_png("", &f, &none, err, sizeof err) == -1 && !none);
+	CHECK(image_load_png(NULL, &f, &none, err, sizeof err) == -1 && !none);
+	CHECK(image_load_png(path, NULL, &none, err, sizeof err) == -1 && !none);
 	CHECK(tdir_count(dir) == 0);
 
 	memfb_free(fb);

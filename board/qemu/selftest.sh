@@ -1,0 +1,75 @@
+#!/bin/sh
+# Proves the qemu board on each of its framebuffers, with the board's own
+# probe (fbprobe.c) instead of reflect:
+#   - fbprobe sees the expected geometry and pixel layout;
+#   - a pattern painted in the guest reaches the host's screendump exactly
+#     (for RGB565, as QEMU widens 565 to 888: see ppmcheck.py);
+#   - the guest can read the screen: save it, overpaint it, restore it, and
+#     the restored dump equals the first one byte for byte;
+#   - host-driven mode: the host runs commands in the guest and takes its
+#     own screendumps.
+#
+#   sh board/qemu/selftest.sh [OUTDIR [FB...]]
+#
+# OUTDIR defaults to build/qemu-selftest; FB defaults to all three.
+# Exit 0 when every framebuffer passed.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+out=${1:-build/qemu-selftest}
+[ $# -gt 0 ] && shift
+fbs=${*:-vesa32 vesa16 bochs:1000x700}
+
+mkdir -p "$out"
+cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
+	"$here/fbprobe.c" -o "$out/fbprobe"
+
+# W H BPP R G B as fbprobe reports them.
+expect_of() {
+	case $1 in
+	vesa32) echo "800 600 32 8 8 8" ;;
+	vesa16) echo "640 480 16 5 6 5" ;;
+	bochs:*) wh=${1#bochs:}; echo "${wh%x*} ${wh#*x} 32 8 8 8" ;;
+	bochs) echo "800 600 32 8 8 8" ;;
+	esac
+}
+
+failed=""
+for fb in $fbs; do
+	name=$(echo "$fb" | tr ':' '-')
+	dir=$out/$name
+	rm -rf "$dir"
+	mkdir -p "$dir"
+	expect=$(expect_of "$fb")
+	[ -n "$expect" ] || { echo "selftest: unknown framebuffer $fb" >&2; exit 2; }
+	set -- $expect
+	size=$1x$2
+	rgb=$4,$5,$6
+	{ echo "EXPECT='$expect'"; cat "$here/selftest/guest.sh"; } > "$dir/test.sh"
+	python3 "$here/mkinitramfs.py" -o "$dir/initramfs.cpio.gz" --fb "$fb" \
+		--script "$dir/test.sh" --file "$out/fbprobe"
+	status=0
+	python3 "$here/run.py" --fb "$fb" --initramfs "$dir/initramfs.cpio.gz" \
+		--out "$dir" --timeout 90 --host "$here/selftest/host.py" || status=$?
+	ok=yes
+	if [ $status -ne 0 ]; then
+		echo "selftest: $fb: run.py exited $status (console: $dir/serial.log)" >&2
+		ok=no
+	else
+		python3 "$here/ppmcheck.py" pattern "$dir/sky.ppm" "$size" "$rgb" xy || ok=no
+		python3 "$here/ppmcheck.py" pattern "$dir/painted.ppm" "$size" "$rgb" inv || ok=no
+		python3 "$here/ppmcheck.py" same "$dir/sky.ppm" "$dir/restored.ppm" || ok=no
+		python3 "$here/ppmcheck.py" pattern "$dir/host-inv.ppm" "$size" "$rgb" inv || ok=no
+		python3 "$here/ppmcheck.py" same "$dir/sky.ppm" "$dir/host-restored.ppm" || ok=no
+	fi
+	if [ $ok = yes ]; then
+		echo "selftest: $fb: ok"
+	else
+		echo "selftest: $fb: FAILED" >&2
+		failed="$failed $fb"
+	fi
+done
+if [ -n "$failed" ]; then
+	echo "selftest: failed:$failed" >&2
+	exit 1
+fi
+echo "selftest: all passed ($fbs)"

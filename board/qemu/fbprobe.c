@@ -14,6 +14,9 @@
  *   fbprobe [-d DEV] check PATTERN   exit 1 unless the screen shows PATTERN
  *   fbprobe [-d DEV] save FILE       visible pixels, row by row, raw
  *   fbprobe [-d DEV] load FILE       the inverse of save
+ *   fbprobe [-d DEV] show FILE.ppm   an 8-bit P6 image at the top-left corner
+ *                                    (clipped), each channel cut to its top
+ *                                    native bits: a "sky" for reflect tests
  *
  * The patterns are defined on the native channel values, so every bit of
  * every channel varies across the screen and a host-side checker can
@@ -294,10 +297,77 @@ fail:
 	return 1;
 }
 
+/* One header field of a P6 file: a decimal number after blanks/comments. */
+static int ppm_field(FILE *f, unsigned long *v)
+{
+	int c;
+
+	for (;;) {
+		c = getc(f);
+		if (c == '#')
+			while (c != '\n' && c != EOF)
+				c = getc(f);
+		else if (c != ' ' && c != '\t' && c != '\n' && c != '\r')
+			break;
+	}
+	if (c < '0' || c > '9')
+		return -1;
+	*v = 0;
+	while (c >= '0' && c <= '9') {
+		if (*v > 100000)
+			return -1;
+		*v = *v * 10 + (unsigned long)(c - '0');
+		c = getc(f);
+	}
+	/* Exactly one blank ends the header's last field. */
+	return c == EOF ? -1 : 0;
+}
+
+static uint32_t native_channel(unsigned v8, const struct fb_bitfield *f)
+{
+	if (f->length >= 8)
+		return (uint32_t)v8 << (f->length - 8) << f->offset;
+	return (uint32_t)(v8 >> (8 - f->length)) << f->offset;
+}
+
+static int cmd_show(struct fb *fb, const char *path)
+{
+	const struct fb_var_screeninfo *v = &fb->var;
+	unsigned long w, h, maxval, x, y;
+	unsigned char px[3];
+	FILE *f = fopen(path, "rb");
+
+	if (f == NULL)
+		goto fail;
+	if (getc(f) != 'P' || getc(f) != '6' || ppm_field(f, &w) < 0 ||
+	    ppm_field(f, &h) < 0 || ppm_field(f, &maxval) < 0 || maxval != 255)
+		goto bad_file;
+	for (y = 0; y < h; y++)
+		for (x = 0; x < w; x++) {
+			if (fread(px, 1, 3, f) != 3)
+				goto bad_file;
+			if (x < v->xres && y < v->yres)
+				fb_put(fb, (unsigned)x, (unsigned)y,
+				       native_channel(px[0], &v->red) |
+				       native_channel(px[1], &v->green) |
+				       native_channel(px[2], &v->blue));
+		}
+	fclose(f);
+	return 0;
+
+bad_file:
+	fclose(f);
+	fprintf(stderr, "fbprobe: %s: not an 8-bit P6 PPM, or short\n", path);
+	return 1;
+fail:
+	perror(path);
+	return 1;
+}
+
 static int usage(void)
 {
 	fprintf(stderr, "usage: fbprobe [-d DEV] info | expect W H BPP R G B | "
-		"paint xy|inv | check xy|inv | save FILE | load FILE\n");
+		"paint xy|inv | check xy|inv | save FILE | load FILE | show FILE.ppm\n");
 	return 2;
 }
 
@@ -318,7 +388,8 @@ int main(int argc, char **argv)
 	if (strcmp(cmd, "paint") == 0 || strcmp(cmd, "check") == 0) {
 		if (argi + 1 != argc || (pat = parse_pattern(argv[argi])) < 0)
 			return usage();
-	} else if (strcmp(cmd, "save") == 0 || strcmp(cmd, "load") == 0) {
+	} else if (strcmp(cmd, "save") == 0 || strcmp(cmd, "load") == 0 ||
+		   strcmp(cmd, "show") == 0) {
 		if (argi + 1 != argc)
 			return usage();
 	} else if (strcmp(cmd, "expect") == 0) {
@@ -327,7 +398,8 @@ int main(int argc, char **argv)
 	} else if (strcmp(cmd, "info") != 0 || argi != argc) {
 		return usage();
 	}
-	writable = strcmp(cmd, "paint") == 0 || strcmp(cmd, "load") == 0;
+	writable = strcmp(cmd, "paint") == 0 || strcmp(cmd, "load") == 0 ||
+		   strcmp(cmd, "show") == 0;
 	if (fb_open(&fb, dev, writable) < 0) {
 		fprintf(stderr, "fbprobe: %s: %s\n", dev, strerror(errno));
 		return 1;
@@ -342,6 +414,8 @@ int main(int argc, char **argv)
 		rc = cmd_check(&fb, pat);
 	else if (strcmp(cmd, "save") == 0)
 		rc = cmd_save(&fb, argv[argi]);
+	else if (strcmp(cmd, "show") == 0)
+		rc = cmd_show(&fb, argv[argi]);
 	else
 		rc = cmd_load(&fb, argv[argi]);
 	fb_close(&fb);

@@ -6,6 +6,11 @@
         R, G, B bits (8,8,8 for XRGB8888, 5,6,5 for RGB565)
     ppmcheck.py same A.ppm B.ppm
         A and B are identical images
+    ppmcheck.py sample OUT.ppm WxH
+        writes a test image (smooth ramps plus a fine checkerboard)
+    ppmcheck.py shown DUMP.ppm BASE.ppm IMAGE.ppm R,G,B
+        DUMP is the screen BASE after "fbprobe show IMAGE": IMAGE clipped at
+        the top-left corner, each channel cut to R, G, B bits then widened
 
 The pattern is defined on native channel values exactly as in fbprobe.c
 (pattern_channel).  A screendump widens each native channel to 8 bits: QEMU
@@ -92,8 +97,50 @@ def report(name, w, have, want, limit=5):
     return 1
 
 
+def sample_image(w, h):
+    out = bytearray()
+    for y in range(h):
+        for x in range(w):
+            c = 255 if (x ^ y) & 1 else 0
+            out += bytes(((x * 255) // max(w - 1, 1), (y * 255) // max(h - 1, 1),
+                          c ^ ((x + y) & 0xff)))
+    return bytes(out)
+
+
+def write_ppm(path, w, h, pix):
+    with open(path, "wb") as f:
+        f.write(b"P6\n# ppmcheck sample\n%d %d\n255\n" % (w, h) + pix)
+
+
+def shown_image(base, bw, bh, img, iw, ih, lens):
+    """BASE with IMAGE over its top-left corner as fbprobe show puts it."""
+    tables = [[widen(v >> (8 - n), n) for v in range(256)] for n in lens]
+    out = bytearray(base)
+    for y in range(min(bh, ih)):
+        for x in range(min(bw, iw)):
+            i, j = (y * bw + x) * 3, (y * iw + x) * 3
+            for c in range(3):
+                out[i + c] = tables[c][img[j + c]]
+    return bytes(out)
+
+
 def main(argv):
     try:
+        if len(argv) == 4 and argv[1] == "sample":
+            w, h = (int(v) for v in argv[3].split("x"))
+            write_ppm(argv[2], w, h, sample_image(w, h))
+            return 0
+        if len(argv) == 6 and argv[1] == "shown":
+            dw, dh, dump = read_ppm(argv[2])
+            bw, bh, base = read_ppm(argv[3])
+            iw, ih, img = read_ppm(argv[4])
+            lens = tuple(int(v) for v in argv[5].split(","))
+            if (dw, dh) != (bw, bh):
+                print("%s is %dx%d, %s is %dx%d"
+                      % (argv[2], dw, dh, argv[3], bw, bh))
+                return 1
+            return report(argv[2], dw, dump,
+                          shown_image(base, bw, bh, img, iw, ih, lens))
         if len(argv) == 6 and argv[1] == "pattern":
             _, _, path, size, rgb, pat = argv
             w, h = (int(v) for v in size.split("x"))

@@ -83,6 +83,11 @@ def parse_fb(fb):
     if not m:
         raise BoardError("unknown --fb %r: vesa32, vesa16, bochs[:WxH]" % fb)
     w, h = (int(m.group(1)), int(m.group(2))) if m.group(1) else BOCHS_DEFAULT
+    # Measured: with xres=1001 the guest's fb reports 1001 columns but QEMU
+    # scans out (and dumps) 1000: its VBE emulation rounds widths down to 8.
+    if w % 8 or not 320 <= w <= 2560 or not 200 <= h <= 1600:
+        raise BoardError("--fb %s: bochs widths must be multiples of 8 (QEMU "
+                         "rounds them down), 320..2560 x 200..1600" % fb)
     # No vga=: the boot stays in text mode, so no vesafb competes with the
     # bochs DRM driver, whose EDID advertises xres x yres as preferred mode.
     return "bochs", ["-vga", "none", "-device", "VGA,xres=%d,yres=%d" % (w, h)], ""
@@ -106,6 +111,7 @@ class Guest:
         self.proc = None
         self.tmp = None
         self.socks = {}
+        self.closed = []            # sockets QEMU has closed
         self.partial = b""
         self.last_line = ""
         self.ready = False
@@ -179,6 +185,12 @@ class Guest:
             self.socks[name] = conn
         self._qmp_handshake()
 
+    def _sock(self, name):
+        if name not in self.socks:
+            raise BoardError("QEMU has closed its %s connection (exit status "
+                             "%s)" % (name, self.proc.poll()))
+        return self.socks[name]
+
     def _qemu_log_tail(self):
         try:
             with open(os.path.join(self.out, "qemu.log"), "rb") as f:
@@ -194,9 +206,10 @@ class Guest:
                 self.proc.wait(10)
             except subprocess.TimeoutExpired:
                 pass
-        for s in self.socks.values():
+        for s in list(self.socks.values()) + self.closed:
             s.close()
         self.socks = {}
+        self.closed = []
         if self.tmp:
             shutil.rmtree(self.tmp, ignore_errors=True)
             self.tmp = None
@@ -236,11 +249,17 @@ class Guest:
                     data = s.recv(65536)
                 except BlockingIOError:
                     continue
+                except ConnectionError:
+                    data = b""
                 if not data:
+                    # Closed: only QEMU's exit does that; stop polling it.
                     eof = True
-                elif s is self.socks["ser0"]:
+                    self.socks = {k: v for k, v in self.socks.items()
+                                  if v is not s}
+                    self.closed.append(s)
+                elif s is self.socks.get("ser0"):
                     self._serial(data)
-                elif s is self.socks["qmp"]:
+                elif s is self.socks.get("qmp"):
                     self.qmp_buf += data
                 # ser1 only carries what the guest tty echoes: dropped.
             if (eof or not r) and self.proc.poll() is not None:
@@ -304,14 +323,18 @@ class Guest:
     # ---- QMP --------------------------------------------------------------
 
     def _qmp_read(self, what):
+        sock = self._sock("qmp")
         end = min(self.deadline, time.monotonic() + QMP_TIMEOUT)
         while b"\n" not in self.qmp_buf:
             now = time.monotonic()
             if now >= end:
                 raise BoardError("timeout waiting for QMP %s" % what)
-            r, _, _ = select.select([self.socks["qmp"]], [], [], end - now)
+            r, _, _ = select.select([sock], [], [], end - now)
             if r:
-                data = self.socks["qmp"].recv(65536)
+                try:
+                    data = sock.recv(65536)
+                except BlockingIOError:
+                    continue
                 if not data:
                     raise BoardError("QMP closed while waiting for %s" % what)
                 self.qmp_buf += data
@@ -319,30 +342,30 @@ class Guest:
         return json.loads(line)
 
     def _qmp_handshake(self):
-        self.socks["qmp"].setblocking(True)
         greeting = self._qmp_read("greeting")
         if "QMP" not in greeting:
             raise BoardError("unexpected QMP greeting %r" % greeting)
         self.qmp("qmp_capabilities")
-        self.socks["qmp"].setblocking(False)
 
     def qmp(self, command, **arguments):
+        """Runs one QMP command; returns its "return" value."""
         msg = {"execute": command}
         if arguments:
             msg["arguments"] = arguments
-        self.socks["qmp"].setblocking(True)
+        sock = self._sock("qmp")
+        sock.setblocking(True)
         try:
-            self.socks["qmp"].sendall(json.dumps(msg).encode() + b"\n")
-            while True:
-                reply = self._qmp_read(command)
-                if "return" in reply:
-                    return reply["return"]
-                if "error" in reply:
-                    raise BoardError("QMP %s failed: %s"
-                                     % (command, reply["error"].get("desc")))
-                # Asynchronous events (RESET, SHUTDOWN...) are not needed.
+            sock.sendall(json.dumps(msg).encode() + b"\n")
         finally:
-            self.socks["qmp"].setblocking(False)
+            sock.setblocking(False)
+        while True:
+            reply = self._qmp_read(command)
+            if "return" in reply:
+                return reply["return"]
+            if "error" in reply:
+                raise BoardError("QMP %s failed: %s"
+                                 % (command, reply["error"].get("desc")))
+            # Asynchronous events (RESET, SHUTDOWN...) are not needed.
 
     # ---- what tests call --------------------------------------------------
 
@@ -366,7 +389,7 @@ class Guest:
 
     def send_raw(self, line):
         """One line to the guest's ttyS1."""
-        s = self.socks["ser1"]
+        s = self._sock("ser1")
         s.setblocking(True)
         try:
             s.sendall(line.encode() + b"\n")

@@ -22,6 +22,9 @@ fbs=${*:-vesa32 vesa16 bochs:1000x700}
 mkdir -p "$out"
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
 	"$here/fbprobe.c" -o "$out/fbprobe"
+# Odd sizes, and wider than the 640-column screen, so show's clipping and
+# row stepping are both exercised.
+python3 "$here/ppmcheck.py" sample "$out/sample.ppm" 701x203
 
 # W H BPP R G B as fbprobe reports them.
 expect_of() {
@@ -46,7 +49,7 @@ for fb in $fbs; do
 	rgb=$4,$5,$6
 	{ echo "EXPECT='$expect'"; cat "$here/selftest/guest.sh"; } > "$dir/test.sh"
 	python3 "$here/mkinitramfs.py" -o "$dir/initramfs.cpio.gz" --fb "$fb" \
-		--script "$dir/test.sh" --file "$out/fbprobe"
+		--script "$dir/test.sh" --file "$out/fbprobe" --file "$out/sample.ppm"
 	status=0
 	python3 "$here/run.py" --fb "$fb" --initramfs "$dir/initramfs.cpio.gz" \
 		--out "$dir" --timeout 90 --host "$here/selftest/host.py" || status=$?
@@ -60,6 +63,8 @@ for fb in $fbs; do
 		python3 "$here/ppmcheck.py" same "$dir/sky.ppm" "$dir/restored.ppm" || ok=no
 		python3 "$here/ppmcheck.py" pattern "$dir/host-inv.ppm" "$size" "$rgb" inv || ok=no
 		python3 "$here/ppmcheck.py" same "$dir/sky.ppm" "$dir/host-restored.ppm" || ok=no
+		python3 "$here/ppmcheck.py" shown "$dir/shown.ppm" "$dir/sky.ppm" \
+			"$out/sample.ppm" "$rgb" || ok=no
 	fi
 	if [ $ok = yes ]; then
 		echo "selftest: $fb: ok"

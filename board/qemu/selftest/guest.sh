@@ -5,6 +5,8 @@ echo "selftest: fb=$BOARD_FB expecting $EXPECT"
 fbprobe info
 # shellcheck disable=SC2086 # EXPECT is six words on purpose
 fbprobe expect $EXPECT || exit 3
+# gpio-sim tests need configfs where libgpiod's tools and the docs expect it.
+grep -q ' /sys/kernel/config configfs ' /proc/mounts || exit 16
 
 # Guest-driven: paint, read back, dump; save the screen, overpaint it,
 # restore it from the saved copy.
@@ -22,5 +24,8 @@ board dump restored || exit 13
 # Host-driven: selftest/host.py sends commands and takes dumps itself.
 board serve || exit 14
 fbprobe check xy || exit 15
+# show: a PPM onto the screen, channels cut to the native bits.
+fbprobe show /data/sample.ppm || exit 17
+board dump shown || exit 18
 echo "selftest: guest side passed"
 exit 0

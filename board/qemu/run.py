@@ -233,6 +233,9 @@ class Guest:
         if timeout is not None:
             end = min(end, time.monotonic() + timeout)
         while not done():
+            if self.exit_status is not None:
+                raise BoardError("the guest finished (@@EXIT %d) while "
+                                 "waiting for %s" % (self.exit_status, what))
             now = time.monotonic()
             if now >= end:
                 overall = end >= self.deadline

@@ -7,17 +7,21 @@
 #   - the guest can read the screen: save it, overpaint it, restore it, and
 #     the restored dump equals the first one byte for byte;
 #   - host-driven mode: the host runs commands in the guest and takes its
-#     own screendumps.
+#     own screendumps;
+#   - "protocol": a guest's exit status comes out of run.py unchanged, and
+#     a hung guest is killed at --timeout with status 125 and a message
+#     naming what run.py was waiting for.
 #
 #   sh board/qemu/selftest.sh [OUTDIR [FB...]]
 #
-# OUTDIR defaults to build/qemu-selftest; FB defaults to all three.
+# OUTDIR defaults to build/qemu-selftest; FB defaults to all three plus
+# protocol.
 # Exit 0 when every framebuffer passed.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 out=${1:-build/qemu-selftest}
 [ $# -gt 0 ] && shift
-fbs=${*:-vesa32 vesa16 bochs:1000x700}
+fbs=${*:-vesa32 vesa16 bochs:1000x700 protocol}
 
 mkdir -p "$out"
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
@@ -36,8 +40,41 @@ expect_of() {
 	esac
 }
 
+# Exit status passing and the overall timeout, on the cheapest framebuffer.
+protocol() {
+	dir=$out/protocol
+	rm -rf "$dir"
+	mkdir -p "$dir"
+	printf 'echo protocol: exiting 7\nexit 7\n' > "$dir/exit7.sh"
+	printf 'echo protocol: hanging\nsleep 600\n' > "$dir/hang.sh"
+	for t in exit7 hang; do
+		python3 "$here/mkinitramfs.py" -o "$dir/$t.cpio.gz" --fb vesa32 \
+			--script "$dir/$t.sh"
+	done
+	status=0
+	python3 "$here/run.py" --fb vesa32 --initramfs "$dir/exit7.cpio.gz" \
+		--out "$dir/exit7" --timeout 60 || status=$?
+	[ $status -eq 7 ] || { echo "selftest: protocol: exit 7 came out as $status" >&2; return 1; }
+	status=0
+	python3 "$here/run.py" --fb vesa32 --initramfs "$dir/hang.cpio.gz" \
+		--out "$dir/hang" --timeout 10 2> "$dir/hang.err" || status=$?
+	cat "$dir/hang.err" >&2
+	[ $status -eq 125 ] || { echo "selftest: protocol: a hung guest gave $status, not 125" >&2; return 1; }
+	grep -q "timeout (--timeout 10 s) waiting for the guest test to finish (@@EXIT)" "$dir/hang.err" ||
+		{ echo "selftest: protocol: the timeout message does not say what it waited for" >&2; return 1; }
+}
+
 failed=""
 for fb in $fbs; do
+	if [ "$fb" = protocol ]; then
+		if protocol; then
+			echo "selftest: protocol: ok"
+		else
+			echo "selftest: protocol: FAILED" >&2
+			failed="$failed protocol"
+		fi
+		continue
+	fi
 	name=$(echo "$fb" | tr ':' '-')
 	dir=$out/$name
 	rm -rf "$dir"

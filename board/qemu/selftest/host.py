@@ -20,4 +20,7 @@ def host(guest):
     status = guest.run("exit 3", timeout=30)
     if status != 3:
         raise AssertionError("'exit 3' in the guest came back as %d" % status)
+    # A request word of the test's own, answered by a host-side handler.
+    guest.handlers["PING"] = lambda args: "pong-" + args
+    run('test "$(board req PING 7)" = pong-7')
     guest.end_serving()

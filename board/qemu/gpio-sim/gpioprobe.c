@@ -9,22 +9,31 @@
  *	named "btn-pause"), pressing buttons by writing "pull-down" /
  *	"pull-up" to SIM_DIR/sim_gpioK/pull, and checks the action events,
  *	the fault codes, and finally removal of the chip (CONFIG_DIR/live = 0)
- *	while the lines are held.  One "ok"/"FAIL" line per check; exit 0 if
- *	all passed.
+ *	while the lines are held.
+ *   gpioprobe evdev
+ *	drives keys.c's evdev reader with a uinput device standing in for a
+ *	gpio-keys board: press, repeat, release, keys held at open, a flood
+ *	that overflows evdev's buffer (SYN_DROPPED), grab, unplug.
+ *
+ * One "ok"/"FAIL" line per check; exit 0 if all passed.
  */
 #include <errno.h>
 #include <fcntl.h>
 #include <gpiod.h>
+#include <linux/input.h>
+#include <linux/uinput.h>
 #include <poll.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/ioctl.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "actions.h"
 #include "buttons.h"
 #include "buttons_gpiod.h"
+#include "keys.h"
 
 static int failures;
 static const char *sim_dir;
@@ -314,8 +323,182 @@ static int cmd_buttons(const char *chipdev, const char *config_dir)
 	return failures ? 1 : 0;
 }
 
+/* ---- evdev through uinput ---- */
+
+static int uinput_create(char *devpath, size_t size)
+{
+	static const int keys[] = { KEY_UP, KEY_SPACE, BTN_0, KEY_X };
+	struct uinput_setup setup;
+	char sysname[64], dir[256];
+	int fd = open("/dev/uinput", O_WRONLY | O_NONBLOCK);
+
+	if (fd < 0)
+		return -1;
+	ioctl(fd, UI_SET_EVBIT, EV_KEY);
+	/* The kernel's soft autorepeat (250 ms, then every 33 ms) sends value
+	 * 2 events, which keys.c must ignore. */
+	ioctl(fd, UI_SET_EVBIT, EV_REP);
+	for (size_t i = 0; i < sizeof(keys) / sizeof(keys[0]); i++)
+		ioctl(fd, UI_SET_KEYBIT, keys[i]);
+	memset(&setup, 0, sizeof(setup));
+	setup.id.bustype = BUS_VIRTUAL;
+	snprintf(setup.name, sizeof(setup.name), "reflect-test-keys");
+	if (ioctl(fd, UI_DEV_SETUP, &setup) < 0 || ioctl(fd, UI_DEV_CREATE) < 0 ||
+	    ioctl(fd, UI_GET_SYSNAME(sizeof(sysname)), sysname) < 0) {
+		close(fd);
+		return -1;
+	}
+	/* /sys/devices/virtual/input/inputN/eventM names the node. */
+	snprintf(dir, sizeof(dir), "/sys/devices/virtual/input/%s", sysname);
+	devpath[0] = '\0';
+	for (int tries = 0; tries < 200 && !devpath[0]; tries++) {
+		for (int m = 0; m < 32; m++) {
+			char p[300];
+			snprintf(p, sizeof(p), "%s/event%d", dir, m);
+			if (access(p, F_OK) == 0) {
+				snprintf(devpath, size, "/dev/input/event%d", m);
+				break;
+			}
+		}
+		if (!devpath[0] || access(devpath, R_OK) != 0) {
+			devpath[0] = '\0';
+			usleep(10000);
+		}
+	}
+	return devpath[0] ? fd : -1;
+}
+
+static void emit(int fd, int type, int code, int value)
+{
+	struct input_event ev;
+
+	memset(&ev, 0, sizeof(ev));
+	ev.type = (unsigned short)type;
+	ev.code = (unsigned short)code;
+	ev.value = value;
+	if (write(fd, &ev, sizeof(ev)) != (ssize_t)sizeof(ev)) {
+		printf("FAIL uinput write: %s\n", strerror(errno));
+		failures++;
+	}
+}
+
+static void key(int fd, int code, int value)
+{
+	emit(fd, EV_KEY, code, value);
+	emit(fd, EV_SYN, SYN_REPORT, 0);
+}
+
+static void keys_run_for(struct keys_evdev *ke, int ms, struct counts *c)
+{
+	struct actions_queue q;
+	int64_t end = now_ns() + (int64_t)ms * 1000000;
+
+	memset(c, 0, sizeof(*c));
+	actions_queue_init(&q);
+	for (int64_t t = now_ns(); t < end; t = now_ns()) {
+		int64_t d = keys_evdev_next_deadline(ke);
+		struct pollfd pf = { .fd = keys_evdev_fd(ke), .events = POLLIN };
+		if (poll(&pf, 1, buttons_timeout_ms(d < end ? d : end, t)) < 0 && errno != EINTR)
+			break;
+		t = now_ns();
+		if (keys_evdev_handle(ke, pf.revents, t, &q) < 0 && !c->handle_rc) {
+			c->handle_rc = -1;
+			c->handle_errno = errno;
+		}
+		keys_evdev_tick(ke, t, &q);
+		for (enum action a; (a = actions_queue_pop(&q)) != ACTION_NONE;) {
+			c->n[a]++;
+			c->total++;
+		}
+	}
+}
+
+static int cmd_evdev(void)
+{
+	struct keys_evdev *ke, *other;
+	struct counts c;
+	char path[64];
+	int ui = uinput_create(path, sizeof(path));
+
+	CHECK(ui >= 0, "uinput device created: %s", ui >= 0 ? path : strerror(errno));
+	if (ui < 0)
+		return 1;
+	CHECK(keys_evdev_probe(path) == 1, "probe finds mapped keys on %s", path);
+	CHECK(keys_evdev_probe("/dev/uinput") == -1, "probe refuses /dev/uinput");
+
+	/* Held before opening: silent until pressed again. */
+	key(ui, BTN_0, 1);
+	usleep(20000);
+	ke = keys_evdev_open(path, NULL, 0);
+	CHECK(ke != NULL, "open %s: %s", path, ke ? "ok" : strerror(errno));
+	if (!ke)
+		return 1;
+	keys_run_for(ke, 600, &c);
+	CHECK(c.total == 0, "key held at open: %d events", c.total);
+	key(ui, BTN_0, 0);
+	key(ui, BTN_0, 1);
+	keys_run_for(ke, 50, &c);
+	CHECK(c.total == 1 && c.n[ACTION_HEIGHT_UP] == 1, "BTN_0 pressed again: %d", c.total);
+	key(ui, BTN_0, 0);
+	keys_evdev_close(ke);
+
+	ke = keys_evdev_open(path, NULL, 1);
+	CHECK(ke != NULL, "open with grab");
+	if (!ke)
+		return 1;
+	errno = 0;
+	other = keys_evdev_open(path, NULL, 1);
+	CHECK(!other && errno == EBUSY, "second grab: errno %d", errno);
+	keys_evdev_close(other);
+
+	key(ui, KEY_UP, 1);
+	keys_run_for(ke, 50, &c);
+	CHECK(c.total == 1 && c.n[ACTION_HEIGHT_UP] == 1, "press: %d", c.total);
+	keys_run_for(ke, 700, &c);
+	/* Due at 400, 500, 600, 700 ms after the press. */
+	CHECK(c.n[ACTION_HEIGHT_UP] >= 3 && c.n[ACTION_HEIGHT_UP] <= 5,
+	      "our repeat, not the kernel's: %d", c.n[ACTION_HEIGHT_UP]);
+	key(ui, KEY_UP, 0);
+	keys_run_for(ke, 500, &c);
+	CHECK(c.total == 0, "release stops repeat: %d", c.total);
+
+	key(ui, KEY_SPACE, 1);
+	keys_run_for(ke, 800, &c);
+	CHECK(c.total == 1 && c.n[ACTION_PAUSE] == 1, "pause once: %d", c.total);
+	key(ui, KEY_SPACE, 0);
+	keys_run_for(ke, 50, &c);
+
+	/* A flood larger than evdev's client buffer, ending with Up held:
+	 * the kernel inserts SYN_DROPPED and the state is asked again. */
+	for (int i = 0; i < 2000; i++)
+		key(ui, i % 2 ? KEY_X : KEY_UP, 1), key(ui, i % 2 ? KEY_X : KEY_UP, 0);
+	key(ui, KEY_UP, 1);
+	keys_run_for(ke, 900, &c);
+	CHECK(c.n[ACTION_HEIGHT_UP] >= 2, "flood ending held: %d height-up (press + repeats)",
+	      c.n[ACTION_HEIGHT_UP]);
+	key(ui, KEY_UP, 0);
+	keys_run_for(ke, 300, &c);
+	keys_run_for(ke, 500, &c);
+	CHECK(c.total == 0, "then released: %d", c.total);
+
+	/* Unplug while a key is held. */
+	key(ui, KEY_UP, 1);
+	keys_run_for(ke, 50, &c);
+	ioctl(ui, UI_DEV_DESTROY);
+	close(ui);
+	keys_run_for(ke, 800, &c);
+	CHECK(c.handle_rc == -1 && c.handle_errno == ENODEV && keys_evdev_fd(ke) == -1,
+	      "unplug reported: rc %d errno %d", c.handle_rc, c.handle_errno);
+	CHECK(c.total <= 1, "no repeats after unplug: %d", c.total);
+	keys_evdev_close(ke);
+	printf("%s: %d failed\n", failures ? "FAILED" : "passed", failures);
+	return failures ? 1 : 0;
+}
+
 int main(int argc, char **argv)
 {
+	if (argc == 2 && !strcmp(argv[1], "evdev"))
+		return cmd_evdev();
 	if (argc == 4 && !strcmp(argv[1], "value"))
 		return cmd_value(argv[2], argv[3]);
 	if (argc == 5 && !strcmp(argv[1], "buttons")) {
@@ -323,6 +506,6 @@ int main(int argc, char **argv)
 		return cmd_buttons(argv[2], argv[4]);
 	}
 	fprintf(stderr, "usage: gpioprobe value CHIP OFFSET | "
-		"gpioprobe buttons CHIPDEV SIM_DIR CONFIG_DIR\n");
+		"gpioprobe buttons CHIPDEV SIM_DIR CONFIG_DIR | gpioprobe evdev\n");
 	return 2;
 }

@@ -40,6 +40,7 @@ done
 say "ok   sim_gpioK/pull sets the value libgpiod reads (lines 0 3 7)"
 
 gpioprobe buttons "/dev/$chip" "$sim" "$cfg" || fail "gpioprobe buttons"
+gpioprobe evdev || fail "gpioprobe evdev (uinput standing in for gpio-keys)"
 # Removing a chip whose lines are still requested makes 6.1's gpio-sim
 # dispose of irq mappings that are in use: one remove_proc_entry warning per
 # held line, from gpio_sim_dispose_mappings.  That is the kernel's teardown,

@@ -5,7 +5,8 @@
 # configfs, checks that writing pull-up/pull-down to sim_gpioK/pull changes
 # the value libgpiod reads, and runs the buttons scenario of gpioprobe.c
 # (debounce, repeat, polarity, queue overflow, busy/out-of-range/missing
-# faults, chip removal while held).
+# faults, chip removal while held); then keys.c's evdev reader on a uinput
+# device standing in for a gpio-keys board.
 #
 #   sh board/qemu/gpio-sim/selftest.sh [OUTDIR]
 #
@@ -26,11 +27,12 @@ mkdir -p "$out"
 	{ echo "gpio-sim selftest: libgpiod.a missing (apt-get install libgpiod-dev)" >&2; exit 1; }
 ${CC:-cc} -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra \
 	-Werror -Wshadow -static -I"$root/src" "$here/gpioprobe.c" \
-	"$root/src/actions.c" "$root/src/buttons.c" "$root/src/buttons_gpiod.c" \
+	"$root/src/actions.c" "$root/src/buttons.c" "$root/src/buttons_gpiod.c" "$root/src/keys.c" \
 	-lgpiod -o "$out/gpioprobe"
 
 python3 "$here/../mkinitramfs.py" -o "$out/initramfs.cpio.gz" --fb vesa32 \
 	--kver "$kver" --script "$here/guest.sh" --file "$out/gpioprobe" \
+	--module uinput --module evdev \
 	--file "$mods/irq_sim.ko:/lib/modules/extra/irq_sim.ko" \
 	--file "$mods/gpio-sim.ko:/lib/modules/extra/gpio-sim.ko"
 status=0

@@ -1,0 +1,276 @@
+#!/bin/sh
+# tests/cli.sh BINARY - reflect's command line, end to end.
+#
+# Run from anywhere (the Makefile's `cli` target passes build/reflect-san,
+# built with ASan/UBSan, so a leak or an overflow on any path below shows up
+# as extra stderr or a wrong exit status).  Every row of the tables is one
+# case and prints one line; the last line is "N passed, N failed".
+#
+# What a case checks:
+#   rejects  - the exit status; stderr is exactly one line, "reflect: ...",
+#              naming the bad option and value or the file; stdout is empty;
+#              and the sandbox holds the same files as before (no output,
+#              no temporary file, no directory made on the way).
+#   renders  - exit 0, silent; exactly the one output file appears; it is a
+#              PNG of the input's size whose sky rows (0 .. 263 of
+#              data/sky.png) are the input's, byte for byte, and whose water
+#              rows were written (tests/pngcheck.py, a decoder independent
+#              of libpng).
+set -u
+set -f # no globbing anywhere: the rows carry '*'-free words, split on spaces
+
+if [ $# -ne 1 ]; then
+	echo "usage: tests/cli.sh BINARY" >&2
+	exit 2
+fi
+bin=$1
+case $bin in */*) ;; *) bin=./$bin ;; esac
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(dirname "$here")
+sky=$root/data/sky.png
+example=$root/data/example.scene
+sky_rows=264 # data/sky.png: picture in rows 0..263, flat black below
+
+# Every option --help must list; add a new option here with its cases.
+options="image out format renderer scene distance height fov projection
+shore sky-distance wave waves time reflectance water-colour help version"
+formats="xrgb8888 xbgr8888 rgbx8888 bgrx8888 rgb888 bgr888 rgb565 bgr565"
+
+W=$(mktemp -d "${TMPDIR:-/tmp}/reflect-cli.XXXXXX") || exit 1
+trap 'rm -rf "$W"' EXIT
+trap 'exit 130' INT TERM
+box=$W/box # the only place cases may write into
+log=$W/log # stdout, stderr, saved renders: outside the box
+mkdir "$box" "$box/out" "$log"
+out=$box/out/result.png
+
+passed=0
+failed=0
+pass() {
+	passed=$((passed + 1))
+	echo "ok   $1"
+}
+fail() {
+	failed=$((failed + 1))
+	echo "FAIL $1: $2"
+}
+# Appends a reason; a case passes when it collected none.
+why=""
+because() { why="${why:+$why; }$1"; }
+verdict() {
+	if [ -z "$why" ]; then pass "$1"; else fail "$1" "$why"; fi
+	why=""
+}
+
+png() { python3 "$here/pngcheck.py" "$@" </dev/null; }
+snapshot() { (cd "$box" && find . | LC_ALL=C sort); }
+run() {
+	"$bin" "$@" </dev/null >"$log/stdout" 2>"$log/stderr"
+	rc=$?
+}
+first_err() { head -n 1 "$log/stderr" | cut -c 1-160; }
+
+# rejects NAME STATUS EXPECT ARGS...: EXPECT is '&'-separated strings that
+# the one-line message must all contain.
+rejects() {
+	name=$1 want=$2 expect=$3
+	shift 3
+	before=$(snapshot)
+	run "$@"
+	after=$(snapshot)
+	[ "$rc" -eq "$want" ] || because "exit $rc, want $want"
+	n=$(wc -l <"$log/stderr")
+	lines=$(awk 'END { print NR }' "$log/stderr")
+	if [ "$n" -ne 1 ] || [ "$lines" -ne 1 ]; then
+		because "stderr has $lines lines, want one"
+	elif ! grep -q '^reflect: ' "$log/stderr"; then
+		because "stderr does not start with 'reflect: '"
+	fi
+	old_ifs=$IFS
+	IFS='&'
+	for s in $expect; do
+		grep -Fq -e "$s" "$log/stderr" || because "message lacks \"$s\""
+	done
+	IFS=$old_ifs
+	[ -s "$log/stdout" ] && because "wrote to stdout"
+	[ "$before" = "$after" ] ||
+		because "left behind: $(echo "$after" | grep -vxF "$before" | tr '\n' ' ')"
+	[ -n "$why" ] && because "stderr: $(first_err)"
+	verdict "$name"
+}
+
+# renders KEY MODE ARGS...: renders data/sky.png with ARGS into
+# $log/KEY.png.  MODE: exact; 565 for the formats that round the sky; or
+# sphere: the equidistant projection bends the straight shore line up
+# toward the screen's sides (for the default view it reaches row 261.8 at
+# column 0, SCENE.md's geometry), so there rows 0..259 are the sky that
+# every column keeps.
+renders() {
+	key=$1 mode=$2
+	shift 2
+	name="render ${*:-(defaults)}"
+	before=$(snapshot)
+	run --image "$sky" --out "$out" "$@"
+	after=$(snapshot)
+	[ "$rc" -eq 0 ] || because "exit $rc: $(first_err)"
+	[ -s "$log/stderr" ] && because "stderr: $(first_err)"
+	[ -s "$log/stdout" ] && because "wrote to stdout"
+	want=$(printf '%s\n%s\n' "$before" ./out/result.png | LC_ALL=C sort)
+	[ "$after" = "$want" ] ||
+		because "files: $(echo "$after" | grep -vxF "$before" | tr '\n' ' ')"
+	if [ -f "$out" ]; then
+		case $mode in
+		565) msg=$(png sky "$sky" "$out" "$sky_rows" 565 2>&1) ;;
+		sphere) msg=$(png sky "$sky" "$out" 260 2>&1) ;;
+		*) msg=$(png sky "$sky" "$out" "$sky_rows" 2>&1) ;;
+		esac
+		[ $? -eq 0 ] || because "$msg"
+		mv "$out" "$log/$key.png"
+	fi
+	verdict "$name"
+}
+
+# identical NAME KEY1 KEY2: two renders are the same file.
+identical() {
+	if [ ! -f "$log/$2.png" ] || [ ! -f "$log/$3.png" ]; then
+		because "a render is missing"
+	elif ! cmp -s "$log/$2.png" "$log/$3.png"; then
+		because "the files differ"
+	fi
+	verdict "$1"
+}
+
+# differs NAME KEY1 KEY2: two renders have different pixels (the option
+# compared really changes something, so `identical` proves something).
+differs() {
+	if [ ! -f "$log/$2.png" ] || [ ! -f "$log/$3.png" ]; then
+		because "a render is missing"
+	elif png same "$log/$2.png" "$log/$3.png" 2>/dev/null; then
+		because "the pixels are the same"
+	fi
+	verdict "$1"
+}
+
+# ------------------------------------------------------------- fixtures
+
+printf 'not a picture\n' >"$W/text.png"
+head -c 20000 "$sky" >"$W/truncated.png"
+png zero-width "$W/zero-width.png"
+mkdir "$W/dir.png"
+printf '# calm\nwaves = none\n' >"$W/calm.scene"
+printf 'fov = 30\nwaves = none\n' >"$W/fov30.scene"
+printf 'wave = 0.05,2,90\nwave = 0.01,0.5,20\n' >"$W/waves.scene"
+printf '# ok\nfov = 60\n\nthis is not a setting\n' >"$W/badline.scene"
+printf 'height = 2\nfov = 500\n' >"$W/badvalue.scene"
+printf 'image = data/sky.png\n' >"$W/badkey.scene"
+printf 'keep me\n' >"$box/out/keep.png"
+
+# ------------------------------------------------------- help, version
+
+run --help
+[ "$rc" -eq 0 ] || because "exit $rc"
+[ -s "$log/stderr" ] && because "stderr: $(first_err)"
+for o in $options; do
+	grep -Eq -e "^ +--$o( |\$)" "$log/stdout" || because "no --$o"
+done
+verdict "--help lists every option"
+
+run --version
+[ "$rc" -eq 0 ] || because "exit $rc"
+[ -s "$log/stderr" ] && because "stderr: $(first_err)"
+grep -Eqx 'reflect [0-9][0-9.]*' "$log/stdout" && [ "$(wc -l <"$log/stdout")" -eq 1 ] ||
+	because "stdout is not 'reflect VERSION'"
+verdict "--version"
+
+# -------------------------------------------------------- usage errors: 2
+
+I="--image $sky --out $out"
+rejects "unknown option"          2 "--bogus"                 --bogus
+rejects "stray argument"          2 "'sky.png'"               sky.png
+rejects "flag given a value"      2 "--help"                  --help=yes
+rejects "option missing its value" 2 "--distance"             $I --distance
+rejects "--image without --out"   2 "--out"                   --image "$sky"
+rejects "--distance 0"            2 "--distance&'0'"          $I --distance 0
+rejects "--height -1"             2 "--height&'-1'"           $I --height -1
+rejects "--fov 0"                 2 "--fov&'0'"               $I --fov 0
+rejects "--fov 171"               2 "--fov&'171'"             $I --fov 171
+rejects "--fov abc"               2 "--fov&'abc'"             $I --fov abc
+rejects "--projection fisheye"    2 "--projection&'fisheye'"  $I --projection fisheye
+rejects "--shore -1"              2 "--shore&'-1'"            $I --shore -1
+rejects "--shore top"             2 "--shore&'top'"           $I --shore top
+rejects "--sky-distance abc"      2 "--sky-distance&'abc'"    $I --sky-distance abc
+rejects "--wave 0.1,0,90"         2 "--wave&'0.1,0,90'"       $I --wave 0.1,0,90
+rejects "--wave 0.1"              2 "--wave&'0.1'"            $I --wave 0.1
+rejects "--waves some"            2 "--waves&'some'"          $I --waves some
+rejects "--time soon"             2 "--time&'soon'"           $I --time soon
+rejects "--reflectance 2"         2 "--reflectance&'2'"       $I --reflectance 2
+rejects "--water-colour blue"     2 "--water-colour&'blue'"   $I --water-colour blue
+rejects "--format rgb332"         2 "--format&'rgb332'"       $I --format rgb332
+rejects "--renderer gpu"          2 "--renderer&'gpu'"        $I --renderer gpu
+
+# ------------------------------------------------------ runtime errors: 1
+
+O="--out $out"
+rejects "--image missing file"    1 "$W/missing.png"          --image "$W/missing.png" $O
+rejects "--image a directory"     1 "$W/dir.png"              --image "$W/dir.png" $O
+rejects "--image a text file"     1 "$W/text.png"             --image "$W/text.png" $O
+rejects "--image truncated PNG"   1 "$W/truncated.png"        --image "$W/truncated.png" $O
+rejects "--image zero-width PNG"  1 "$W/zero-width.png"       --image "$W/zero-width.png" $O
+rejects "--out in a missing dir"  1 "$box/missing/o.png"      --image "$sky" --out "$box/missing/o.png"
+rejects "--out is a directory"    1 "$box/out"                --image "$sky" --out "$box/out"
+rejects "--shore 10 (above the vanishing line)" 1 "shore" $I --shore 10
+rejects "--sky-distance -100 (behind the eye)"  1 "sky distance" $I --sky-distance -100
+rejects "--scene missing file"    1 "$W/missing.scene"        $I --scene "$W/missing.scene"
+rejects "--scene bad line"        1 "$W/badline.scene:4"      $I --scene "$W/badline.scene"
+rejects "--scene bad value"       1 "$W/badvalue.scene:2&fov" $I --scene "$W/badvalue.scene"
+rejects "--scene unknown key"     1 "$W/badkey.scene:1&image" $I --scene "$W/badkey.scene"
+
+# A failed run must not touch an --out that already exists.
+rejects "failure keeps an existing --out" 1 "sky distance" \
+	--image "$sky" --out "$box/out/keep.png" --sky-distance -100
+grep -qx 'keep me' "$box/out/keep.png" || because "keep.png was changed"
+verdict "existing --out is unchanged"
+rm -f "$box/out/keep.png"
+
+# ------------------------------------------------------------ successes
+
+for f in $formats; do
+	case $f in *565) mode=565 ;; *) mode=exact ;; esac
+	renders "fmt-$f" "$mode" --format "$f"
+done
+renders default         exact
+renders reference       exact --renderer reference
+renders sphere          sphere --projection sphere
+renders time            exact --time 1.5
+renders example         exact --scene "$example"
+renders calm-cli        exact --waves none
+renders calm-file       exact --scene "$W/calm.scene"
+renders fov45-cli       exact --waves none --fov 45
+renders fov30-cli       exact --waves none --fov 30
+renders fov45-override  exact --scene "$W/fov30.scene" --fov 45
+renders wave-cli        exact --wave 0.01,1.7,80
+renders wave-override   exact --scene "$W/waves.scene" --wave 0.01,1.7,80
+
+identical "default render is deterministic"          default fmt-xrgb8888
+identical "scene file waves=none == --waves none"     calm-file calm-cli
+identical "--fov after --scene overrides the file"    fov45-override fov45-cli
+differs   "... and --fov really changes the picture"  fov30-cli fov45-cli
+identical "--wave replaces the scene file's waves"    wave-override wave-cli
+differs   "--waves none differs from the default"     calm-cli default
+differs   "--time moves the waves"                    time default
+differs   "--projection sphere differs"               sphere default
+
+# The README shows data/example.scene: keep them the same.
+if [ -f "$root/README.md" ] && [ -f "$example" ]; then
+	while IFS= read -r line; do
+		[ -z "$line" ] && continue
+		grep -Fqx -e "$line" "$root/README.md" ||
+			because "README lacks: $line"
+	done <"$example"
+else
+	because "README.md or data/example.scene is missing"
+fi
+verdict "README shows data/example.scene verbatim"
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

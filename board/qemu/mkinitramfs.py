@@ -1,13 +1,14 @@
 #!/usr/bin/python3
 """Builds the qemu board's initramfs (cpio newc, gzip), without root.
 
-    mkinitramfs.py -o OUT.cpio.gz [--fb vesa32|vesa16|bochs[:WxH]|none]
+    mkinitramfs.py -o OUT.cpio.gz [--fb all|vesa32|vesa16|bochs[:WxH]|none]
                    [--script TEST.sh] [--file SRC[:DEST]]... [--ko FILE.ko]...
                    [--module NAME[=ARGS]]... [--kver VERSION]
 
 Contents: busybox (from busybox-static) with a link per applet, /init and
 /bin/board from guest/, /test.sh (--script), the kernel modules the chosen
-framebuffer needs plus --module NAME (dependencies resolved through
+framebuffer needs (default all: the image boots on any --fb of run.py; the
+bochs DRM modules add about 1 MB) plus --module NAME (dependencies resolved through
 modules.dep of the guest kernel) and --ko FILE (out-of-tree, loaded last, in
 the order given), and any --file.  A --file without DEST goes to /bin when it
 is executable, else to /data.  configfs.ko is always included and loaded
@@ -34,14 +35,15 @@ import kernel  # noqa: E402
 BUSYBOX = "/bin/busybox"
 
 # Modules whose probe creates /dev/fb0, by framebuffer kind.  vesafb is built
-# into Debian's kernel (CONFIG_FB_VESA=y), so vesa needs none.
+# into Debian's kernel (CONFIG_FB_VESA=y), so vesa needs none.  Each kind's
+# list goes to /etc/board/modules.KIND, which /init loads only when run.py
+# booted that kind (board.fb=), so one initramfs serves every framebuffer.
 FB_MODULES = {
     "vesa32": [],
     "vesa16": [],
     "bochs": ["bochs"],
     "none": [],
 }
-
 
 class BuildError(Exception):
     pass
@@ -174,9 +176,10 @@ def resolve(names, deps):
 def build(args):
     kver, _vmlinuz, moddir = kernel.kernel_paths(args.kver)
     kind = fb_kind(args.fb)
-    if kind not in FB_MODULES:
-        raise BuildError("unknown --fb %s (vesa32, vesa16, bochs[:WxH], none)"
-                         % args.fb)
+    if kind != "all" and kind not in FB_MODULES:
+        raise BuildError("unknown --fb %s (all, vesa32, vesa16, bochs[:WxH], "
+                         "none)" % args.fb)
+    kinds = sorted(FB_MODULES) if kind == "all" else [kind]
 
     cp = Cpio()
     for d in ("bin", "sbin", "usr", "usr/bin", "usr/sbin", "dev", "proc",
@@ -203,31 +206,44 @@ def build(args):
         with open(os.path.join(HERE, "guest", src), "rb") as f:
             cp.file(dst, f.read(), 0o755)
 
-    # Module load list: configfs, the framebuffer's, --module, then --ko.
+    # Load lists: /etc/board/modules (configfs, --module, then --ko) and
+    # /etc/board/modules.KIND (the framebuffer's, loaded first).
     deps = load_modules_dep(moddir)
-    names, margs = ["configfs"] + FB_MODULES[kind], {}
+    margs = {}
     for m in args.module:
         n, _, a = m.partition("=")
-        names.append(n)
         margs[mod_key(n)] = a
-    load = []
-    for rel in resolve(names, deps):
+    added = set()
+
+    def add(rel):
         dst = "lib/modules/%s/%s" % (kver, rel)
         for suf in (".xz", ".zst", ".gz"):
             if dst.endswith(suf):
                 dst = dst[:-len(suf)]
-        parts = dst.split("/")
-        for i in range(3, len(parts)):
-            sub = "/".join(parts[:i])
-            if sub not in cp.names:
-                cp.dir(sub)
-        cp.file(dst, read_module(os.path.join(moddir, rel)))
-        load.append(("/" + dst + " " + margs.get(mod_key(rel), "")).rstrip())
+        if dst not in added:
+            parts = dst.split("/")
+            for i in range(3, len(parts)):
+                sub = "/".join(parts[:i])
+                if sub not in cp.names:
+                    cp.dir(sub)
+            cp.file(dst, read_module(os.path.join(moddir, rel)))
+            added.add(dst)
+        return ("/" + dst + " " + margs.get(mod_key(rel), "")).rstrip()
+
+    lists = {}
+    for k in kinds:
+        lists["modules." + k] = [add(rel) for rel in
+                                 resolve(FB_MODULES[k], deps)]
+    common = [add(rel) for rel in resolve(
+        ["configfs"] + [m.partition("=")[0] for m in args.module], deps)]
     for ko in args.ko:
         dst = "lib/modules/extra/" + os.path.basename(mod_key(ko)) + ".ko"
         cp.file(dst, read_module(ko))
-        load.append("/" + dst)
-    cp.file("etc/board/modules", ("\n".join(load) + "\n").encode())
+        common.append("/" + dst)
+    lists["modules"] = common
+    for name, lines in lists.items():
+        cp.file("etc/board/" + name, "".join(l + "\n" for l in lines).encode())
+    load = [m for k in kinds for m in lists["modules." + k]] + common
 
     if args.script:
         with open(args.script, "rb") as f:
@@ -264,7 +280,7 @@ def build(args):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("-o", "--output", required=True)
-    ap.add_argument("--fb", default="vesa32")
+    ap.add_argument("--fb", default="all")
     ap.add_argument("--script", help="guest test script, becomes /test.sh")
     ap.add_argument("--file", action="append", default=[],
                     metavar="SRC[:DEST]")

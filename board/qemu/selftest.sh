@@ -85,7 +85,7 @@ for fb in $fbs; do
 	size=$1x$2
 	rgb=$4,$5,$6
 	{ echo "EXPECT='$expect'"; cat "$here/selftest/guest.sh"; } > "$dir/test.sh"
-	python3 "$here/mkinitramfs.py" -o "$dir/initramfs.cpio.gz" --fb "$fb" \
+	python3 "$here/mkinitramfs.py" -o "$dir/initramfs.cpio.gz" \
 		--script "$dir/test.sh" --file "$out/fbprobe" --file "$out/sample.ppm"
 	status=0
 	python3 "$here/run.py" --fb "$fb" --initramfs "$dir/initramfs.cpio.gz" \

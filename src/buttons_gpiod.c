@@ -23,6 +23,7 @@ struct bline {
 	struct gpiod_chip *own_chip;	/* found by name on any chip: ours to close */
 	int fd;
 	int level;			/* last level fed in */
+	int resync;			/* edges were lost: read the line */
 	size_t spec;
 };
 
@@ -290,7 +291,7 @@ static int drain(struct buttons_gpiod *bg, size_t i, int64_t now, struct actions
 {
 	struct bline *bl = &bg->l[i];
 	struct gpiod_line_event ev[BATCH];
-	int total = 0, gap = 0;
+	int total = 0;
 
 	while (total < BUTTONS_GPIOD_MAX_EVENTS_PER_CALL) {
 		int got = gpiod_line_event_read_multiple(bl->line, ev, BATCH);
@@ -311,21 +312,25 @@ static int drain(struct buttons_gpiod *bg, size_t i, int64_t now, struct actions
 			/* An edge to the level we already have means one
 			 * between was dropped. */
 			if (level == bl->level)
-				gap = 1;
+				bl->resync = 1;
 			bl->level = level;
 			buttons_input(&bg->sm, i, level, t, q);
 		}
 		total += got;
 		/* A full queue may have dropped edges after these. */
 		if (got == BATCH)
-			gap = 1;
+			bl->resync = 1;
 		if (got < BATCH)
 			break;
 	}
-	if (gap && total < BUTTONS_GPIOD_MAX_EVENTS_PER_CALL) {
+	/* Only once the queue is drained: the value read is then newer than
+	 * every edge read, and a bounded call that stopped early resyncs on
+	 * a later call. */
+	if (bl->resync && total < BUTTONS_GPIOD_MAX_EVENTS_PER_CALL) {
 		int v = gpiod_line_get_value(bl->line);
 		if (v < 0)
 			return -1;
+		bl->resync = 0;
 		bl->level = v;
 		buttons_input(&bg->sm, i, v, now, q);
 	}

@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <linux/input.h>
 #include <poll.h>
+#include <pthread.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -155,9 +156,18 @@ void keys_tty_restore_signal_safe(void)
 {
 	int e = errno;
 	int fd = tty_saved_fd;
+	sigset_t ttou, old;
 
-	if (fd >= 0)
+	if (fd >= 0) {
+		/* From a background process group tcsetattr() would raise
+		 * SIGTTOU and stop reflect on its way out; blocked, the mode
+		 * is put back regardless. */
+		sigemptyset(&ttou);
+		sigaddset(&ttou, SIGTTOU);
+		pthread_sigmask(SIG_BLOCK, &ttou, &old);
 		tcsetattr(fd, TCSANOW, &tty_saved);
+		pthread_sigmask(SIG_SETMASK, &old, NULL);
+	}
 	errno = e;
 }
 
@@ -185,6 +195,9 @@ static int make_raw(int fd)
 	raw.c_iflag &= ~(tcflag_t)(ICRNL | INLCR | IGNCR | IXON);
 	raw.c_cc[VMIN] = 1;
 	raw.c_cc[VTIME] = 0;
+	/* Ctrl-Z would stop reflect with the terminal left raw; Ctrl-C and
+	 * Ctrl-\ stay signals. */
+	raw.c_cc[VSUSP] = _POSIX_VDISABLE;
 	tty_saved = saved;
 	tty_saved_fd = fd;
 	if (tcsetattr(fd, TCSANOW, &raw) < 0) {

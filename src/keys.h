@@ -63,8 +63,9 @@ struct keys_tty;
 
 /*
  * Opens path (NULL: "/dev/tty", the controlling terminal) and puts it in
- * raw mode: no echo, no line buffering, but signals kept (Ctrl-C still
- * sends SIGINT, so main's handler can restore the terminal and exit).
+ * raw mode: no echo, no line buffering, but Ctrl-C and Ctrl-\ still send
+ * SIGINT/SIGQUIT, so main's handler can restore the terminal and exit;
+ * Ctrl-Z is off (stopped, reflect would leave the terminal raw).
  * Returns NULL with errno: ENXIO no controlling terminal (started by a
  * service), ENOTTY not a terminal, EPERM not the foreground process group
  * (started with &: it would be stopped by SIGTTIN/SIGTTOU), EBUSY another

@@ -147,6 +147,8 @@ TEST(keys_tty_raw_mode_on_a_pty)
 	REQUIRE(tcgetattr(slave, &during) == 0);
 	CHECK(!(during.c_lflag & (ICANON | ECHO)));
 	CHECK(during.c_lflag & ISIG);	/* Ctrl-C still a signal */
+	CHECK(during.c_cc[VINTR] == before.c_cc[VINTR]);
+	CHECK(during.c_cc[VSUSP] == _POSIX_VDISABLE && before.c_cc[VSUSP] != _POSIX_VDISABLE);
 
 	/* Only one terminal in raw mode at a time. */
 	errno = 0;
@@ -175,6 +177,7 @@ TEST(keys_tty_raw_mode_on_a_pty)
 	REQUIRE(tcgetattr(slave, &after) == 0);
 	CHECK(after.c_lflag == before.c_lflag && after.c_iflag == before.c_iflag);
 	CHECK(after.c_cc[VMIN] == before.c_cc[VMIN]);
+	CHECK(after.c_cc[VSUSP] == before.c_cc[VSUSP]);
 	/* And another one may open now. */
 	kt = keys_tty_adopt(dup(slave));
 	CHECK(kt != NULL);

@@ -11,8 +11,8 @@
  * Frame-loop use:
  *
  *	bg = buttons_gpiod_open(chip, specs, n, &timing, now, err, sizeof err);
- *	k = buttons_gpiod_fds(bg, fds + used, max - used);	// once
  *	loop:
+ *		k = buttons_gpiod_fds(bg, fds + used, max - used);
  *		poll(fds, nfds, min(frame, buttons_timeout_ms(
  *			buttons_gpiod_next_deadline(bg), now)));
  *		now = clock_gettime(CLOCK_MONOTONIC) in ns;
@@ -20,6 +20,10 @@
  *			warn once: buttons gone (strerror(errno)), carry on;
  *		buttons_gpiod_tick(bg, now, &q);	// after handle
  *		drain q;
+ *
+ * Refill the pollfds each iteration (cheap), or at least after handle()
+ * returned -1: a lost line's fd is closed then, and a stale entry would
+ * make poll() return POLLNVAL at once forever (a busy loop).
  *
  * Faults, with errno, the message buttons_gpiod_open() writes, and what
  * reflect should do (the caller prints; this module never exits):

@@ -79,7 +79,8 @@ struct keys_tty *keys_tty_adopt(int fd);
 int keys_tty_fd(const struct keys_tty *kt);
 /* Reads what is pending (revents from poll(); POLLIN reads) and queues the
  * actions.  Returns 0, or -1 with errno EIO when the terminal hung up or
- * reached end of file: stop polling it, carry on. */
+ * reached end of file: stop polling it (set its pollfd to -1; the fd stays
+ * open until keys_tty_close()), carry on. */
 int keys_tty_handle(struct keys_tty *kt, short revents, struct actions_queue *q);
 /* Restores the terminal mode and closes; NULL is fine. */
 void keys_tty_close(struct keys_tty *kt);
@@ -116,7 +117,9 @@ int keys_evdev_probe(const char *path);
 int keys_evdev_fd(const struct keys_evdev *ke);
 /* Reads pending events (bounded per call).  Returns 0, or -1 with errno
  * ENODEV once when the device went away (unplugged, driver unbound): warn,
- * stop polling it, carry on; held keys are released first. */
+ * carry on; held keys are released first.  The fd is closed then and
+ * keys_evdev_fd() returns -1: refresh the pollfd from it (a stale entry
+ * makes poll() return at once forever). */
 int keys_evdev_handle(struct keys_evdev *ke, short revents, int64_t now,
 		      struct actions_queue *q);
 /* Emits repeats due by now, after keys_evdev_handle(). */

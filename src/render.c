@@ -1,20 +1,38 @@
 /*
  * render.c - the saved sky and the dispatch to an engine.
+ *
+ * The fixed and float engines share the per-viewpoint tables; a calm scene
+ * (no waves) is one precomputed gather; a scene without tint never
+ * unpacks a pixel (gather.c).
  */
 #include "render.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "gather.h"
 #include "memfb.h"
 #include "reference.h"
+#include "render_fixed.h"
+#include "render_float.h"
+#include "tables.h"
 
 struct render {
 	opt_renderer engine;
+	scene sc;
+	scene_geom g;
 	memfb *sky;
-	reference *ref;
+	reference *ref; /* reference engine */
+	tables *tab;    /* fixed and float engines */
+	rfixed_frame fr;
+	rfloat_frame ffr;
+	unsigned cos_bits;
+	uint32_t *idx;  /* one row of gather indices */
+	uint16_t *refl; /* one row of Fresnel reflectances, Q8 */
+	render_stats stats;
 };
 
 const char *render_engine_name(opt_renderer engine)
@@ -45,21 +63,41 @@ render *render_new(opt_renderer engine, const scene *sc, const scene_geom *g,
 	if (!rd)
 		goto fail_alloc;
 	rd->engine = engine;
-	rd->ref = reference_new(sc, g);
-	if (!rd->ref)
-		goto free_rd;
-	rows = reference_sky_rows(rd->ref);
+	rd->sc = *sc;
+	rd->g = *g;
+	rd->cos_bits = FX_COS_BITS;
+	if (engine == OPT_RENDER_REFERENCE) {
+		rd->ref = reference_new(sc, g);
+		if (!rd->ref)
+			goto free_rd;
+		rows = reference_sky_rows(rd->ref);
+	} else {
+		rd->tab = tables_build(sc, g);
+		if (!rd->tab)
+			goto free_rd;
+		if (sc->nwaves == 0 && rfixed_build_calm(rd->tab) < 0)
+			goto free_engine;
+		rows = rd->tab->sky_rows;
+	}
+	rd->idx = malloc((size_t)g->W * sizeof(*rd->idx));
+	rd->refl = malloc((size_t)g->W * sizeof(*rd->refl));
+	if (!rd->idx || !rd->refl)
+		goto free_engine;
 	if (rows < 1)
 		rows = 1;
 	rd->sky = memfb_new(g->W, rows, &screen->fmt, 0);
 	if (!rd->sky)
-		goto free_ref;
+		goto free_engine;
 	for (int j = 0; j < rows; j++)
 		memcpy(canvas_row(&rd->sky->cv, j), canvas_row(screen, j),
 		       (size_t)g->W * canvas_bytes_pp(&screen->fmt));
+	render_set_time(rd, sc->time);
 	return rd;
 
-free_ref:
+free_engine:
+	free(rd->idx);
+	free(rd->refl);
+	tables_free(rd->tab);
 	reference_free(rd->ref);
 free_rd:
 	free(rd);
@@ -75,17 +113,128 @@ void render_free(render *rd)
 		return;
 	memfb_free(rd->sky);
 	reference_free(rd->ref);
+	tables_free(rd->tab);
+	free(rd->idx);
+	free(rd->refl);
 	free(rd);
+}
+
+void render_set_cos_bits(render *rd, unsigned bits)
+{
+	rd->cos_bits = bits;
+	render_set_time(rd, rd->sc.time);
 }
 
 void render_set_time(render *rd, scene_time t)
 {
-	reference_set_time(rd->ref, t);
+	rd->sc.time = t;
+	if (rd->ref)
+		reference_set_time(rd->ref, t);
+	if (rd->tab) {
+		rfixed_frame_init(&rd->fr, rd->tab, t, rd->cos_bits);
+		rfloat_frame_init(&rd->ffr, rd->tab, t);
+	}
+}
+
+/* One row's gather indices (and reflectances) from the table engines. */
+static void engine_row(render *rd, const tables_row *row, uint16_t *refl,
+		       rfixed_stats *st)
+{
+	if (rd->engine == OPT_RENDER_FIXED)
+		rfixed_row(rd->tab, &rd->fr, row, rd->idx, refl, st);
+	else
+		rfloat_row(rd->tab, &rd->ffr, row, rd->idx, refl, st);
+}
+
+static unsigned const_r_q8(const render *rd)
+{
+	return (unsigned)lround(rd->sc.reflectance * 256);
+}
+
+static void table_frame(render *rd, canvas *out)
+{
+	const tables *t = rd->tab;
+	const canvas *sky = &rd->sky->cv;
+	scene_refl_mode mode = rd->sc.refl;
+	rfixed_stats st = { 0 };
+	size_t off = 0;
+
+	for (int r = 0; r < t->nrows; r++) {
+		const tables_row *row = &t->rows[r];
+		int n = row->last - row->first;
+		const uint32_t *idx = rd->idx;
+		uint16_t *refl = mode == SCENE_REFL_FRESNEL ? rd->refl : NULL;
+
+		if (n <= 0)
+			continue;
+		if (t->calm && mode != SCENE_REFL_FRESNEL) {
+			idx = t->calm + off;
+			off += (size_t)n;
+		} else {
+			engine_row(rd, row, refl, &st);
+		}
+		if (mode == SCENE_REFL_NONE)
+			gather_row(sky, out, row->j, row->first, n, idx);
+		else
+			gather_row_blend(sky, out, row->j, row->first, n, idx,
+					 refl, const_r_q8(rd),
+					 rd->sc.water_colour);
+	}
+	rd->stats.water = st.water;
+	rd->stats.fallback = st.fallback;
+	rd->stats.dive = st.dive;
+	rd->stats.above = st.above;
+	rd->stats.clamped = st.clamped;
+	rd->stats.normals = st.normals;
 }
 
 void render_frame(render *rd, canvas *out)
 {
-	reference_render(rd->ref, &rd->sky->cv, out);
+	if (rd->ref)
+		reference_render(rd->ref, &rd->sky->cv, out);
+	else
+		table_frame(rd, out);
+}
+
+int render_samples(render *rd, int32_t *map)
+{
+	const int W = rd->g.W, S = rd->g.S;
+
+	for (size_t k = 0; k < (size_t)W * (size_t)S; k++)
+		map[k] = -1;
+	if (rd->ref) {
+		for (int j = 0; j < S; j++)
+			for (int i = 0; i < W; i++) {
+				reference_sample s;
+
+				if (reference_sample_at(rd->ref, i, j, &s) != REF_SKY)
+					map[(size_t)j * W + i] = s.sj * W + s.si;
+			}
+		return 0;
+	}
+	for (int r = 0; r < rd->tab->nrows; r++) {
+		const tables_row *row = &rd->tab->rows[r];
+		rfixed_stats st = { 0 };
+
+		if (row->last <= row->first)
+			continue;
+		engine_row(rd, row, NULL, &st);
+		for (int x = 0; x < row->last - row->first; x++)
+			if (rd->idx[x] != GATHER_SKIP)
+				map[(size_t)row->j * W + row->first + x] =
+					(int32_t)rd->idx[x];
+	}
+	return 0;
+}
+
+const render_stats *render_get_stats(const render *rd)
+{
+	return &rd->stats;
+}
+
+size_t render_table_bytes(const render *rd)
+{
+	return rd->tab ? rd->tab->bytes : 0;
 }
 
 const canvas *render_sky(const render *rd)

@@ -12,6 +12,7 @@
 #define RENDER_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "canvas.h"
 #include "options.h"
@@ -26,6 +27,24 @@ void render_free(render *rd);
 
 void render_set_time(render *rd, scene_time t);
 void render_frame(render *rd, canvas *out);
+
+/* Counts from the last frame (table engines). */
+typedef struct render_stats {
+	uint64_t water, fallback, dive, above, clamped, normals;
+} render_stats;
+const render_stats *render_get_stats(const render *rd);
+
+/*
+ * The sample map of the current time: map[j W + i] = j' W + i' for every
+ * water pixel, -1 for sky (W * S entries).  For tests and the accuracy
+ * report: the same computation as render_frame without the pixels.
+ */
+int render_samples(render *rd, int32_t *map);
+
+/* Accuracy knob of the table engines (report): 2^bits cosine entries. */
+void render_set_cos_bits(render *rd, unsigned bits);
+/* Memory of the per-viewpoint tables, bytes. */
+size_t render_table_bytes(const render *rd);
 
 /* The saved sky (height = the number of rows any sample may come from). */
 const canvas *render_sky(const render *rd);

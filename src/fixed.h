@@ -1,0 +1,111 @@
+/*
+ * fixed.h - fixed-point formats of the frame loop, and the cosine table.
+ *
+ * Every value in the per-pixel code has one of these types; the name says
+ * the format.  Overflow policy: none of the arithmetic below may overflow
+ * for inputs in the stated ranges (the ranges are enforced where values
+ * enter: slopes saturate, ratios are bounded before they are divided), and
+ * UBSan checks that in the tests.  Right shifts of negative values are
+ * arithmetic (floor), as GCC and Clang define them; fixed.c checks it at
+ * start-up with a static assertion where the compiler allows.
+ *
+ *   turn32_t  angle in turns, Q0.32, unsigned: 2^32 is one full turn, and
+ *             arithmetic wraps modulo a turn by C's unsigned rules.  Wave
+ *             phases live here, so time never loses precision.
+ *   q30_t     Q1.30 in int32: [-2, 2), step 2^-30 = 9.3e-10.  Unit-bounded
+ *             directions (the line of sight scaled to |t'| <= 1).
+ *   q24_t     Q7.24 in int32: [-128, 128), step 6.0e-8.  Surface slopes
+ *             (saturated to +-FX_SLOPE_MAX) and the reflected ray (bounded
+ *             by 105 when the slopes are; see render_fixed.c).
+ *   q28_t     Q3.28 in int32: [-8, 8), step 3.7e-9.  Per-row coefficients
+ *             normalised to [-1, 1].
+ *   q52w_t    Q11.52 in int64: products of a q24_t and a q28_t, summed two
+ *             at a time (|x| < 2^61).
+ *   q8w_t     Q55.8 in int64: screen positions in pixels, step 1/256.
+ *   q14c_t    Q1.14 in int16: cosine table entries, [-1, 1].
+ */
+#ifndef FIXED_H
+#define FIXED_H
+
+#include <stdint.h>
+
+typedef uint32_t turn32_t;
+typedef int32_t q30_t;
+typedef int32_t q24_t;
+typedef int32_t q28_t;
+typedef int64_t q52w_t;
+typedef int64_t q8w_t;
+typedef int16_t q14c_t;
+
+#define FX_ONE24 ((int64_t)1 << 24)
+#define FX_ONE28 ((int64_t)1 << 28)
+#define FX_ONE30 ((int64_t)1 << 30)
+
+/* Slopes dh/dx, dh/dy saturate here: a 76 degree tilt.  Steeper water
+ * reflects away from the sky almost everywhere (the fallback), and the
+ * bound keeps every product of the reflection below 2^61. */
+#define FX_SLOPE_MAX 4
+
+/*
+ * The cosine table: fx_cos_table[k] = round(cos(2 pi k / FX_COS_SIZE)
+ * * 2^14), made by tools/gen_costab.c.  Index by the top FX_COS_BITS bits
+ * of a turn32_t: cos(phase) ~ fx_cos_table[phase >> (32 - FX_COS_BITS)].
+ * Worst error, nearest entry without interpolation: half a step times the
+ * largest slope of cos, pi / FX_COS_SIZE = 1.9e-4, plus 3.1e-5 of Q14
+ * rounding.  A slope error e moves a sample by about 2 F e pixels (F the
+ * focal length), so a wave of steepness A K = 0.05 on a 1920-wide screen
+ * costs at most ~0.03 px.  Coarser tables for the accuracy report take
+ * every 2^n-th entry (fx_cos_index).
+ */
+#define FX_COS_BITS 14
+#define FX_COS_SIZE (1 << FX_COS_BITS)
+#define FX_COS_MASK (FX_COS_SIZE - 1)
+extern const q14c_t fx_cos_table[FX_COS_SIZE];
+
+/*
+ * The arctangent table, for the sphere projection's angles:
+ * fx_atan_table[k] = round(atan(k / FX_ATAN_SIZE) / 2 pi * 2^32), turns,
+ * k = 0 .. FX_ATAN_SIZE (one extra entry so that interpolation needs no
+ * test).  Linear interpolation: worst error max|atan''| h^2 / 8 = 4.8e-8
+ * rad for h = 2^-10, plus half a unit of Q0.32.
+ */
+#define FX_ATAN_BITS 10
+#define FX_ATAN_SIZE (1 << FX_ATAN_BITS)
+extern const turn32_t fx_atan_table[FX_ATAN_SIZE + 1];
+
+/*
+ * atan(r) / r as a function of s = r^2, for the equidistant (sphere)
+ * projection of a direction given by its rectilinear coordinates:
+ * rho_sphere = F_s * atan(r) = F_s * r * fx_atanr(s).  The function is
+ * smooth in s (1 - s/3 + s^2/5 ...), so a uniform table in s with linear
+ * interpolation serves: fx_atanr_table[k] = round(atan(sqrt(s)) / sqrt(s)
+ * * 2^30), s = k * FX_ATANR_RANGE / FX_ATANR_SIZE, k = 0 .. FX_ATANR_SIZE.
+ * Worst interpolation error max|g''| h^2 / 8 = 2.0e-6 (relative to g <=
+ * 1) for h = 1/64, i.e. 0.002 px at rho = 1000 px.  Directions beyond
+ * s = 64 (82.9 degrees off axis) take the slow path of render_fixed.c.
+ */
+#define FX_ATANR_BITS 12
+#define FX_ATANR_SIZE (1 << FX_ATANR_BITS)
+#define FX_ATANR_RANGE 64
+extern const q30_t fx_atanr_table[FX_ATANR_SIZE + 1];
+
+/* Index of phase p in a table of 2^bits entries, as an index into the full
+ * table (bits <= FX_COS_BITS). */
+static inline uint32_t fx_cos_index(turn32_t p, unsigned bits)
+{
+	return (p >> (32 - bits)) << (FX_COS_BITS - bits);
+}
+
+static inline int64_t fx_clamp64(int64_t x, int64_t lo, int64_t hi)
+{
+	return x < lo ? lo : x > hi ? hi : x;
+}
+
+/* A double to fixed point with 2^frac per unit, rounded, saturated to
+ * [lo, hi] (table building only; never in the frame loop). */
+int64_t fx_from_double(double x, int frac, int64_t lo, int64_t hi);
+
+/* frac(x) as a turn32_t, for x in turns of any size (table building). */
+turn32_t fx_turns(double x);
+
+#endif

@@ -1,0 +1,455 @@
+/*
+ * render_fixed.c - SCENE.md steps 2-7 in integers, from tables.c's tables.
+ *
+ * Design note.  Per water pixel, with t' the scaled line of sight (Q1.30)
+ * and 1/sigma its row's scale:
+ *
+ *   slopes   h = sum_k A_k K_k (cos a_k, sin a_k) cos(phase_k)    Q24
+ *            phase_k advances by a constant per pixel along a
+ *            rectilinear row (one add), or is t'-linear (sphere: two
+ *            64-bit products modulo 2^64); saturated to |h| <= 4.
+ *   reflect  P  = t'_x h_x + t'_y h_y,  B = P + 1/sigma,  h2 = |h|^2
+ *            s'_x = (1 + h2) t'_x - 2 B h_x
+ *            s'_y = (1 + h2) t'_y - 2 B h_y
+ *            s'_z = (1 - h2) / sigma + 2 P                          Q24
+ *            which is s = |m|^2 q - 2 (q.m) m divided by V sigma
+ *            (tables.c); bounds with |h| <= 4, |t'| <= 1: |s'| <= 105.
+ *   project  Dn = s'_y a1 - s'_z a2,  Nw = s'_y b1 + s'_z b2,
+ *            Nu = s'_y t'_x g1 + s'_x g2                            Q52
+ *            each term below 2^60.  Dn is normalised to [2^23, 2^24)
+ *            (the same shift on Nu, Nw keeps the ratios), one 64-bit
+ *            division gives 2^47 / Dn, and two products give the ratios
+ *            Nu / Dn and Nw / Dn in Q24, saturated at 256 (far off
+ *            screen).  u' = fu Nu / Dn, w' = F Nw / Dn, in Q8 pixels.
+ *   sample   i' = floor(u' + W/2), j' = floor(S/2 - w'), clamped.
+ *
+ * Error budget (measured by `make report`, docs/accuracy.md): the cosine
+ * table (fixed.h) dominates, ~2 F |A K| 2e-4 px; the ratios keep 23 bits,
+ * 1e-4 px at u' = 2000; coefficients 1e-5 px.  A sample differs from the
+ * reference only when its exact position lies within that much of a pixel
+ * edge, or the problem is ill-conditioned (grazing rays, |s_y| ~ 0).
+ */
+#include "render_fixed.h"
+
+#include <errno.h>
+#include <stdlib.h>
+
+enum { K_WATER, K_DIVE, K_ABOVE, K_FALLBACK };
+
+void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
+		       unsigned cos_bits)
+{
+	for (int k = 0; k < t->nwaves; k++)
+		fr->time[k] = scene_wave_time_phase(&t->wk[k], time);
+	fr->cos_bits = cos_bits ? cos_bits : FX_COS_BITS;
+	if (fr->cos_bits > FX_COS_BITS)
+		fr->cos_bits = FX_COS_BITS;
+}
+
+/* The ray's coefficients for one pixel (per row in rectilinear). */
+typedef struct coefs {
+	int64_t a1, b1, a2, b2, g1, g2;
+} coefs;
+
+static inline void pixel_coefs(const tables_row *row, q30_t ty, coefs *c)
+{
+	c->a1 = row->a1;
+	c->b1 = row->b1;
+	c->g1 = row->g1;
+	c->a2 = row->a2_0 - (((int64_t)row->a2_1 * ty) >> 30);
+	c->b2 = row->b2_0 - (((int64_t)row->b2_1 * ty) >> 30);
+	c->g2 = row->g2_0 - (((int64_t)row->g2_1 * ty) >> 30);
+}
+
+static inline int64_t sat_slope(int64_t h)
+{
+	return fx_clamp64(h, -FX_SLOPE_MAX * FX_ONE24, FX_SLOPE_MAX * FX_ONE24);
+}
+
+/* x << l, or +-2^31 when that would leave |x| < 2^31 (l < 64). */
+static inline int64_t shl_sat(int64_t x, int l)
+{
+	int64_t lim = (int64_t)1 << (31 - (l > 31 ? 31 : l));
+
+	if (l > 31 || x >= lim || x <= -lim)
+		return x > 0 ? ((int64_t)1 << 31) : x < 0 ? -((int64_t)1 << 31)
+							 : 0;
+	return x * ((int64_t)1 << l);
+}
+
+/*
+ * Nu / Dn and Nw / Dn in Q24 for Dn > 0, saturated to +-2^32 (256).
+ * Returns 1 if either saturated.
+ */
+static inline int ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru,
+			 int64_t *rw)
+{
+	const int64_t lim = (int64_t)1 << 31;
+	int e = 63 - __builtin_clzll((unsigned long long)dn) - 23, sat = 0;
+	int64_t inv;
+
+	if (e >= 0) {
+		dn >>= e;
+		nu >>= e;
+		nw >>= e;
+	} else {
+		dn <<= -e;
+		nu = shl_sat(nu, -e);
+		nw = shl_sat(nw, -e);
+	}
+	if (nu >= lim || nu <= -lim) {
+		nu = nu > 0 ? lim : -lim;
+		sat = 1;
+	}
+	if (nw >= lim || nw <= -lim) {
+		nw = nw > 0 ? lim : -lim;
+		sat = 1;
+	}
+	/* dn in [2^23, 2^24): inv in (2^23, 2^24], products below 2^56 */
+	inv = ((int64_t)1 << 47) / dn;
+	*ru = (nu * inv) >> 23;
+	*rw = (nw * inv) >> 23;
+	return sat;
+}
+
+static inline turn32_t atan_ratio(uint64_t n, uint64_t d)
+{
+	/* 0 <= n <= d, d > 0: atan(n / d) in turns, interpolated */
+	int64_t tq, frac;
+	uint32_t idx;
+
+	while (d >= ((uint64_t)1 << 38)) {
+		d >>= 1;
+		n >>= 1;
+	}
+	if (!d)
+		return 0;
+	tq = (int64_t)((n << 24) / d); /* Q24, <= 2^24 */
+	idx = (uint32_t)(tq >> (24 - FX_ATAN_BITS));
+	frac = tq & ((1 << (24 - FX_ATAN_BITS)) - 1);
+	if (idx >= FX_ATAN_SIZE)
+		return fx_atan_table[FX_ATAN_SIZE];
+	return fx_atan_table[idx] +
+	       (turn32_t)(((int64_t)(fx_atan_table[idx + 1] -
+				     fx_atan_table[idx]) *
+			   frac) >>
+			  (24 - FX_ATAN_BITS));
+}
+
+/* atan2(y, x) in turns for y >= 0: [0, 1/2]. */
+static turn32_t fx_atan2(uint64_t y, int64_t x)
+{
+	uint64_t ax = x < 0 ? (uint64_t)-x : (uint64_t)x;
+	turn32_t a;
+
+	if (!y && !ax)
+		return 0;
+	if (y <= ax)
+		a = atan_ratio(y, ax);
+	else
+		a = ((turn32_t)1 << 30) - atan_ratio(ax, y);
+	return x < 0 ? ((turn32_t)1 << 31) - a : a;
+}
+
+static uint64_t fx_isqrt64(uint64_t x)
+{
+	uint64_t r = 0, b = (uint64_t)1 << 62;
+
+	while (b > x)
+		b >>= 2;
+	while (b) {
+		if (x >= r + b) {
+			x -= r + b;
+			r = (r >> 1) + b;
+		} else {
+			r >>= 1;
+		}
+		b >>= 2;
+	}
+	return r;
+}
+
+static inline int64_t iabs64(int64_t x)
+{
+	return x < 0 ? -x : x;
+}
+
+/* How far x (>= 0) must shift right to be below 2^bits. */
+static inline int bits_over(int64_t x, int bits)
+{
+	int n = x ? 64 - __builtin_clzll((unsigned long long)x) : 0;
+
+	return n > bits ? n - bits : 0;
+}
+
+/*
+ * The sphere's angles for the homogeneous direction (kappa Nu, Dn, Nw),
+ * any Dn: theta = atan2(e, Dn), e = |(kappa Nu, Nw)|, rho = F theta.  The
+ * slow path: an integer square root and two divisions.
+ */
+static void sphere_slow(const tables *t, int64_t kappa, int64_t dn,
+			int64_t nu, int64_t nw, int64_t *u, int64_t *w)
+{
+	int64_t vr, rho;
+	uint64_t e;
+	turn32_t th;
+	int sh;
+
+	/* Common shifts keep the direction: first below 2^31 so that kappa
+	 * (< 2^30, Q16) can multiply Nu, then all three below 2^30 so that
+	 * the squares add without overflow. */
+	sh = bits_over(iabs64(dn) | iabs64(nu) | iabs64(nw), 31);
+	dn >>= sh;
+	nu >>= sh;
+	nw >>= sh;
+	vr = (nu * kappa) >> 16;
+	sh = bits_over(iabs64(dn) | iabs64(vr) | iabs64(nw), 30);
+	dn >>= sh;
+	vr >>= sh;
+	nw >>= sh;
+	e = fx_isqrt64((uint64_t)(vr * vr) + (uint64_t)(nw * nw));
+	if (!e) {
+		*u = *w = 0;
+		return;
+	}
+	th = fx_atan2(e, dn);
+	rho = (int64_t)(((uint64_t)th * (uint64_t)t->fturn_q8) >> 32); /* Q8 */
+	*u = rho * vr / (int64_t)e;
+	*w = rho * nw / (int64_t)e;
+}
+
+/* The sphere's fast path: the rectilinear coordinates (x, y) = (kappa Nu,
+ * Nw) / Dn and rho = F atan(r) = F r fx_atanr(r^2). */
+static inline int sphere_fast(const tables *t, int64_t kappa, int64_t ru,
+			      int64_t rw, int64_t *u, int64_t *w)
+{
+	const int64_t lim = (int64_t)8 << 24;
+	int64_t x = (ru * kappa) >> 16, s2, g, frac;
+	uint32_t idx;
+
+	if (x >= lim || x <= -lim || rw >= lim || rw <= -lim)
+		return -1;
+	s2 = (x * x + rw * rw) >> 24; /* Q24, < 128 */
+	if (s2 >= (int64_t)FX_ATANR_RANGE << 24)
+		return -1;
+	/* index = s2 / (64 / 4096) = s2_q24 >> 18 */
+	idx = (uint32_t)(s2 >> 18);
+	frac = s2 & ((1 << 18) - 1);
+	g = fx_atanr_table[idx] +
+	    (((int64_t)(fx_atanr_table[idx + 1] - fx_atanr_table[idx]) * frac) >>
+	     18);
+	/* F_sphere = fturn / 2 pi; fturn_q8 carries it: u = F x g */
+	*u = (((x * g) >> 30) * (t->f_q8)) >> 24;
+	*w = (((rw * g) >> 30) * (t->f_q8)) >> 24;
+	return 0;
+}
+
+/*
+ * Steps 5-7 for the scaled ray s' from a pixel with line of sight t' (in
+ * column i): the gather index, and the kind.
+ */
+static inline uint32_t project(const tables *t, const tables_row *row,
+			       const coefs *c, int i, q30_t tx, int64_t sx,
+			       int64_t sy, int64_t sz, int *kind,
+			       rfixed_stats *st)
+{
+	int64_t dn, nu, nw, ru, rw, u, w, ii, jj;
+
+	*kind = K_WATER;
+	if (sz < 0) {
+		sz = 0;
+		*kind = K_DIVE;
+	}
+	dn = sy * c->a1 - sz * c->a2;
+	nw = sy * c->b1 + sz * c->b2;
+	nu = ((sy * tx) >> 30) * c->g1 + sx * c->g2;
+	if (t->projection == SCENE_RECTILINEAR) {
+		if (dn <= 0) {
+			*kind = K_ABOVE;
+			return (uint32_t)i; /* row 0, own column */
+		}
+		if (ratios(dn, nu, nw, &ru, &rw))
+			st->clamped++;
+		u = (ru * row->fu) >> 24;
+		w = (rw * t->f_q8) >> 24;
+	} else if (dn <= 0 || ratios(dn, nu, nw, &ru, &rw) ||
+		   sphere_fast(t, row->kappa, ru, rw, &u, &w) < 0) {
+		st->slow++;
+		sphere_slow(t, row->kappa, dn, nu, nw, &u, &w);
+	}
+	ii = (u + (int64_t)t->W * 128) >> 8;
+	ii = fx_clamp64(ii, 0, t->W - 1);
+	jj = ((int64_t)t->S * 128 - w) >> 8;
+	if (jj < 0 || jj >= t->first_row[ii]) {
+		st->clamped++;
+		jj = fx_clamp64(jj, 0, t->first_row[ii] - 1);
+	}
+	return (uint32_t)(jj * t->W + ii);
+}
+
+/* Steps 3-7 for slopes (hx, hy); the flat-water fallback for s_y <= 0. */
+static inline uint32_t pixel(const tables *t, const tables_row *row,
+			     const coefs *c, int i, q30_t tx, q30_t ty,
+			     int64_t hx, int64_t hy, int *kind,
+			     rfixed_stats *st)
+{
+	int64_t is24 = row->inv_sigma >> 6;
+	int64_t h2 = (hx * hx + hy * hy) >> 24;
+	int64_t P = ((int64_t)tx * hx + (int64_t)ty * hy) >> 30;
+	int64_t B = P + is24, M2 = FX_ONE24 + h2;
+	int64_t sx = ((M2 * tx) >> 30) - 2 * ((B * hx) >> 24);
+	int64_t sy = ((M2 * ty) >> 30) - 2 * ((B * hy) >> 24);
+	int64_t sz = (((FX_ONE24 - h2) * row->inv_sigma) >> 30) + 2 * P;
+	uint32_t idx;
+
+	if (sy > 0)
+		return project(t, row, c, i, tx, sx, sy, sz, kind, st);
+	st->fallback++;
+	if (ty <= 0) {
+		/* flat water reflects away from the sky too: top row */
+		*kind = K_FALLBACK;
+		return (uint32_t)i;
+	}
+	idx = project(t, row, c, i, tx, (int64_t)tx >> 6, (int64_t)ty >> 6,
+		      is24, kind, st);
+	*kind = K_FALLBACK;
+	return idx;
+}
+
+static inline void count(rfixed_stats *st, int kind)
+{
+	st->dive += kind == K_DIVE;
+	st->above += kind == K_ABOVE;
+}
+
+/* Slopes of all waves at phases ph (advanced by the caller). */
+static inline void slopes(const tables *t, const turn32_t *ph, unsigned bits,
+			  int64_t *hx, int64_t *hy)
+{
+	int64_t ax = 0, ay = 0;
+
+	for (int k = 0; k < t->nwaves; k++) {
+		int64_t cv = fx_cos_table[fx_cos_index(ph[k], bits)];
+
+		ax += t->akc[k] * cv;
+		ay += t->aks[k] * cv;
+	}
+	*hx = sat_slope(ax >> 14);
+	*hy = sat_slope(ay >> 14);
+}
+
+/* Schlick's reflectance in Q8 for the angle between -q and n. */
+static uint16_t fresnel(q30_t tx, q30_t ty, q30_t inv_sigma, int64_t hx,
+			int64_t hy)
+{
+	int64_t is24 = inv_sigma >> 6;
+	int64_t B = (((int64_t)tx * hx + (int64_t)ty * hy) >> 30) + is24;
+	int64_t M2 = FX_ONE24 + ((hx * hx + hy * hy) >> 24);
+	int64_t tt = (((int64_t)tx * tx) >> 30) + (((int64_t)ty * ty) >> 30) +
+		     (((int64_t)inv_sigma * inv_sigma) >> 30); /* Q30 */
+	int64_t den = (tt * M2) >> 30, c2, x, x2, r;
+
+	if (B <= 0 || den <= 0)
+		return 256;
+	c2 = ((B * B) / den) >> 8; /* cos^2, Q16 */
+	if (c2 > 65536)
+		c2 = 65536;
+	/* cos = sqrt(c2): isqrt of a Q32 value gives Q16 */
+	x = 65536 - (int64_t)fx_isqrt64((uint64_t)c2 << 16); /* 1 - cos, Q16 */
+	x2 = (x * x) >> 16;
+	r = (((x2 * x2) >> 16) * x) >> 16; /* (1 - cos)^5, Q16 */
+	/* R0 = 0.02 = 1311 / 65536 */
+	r = 1311 + ((r * (65536 - 1311)) >> 16);
+	return (uint16_t)((r + 128) >> 8);
+}
+
+void rfixed_row(const tables *t, const rfixed_frame *fr,
+		const tables_row *row, uint32_t *idx, uint16_t *refl,
+		rfixed_stats *st)
+{
+	turn32_t ph[SCENE_MAX_WAVES];
+	unsigned bits = fr->cos_bits;
+	int n = row->last - row->first, kind;
+	coefs c;
+
+	if (t->projection == SCENE_RECTILINEAR) {
+		int64_t tx = row->tx0 + (int64_t)row->first * row->dtx;
+
+		pixel_coefs(row, row->ty, &c);
+		for (int k = 0; k < t->nwaves; k++)
+			ph[k] = row->ph0[k] - fr->time[k] +
+				row->dph[k] * (turn32_t)row->first;
+		for (int x = 0; x < n; x++, tx += row->dtx) {
+			int64_t hx = 0, hy = 0;
+			q30_t txq = (q30_t)(tx >> 16);
+
+			if (t->nwaves) {
+				slopes(t, ph, bits, &hx, &hy);
+				for (int k = 0; k < t->nwaves; k++)
+					ph[k] += row->dph[k];
+			}
+			idx[x] = pixel(t, row, &c, row->first + x, txq, row->ty,
+				       hx, hy, &kind, st);
+			count(st, kind);
+			if (refl)
+				refl[x] = fresnel(txq, row->ty, row->inv_sigma, hx,
+						  hy);
+		}
+		st->water += (uint64_t)n;
+		st->normals += t->nwaves ? (uint64_t)n : 0;
+		return;
+	}
+	for (int x = 0; x < n; x++) {
+		const tables_pix *px = &t->pix[row->pix + (size_t)x];
+		int64_t hx = 0, hy = 0;
+
+		if (px->tx == TABLES_NOT_WATER) {
+			idx[x] = RFIXED_SKY;
+			continue;
+		}
+		pixel_coefs(row, px->ty, &c);
+		if (t->nwaves) {
+			for (int k = 0; k < t->nwaves; k++)
+				ph[k] = row->ph0[k] - fr->time[k] +
+					(turn32_t)((row->phx[k] *
+							    (uint64_t)(int64_t)px->tx +
+						    row->phy[k] *
+							    (uint64_t)(int64_t)px->ty) >>
+						   30);
+			slopes(t, ph, bits, &hx, &hy);
+			st->normals++;
+		}
+		idx[x] = pixel(t, row, &c, row->first + x, px->tx, px->ty, hx, hy,
+			       &kind, st);
+		count(st, kind);
+		if (refl)
+			refl[x] = fresnel(px->tx, px->ty, row->inv_sigma, hx, hy);
+		st->water++;
+	}
+}
+
+int rfixed_build_calm(tables *t)
+{
+	tables calm = *t;
+	rfixed_frame fr = { { 0 }, FX_COS_BITS };
+	rfixed_stats st = { 0 };
+	size_t n = 0;
+
+	for (int r = 0; r < t->nrows; r++)
+		n += (size_t)(t->rows[r].last - t->rows[r].first);
+	free(t->calm);
+	t->calm = malloc((n ? n : 1) * sizeof(*t->calm));
+	if (!t->calm) {
+		errno = ENOMEM;
+		return -1;
+	}
+	calm.nwaves = 0;
+	n = 0;
+	for (int r = 0; r < t->nrows; r++) {
+		rfixed_row(&calm, &fr, &t->rows[r], t->calm + n, NULL, &st);
+		n += (size_t)(t->rows[r].last - t->rows[r].first);
+	}
+	t->ncalm = n;
+	t->bytes += n * sizeof(*t->calm);
+	return 0;
+}

@@ -1,0 +1,51 @@
+/*
+ * render_fixed.h - the fixed-point renderer: integers only per frame.
+ *
+ * Per water pixel: the wave slopes from the cosine table, the reflected
+ * ray, and the sky point's screen position by one 64-bit division (see
+ * render_fixed.c).  The output of a row is a list of gather indices into
+ * the saved sky (j' W + i'), which gather.c turns into pixels.
+ */
+#ifndef RENDER_FIXED_H
+#define RENDER_FIXED_H
+
+#include <stdint.h>
+
+#include "fixed.h"
+#include "tables.h"
+
+/* What happened to the pixels, counted (SCENE.md's cases). */
+typedef struct rfixed_stats {
+	uint64_t water;    /* pixels computed */
+	uint64_t fallback; /* s_y <= 0: the flat-water sample */
+	uint64_t dive;     /* a_z < 0: on the shore line */
+	uint64_t above;    /* v.f <= 0: top row of its own column */
+	uint64_t clamped;  /* sample position outside the saved sky */
+	uint64_t slow;     /* sphere, > 82.9 degrees off axis: atan2 path */
+	uint64_t normals;  /* pixels whose normal was computed */
+} rfixed_stats;
+
+/* One frame's time: each wave's omega t, in turns. */
+typedef struct rfixed_frame {
+	turn32_t time[SCENE_MAX_WAVES];
+	unsigned cos_bits; /* table entries used: 2^cos_bits */
+} rfixed_frame;
+
+void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
+		       unsigned cos_bits);
+
+/*
+ * Gather indices for pixels [row->first, row->last) of one water row into
+ * idx (RFIXED_SKY for a sky pixel inside that span).  If refl is not NULL
+ * it receives each pixel's Fresnel reflectance in Q8 (0 .. 256).
+ */
+#define RFIXED_SKY UINT32_MAX
+void rfixed_row(const tables *t, const rfixed_frame *fr,
+		const tables_row *row, uint32_t *idx, uint16_t *refl,
+		rfixed_stats *st);
+
+/* Fills t->calm with the flat-water gather of every water pixel (for a
+ * calm scene, the whole frame).  -1 with errno ENOMEM. */
+int rfixed_build_calm(tables *t);
+
+#endif

@@ -1,0 +1,104 @@
+/*
+ * tables.h - everything the fixed-point and float renderers need that
+ * depends on the viewpoint, the projection and the screen, but not on time.
+ *
+ * Built once per viewpoint by tables_build() (double precision, libm
+ * allowed), read by the frame loop (integers only).  The design note at the
+ * top of tables.c derives every coefficient; render_fixed.c explains the
+ * per-pixel arithmetic that consumes them.
+ *
+ * Memory, all tables together, for a W x S screen with N water pixels:
+ *   rectilinear: sizeof(tables_row) per water row (~0.5 KB) + 2 bytes per
+ *     column: 0.6 MB at 1920x1080, 0.6 bytes per water pixel.
+ *   sphere: the same plus 8 bytes per water pixel (its line of sight, which
+ *     is not linear along a row): 8.6 bytes per water pixel.
+ *   calm water (either projection) adds the 4-byte gather index of every
+ *     water pixel: the frame is one precomputed gather.
+ * The fixed cosine and arctangent tables (fixed.h) are shared and constant:
+ * 32 KB + 4 KB + 16 KB.
+ */
+#ifndef TABLES_H
+#define TABLES_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fixed.h"
+#include "scene.h"
+
+/*
+ * One water row.  Units: the line of sight t = q / V = d / -d_z (so
+ * t_z = -1) is stored scaled by the row's sigma = max(|t_x|, |t_y|, 1) over
+ * the row: t' = t / sigma, |t'| <= 1.  Coefficients are the design note's
+ * quotients by the row's lambda (m^2) and lambda_u (m), all in [-1, 1].
+ */
+typedef struct tables_row {
+	int j;            /* screen row */
+	int first, last;  /* pixels [first, last) may be water */
+	size_t pix;       /* sphere: index of pixel `first` in tables.pix */
+	q30_t ty;         /* rectilinear: t'_y, the same for the whole row */
+	int64_t tx0, dtx; /* rectilinear: t'_x(i) = (tx0 + i dtx) >> 16 */
+	q30_t inv_sigma;  /* 1 / sigma */
+	q28_t a1, b1;     /* (H D + V^2) / lambda, V Y / lambda */
+	q28_t a2_0, a2_1; /* V dY / lambda = a2_0 - a2_1 t'_y */
+	q28_t b2_0, b2_1; /* H dY / lambda = b2_0 - b2_1 t'_y */
+	q28_t g1;         /* V sigma / lambda_u */
+	q28_t g2_0, g2_1; /* dY / lambda_u = g2_0 - g2_1 t'_y */
+	q8w_t fu;         /* rectilinear: u' = fu * Nu / Dn, F L lambda_u / lambda */
+	int64_t kappa;    /* sphere: x = kappa Nu / Dn, L lambda_u / lambda, Q16 */
+	/* Waves: the spatial part of each wave's phase, in turns.
+	 * rectilinear: phase(i) = ph0 + i dph; sphere: phase = ph0 +
+	 * ((phx t'_x + phy t'_y) >> 30), products modulo 2^64. */
+	turn32_t ph0[SCENE_MAX_WAVES];
+	turn32_t dph[SCENE_MAX_WAVES];
+	uint64_t phx[SCENE_MAX_WAVES], phy[SCENE_MAX_WAVES];
+	/* Largest sample displacement, in pixels, that waves of the scene
+	 * can cause anywhere in this row (an upper bound; see tables.c). */
+	float wave_reach;
+} tables_row;
+
+/* Sphere: one water pixel's line of sight; tx = TABLES_NOT_WATER marks a
+ * sky pixel inside [first, last). */
+typedef struct tables_pix {
+	q30_t tx, ty;
+} tables_pix;
+#define TABLES_NOT_WATER INT32_MIN
+
+typedef struct tables {
+	int W, S;
+	scene_projection projection;
+	int shore_row;       /* R of the centre column */
+	int sky_rows;        /* rows 0 .. sky_rows-1 may be sampled */
+	int16_t *first_row;  /* R(i) per column, clamped to >= 1 */
+	q8w_t f_q8;          /* F, Q8: w' = F Nw / Dn (rectilinear) */
+	q8w_t fturn_q8;      /* sphere: F * 2 pi, pixels per turn, Q8 */
+	int nrows;
+	tables_row *rows;
+	tables_pix *pix;     /* sphere only */
+	size_t npix;
+	/* Waves: slope coefficients A K cos a and A K sin a, Q24, saturated
+	 * to +-FX_SLOPE_MAX; the time part of the phase comes per frame. */
+	int nwaves;
+	q24_t akc[SCENE_MAX_WAVES], aks[SCENE_MAX_WAVES];
+	scene_wave_k wk[SCENE_MAX_WAVES];
+	double max_slope;    /* sum of A K: no slope exceeds it */
+	/* Calm water: the gather index (j' W + i') of every water pixel, in
+	 * row order, and nothing else is needed per frame. */
+	uint32_t *calm;
+	size_t ncalm;
+	size_t nwater;
+	/* How many pixels the flat-water sample puts on a clamp. */
+	size_t bytes; /* memory of everything above */
+} tables;
+
+/* The accuracy knobs of the report: cos table entries (2^cos_bits, at most
+ * FX_COS_BITS). */
+typedef struct tables_opts {
+	unsigned cos_bits;
+} tables_opts;
+
+/* NULL with errno (ENOMEM). */
+tables *tables_build(const scene *sc, const scene_geom *g);
+void tables_free(tables *t);
+
+#endif

@@ -17,7 +17,7 @@ WARN = -Wall -Wextra -Werror -Wshadow -Wundef -Wwrite-strings \
        -Wmissing-prototypes -Wstrict-prototypes -Wold-style-definition \
        -Wdouble-promotion -Wpointer-arith -Wcast-qual -Wvla -Wformat=2 \
        -Wnull-dereference -Wimplicit-fallthrough
-STD = -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE
+STD = -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -fno-math-errno
 OPT ?= -O2 -g
 CFLAGS_ALL = $(STD) $(WARN) $(OPT) $(CFLAGS) -Isrc -MMD -MP
 LIBS = -lpng -lz -lgpiod -lm -lpthread

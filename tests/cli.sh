@@ -112,12 +112,15 @@ renders() {
 	before=$(snapshot)
 	run --image "$sky" --out "$out" "$@"
 	after=$(snapshot)
-	[ "$rc" -eq 0 ] || because "exit $rc: $(first_err)"
+	[ "$rc" -eq 0 ] || because "exit $rc"
 	[ -s "$log/stderr" ] && because "stderr: $(first_err)"
 	[ -s "$log/stdout" ] && because "wrote to stdout"
 	want=$(printf '%s\n%s\n' "$before" ./out/result.png | LC_ALL=C sort)
-	[ "$after" = "$want" ] ||
-		because "files: $(echo "$after" | grep -vxF "$before" | tr '\n' ' ')"
+	if [ ! -f "$out" ]; then
+		because "no output file"
+	elif [ "$after" != "$want" ]; then
+		because "also left: $(echo "$after" | grep -vxF "$want" | tr '\n' ' ')"
+	fi
 	if [ -f "$out" ]; then
 		case $mode in
 		565) msg=$(png sky "$sky" "$out" "$sky_rows" 565 2>&1) ;;
@@ -160,6 +163,12 @@ mkdir "$W/dir.png"
 printf '# calm\nwaves = none\n' >"$W/calm.scene"
 printf 'fov = 30\nwaves = none\n' >"$W/fov30.scene"
 printf 'wave = 0.05,2,90\nwave = 0.01,0.5,20\n' >"$W/waves.scene"
+printf 'wave = 0.01,1.7,80\n' >"$W/onewave.scene"
+i=0
+while [ $i -lt 8 ]; do # SCENE_MAX_WAVES, all from the file
+	echo "wave = 0.00$i,1.$i,$((i * 20))"
+	i=$((i + 1))
+done >"$W/eightwaves.scene"
 printf '# ok\nfov = 60\n\nthis is not a setting\n' >"$W/badline.scene"
 printf 'height = 2\nfov = 500\n' >"$W/badvalue.scene"
 printf 'image = data/sky.png\n' >"$W/badkey.scene"
@@ -250,12 +259,15 @@ renders fov30-cli       exact --waves none --fov 30
 renders fov45-override  exact --scene "$W/fov30.scene" --fov 45
 renders wave-cli        exact --wave 0.01,1.7,80
 renders wave-override   exact --scene "$W/waves.scene" --wave 0.01,1.7,80
+renders wave-file       exact --scene "$W/onewave.scene"
+renders eight-waves     exact --scene "$W/eightwaves.scene"
 
 identical "default render is deterministic"          default fmt-xrgb8888
 identical "scene file waves=none == --waves none"     calm-file calm-cli
 identical "--fov after --scene overrides the file"    fov45-override fov45-cli
 differs   "... and --fov really changes the picture"  fov30-cli fov45-cli
 identical "--wave replaces the scene file's waves"    wave-override wave-cli
+identical "a file's wave lines replace the defaults"  wave-file wave-cli
 differs   "--waves none differs from the default"     calm-cli default
 differs   "--time moves the waves"                    time default
 differs   "--projection sphere differs"               sphere default

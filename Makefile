@@ -88,7 +88,11 @@ check: deps
 	$(MAKE) qemu
 	@echo "all test groups passed"
 
+$(B)/reflect-bench: tools/bench.c $(OBJ)
+	$(CC) $(CFLAGS_ALL) tools/bench.c $(OBJ) -o $@ $(LIBS)
+
 bench: $(B)/reflect-bench
+	$(B)/reflect-bench
 report: $(B)/reflect-bench
 	sh tools/report.sh $(B)
 

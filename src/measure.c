@@ -43,7 +43,7 @@ int measure_compare(opt_renderer engine, const scene *sc, int W, int S,
 	render *rd = NULL;
 	reference *ref = NULL;
 	int32_t *map = NULL;
-	double *errs = NULL;
+	double *errs = NULL, *cond = NULL;
 	size_t n = 0, k = 0;
 	int rc = -1;
 
@@ -55,7 +55,8 @@ int measure_compare(opt_renderer engine, const scene *sc, int W, int S,
 	ref = reference_new(sc, &g);
 	map = malloc((size_t)W * (size_t)S * sizeof(*map));
 	errs = malloc((size_t)W * (size_t)S * sizeof(*errs));
-	if (!screen || !ref || !map || !errs) {
+	cond = malloc((size_t)W * (size_t)S * sizeof(*cond));
+	if (!screen || !ref || !map || !errs || !cond) {
 		snprintf(err, errlen, "out of memory");
 		goto free_all;
 	}
@@ -89,6 +90,7 @@ int measure_compare(opt_renderer engine, const scene *sc, int W, int S,
 				out->excluded++;
 				continue;
 			}
+			cond[n] = reference_conditioning(ref, i, j);
 			errs[n++] = e;
 		}
 	qsort(errs, n, sizeof(*errs), cmp_double);
@@ -98,6 +100,8 @@ int measure_compare(opt_renderer engine, const scene *sc, int W, int S,
 		out->mean /= (double)n;
 		out->p99 = errs[(size_t)((double)(n - 1) * 0.99)];
 		out->max = errs[n - 1];
+		qsort(cond, n, sizeof(*cond), cmp_double);
+		out->cond_p99 = cond[(size_t)((double)(n - 1) * 0.99)];
 	}
 	rc = 0;
 free_all:
@@ -106,5 +110,6 @@ free_all:
 	memfb_free(screen);
 	free(map);
 	free(errs);
+	free(cond);
 	return rc;
 }

@@ -37,7 +37,8 @@ static const char help_text[] =
 	"  --wave A,L,DIR[,PH]   a wave: amplitude m, wavelength m, direction\n"
 	"                        and phase in degrees (repeat for more; the\n"
 	"                        first replaces the default waves)\n"
-	"  --waves none          calm water\n"
+	"  --waves none          calm water (no waves at all)\n"
+	"  --preset NAME         calm (default), breeze or choppy waves\n"
 	"  --time T              the moment to render, s (default 0)\n"
 	"  --reflectance R       0 .. 1, fresnel, or none (default none: the\n"
 	"                        water shows the sky's own colour)\n"
@@ -60,7 +61,7 @@ static const char *const prog_keys[] = { "image", "out", "format",
 /* Scene keys (scene_set knows them). */
 static const char *const scene_keys[] = {
 	"distance", "height", "fov", "projection", "shore", "sky-distance",
-	"wave", "waves", "time", "reflectance", "water-colour", "water-color"
+	"wave", "waves", "preset", "time", "reflectance", "water-colour", "water-color"
 };
 
 static int in_list(const char *key, const char *const *list, size_t n)

@@ -215,6 +215,41 @@ reference_kind reference_sample_at(const reference *ref, int i, int j,
 	return kind;
 }
 
+double reference_conditioning(const reference *ref, int i, int j)
+{
+	const scene_geom *g = &ref->g;
+	double u = i + 0.5 - g->W / 2.0, w = g->S / 2.0 - (j + 0.5);
+	double r[3], q[3], n[3] = { 0, 0, 1 }, su, sw, hx, hy, worst = 0;
+	const double step = 1e-6;
+
+	if (!scene_water_point(g, u, w, r))
+		return 0;
+	q[0] = r[0];
+	q[1] = r[1] + g->H;
+	q[2] = -g->V;
+	if (ref->nwaves)
+		normal_at(ref, r[0], r[1], n);
+	if (reflect_ray(ref, r, q, n, &su, &sw) != REF_WATER)
+		return 0;
+	hx = -n[0] / n[2];
+	hy = -n[1] / n[2];
+	for (int axis = 0; axis < 2; axis++) {
+		double px = hx + (axis == 0 ? step : 0);
+		double py = hy + (axis == 1 ? step : 0);
+		double len = sqrt(px * px + py * py + 1), m[3], u2, w2, d;
+
+		m[0] = -px / len;
+		m[1] = -py / len;
+		m[2] = 1 / len;
+		if (reflect_ray(ref, r, q, m, &u2, &w2) != REF_WATER)
+			return 0;
+		d = hypot(u2 - su, w2 - sw) / step * 1e-3;
+		if (d > worst)
+			worst = d;
+	}
+	return worst;
+}
+
 static canvas_rgb blend(canvas_rgb sky, canvas_rgb water, double R)
 {
 	canvas_rgb out = 0;

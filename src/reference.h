@@ -45,6 +45,14 @@ reference_kind reference_sample_at(const reference *ref, int i, int j,
 				   reference_sample *out);
 
 /*
+ * Conditioning of pixel (i, j): how many pixels its sample position moves
+ * when a slope changes by 1e-3 (the larger of d/dh_x and d/dh_y, by finite
+ * differences).  0 for sky and for pixels whose perturbed rays leave the
+ * ordinary case.
+ */
+double reference_conditioning(const reference *ref, int i, int j);
+
+/*
  * Writes every water pixel of `out` from `sky`, a copy of the screen taken
  * before anything was written (same size and format; only its rows
  * 0 .. reference_sky_rows()-1 are read).  Sky pixels of `out` are not

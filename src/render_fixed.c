@@ -81,7 +81,7 @@ static inline int64_t shl_sat(int64_t x, int l)
  * Nu / Dn and Nw / Dn in Q24 for Dn > 0, saturated to +-2^32 (256).
  * Returns 1 if either saturated.
  */
-static inline int ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru,
+static inline __attribute__((always_inline)) int ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru,
 			 int64_t *rw)
 {
 	const int64_t lim = (int64_t)1 << 31;
@@ -248,7 +248,7 @@ static inline int sphere_fast(const tables *t, int64_t kappa, int64_t ru,
  * Steps 5-7 for the scaled ray s' from a pixel with line of sight t' (in
  * column i): the gather index, and the kind.
  */
-static inline uint32_t project(const tables *t, const tables_row *row,
+static inline __attribute__((always_inline)) uint32_t project(const tables *t, const tables_row *row,
 			       const coefs *c, int i, q30_t tx, int64_t sx,
 			       int64_t sy, int64_t sz, int *kind,
 			       rfixed_stats *st)
@@ -288,7 +288,7 @@ static inline uint32_t project(const tables *t, const tables_row *row,
 }
 
 /* Steps 3-7 for slopes (hx, hy); the flat-water fallback for s_y <= 0. */
-static inline uint32_t pixel(const tables *t, const tables_row *row,
+static inline __attribute__((always_inline)) uint32_t pixel(const tables *t, const tables_row *row,
 			     const coefs *c, int i, q30_t tx, q30_t ty,
 			     int64_t hx, int64_t hy, int *kind,
 			     rfixed_stats *st)

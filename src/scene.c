@@ -30,25 +30,62 @@ static int fail(char *err, size_t errlen, const char *fmt, ...)
 	return -1;
 }
 
+/*
+ * Wave presets: a few directions and wavelengths so that the pattern does
+ * not look ruled, with slopes (A K) that grow by about 3x from one preset to
+ * the next.  On a calm day the far shore's mirror image stays whole and
+ * only trembles; in a breeze it breaks up near the shore; choppy water
+ * scatters the sky.
+ */
+typedef struct preset {
+	const char *name;
+	int n;
+	scene_wave w[4];
+} preset;
+
+static const preset presets[] = {
+	{ "calm", 4,
+	  { { 0.0008, 1.90, 82, 0 },
+	    { 0.0004, 0.85, 118, 40 },
+	    { 0.00015, 0.37, 58, 200 },
+	    { 0.00006, 0.15, 100, 90 } } },
+	{ "breeze", 4,
+	  { { 0.0030, 2.10, 80, 0 },
+	    { 0.0016, 1.10, 112, 40 },
+	    { 0.0006, 0.50, 60, 200 },
+	    { 0.00025, 0.21, 95, 120 } } },
+	{ "choppy", 4,
+	  { { 0.012, 3.00, 75, 0 },
+	    { 0.006, 1.40, 105, 40 },
+	    { 0.0025, 0.60, 55, 200 },
+	    { 0.0010, 0.25, 90, 120 } } },
+};
+
+static const preset *find_preset(const char *name)
+{
+	for (size_t k = 0; k < sizeof(presets) / sizeof(presets[0]); k++)
+		if (!strcmp(presets[k].name, name))
+			return &presets[k];
+	return NULL;
+}
+
+static void apply_preset(scene *sc, const preset *p)
+{
+	sc->nwaves = p->n;
+	memcpy(sc->waves, p->w, (size_t)p->n * sizeof(p->w[0]));
+}
+
 void scene_defaults(scene *sc)
 {
 	/* Eye 1.6 m above the water, aimed at a point 30 m ahead: a person
-	 * on a bank.  The waves are a calm day's: slopes of a few percent,
-	 * from three directions so that the pattern does not look ruled. */
-	static const scene_wave calm_day[] = {
-		{ 0.010, 1.70, 80.0, 0.0 },
-		{ 0.006, 0.90, 115.0, 40.0 },
-		{ 0.0025, 0.41, 55.0, 200.0 },
-	};
-
+	 * on a bank, on a calm day. */
 	memset(sc, 0, sizeof(*sc));
 	sc->H = 30.0;
 	sc->V = 1.6;
 	sc->fov_deg = 60.0;
 	sc->projection = SCENE_RECTILINEAR;
 	sc->shore_mode = SCENE_SHORE_DEFAULT;
-	sc->nwaves = (int)(sizeof(calm_day) / sizeof(calm_day[0]));
-	memcpy(sc->waves, calm_day, sizeof(calm_day));
+	apply_preset(sc, &presets[0]);
 	sc->refl = SCENE_REFL_NONE;
 	sc->reflectance = 1.0;
 	sc->water_colour = 0x10303a;
@@ -242,6 +279,16 @@ int scene_set(scene *sc, const char *key, const char *value, char *err,
 			return fail(err, errlen, "too many waves (at most %d)",
 				    SCENE_MAX_WAVES);
 		sc->waves[sc->nwaves++] = w;
+		return 0;
+	}
+	if (!strcmp(key, "preset")) {
+		const preset *p = find_preset(value);
+
+		if (!p)
+			return fail(err, errlen,
+				    "bad preset '%s': want calm, breeze or choppy",
+				    value);
+		apply_preset(sc, p);
 		return 0;
 	}
 	if (!strcmp(key, "waves")) {

@@ -1,0 +1,290 @@
+/*
+ * bench.c - reflect-bench: error against run time, for docs/accuracy.md.
+ *
+ * For each named scene and each renderer/setting: the sample error against
+ * the reference (measure.c), the median time per frame, and, measured in
+ * the same run on the same buffers, a plain memcpy of the water region and
+ * a plain gather of the same pixels through a precomputed index, so that
+ * the figures are ratios that hold on any machine.  Table build time per
+ * viewpoint is printed against a 60 Hz frame budget.
+ *
+ *   reflect-bench [--quick] [--data FILE]
+ *
+ * Markdown on stdout; with --data, one line per measurement for gnuplot.
+ * --quick uses small screens and few repeats (a smoke test for CI).
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "measure.h"
+#include "memfb.h"
+#include "render.h"
+#include "scene.h"
+
+typedef struct bscene {
+	const char *name;
+	const char *kv[8];
+	int W, S;
+	const char *format;
+} bscene;
+
+static const bscene scenes[] = {
+	{ "calm", { "waves=none", NULL }, 800, 480, "xrgb8888" },
+	{ "gentle", { "preset=breeze", NULL }, 800, 480, "xrgb8888" },
+	{ "steep", { "waves=none", "wave=0.08,1.0,80", "wave=0.04,0.5,130",
+		     "wave=0.02,0.3,40", NULL },
+	  800, 480, "xrgb8888" },
+	{ "grazing", { "preset=breeze", "height=0.3", "distance=200", NULL }, 800,
+	  480, "xrgb8888" },
+	{ "far-shore", { "preset=breeze", "height=2", "sky-distance=20000",
+			 NULL },
+	  800, 480, "xrgb8888" },
+	{ "sphere", { "preset=breeze", "projection=sphere", "fov=120", NULL },
+	  800, 480, "xrgb8888" },
+	{ "480x320-rgb565", { "preset=breeze", NULL }, 480, 320, "rgb565" },
+	{ "800x480", { "preset=breeze", NULL }, 800, 480, "xrgb8888" },
+	{ "1920x1080", { "preset=breeze", NULL }, 1920, 1080, "xrgb8888" },
+	{ "1920x1080-calm", { "waves=none", NULL }, 1920, 1080, "xrgb8888" },
+	{ "3840x2160", { "preset=breeze", NULL }, 3840, 2160, "xrgb8888" },
+};
+
+typedef struct setting {
+	const char *name;
+	opt_renderer engine;
+	unsigned cos_bits;
+} setting;
+
+static const setting settings[] = {
+	{ "reference", OPT_RENDER_REFERENCE, 0 },
+	{ "fixed", OPT_RENDER_FIXED, 14 },
+	{ "fixed-cos12", OPT_RENDER_FIXED, 12 },
+	{ "fixed-cos10", OPT_RENDER_FIXED, 10 },
+	{ "fixed-cos8", OPT_RENDER_FIXED, 8 },
+	{ "float", OPT_RENDER_FLOAT, 0 },
+};
+
+static double now_s(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return x < y ? -1 : x > y;
+}
+
+static double median(double *v, int n)
+{
+	qsort(v, (size_t)n, sizeof(*v), cmp_double);
+	return v[n / 2];
+}
+
+/* Repeats until `budget` seconds or `maxn` runs (at least 3). */
+#define TIME_MEDIAN(result, budget, maxn, body)                               \
+	do {                                                                  \
+		double t_[64], start_ = now_s();                              \
+		int n_ = 0;                                                   \
+		while (n_ < 3 || (n_ < (maxn) && now_s() - start_ < (budget))) { \
+			double t0_ = now_s();                                 \
+			body;                                                 \
+			t_[n_++] = now_s() - t0_;                             \
+		}                                                             \
+		(result) = median(t_, n_);                                    \
+	} while (0)
+
+static void fill_sky(canvas *c)
+{
+	for (int j = 0; j < c->height; j++)
+		for (int i = 0; i < c->width; i++)
+			canvas_put(c, i, j,
+				   ((canvas_rgb)(i * 255 / c->width) << 16) |
+					   ((canvas_rgb)(j * 255 / c->height) << 8) |
+					   0x80);
+}
+
+static volatile uint32_t sink;
+
+int main(int argc, char **argv)
+{
+	int quick = 0;
+	const char *data_path = NULL, *only = NULL, *only_setting = NULL;
+	FILE *data = NULL;
+	char err[512];
+
+	for (int a = 1; a < argc; a++) {
+		if (!strcmp(argv[a], "--quick"))
+			quick = 1;
+		else if (!strcmp(argv[a], "--data") && a + 1 < argc)
+			data_path = argv[++a];
+		else if (!strcmp(argv[a], "--scene") && a + 1 < argc)
+			only = argv[++a];
+		else if (!strcmp(argv[a], "--renderer") && a + 1 < argc)
+			only_setting = argv[++a];
+		else {
+			fprintf(stderr, "usage: reflect-bench [--quick] [--data FILE] [--scene NAME] [--renderer NAME]\n");
+			return 2;
+		}
+	}
+	if (data_path && !(data = fopen(data_path, "w"))) {
+		perror(data_path);
+		return 1;
+	}
+	if (data)
+		fprintf(data, "# scene setting mean_px p99_px max_px frame_ms "
+			      "x_memcpy x_gather\n");
+
+	printf("| scene | renderer | mean px | p99 px | max px | within 1 px | "
+	       "differ | excl. | cond. p99 | frame ms | x memcpy | x gather | "
+	       "x reference | build ms |\n");
+	printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+	for (size_t s = 0; s < sizeof(scenes) / sizeof(scenes[0]); s++) {
+		const bscene *bs = &scenes[s];
+		int W = quick ? bs->W / 8 : bs->W, S = quick ? bs->S / 8 : bs->S;
+		canvas_format fmt;
+		scene sc;
+		scene_geom g;
+		memfb *screen, *copy;
+		uint32_t *gidx;
+		size_t nwater = 0, water_bytes;
+		double t_memcpy, t_gather, t_ref = 0;
+		int R;
+
+		if (only && strcmp(only, bs->name))
+			continue;
+		scene_defaults(&sc);
+		for (int k = 0; bs->kv[k]; k++) {
+			char key[64];
+			const char *eq = strchr(bs->kv[k], '=');
+
+			snprintf(key, sizeof(key), "%.*s", (int)(eq - bs->kv[k]),
+				 bs->kv[k]);
+			if (scene_set(&sc, key, eq + 1, err, sizeof(err))) {
+				fprintf(stderr, "%s: %s\n", bs->name, err);
+				return 1;
+			}
+		}
+		sc.time.sec = 12345;
+		canvas_format_by_name(bs->format, &fmt);
+		if (scene_geom_init(&g, &sc, W, S, -1, err, sizeof(err)) < 0) {
+			fprintf(stderr, "%s: %s\n", bs->name, err);
+			return 1;
+		}
+		R = g.shore_row;
+		screen = memfb_new(W, S, &fmt, 0);
+		copy = memfb_new(W, S, &fmt, 0);
+		gidx = malloc((size_t)W * (size_t)S * sizeof(*gidx));
+		if (!screen || !copy || !gidx)
+			return 1;
+		fill_sky(&screen->cv);
+		/* Baselines: the water region's bytes copied, and gathered
+		 * through a precomputed index (the mirror image: the floor of
+		 * any renderer that writes these pixels one by one). */
+		water_bytes = (size_t)(S - R) * screen->cv.stride;
+		for (int j = R; j < S; j++)
+			for (int i = 0; i < W; i++)
+				gidx[nwater++] = (uint32_t)((2 * R - 1 - j < 0
+								     ? 0
+								     : 2 * R - 1 - j) *
+								    W +
+							    i);
+		TIME_MEDIAN(t_memcpy, 0.3, 50,
+			    memcpy(canvas_row(&copy->cv, R),
+				   canvas_row(&screen->cv, R), water_bytes));
+		TIME_MEDIAN(t_gather, 0.3, 50, {
+			size_t k = 0;
+
+			if (fmt.bpp == 32) {
+				const uint32_t *src =
+					(const uint32_t *)(void *)screen->cv.pixels;
+				uint32_t *dst =
+					(uint32_t *)(void *)canvas_row(&copy->cv, R);
+
+				for (k = 0; k < nwater; k++)
+					dst[k] = src[gidx[k]];
+			} else {
+				const uint16_t *src =
+					(const uint16_t *)(void *)screen->cv.pixels;
+				uint16_t *dst =
+					(uint16_t *)(void *)canvas_row(&copy->cv, R);
+
+				for (k = 0; k < nwater; k++)
+					dst[k] = src[gidx[k]];
+			}
+		});
+		sink += copy->cv.pixels[W];
+
+		for (size_t e = 0; e < sizeof(settings) / sizeof(settings[0]); e++) {
+			const setting *st = &settings[e];
+			measure_result m;
+			double t_frame, t_build;
+			render *rd = NULL;
+			int big = W * S > 1000000;
+			scene_time t0 = sc.time;
+
+			if (only_setting && strcmp(only_setting, st->name))
+				continue;
+			if (st->engine == OPT_RENDER_FIXED && st->cos_bits < 14 &&
+			    big)
+				continue; /* settings are compared on the small screens */
+			if (measure_compare(st->engine, &sc, W, S, -1, st->cos_bits,
+					    &m, err, sizeof(err)) < 0) {
+				fprintf(stderr, "%s/%s: %s\n", bs->name, st->name, err);
+				return 1;
+			}
+			TIME_MEDIAN(t_build, 0.2, 9, {
+				render_free(rd);
+				rd = render_new(st->engine, &sc, &g, &screen->cv, err,
+						sizeof(err));
+				if (!rd) {
+					fprintf(stderr, "%s\n", err);
+					return 1;
+				}
+			});
+			if (st->cos_bits)
+				render_set_cos_bits(rd, st->cos_bits);
+			TIME_MEDIAN(t_frame, quick ? 0.05 : 0.5,
+				    st->engine == OPT_RENDER_REFERENCE ? 3 : 60, {
+					    sc.time.nsec += 16666667;
+					    if (sc.time.nsec >= 1000000000) {
+						    sc.time.nsec -= 1000000000;
+						    sc.time.sec++;
+					    }
+					    render_set_time(rd, sc.time);
+					    render_frame(rd, &copy->cv);
+				    });
+			sc.time = t0;
+			if (st->engine == OPT_RENDER_REFERENCE)
+				t_ref = t_frame;
+			printf("| %s %dx%d %s | %s | %.4f | %.2f | %.2f | %.3f%% | "
+			       "%.3f%% | %.2f%% | %.2f | %.3f | %.1f | %.1f | %.1f | "
+			       "%.2f |\n",
+			       bs->name, W, S, bs->format, st->name, m.mean, m.p99,
+			       m.max, 100.0 * (double)m.within1 / (double)m.water,
+			       100.0 * (double)m.differ / (double)m.water,
+			       100.0 * (double)m.excluded / (double)m.water,
+			       m.cond_p99, t_frame * 1e3, t_frame / t_memcpy,
+			       t_frame / t_gather,
+			       t_ref > 0 ? t_ref / t_frame : 0, t_build * 1e3);
+			if (data)
+				fprintf(data, "%s %s %.6f %.4f %.4f %.5f %.3f %.3f\n",
+					bs->name, st->name, m.mean, m.p99, m.max,
+					t_frame * 1e3, t_frame / t_memcpy,
+					t_frame / t_gather);
+			fflush(stdout);
+			render_free(rd);
+		}
+		memfb_free(screen);
+		memfb_free(copy);
+		free(gidx);
+	}
+	if (data)
+		fclose(data);
+	return 0;
+}

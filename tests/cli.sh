@@ -70,11 +70,17 @@ run() {
 }
 first_err() { head -n 1 "$log/stderr" | cut -c 1-160; }
 
-# rejects NAME STATUS EXPECT ARGS...: EXPECT is '&'-separated strings that
-# the one-line message must all contain.
+# rejects NAME STATUS EXPECT [+sky|+out] ARGS...: EXPECT is '&'-separated
+# strings that the one-line message must all contain.  +sky stands for
+# --image data/sky.png --out OUT, +out for --out OUT (words, not a
+# variable to split, so that paths with spaces survive).
 rejects() {
 	name=$1 want=$2 expect=$3
 	shift 3
+	case ${1-} in
+	+sky) shift && set -- --image "$sky" --out "$out" "$@" ;;
+	+out) shift && set -- --out "$out" "$@" ;;
+	esac
 	before=$(snapshot)
 	run "$@"
 	after=$(snapshot)
@@ -123,11 +129,11 @@ renders() {
 	fi
 	if [ -f "$out" ]; then
 		case $mode in
-		565) msg=$(png sky "$sky" "$out" "$sky_rows" 565 2>&1) ;;
-		sphere) msg=$(png sky "$sky" "$out" 260 2>&1) ;;
-		*) msg=$(png sky "$sky" "$out" "$sky_rows" 2>&1) ;;
+		565) set -- "$sky_rows" 565 ;;
+		sphere) set -- 260 ;;
+		*) set -- "$sky_rows" ;;
 		esac
-		[ $? -eq 0 ] || because "$msg"
+		msg=$(png sky "$sky" "$out" "$@" 2>&1) || because "$msg"
 		mv "$out" "$log/$key.png"
 	fi
 	verdict "$name"
@@ -187,52 +193,52 @@ verdict "--help lists every option"
 run --version
 [ "$rc" -eq 0 ] || because "exit $rc"
 [ -s "$log/stderr" ] && because "stderr: $(first_err)"
-grep -Eqx 'reflect [0-9][0-9.]*' "$log/stdout" && [ "$(wc -l <"$log/stdout")" -eq 1 ] ||
+if ! grep -Eqx 'reflect [0-9][0-9.]*' "$log/stdout" ||
+	[ "$(wc -l <"$log/stdout")" -ne 1 ]; then
 	because "stdout is not 'reflect VERSION'"
+fi
 verdict "--version"
 
 # -------------------------------------------------------- usage errors: 2
 
-I="--image $sky --out $out"
 rejects "unknown option"          2 "--bogus"                 --bogus
 rejects "stray argument"          2 "'sky.png'"               sky.png
 rejects "flag given a value"      2 "--help"                  --help=yes
-rejects "option missing its value" 2 "--distance"             $I --distance
+rejects "option missing its value" 2 "--distance"             +sky --distance
 rejects "--image without --out"   2 "--out"                   --image "$sky"
-rejects "--distance 0"            2 "--distance&'0'"          $I --distance 0
-rejects "--height -1"             2 "--height&'-1'"           $I --height -1
-rejects "--fov 0"                 2 "--fov&'0'"               $I --fov 0
-rejects "--fov 171"               2 "--fov&'171'"             $I --fov 171
-rejects "--fov abc"               2 "--fov&'abc'"             $I --fov abc
-rejects "--projection fisheye"    2 "--projection&'fisheye'"  $I --projection fisheye
-rejects "--shore -1"              2 "--shore&'-1'"            $I --shore -1
-rejects "--shore top"             2 "--shore&'top'"           $I --shore top
-rejects "--sky-distance abc"      2 "--sky-distance&'abc'"    $I --sky-distance abc
-rejects "--wave 0.1,0,90"         2 "--wave&'0.1,0,90'"       $I --wave 0.1,0,90
-rejects "--wave 0.1"              2 "--wave&'0.1'"            $I --wave 0.1
-rejects "--waves some"            2 "--waves&'some'"          $I --waves some
-rejects "--time soon"             2 "--time&'soon'"           $I --time soon
-rejects "--reflectance 2"         2 "--reflectance&'2'"       $I --reflectance 2
-rejects "--water-colour blue"     2 "--water-colour&'blue'"   $I --water-colour blue
-rejects "--format rgb332"         2 "--format&'rgb332'"       $I --format rgb332
-rejects "--renderer gpu"          2 "--renderer&'gpu'"        $I --renderer gpu
+rejects "--distance 0"            2 "--distance&'0'"          +sky --distance 0
+rejects "--height -1"             2 "--height&'-1'"           +sky --height -1
+rejects "--fov 0"                 2 "--fov&'0'"               +sky --fov 0
+rejects "--fov 171"               2 "--fov&'171'"             +sky --fov 171
+rejects "--fov abc"               2 "--fov&'abc'"             +sky --fov abc
+rejects "--projection fisheye"    2 "--projection&'fisheye'"  +sky --projection fisheye
+rejects "--shore -1"              2 "--shore&'-1'"            +sky --shore -1
+rejects "--shore top"             2 "--shore&'top'"           +sky --shore top
+rejects "--sky-distance abc"      2 "--sky-distance&'abc'"    +sky --sky-distance abc
+rejects "--wave 0.1,0,90"         2 "--wave&'0.1,0,90'"       +sky --wave 0.1,0,90
+rejects "--wave 0.1"              2 "--wave&'0.1'"            +sky --wave 0.1
+rejects "--waves some"            2 "--waves&'some'"          +sky --waves some
+rejects "--time soon"             2 "--time&'soon'"           +sky --time soon
+rejects "--reflectance 2"         2 "--reflectance&'2'"       +sky --reflectance 2
+rejects "--water-colour blue"     2 "--water-colour&'blue'"   +sky --water-colour blue
+rejects "--format rgb332"         2 "--format&'rgb332'"       +sky --format rgb332
+rejects "--renderer gpu"          2 "--renderer&'gpu'"        +sky --renderer gpu
 
 # ------------------------------------------------------ runtime errors: 1
 
-O="--out $out"
-rejects "--image missing file"    1 "$W/missing.png"          --image "$W/missing.png" $O
-rejects "--image a directory"     1 "$W/dir.png"              --image "$W/dir.png" $O
-rejects "--image a text file"     1 "$W/text.png"             --image "$W/text.png" $O
-rejects "--image truncated PNG"   1 "$W/truncated.png"        --image "$W/truncated.png" $O
-rejects "--image zero-width PNG"  1 "$W/zero-width.png"       --image "$W/zero-width.png" $O
+rejects "--image missing file"    1 "$W/missing.png"          +out --image "$W/missing.png"
+rejects "--image a directory"     1 "$W/dir.png"              +out --image "$W/dir.png"
+rejects "--image a text file"     1 "$W/text.png"             +out --image "$W/text.png"
+rejects "--image truncated PNG"   1 "$W/truncated.png"        +out --image "$W/truncated.png"
+rejects "--image zero-width PNG"  1 "$W/zero-width.png"       +out --image "$W/zero-width.png"
 rejects "--out in a missing dir"  1 "$box/missing/o.png"      --image "$sky" --out "$box/missing/o.png"
 rejects "--out is a directory"    1 "$box/out"                --image "$sky" --out "$box/out"
-rejects "--shore 10 (above the vanishing line)" 1 "shore" $I --shore 10
-rejects "--sky-distance -100 (behind the eye)"  1 "sky distance" $I --sky-distance -100
-rejects "--scene missing file"    1 "$W/missing.scene"        $I --scene "$W/missing.scene"
-rejects "--scene bad line"        1 "$W/badline.scene:4"      $I --scene "$W/badline.scene"
-rejects "--scene bad value"       1 "$W/badvalue.scene:2&fov" $I --scene "$W/badvalue.scene"
-rejects "--scene unknown key"     1 "$W/badkey.scene:1&image" $I --scene "$W/badkey.scene"
+rejects "--shore 10 (above the vanishing line)" 1 "shore row 10" +sky --shore 10
+rejects "--sky-distance -100 (behind the eye)"  1 "sky distance&-100" +sky --sky-distance -100
+rejects "--scene missing file"    1 "$W/missing.scene"        +sky --scene "$W/missing.scene"
+rejects "--scene bad line"        1 "$W/badline.scene:4"      +sky --scene "$W/badline.scene"
+rejects "--scene bad value"       1 "$W/badvalue.scene:2&fov" +sky --scene "$W/badvalue.scene"
+rejects "--scene unknown key"     1 "$W/badkey.scene:1&image" +sky --scene "$W/badkey.scene"
 
 # A failed run must not touch an --out that already exists.
 rejects "failure keeps an existing --out" 1 "sky distance" \

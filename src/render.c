@@ -20,6 +20,13 @@
 #include "render_float.h"
 #include "tables.h"
 
+/* Per-thread working memory for one band of rows. */
+struct render_scratch {
+	uint32_t *idx;  /* one row of gather indices */
+	uint16_t *refl; /* one row of Fresnel reflectances, Q8 */
+	rfixed_stats st;
+};
+
 struct render {
 	opt_renderer engine;
 	scene sc;
@@ -30,10 +37,33 @@ struct render {
 	rfixed_frame fr;
 	rfloat_frame ffr;
 	unsigned cos_bits;
-	uint32_t *idx;  /* one row of gather indices */
-	uint16_t *refl; /* one row of Fresnel reflectances, Q8 */
+	render_scratch *main; /* the calling thread's scratch */
 	render_stats stats;
 };
+
+render_scratch *render_scratch_new(const render *rd)
+{
+	render_scratch *sc = calloc(1, sizeof(*sc));
+
+	if (!sc)
+		return NULL;
+	sc->idx = malloc((size_t)rd->g.W * sizeof(*sc->idx));
+	sc->refl = malloc((size_t)rd->g.W * sizeof(*sc->refl));
+	if (!sc->idx || !sc->refl) {
+		render_scratch_free(sc);
+		return NULL;
+	}
+	return sc;
+}
+
+void render_scratch_free(render_scratch *sc)
+{
+	if (!sc)
+		return;
+	free(sc->idx);
+	free(sc->refl);
+	free(sc);
+}
 
 const char *render_engine_name(opt_renderer engine)
 {
@@ -79,9 +109,8 @@ render *render_new(opt_renderer engine, const scene *sc, const scene_geom *g,
 			goto free_engine;
 		rows = rd->tab->sky_rows;
 	}
-	rd->idx = malloc((size_t)g->W * sizeof(*rd->idx));
-	rd->refl = malloc((size_t)g->W * sizeof(*rd->refl));
-	if (!rd->idx || !rd->refl)
+	rd->main = render_scratch_new(rd);
+	if (!rd->main)
 		goto free_engine;
 	if (rows < 1)
 		rows = 1;
@@ -95,8 +124,7 @@ render *render_new(opt_renderer engine, const scene *sc, const scene_geom *g,
 	return rd;
 
 free_engine:
-	free(rd->idx);
-	free(rd->refl);
+	render_scratch_free(rd->main);
 	tables_free(rd->tab);
 	reference_free(rd->ref);
 free_rd:
@@ -114,8 +142,7 @@ void render_free(render *rd)
 	memfb_free(rd->sky);
 	reference_free(rd->ref);
 	tables_free(rd->tab);
-	free(rd->idx);
-	free(rd->refl);
+	render_scratch_free(rd->main);
 	free(rd);
 }
 
@@ -137,13 +164,13 @@ void render_set_time(render *rd, scene_time t)
 }
 
 /* One row's gather indices (and reflectances) from the table engines. */
-static void engine_row(render *rd, const tables_row *row, uint16_t *refl,
-		       rfixed_stats *st)
+static void engine_row(const render *rd, const tables_row *row,
+		       render_scratch *sc, uint16_t *refl)
 {
 	if (rd->engine == OPT_RENDER_FIXED)
-		rfixed_row(rd->tab, &rd->fr, row, rd->idx, refl, st);
+		rfixed_row(rd->tab, &rd->fr, row, sc->idx, refl, &sc->st);
 	else
-		rfloat_row(rd->tab, &rd->ffr, row, rd->idx, refl, st);
+		rfloat_row(rd->tab, &rd->ffr, row, sc->idx, refl, &sc->st);
 }
 
 static unsigned const_r_q8(const render *rd)
@@ -151,28 +178,37 @@ static unsigned const_r_q8(const render *rd)
 	return (unsigned)lround(rd->sc.reflectance * 256);
 }
 
-static void table_frame(render *rd, canvas *out)
+int render_rows(const render *rd)
+{
+	return rd->tab ? rd->tab->nrows : rd->g.S;
+}
+
+void render_band(const render *rd, canvas *out, int r0, int r1,
+		 render_scratch *sc)
 {
 	const tables *t = rd->tab;
 	const canvas *sky = &rd->sky->cv;
 	scene_refl_mode mode = rd->sc.refl;
-	rfixed_stats st = { 0 };
-	size_t off = 0;
 
-	for (int r = 0; r < t->nrows; r++) {
+	memset(&sc->st, 0, sizeof(sc->st));
+	if (rd->ref) {
+		/* the reference renders whole frames only */
+		if (r0 == 0)
+			reference_render(rd->ref, sky, out);
+		return;
+	}
+	for (int r = r0; r < r1; r++) {
 		const tables_row *row = &t->rows[r];
 		int n = row->last - row->first;
-		const uint32_t *idx = rd->idx;
-		uint16_t *refl = mode == SCENE_REFL_FRESNEL ? rd->refl : NULL;
+		const uint32_t *idx = sc->idx;
+		uint16_t *refl = mode == SCENE_REFL_FRESNEL ? sc->refl : NULL;
 
 		if (n <= 0)
 			continue;
-		if (t->calm && mode != SCENE_REFL_FRESNEL) {
-			idx = t->calm + off;
-			off += (size_t)n;
-		} else {
-			engine_row(rd, row, refl, &st);
-		}
+		if (t->calm && mode != SCENE_REFL_FRESNEL)
+			idx = t->calm + t->calm_off[r];
+		else
+			engine_row(rd, row, sc, refl);
 		if (mode == SCENE_REFL_NONE)
 			gather_row(sky, out, row->j, row->first, n, idx);
 		else
@@ -180,20 +216,24 @@ static void table_frame(render *rd, canvas *out)
 					 refl, const_r_q8(rd),
 					 rd->sc.water_colour);
 	}
-	rd->stats.water = st.water;
-	rd->stats.fallback = st.fallback;
-	rd->stats.dive = st.dive;
-	rd->stats.above = st.above;
-	rd->stats.clamped = st.clamped;
-	rd->stats.normals = st.normals;
+}
+
+void render_add_stats(render *rd, const render_scratch *sc, int first)
+{
+	if (first)
+		memset(&rd->stats, 0, sizeof(rd->stats));
+	rd->stats.water += sc->st.water;
+	rd->stats.fallback += sc->st.fallback;
+	rd->stats.dive += sc->st.dive;
+	rd->stats.above += sc->st.above;
+	rd->stats.clamped += sc->st.clamped;
+	rd->stats.normals += sc->st.normals;
 }
 
 void render_frame(render *rd, canvas *out)
 {
-	if (rd->ref)
-		reference_render(rd->ref, &rd->sky->cv, out);
-	else
-		table_frame(rd, out);
+	render_band(rd, out, 0, render_rows(rd), rd->main);
+	render_add_stats(rd, rd->main, 1);
 }
 
 int render_samples(render *rd, int32_t *map)
@@ -214,15 +254,14 @@ int render_samples(render *rd, int32_t *map)
 	}
 	for (int r = 0; r < rd->tab->nrows; r++) {
 		const tables_row *row = &rd->tab->rows[r];
-		rfixed_stats st = { 0 };
 
 		if (row->last <= row->first)
 			continue;
-		engine_row(rd, row, NULL, &st);
+		engine_row(rd, row, rd->main, NULL);
 		for (int x = 0; x < row->last - row->first; x++)
-			if (rd->idx[x] != GATHER_SKIP)
+			if (rd->main->idx[x] != GATHER_SKIP)
 				map[(size_t)row->j * W + row->first + x] =
-					(int32_t)rd->idx[x];
+					(int32_t)rd->main->idx[x];
 	}
 	return 0;
 }

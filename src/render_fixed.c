@@ -438,18 +438,21 @@ int rfixed_build_calm(tables *t)
 	for (int r = 0; r < t->nrows; r++)
 		n += (size_t)(t->rows[r].last - t->rows[r].first);
 	free(t->calm);
+	free(t->calm_off);
 	t->calm = malloc((n ? n : 1) * sizeof(*t->calm));
-	if (!t->calm) {
+	t->calm_off = malloc(((size_t)t->nrows + 1) * sizeof(*t->calm_off));
+	if (!t->calm || !t->calm_off) {
 		errno = ENOMEM;
 		return -1;
 	}
 	calm.nwaves = 0;
 	n = 0;
 	for (int r = 0; r < t->nrows; r++) {
+		t->calm_off[r] = n;
 		rfixed_row(&calm, &fr, &t->rows[r], t->calm + n, NULL, &st);
 		n += (size_t)(t->rows[r].last - t->rows[r].first);
 	}
 	t->ncalm = n;
-	t->bytes += n * sizeof(*t->calm);
+	t->bytes += n * sizeof(*t->calm) + (size_t)t->nrows * sizeof(size_t);
 	return 0;
 }

@@ -319,5 +319,6 @@ void tables_free(tables *t)
 	free(t->rows);
 	free(t->pix);
 	free(t->calm);
+	free(t->calm_off);
 	free(t);
 }

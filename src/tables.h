@@ -85,6 +85,7 @@ typedef struct tables {
 	/* Calm water: the gather index (j' W + i') of every water pixel, in
 	 * row order, and nothing else is needed per frame. */
 	uint32_t *calm;
+	size_t *calm_off; /* where each row's indices start in calm */
 	size_t ncalm;
 	size_t nwater;
 	/* How many pixels the flat-water sample puts on a clamp. */

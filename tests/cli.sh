@@ -33,7 +33,7 @@ sky_rows=264 # data/sky.png: picture in rows 0..263, flat black below
 
 # Every option --help must list; add a new option here with its cases.
 options="image out format renderer scene distance height fov projection
-shore sky-distance wave waves time reflectance water-colour help version"
+shore sky-distance wave waves preset time reflectance water-colour help version"
 formats="xrgb8888 xbgr8888 rgbx8888 bgrx8888 rgb888 bgr888 rgb565 bgr565"
 
 W=$(mktemp -d "${TMPDIR:-/tmp}/reflect-cli.XXXXXX") || exit 1
@@ -218,6 +218,7 @@ rejects "--sky-distance abc"      2 "--sky-distance&'abc'"    +sky --sky-distanc
 rejects "--wave 0.1,0,90"         2 "--wave&'0.1,0,90'"       +sky --wave 0.1,0,90
 rejects "--wave 0.1"              2 "--wave&'0.1'"            +sky --wave 0.1
 rejects "--waves some"            2 "--waves&'some'"          +sky --waves some
+rejects "--preset stormy"        2 "--preset&'stormy'"      +sky --preset stormy
 rejects "--time soon"             2 "--time&'soon'"           +sky --time soon
 rejects "--reflectance 2"         2 "--reflectance&'2'"       +sky --reflectance 2
 rejects "--water-colour blue"     2 "--water-colour&'blue'"   +sky --water-colour blue
@@ -257,6 +258,9 @@ renders default         exact
 renders reference       exact --renderer reference
 renders sphere          sphere --projection sphere
 renders time            exact --time 1.5
+renders preset-calm     exact --preset calm
+renders preset-breeze   exact --preset breeze
+renders preset-choppy   exact --preset choppy
 renders example         exact --scene "$example"
 renders calm-cli        exact --waves none
 renders calm-file       exact --scene "$W/calm.scene"
@@ -275,6 +279,9 @@ differs   "... and --fov really changes the picture"  fov30-cli fov45-cli
 identical "--wave replaces the scene file's waves"    wave-override wave-cli
 identical "a file's wave lines replace the defaults"  wave-file wave-cli
 differs   "--waves none differs from the default"     calm-cli default
+identical "--preset calm is the default"              preset-calm default
+differs   "--preset breeze differs from calm"         preset-breeze default
+differs   "--preset choppy differs from breeze"       preset-choppy preset-breeze
 differs   "--time moves the waves"                    time default
 differs   "--projection sphere differs"               sphere default
 

@@ -1,66 +1,230 @@
 /*
- * main.c - reflect's entry point: options, the screen, the renderer.
+ * main.c - reflect's entry point: options, the screen, input, the loop.
  *
- * Messages to the user and exit codes live here and nowhere else.
+ * Messages to the user and exit codes live here and nowhere else:
+ * 0 success (also after SIGINT, SIGTERM, SIGHUP: the screen is restored
+ * first), 1 runtime failure, 2 usage error.
  */
 #include <errno.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
+#include "buttons_gpiod.h"
+#include "display.h"
+#if defined(__has_include)
+#if __has_include("fbdev.h")
+#include "fbdev.h"
+#define HAVE_FBDEV 1
+#endif
+#endif
+#ifndef HAVE_FBDEV
+/* Until the fbdev backend lands: the device path reports itself missing. */
+typedef struct fbdev_opts {
+	const char *path;
+	int no_vt, force_single, vsync_timeout_ms;
+} fbdev_opts;
+static display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
+{
+	snprintf(err, errlen, "%s: framebuffer support is not built", o->path);
+	return NULL;
+}
+static int fbdev_paint(display *d, const canvas *img, char *err, size_t n)
+{
+	(void)d, (void)img, (void)err, (void)n;
+	return -1;
+}
+static void fbdev_emergency_restore(void)
+{
+}
+#endif
 #include "image.h"
+#include "keys.h"
+#include "loop.h"
+#include "memdisplay.h"
 #include "memfb.h"
 #include "options.h"
 #include "render.h"
 #include "scene.h"
+#include "view.h"
 
-#define REFLECT_VERSION "0.1"
+#define REFLECT_VERSION "0.2"
 
-static int run_image(const options *o)
+static volatile sig_atomic_t stop_requested;
+static volatile sig_atomic_t device_open;
+
+static void on_stop(int sig)
+{
+	if (stop_requested) {
+		/* a second signal while cleaning up: put the console back
+		 * now, the first cleanup may be stuck */
+		if (device_open)
+			fbdev_emergency_restore();
+		keys_tty_restore_signal_safe();
+		signal(sig, SIG_DFL);
+		raise(sig);
+	}
+	stop_requested = 1;
+}
+
+static void on_crash(int sig)
+{
+	/* only async-signal-safe work: ioctl and memcpy into the mapping */
+	if (device_open)
+		fbdev_emergency_restore();
+	keys_tty_restore_signal_safe();
+	signal(sig, SIG_DFL);
+	raise(sig);
+}
+
+static void install_signals(void)
+{
+	struct sigaction sa;
+
+	memset(&sa, 0, sizeof(sa));
+	sigemptyset(&sa.sa_mask);
+	sa.sa_handler = on_stop;
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
+	sigaction(SIGHUP, &sa, NULL);
+	sa.sa_handler = on_crash;
+	sa.sa_flags = SA_RESETHAND;
+	sigaction(SIGSEGV, &sa, NULL);
+	sigaction(SIGBUS, &sa, NULL);
+	sigaction(SIGABRT, &sa, NULL);
+	sigaction(SIGFPE, &sa, NULL);
+	signal(SIGPIPE, SIG_IGN);
+}
+
+static int online_cpus(void)
+{
+	long n = sysconf(_SC_NPROCESSORS_ONLN);
+
+	return n < 1 ? 1 : n > 64 ? 64 : (int)n;
+}
+
+/* Inputs: GPIO buttons and the keyboard.  1 (exit code) on a fatal fault. */
+static int open_inputs(const options *o, loop_inputs *in, int paced)
 {
 	char err[512];
-	memfb *screen = NULL;
-	render *rd = NULL;
-	scene_geom g;
-	int rc = OPT_EXIT_FAIL;
 
-	if (!o->out) {
-		fprintf(stderr, "reflect: --image needs --out FILE\n");
-		return OPT_EXIT_USAGE;
+	memset(in, 0, sizeof(*in));
+	if (o->nbuttons) {
+		struct timespec ts;
+		int64_t now;
+
+		clock_gettime(CLOCK_MONOTONIC, &ts);
+		now = (int64_t)ts.tv_sec * 1000000000LL + ts.tv_nsec;
+		in->buttons = buttons_gpiod_open(o->gpio_chip, o->buttons,
+						 (size_t)o->nbuttons, &o->timing,
+						 now, err, sizeof(err));
+		if (!in->buttons) {
+			int soft = errno == ENOENT || errno == ENOTTY ||
+				   errno == EACCES || errno == EBUSY;
+
+			if (!soft || !o->buttons_optional) {
+				fprintf(stderr, "reflect: buttons: %s\n", err);
+				return 1;
+			}
+			fprintf(stderr,
+				"reflect: buttons: %s; carrying on without them\n",
+				err);
+		}
 	}
-	if (image_load_png(o->image, &o->format, &screen, err, sizeof(err)) < 0) {
-		fprintf(stderr, "reflect: %s\n", err);
-		return OPT_EXIT_FAIL;
+	if (!paced || (o->keys && !strcmp(o->keys, "none")))
+		return 0;
+	if (o->keys && strcmp(o->keys, "tty")) {
+		in->evdev = keys_evdev_open(o->keys, &o->timing, 0);
+		if (!in->evdev)
+			fprintf(stderr, "reflect: %s: %s; carrying on without it\n",
+				o->keys, strerror(errno));
+	} else if (o->keys || isatty(STDIN_FILENO)) {
+		in->tty = keys_tty_open(NULL);
+		if (!in->tty && o->keys)
+			fprintf(stderr, "reflect: no terminal for keys: %s\n",
+				strerror(errno));
 	}
-	if (scene_geom_init(&g, &o->sc, screen->cv.width, screen->cv.height,
-			    scene_find_sky_end(&screen->cv), err,
-			    sizeof(err)) < 0) {
-		fprintf(stderr, "reflect: invalid scene: %s\n", err);
-		goto free_screen;
+	return 0;
+}
+
+static void close_inputs(loop_inputs *in)
+{
+	buttons_gpiod_close(in->buttons);
+	keys_tty_close(in->tty);
+	keys_evdev_close(in->evdev);
+}
+
+/* The display: a PNG in memory, or the framebuffer device. */
+static display *open_display(const options *o, int *rc)
+{
+	char err[512];
+	display *d;
+
+	*rc = 1;
+	if (o->image) {
+		memfb *screen = NULL;
+
+		if (!o->out) {
+			fprintf(stderr, "reflect: --image needs --out FILE (or "
+					"DIR/ for numbered frames)\n");
+			*rc = 2;
+			return NULL;
+		}
+		if (image_load_png(o->image, &o->format, &screen, err,
+				   sizeof(err)) < 0) {
+			fprintf(stderr, "reflect: %s\n", err);
+			return NULL;
+		}
+		d = memdisplay_new(screen, o->out);
+		if (!d) {
+			memfb_free(screen);
+			fprintf(stderr, "reflect: out of memory\n");
+		}
+		return d;
+	} else {
+		fbdev_opts fo;
+
+		memset(&fo, 0, sizeof(fo));
+		fo.path = o->fb ? o->fb : "/dev/fb0";
+		fo.no_vt = o->no_vt;
+		fo.force_single = o->single_buffer;
+		fo.vsync_timeout_ms = 100;
+		d = fbdev_open(&fo, err, sizeof(err));
+		if (!d) {
+			fprintf(stderr, "reflect: %s\n", err);
+			return NULL;
+		}
+		device_open = 1;
+		if (o->paint) {
+			memfb *img = NULL;
+
+			if (image_load_png(o->paint, &d->pristine->fmt, &img, err,
+					   sizeof(err)) < 0 ||
+			    fbdev_paint(d, &img->cv, err, sizeof(err)) < 0) {
+				fprintf(stderr, "reflect: --paint: %s\n", err);
+				memfb_free(img);
+				device_open = 0;
+				display_close(d, 0);
+				return NULL;
+			}
+			memfb_free(img);
+		}
+		return d;
 	}
-	rd = render_new(o->renderer, &o->sc, &g, &screen->cv, err, sizeof(err));
-	if (!rd) {
-		fprintf(stderr, "reflect: %s\n", err);
-		goto free_screen;
-	}
-	render_set_time(rd, o->sc.time);
-	render_frame(rd, &screen->cv);
-	if (image_save_png(&screen->cv, o->out, err, sizeof(err)) < 0) {
-		fprintf(stderr, "reflect: %s\n", err);
-		goto free_render;
-	}
-	rc = OPT_EXIT_OK;
-free_render:
-	render_free(rd);
-free_screen:
-	memfb_free(screen);
-	return rc;
 }
 
 int main(int argc, char **argv)
 {
 	char err[512];
 	options o;
+	display *d;
+	loop_inputs in;
+	loop_config cfg;
+	loop_result res;
+	view v;
 	int rc;
 
 	rc = options_parse(&o, argc, argv, err, sizeof(err));
@@ -70,15 +234,50 @@ int main(int argc, char **argv)
 	}
 	if (o.help) {
 		fputs(options_help(), stdout);
-		return OPT_EXIT_OK;
+		return 0;
 	}
 	if (o.version) {
 		printf("reflect %s\n", REFLECT_VERSION);
-		return OPT_EXIT_OK;
+		return 0;
 	}
-	if (o.image)
-		return run_image(&o);
-	fprintf(stderr, "reflect: no --image given, and the framebuffer "
-			"backend is not built yet\n");
-	return OPT_EXIT_FAIL;
+	install_signals();
+	d = open_display(&o, &rc);
+	if (!d)
+		return rc;
+	rc = 1;
+	if (view_init(&v, &o.sc, &o.steps, d->pristine->width,
+		      d->pristine->height, scene_find_sky_end(d->pristine), err,
+		      sizeof(err)) < 0) {
+		fprintf(stderr, "reflect: invalid scene: %s\n", err);
+		goto close_display;
+	}
+	memset(&cfg, 0, sizeof(cfg));
+	cfg.paced = !o.image;
+	cfg.fps = o.fps > 0 ? o.fps : d->refresh_hz > 0 ? d->refresh_hz : 30;
+	cfg.frames = o.frames >= 0 ? o.frames : o.image ? 1 : 0;
+	cfg.stats = o.stats;
+	cfg.threads = o.threads ? o.threads : online_cpus();
+	cfg.engine = o.renderer;
+	cfg.log = stderr;
+	if (open_inputs(&o, &in, cfg.paced))
+		goto close_display;
+	if (o.stats)
+		fprintf(stderr, "reflect: %s, %s renderer, %d thread(s), %.3g fps\n",
+			display_describe(d), render_engine_name(o.renderer),
+			cfg.threads, cfg.fps);
+	if (loop_run(d, &v, &cfg, &in, &stop_requested, &res, err,
+		     sizeof(err)) < 0) {
+		if (o.image && memdisplay_error(d)[0])
+			fprintf(stderr, "reflect: %s\n", memdisplay_error(d));
+		else
+			fprintf(stderr, "reflect: %s\n", err);
+		goto close_inputs;
+	}
+	rc = 0;
+close_inputs:
+	close_inputs(&in);
+close_display:
+	display_close(d, o.keep);
+	device_open = 0;
+	return rc;
 }

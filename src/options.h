@@ -10,8 +10,10 @@
 
 #include <stddef.h>
 
+#include "buttons.h"
 #include "canvas.h"
 #include "scene.h"
+#include "view.h"
 
 typedef enum opt_renderer {
 	OPT_RENDER_FIXED,
@@ -26,6 +28,24 @@ typedef struct options {
 	canvas_format format; /* --format, for --image */
 	opt_renderer renderer;
 	int help, version;
+	/* the device */
+	const char *fb;     /* --fb, default /dev/fb0 */
+	const char *paint;  /* --paint: a PNG put on the device first */
+	int no_vt, keep, single_buffer;
+	/* the frame loop */
+	double fps;         /* --fps; 0: the display's rate, else 30 */
+	long frames;        /* --frames; 0 = until stopped (-1: not given) */
+	int stats;
+	int threads;        /* --threads; 0: online CPUs */
+	/* input */
+	struct buttons_spec buttons[BUTTONS_MAX];
+	int nbuttons;
+	const char *gpio_chip;
+	int buttons_optional;
+	struct buttons_timing timing;
+	const char *keys;   /* --keys tty|none|/dev/input/eventN; NULL: tty
+			     * when standard input is a terminal */
+	view_steps steps;
 	scene sc;
 } options;
 

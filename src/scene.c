@@ -354,7 +354,7 @@ int scene_load_file(scene *sc, const char *path, scene_other_key other,
 {
 	char line[1024], msg[512];
 	FILE *fp;
-	int lineno = 0, rc = -1;
+	int lineno = 0, rc = -1, file_waves = 0;
 
 	fp = fopen(path, "r");
 	if (!fp)
@@ -383,6 +383,9 @@ int scene_load_file(scene *sc, const char *path, scene_other_key other,
 		*eq = '\0';
 		value = trim(eq + 1);
 		key = trim(key);
+		/* the file's waves replace the defaults, as on the command line */
+		if (!strcmp(key, "wave") && !file_waves++)
+			sc->nwaves = 0;
 		r = scene_set(sc, key, value, msg, sizeof(msg));
 		if (r == 1 && other)
 			r = other(ctx, key, value, msg, sizeof(msg));

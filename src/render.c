@@ -25,6 +25,7 @@ struct render_scratch {
 	uint32_t *idx;  /* one row of gather indices */
 	uint16_t *refl; /* one row of Fresnel reflectances, Q8 */
 	rfixed_stats st;
+	uint64_t blended;
 };
 
 struct render {
@@ -191,6 +192,7 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 	scene_refl_mode mode = rd->sc.refl;
 
 	memset(&sc->st, 0, sizeof(sc->st));
+	sc->blended = 0;
 	if (rd->ref) {
 		/* the reference renders whole frames only */
 		if (r0 == 0)
@@ -211,10 +213,12 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 			engine_row(rd, row, sc, refl);
 		if (mode == SCENE_REFL_NONE)
 			gather_row(sky, out, row->j, row->first, n, idx);
-		else
+		else {
 			gather_row_blend(sky, out, row->j, row->first, n, idx,
 					 refl, const_r_q8(rd),
 					 rd->sc.water_colour);
+			sc->blended += (uint64_t)n;
+		}
 	}
 }
 
@@ -228,6 +232,7 @@ void render_add_stats(render *rd, const render_scratch *sc, int first)
 	rd->stats.above += sc->st.above;
 	rd->stats.clamped += sc->st.clamped;
 	rd->stats.normals += sc->st.normals;
+	rd->stats.blended += sc->blended;
 }
 
 void render_frame(render *rd, canvas *out)

@@ -46,6 +46,7 @@ void render_add_stats(render *rd, const render_scratch *sc, int first);
 /* Counts from the last frame (table engines). */
 typedef struct render_stats {
 	uint64_t water, fallback, dive, above, clamped, normals;
+	uint64_t blended; /* pixels that went through the colour blend */
 } render_stats;
 const render_stats *render_get_stats(const render *rd);
 

@@ -1,0 +1,263 @@
+/*
+ * Animation: time as phase over long uptimes, thread-count independence,
+ * the plan's omissions (no normals for calm water, no blend without a
+ * tint), the frame loop's counting, and the viewpoint actions' limits.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "loop.h"
+#include "memdisplay.h"
+#include "memfb.h"
+#include "pool.h"
+#include "render.h"
+#include "test.h"
+#include "testutil.h"
+#include "view.h"
+
+#define PI 3.14159265358979323846
+
+/* Two waves whose periods divide 2 s: omega = pi and 2 pi; their
+ * wavelengths l = 2 pi g / omega^2 are set in full precision below, since
+ * a wavelength off by 1e-8 is a different wave after a year. */
+static const char *const periodic[] = { "waves=none", "wave=0.004,6,80,10",
+					"wave=0.002,1.5,120,70", NULL };
+
+static render *make(const char *const *kv, int W, int S, memfb **screen,
+		    opt_renderer eng)
+{
+	canvas_format f;
+	scene sc;
+	scene_geom g;
+	char err[256];
+	render *rd;
+
+	canvas_format_by_name("xrgb8888", &f);
+	tu_scene(&sc, kv);
+	if (kv == periodic)
+		for (int k = 0; k < 2; k++)
+			sc.waves[k].length =
+				2 * PI * SCENE_G / ((k + 1) * PI * (k + 1) * PI);
+	*screen = memfb_new(W, S, &f, 8);
+	if (!*screen || scene_geom_init(&g, &sc, W, S, -1, err, sizeof(err)) < 0)
+		return NULL;
+	tu_coord_fill(&(*screen)->cv);
+	rd = render_new(eng, &sc, &g, &(*screen)->cv, err, sizeof(err));
+	return rd;
+}
+
+static size_t map_diff(const int32_t *a, const int32_t *b, size_t n, int W,
+		       double *maxd)
+{
+	size_t d = 0;
+
+	*maxd = 0;
+	for (size_t k = 0; k < n; k++)
+		if (a[k] != b[k]) {
+			double di = a[k] % W - b[k] % W, dj = a[k] / W - b[k] / W;
+			double e = sqrt(di * di + dj * dj);
+
+			d++;
+			if (e > *maxd)
+				*maxd = e;
+		}
+	return d;
+}
+
+/* A frame after N whole periods is the frame itself, and the motion from
+ * one frame to the next is the same at 2 s, 30 days and 400 days. */
+TEST(loop_time_is_a_phase_over_long_uptimes)
+{
+	static const int64_t uptimes[] = { 2, 30LL * 86400, 400LL * 86400,
+					   1000000000 };
+	const int W = 160, S = 120;
+	size_t n = (size_t)W * S;
+	int32_t *first = malloc(n * 4), *next0 = malloc(n * 4);
+	int32_t *a = malloc(n * 4), *b = malloc(n * 4);
+	memfb *screen;
+	render *rd = make(periodic, W, S, &screen, OPT_RENDER_FIXED);
+
+	REQUIRE(rd && first && next0 && a && b);
+	for (size_t u = 0; u < ARRAY_LEN(uptimes); u++) {
+		scene_time t = { uptimes[u], 250000000 };
+		scene_time t2 = { uptimes[u], 250000000 + 16666667 };
+		double maxd;
+		size_t d;
+
+		render_set_time(rd, t);
+		render_samples(rd, a);
+		render_set_time(rd, t2);
+		render_samples(rd, b);
+		if (u == 0) {
+			memcpy(first, a, n * 4);
+			memcpy(next0, b, n * 4);
+			/* the waves do move within a frame */
+			CHECK(map_diff(a, b, n, W, &maxd) > 0);
+			continue;
+		}
+		/* 2^-32 turns of rounding may flip a sample on a pixel edge */
+		d = map_diff(first, a, n, W, &maxd);
+		CHECKF(d <= n / 2000 && maxd <= 1.5,
+		       "uptime %lld s: %zu samples differ (max %.2f px)",
+		       (long long)uptimes[u], d, maxd);
+		d = map_diff(next0, b, n, W, &maxd);
+		CHECKF(d <= n / 2000 && maxd <= 1.5,
+		       "uptime %lld s, next frame: %zu samples differ",
+		       (long long)uptimes[u], d);
+	}
+	render_free(rd);
+	memfb_free(screen);
+	free(first);
+	free(next0);
+	free(a);
+	free(b);
+}
+
+/* The same frame, byte for byte, for every thread count. */
+TEST(loop_threads_give_identical_frames)
+{
+	static const char *const kv[] = { "preset=choppy", "reflectance=fresnel",
+					  NULL };
+	static const int counts[] = { 1, 2, 3, 7 };
+	const int W = 97, S = 71;
+	memfb *screen, *out[ARRAY_LEN(counts)];
+	render *rd = make(kv, W, S, &screen, OPT_RENDER_FIXED);
+
+	REQUIRE(rd);
+	for (size_t c = 0; c < ARRAY_LEN(counts); c++) {
+		pool *p = pool_new(counts[c]);
+
+		out[c] = memfb_new(W, S, &screen->cv.fmt, 8);
+		REQUIRE(p && out[c]);
+		memfb_poison(out[c], 0x5a);
+		CHECK(pool_frame(p, rd, &out[c]->cv) == 0);
+		CHECK(memfb_guard_ok(out[c]) && memfb_padding_ok(out[c], 0x5a));
+		if (c)
+			CHECKF(!memcmp(out[c]->mem, out[0]->mem,
+				       out[0]->body + 2 * MEMFB_GUARD),
+			       "%d threads differ from 1", counts[c]);
+		pool_free(p);
+	}
+	for (size_t c = 0; c < ARRAY_LEN(counts); c++)
+		memfb_free(out[c]);
+	render_free(rd);
+	memfb_free(screen);
+}
+
+/* Calm water computes no normals; a scene without tint blends nothing. */
+TEST(loop_plan_leaves_out_unused_stages)
+{
+	static const struct {
+		const char *kv[4];
+		int normals, blend;
+	} cases[] = {
+		{ { "waves=none", NULL }, 0, 0 },
+		{ { "preset=breeze", NULL }, 1, 0 },
+		{ { "waves=none", "reflectance=0.7", NULL }, 0, 1 },
+		{ { "preset=calm", "water-colour=203040", NULL }, 1, 1 },
+	};
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		memfb *screen;
+		render *rd = make(cases[k].kv, 64, 48, &screen, OPT_RENDER_FIXED);
+		const render_stats *st;
+
+		REQUIRE(rd);
+		render_frame(rd, &screen->cv);
+		st = render_get_stats(rd);
+		CHECKF((st->normals > 0) == cases[k].normals, "case %zu normals %llu",
+		       k, (unsigned long long)st->normals);
+		CHECKF((st->blended > 0) == cases[k].blend, "case %zu blended %llu",
+		       k, (unsigned long long)st->blended);
+		render_free(rd);
+		memfb_free(screen);
+	}
+}
+
+static int run_loop(const char *const *kv, long frames, loop_result *res)
+{
+	canvas_format f;
+	memfb *screen;
+	display *d;
+	view v;
+	view_steps steps;
+	scene sc;
+	loop_config cfg = { 0 };
+	loop_inputs in = { 0 };
+	volatile sig_atomic_t stop = 0;
+	char err[256];
+	int rc;
+
+	canvas_format_by_name("rgb565", &f);
+	screen = memfb_new(40, 30, &f, 0);
+	if (!screen)
+		return -1;
+	tu_coord_fill(&screen->cv);
+	d = memdisplay_new(screen, NULL);
+	tu_scene(&sc, kv);
+	view_steps_default(&steps);
+	if (!d || view_init(&v, &sc, &steps, 40, 30, -1, err, sizeof(err)) < 0)
+		return -1;
+	cfg.fps = 50;
+	cfg.frames = frames;
+	cfg.threads = 2;
+	cfg.paced = 0;
+	cfg.engine = OPT_RENDER_FIXED;
+	rc = loop_run(d, &v, &cfg, &in, &stop, res, err, sizeof(err));
+	display_close(d, 0);
+	return rc;
+}
+
+/* Waves render every frame; calm water is rendered once, then only
+ * counted. */
+TEST(loop_counts_and_skips_unchanged_frames)
+{
+	static const char *const waves[] = { "preset=breeze", NULL };
+	static const char *const calm[] = { "waves=none", NULL };
+	loop_result r;
+
+	REQUIRE(run_loop(waves, 12, &r) == 0);
+	CHECK(r.frames == 12 && r.rendered == 12 && r.normals > 0);
+	REQUIRE(run_loop(calm, 12, &r) == 0);
+	CHECKF(r.frames == 12 && r.rendered == 1 && r.normals == 0,
+	       "calm: %ld frames, %ld rendered", r.frames, r.rendered);
+}
+
+TEST(loop_view_actions_stay_valid)
+{
+	view v;
+	view_steps steps;
+	scene sc;
+	char err[256], msg[256];
+	int refused = 0, msgs = 0;
+
+	scene_defaults(&sc);
+	view_steps_default(&steps);
+	REQUIRE(view_init(&v, &sc, &steps, 320, 200, -1, err, sizeof(err)) == 0);
+	/* holding 'wider' runs into the 170 degree limit: refused, said once */
+	for (int k = 0; k < 100; k++) {
+		view_result r = view_apply(&v, ACTION_WIDER, msg, sizeof(msg));
+
+		if (r == VIEW_REFUSED) {
+			refused++;
+			msgs += msg[0] != '\0';
+		}
+		CHECK(v.cur.fov_deg <= 170);
+	}
+	CHECK(refused > 0 && msgs == 1);
+	/* lowering the eye forever never makes an invalid scene */
+	for (int k = 0; k < 500; k++) {
+		scene_geom g;
+
+		view_apply(&v, ACTION_HEIGHT_DOWN, msg, sizeof(msg));
+		CHECK(scene_geom_init(&g, &v.cur, 320, 200, -1, err, sizeof(err)) == 0);
+	}
+	CHECK(view_apply(&v, ACTION_RESET, msg, sizeof(msg)) == VIEW_CHANGED);
+	CHECK(v.cur.V == sc.V && v.cur.fov_deg == sc.fov_deg);
+	CHECK(view_apply(&v, ACTION_PAUSE, msg, sizeof(msg)) == VIEW_PAUSE &&
+	      v.paused);
+	CHECK(view_apply(&v, ACTION_PAUSE, msg, sizeof(msg)) == VIEW_PAUSE &&
+	      !v.paused);
+	CHECK(view_apply(&v, ACTION_CALMER, msg, sizeof(msg)) == VIEW_CHANGED);
+	CHECK(fabs(v.cur.waves[0].amplitude - sc.waves[0].amplitude / 1.25) < 1e-12);
+}

@@ -9,11 +9,30 @@
 
 #include <string.h>
 
+/* Any stride: a row that is not aligned for its pixel size (possible with
+ * odd padding) is written bytewise, since a misaligned wide store is
+ * undefined in C and faults on some ARM framebuffer mappings. */
+static void gather_bytes(const canvas *sky, uint8_t *row, int first, int n,
+			 const uint32_t *idx, size_t bpp)
+{
+	uint8_t *dst = row + (size_t)first * bpp;
+
+	for (int x = 0; x < n; x++)
+		if (idx[x] != GATHER_SKIP)
+			memcpy(dst + bpp * (size_t)x,
+			       sky->pixels + bpp * (size_t)idx[x], bpp);
+}
+
 void gather_row(const canvas *sky, canvas *out, int j, int first, int n,
 		const uint32_t *idx)
 {
 	uint8_t *row = canvas_row(out, j);
+	size_t bpp = out->fmt.bpp / 8;
 
+	if ((uintptr_t)row % bpp) {
+		gather_bytes(sky, row, first, n, idx, bpp);
+		return;
+	}
 	switch (out->fmt.bpp) {
 	case 32: {
 		const uint32_t *src = (const uint32_t *)(const void *)sky->pixels;

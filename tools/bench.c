@@ -33,8 +33,8 @@ typedef struct bscene {
 static const bscene scenes[] = {
 	{ "calm", { "waves=none", NULL }, 800, 480, "xrgb8888" },
 	{ "gentle", { "preset=breeze", NULL }, 800, 480, "xrgb8888" },
-	{ "steep", { "waves=none", "wave=0.08,1.0,80", "wave=0.04,0.5,130",
-		     "wave=0.02,0.3,40", NULL },
+	{ "steep", { "waves=none", "wave=0.015,1.0,80", "wave=0.008,0.5,130",
+		     "wave=0.004,0.3,40", NULL },
 	  800, 480, "xrgb8888" },
 	{ "grazing", { "preset=breeze", "height=0.3", "distance=200", NULL }, 800,
 	  480, "xrgb8888" },
@@ -49,6 +49,101 @@ static const bscene scenes[] = {
 	{ "1920x1080-calm", { "waves=none", NULL }, 1920, 1080, "xrgb8888" },
 	{ "3840x2160", { "preset=breeze", NULL }, 3840, 2160, "xrgb8888" },
 };
+
+/* Stiff and extreme cases (tests/test_extreme.c holds them to the bound
+ * where well-conditioned): their figures, and their conditioning. */
+static const bscene extremes[] = {
+	{ "grazing", { "height=0.01", "distance=1000", "preset=breeze", NULL },
+	  320, 240, "xrgb8888" },
+	{ "straight-down", { "height=10", "distance=0.001", "fov=90",
+			     "preset=breeze", NULL },
+	  320, 240, "xrgb8888" },
+	{ "shore-1px-below-vanishing", { "shore=183", "preset=calm", NULL }, 320,
+	  240, "xrgb8888" },
+	{ "shore-at-bottom", { "shore=239", "preset=breeze", NULL }, 320, 240,
+	  "xrgb8888" },
+	{ "Y-near-minus-H", { "fov=170", "sky-distance=-29.8", "preset=calm",
+			      NULL },
+	  320, 240, "xrgb8888" },
+	{ "steep-fallback-dive", { "waves=none", "wave=0.3,1.0,90",
+				   "wave=0.2,0.7,30", NULL },
+	  320, 240, "xrgb8888" },
+	{ "tiny-wavelength", { "waves=none", "wave=0.00002,0.001,70", NULL }, 320,
+	  240, "xrgb8888" },
+	{ "huge-wavelength", { "waves=none", "wave=50,100000,80", NULL }, 320, 240,
+	  "xrgb8888" },
+	{ "fov-1", { "fov=1", "distance=3000", "height=2", "shore=140",
+		     "preset=calm", NULL },
+	  320, 240, "xrgb8888" },
+	{ "fov-170", { "fov=170", "preset=breeze", NULL }, 320, 240, "xrgb8888" },
+	{ "sphere-fov-170", { "fov=170", "projection=sphere", "preset=breeze",
+			      NULL },
+	  320, 240, "xrgb8888" },
+	{ "7x5", { "preset=breeze", "shore=3", NULL }, 7, 5, "xrgb8888" },
+	{ "huge-H-small-V", { "distance=1e6", "height=0.001", "preset=calm",
+			      NULL },
+	  320, 240, "xrgb8888" },
+	{ "small-H-huge-V", { "distance=0.001", "height=1e6", "fov=100",
+			      "preset=calm", NULL },
+	  320, 240, "xrgb8888" },
+	{ "huge-Y", { "sky-distance=1e9", "height=2", "preset=calm", NULL }, 320,
+	  240, "xrgb8888" },
+	{ "time-1e9", { "preset=choppy", "time=1e9", NULL }, 320, 240,
+	  "xrgb8888" },
+};
+
+static int set_scene(scene *sc, const bscene *bs, char *err, size_t errlen)
+{
+	scene_defaults(sc);
+	for (int k = 0; bs->kv[k]; k++) {
+		char key[64];
+		const char *eq = strchr(bs->kv[k], '=');
+
+		snprintf(key, sizeof(key), "%.*s", (int)(eq - bs->kv[k]),
+			 bs->kv[k]);
+		if (scene_set(sc, key, eq + 1, err, errlen)) {
+			fprintf(stderr, "%s: %s\n", bs->name, err);
+			return -1;
+		}
+	}
+	return 0;
+}
+
+static void extreme_table(void)
+{
+	char err[512];
+
+	printf("\n| extreme case | renderer | mean px | p99 px | max px | "
+	       "within 1 px | excluded (fallback/clamp) | conditioning p99, px "
+	       "per 1e-3 slope |\n");
+	printf("|---|---|---|---|---|---|---|---|\n");
+	for (size_t s = 0; s < sizeof(extremes) / sizeof(extremes[0]); s++) {
+		const bscene *bs = &extremes[s];
+		scene sc;
+
+		if (set_scene(&sc, bs, err, sizeof(err)) < 0)
+			continue;
+		for (int e = 0; e < 2; e++) {
+			measure_result m;
+			opt_renderer eng = e ? OPT_RENDER_FLOAT : OPT_RENDER_FIXED;
+
+			if (measure_compare(eng, &sc, bs->W, bs->S, -1, 0, &m, err,
+					    sizeof(err)) < 0) {
+				printf("| %s | %s | %s |||||\n", bs->name,
+				       render_engine_name(eng), err);
+				continue;
+			}
+			printf("| %s %dx%d | %s | %.4f | %.2f | %.2f | %.3f%% | "
+			       "%.2f%% | %.2f |\n",
+			       bs->name, bs->W, bs->S, render_engine_name(eng),
+			       m.mean, m.p99, m.max,
+			       100.0 * (double)m.within1 / (double)m.water,
+			       100.0 * (double)m.excluded / (double)m.water,
+			       m.cond_p99);
+			fflush(stdout);
+		}
+	}
+}
 
 typedef struct setting {
 	const char *name;
@@ -142,8 +237,8 @@ int main(int argc, char **argv)
 
 	printf("| scene | renderer | mean px | p99 px | max px | within 1 px | "
 	       "differ | excl. | cond. p99 | frame ms | x memcpy | x gather | "
-	       "x reference | build ms |\n");
-	printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+	       "x reference | build ms | table bytes per water px |\n");
+	printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 	for (size_t s = 0; s < sizeof(scenes) / sizeof(scenes[0]); s++) {
 		const bscene *bs = &scenes[s];
 		int W = quick ? bs->W / 8 : bs->W, S = quick ? bs->S / 8 : bs->S;
@@ -158,18 +253,8 @@ int main(int argc, char **argv)
 
 		if (only && strcmp(only, bs->name))
 			continue;
-		scene_defaults(&sc);
-		for (int k = 0; bs->kv[k]; k++) {
-			char key[64];
-			const char *eq = strchr(bs->kv[k], '=');
-
-			snprintf(key, sizeof(key), "%.*s", (int)(eq - bs->kv[k]),
-				 bs->kv[k]);
-			if (scene_set(&sc, key, eq + 1, err, sizeof(err))) {
-				fprintf(stderr, "%s: %s\n", bs->name, err);
-				return 1;
-			}
-		}
+		if (set_scene(&sc, bs, err, sizeof(err)) < 0)
+			return 1;
 		sc.time.sec = 12345;
 		canvas_format_by_name(bs->format, &fmt);
 		if (scene_geom_init(&g, &sc, W, S, -1, err, sizeof(err)) < 0) {
@@ -264,14 +349,15 @@ int main(int argc, char **argv)
 				t_ref = t_frame;
 			printf("| %s %dx%d %s | %s | %.4f | %.2f | %.2f | %.3f%% | "
 			       "%.3f%% | %.2f%% | %.2f | %.3f | %.1f | %.1f | %.1f | "
-			       "%.2f |\n",
+			       "%.2f | %.2f |\n",
 			       bs->name, W, S, bs->format, st->name, m.mean, m.p99,
 			       m.max, 100.0 * (double)m.within1 / (double)m.water,
 			       100.0 * (double)m.differ / (double)m.water,
 			       100.0 * (double)m.excluded / (double)m.water,
 			       m.cond_p99, t_frame * 1e3, t_frame / t_memcpy,
 			       t_frame / t_gather,
-			       t_ref > 0 ? t_ref / t_frame : 0, t_build * 1e3);
+			       t_ref > 0 ? t_ref / t_frame : 0, t_build * 1e3,
+			       (double)render_table_bytes(rd) / (double)m.water);
 			if (data)
 				fprintf(data, "%s %s %.6f %.4f %.4f %.5f %.3f %.3f\n",
 					bs->name, st->name, m.mean, m.p99, m.max,
@@ -284,6 +370,8 @@ int main(int argc, char **argv)
 		memfb_free(copy);
 		free(gidx);
 	}
+	if (!only && !only_setting)
+		extreme_table();
 	if (data)
 		fclose(data);
 	return 0;

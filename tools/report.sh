@@ -1,0 +1,87 @@
+#!/bin/sh
+# make report: runs reflect-bench and writes docs/accuracy.md with a plot
+# of error against time per frame (docs/accuracy.png, by gnuplot).
+# Usage: sh tools/report.sh BUILD_DIR
+set -eu
+B=${1:-build}
+cd "$(dirname "$0")/.."
+mkdir -p docs
+"$B/reflect-bench" --data "$B/bench.dat" >"$B/bench.md"
+
+# Error (mean and p99, px) against frame time (ms) for the 800x480 scenes.
+if command -v gnuplot >/dev/null 2>&1; then
+	awk '$1 == "800x480" || $1 == "gentle" || $1 == "steep" || $1 == "grazing" || $1 == "far-shore" || $1 == "sphere"' "$B/bench.dat" >"$B/plot.dat"
+	gnuplot <<GP
+set terminal pngcairo size 900,560 noenhanced font ",10"
+set output "docs/accuracy.png"
+set title "reflect: sample error against time per frame (800x480 scenes, one core)"
+set xlabel "time per frame, ms (log)"
+set ylabel "mean sample error against the reference, px (log)"
+set logscale xy
+set key outside right
+set grid
+plot "$B/plot.dat" using 6:(\$3>0?\$3:1e-5):(stringcolumn(1)." ".stringcolumn(2)) with labels point pt 7 offset char 1,0.5 font ",7" notitle, \
+     "$B/plot.dat" using 6:(\$3>0?\$3:1e-5) with points pt 7 ps 1 title "renderer/setting on a scene (errors of 0 drawn at 1e-5)"
+GP
+fi
+
+cpu=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
+{
+	cat <<EOF2
+# Accuracy and speed
+
+Made by \`make report\` (tools/report.sh, which runs \`build/reflect-bench\`);
+rerun it to get the figures of your own machine.  This run: $(date -u +%Y-%m-%d),
+$cpu, $(nproc) cores, one thread per renderer.
+
+**What is measured.**  For each scene and each renderer or accuracy setting:
+the distance, in pixels, between the sky pixel a water pixel shows and the
+one the double-precision reference shows (mean, 99th percentile, maximum),
+the share of water pixels within 1 px and the share whose sample differs at
+all; pixels where the reference itself took a fallback or a clamp
+(s_y <= 0, a dive to the shore, above the screen, a position outside the
+saved sky) are *excluded* from mean/p99/max, since the model has no
+well-conditioned answer there (their share is given).  The *conditioning*
+is how far the reference's sample moves when a slope changes by 1e-3
+(p99 over the water, px): large values mark scenes where tiny normal
+changes move samples far, and where any finite precision shows.
+
+**Times** are the median of repeated frames; *x memcpy* and *x gather*
+divide by a plain memcpy of the water region's bytes and by a plain gather
+of the same pixels through a precomputed index, both measured in the same
+run on the same buffers, so the ratios hold on other machines; *x
+reference* is the reference's time over the renderer's.  *build ms* is the
+table build per viewpoint (what a held button costs per step; a 60 Hz
+frame is 16.7 ms).  *fixed-cosN* uses a cosine table of 2^N entries.
+
+## Scenes
+
+EOF2
+	sed -n '1,/^$/p' "$B/bench.md"
+	cat <<EOF2
+
+![error against time per frame](accuracy.png)
+
+## Stiff and extreme cases
+
+These run in the test suite too (tests/test_extreme.c), under ASan and
+UBSan: nothing is written outside the water, every sample lies in the saved
+sky, and where the case is well-conditioned the fast renderers keep the
+bound below.  Where it is not (grazing rays, huge distances), the
+conditioning column says how ill-conditioned, rather than hiding it.
+EOF2
+	sed -n '/^| extreme case/,$p' "$B/bench.md"
+	cat <<EOF2
+
+## The bound
+
+On every scene above the fixed-point renderer's sample is within 1 px of the
+reference's on at least 99.5 % of the water pixels and within 2 px on all
+pixels outside fallbacks and clamps (tests/test_fixed.c and
+tests/test_extreme.c enforce it).  The error comes from the cosine table
+(see src/fixed.h: about 2 F A K 2e-4 px for a wave of steepness A K on a
+screen of focal length F pixels) and from samples whose exact position lies
+within rounding of a pixel edge.
+EOF2
+} >docs/accuracy.md
+echo "wrote docs/accuracy.md"

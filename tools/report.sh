@@ -11,18 +11,23 @@ mkdir -p docs
 # Error (mean and p99, px) against frame time (ms) for the 800x480 scenes.
 if command -v gnuplot >/dev/null 2>&1; then
 	awk '$1 == "800x480" || $1 == "gentle" || $1 == "steep" || $1 == "grazing" || $1 == "far-shore" || $1 == "sphere"' "$B/bench.dat" >"$B/plot.dat"
+	plots=""
+	for s in reference fixed fixed-cos12 fixed-cos10 fixed-cos8 float; do
+		awk -v s="$s" '$2 == s' "$B/plot.dat" >"$B/plot-$s.dat"
+		plots="$plots${plots:+, }\"$B/plot-$s.dat\" using 6:(\$3>0?\$3:1e-5) with points pt 7 ps 1.4 title \"$s\""
+	done
 	gnuplot <<GP
-set terminal pngcairo size 900,560 noenhanced font ",10"
+set terminal pngcairo size 900,560 noenhanced font ",11"
 set output "docs/accuracy.png"
-set title "reflect: sample error against time per frame (800x480 scenes, one core)"
-set xlabel "time per frame, ms (log)"
-set ylabel "mean sample error against the reference, px (log)"
+set title "Sample error against time per frame: six 800x480 scenes, one core"
+set xlabel "time per frame, ms (log scale)"
+set ylabel "mean error against the reference, px (log; 0 drawn at 1e-5)"
 set logscale xy
-set key outside right
+set key outside right top title "renderer"
 set grid
-plot "$B/plot.dat" using 6:(\$3>0?\$3:1e-5):(stringcolumn(1)." ".stringcolumn(2)) with labels point pt 7 offset char 1,0.5 font ",7" notitle, \
-     "$B/plot.dat" using 6:(\$3>0?\$3:1e-5) with points pt 7 ps 1 title "renderer/setting on a scene (errors of 0 drawn at 1e-5)"
+plot $plots
 GP
+fi
 fi
 
 cpu=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')

@@ -15,32 +15,7 @@
 
 #include "buttons_gpiod.h"
 #include "display.h"
-#if defined(__has_include)
-#if __has_include("fbdev.h")
 #include "fbdev.h"
-#define HAVE_FBDEV 1
-#endif
-#endif
-#ifndef HAVE_FBDEV
-/* Until the fbdev backend lands: the device path reports itself missing. */
-typedef struct fbdev_opts {
-	const char *path;
-	int no_vt, force_single, vsync_timeout_ms;
-} fbdev_opts;
-static display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
-{
-	snprintf(err, errlen, "%s: framebuffer support is not built", o->path);
-	return NULL;
-}
-static int fbdev_paint(display *d, const canvas *img, char *err, size_t n)
-{
-	(void)d, (void)img, (void)err, (void)n;
-	return -1;
-}
-static void fbdev_emergency_restore(void)
-{
-}
-#endif
 #include "image.h"
 #include "keys.h"
 #include "loop.h"

@@ -321,6 +321,7 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 
 				if (s.dirty[slot]) {
 					restore_page(d->pristine, back);
+					render_invalidate(s.rd);
 					s.dirty[slot] = 0;
 				}
 				render_set_time(s.rd, add_ns(t0, elapsed));

@@ -130,6 +130,7 @@ int pool_frame(pool *p, render *rd, canvas *out)
 	p->rd = rd;
 	p->out = out;
 	p->nrows = render_rows(rd);
+	render_begin_frame(rd, out);
 	if (p->n > 1) {
 		pthread_mutex_lock(&p->mu);
 		p->pending = p->n - 1;

@@ -26,6 +26,7 @@ struct render_scratch {
 	uint16_t *refl; /* one row of Fresnel reflectances, Q8 */
 	rfixed_stats st;
 	uint64_t blended;
+	uint64_t rows_skipped;
 };
 
 struct render {
@@ -40,6 +41,12 @@ struct render {
 	unsigned cos_bits;
 	render_scratch *main; /* the calling thread's scratch */
 	render_stats stats;
+	/* Rows not rewritten when unchanged: per page (the canvas memory a
+	 * frame goes to), a hash of each row's gather indices as last
+	 * written; 0 = unknown.  8 bytes per row and page. */
+	const void *page[2];
+	uint64_t *row_hash[2];
+	int cur_page;
 };
 
 render_scratch *render_scratch_new(const render *rd)
@@ -144,7 +151,53 @@ void render_free(render *rd)
 	reference_free(rd->ref);
 	tables_free(rd->tab);
 	render_scratch_free(rd->main);
+	free(rd->row_hash[0]);
+	free(rd->row_hash[1]);
 	free(rd);
+}
+
+void render_begin_frame(render *rd, const canvas *out)
+{
+	int slot = -1;
+
+	for (int k = 0; k < 2; k++)
+		if (rd->page[k] == out->pixels && rd->row_hash[k])
+			slot = k;
+	for (int k = 0; slot < 0 && k < 2; k++)
+		if (!rd->page[k]) {
+			rd->row_hash[k] = calloc((size_t)render_rows(rd) + 1,
+						 sizeof(uint64_t));
+			if (rd->row_hash[k]) {
+				rd->page[k] = out->pixels;
+				slot = k;
+			}
+		}
+	rd->cur_page = slot; /* -1: a third page, or no memory: no skipping */
+}
+
+void render_invalidate(render *rd)
+{
+	for (int k = 0; k < 2; k++)
+		if (rd->row_hash[k])
+			memset(rd->row_hash[k], 0,
+			       ((size_t)render_rows(rd) + 1) * sizeof(uint64_t));
+}
+
+/* FNV-1a over 32-bit words, finished with a 64-bit mix: a changed row
+ * collides with its old hash with probability ~2^-64. */
+static uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)
+{
+	uint64_t h = 1469598103934665603ull;
+
+	for (int x = 0; x < n; x++) {
+		h = (h ^ idx[x]) * 1099511628211ull;
+		if (refl)
+			h = (h ^ refl[x]) * 1099511628211ull;
+	}
+	h ^= h >> 33;
+	h *= 0xff51afd7ed558ccdull;
+	h ^= h >> 33;
+	return h ? h : 1;
 }
 
 void render_set_cos_bits(render *rd, unsigned bits)
@@ -193,6 +246,7 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 
 	memset(&sc->st, 0, sizeof(sc->st));
 	sc->blended = 0;
+	sc->rows_skipped = 0;
 	if (rd->ref) {
 		/* the reference renders whole frames only */
 		if (r0 == 0)
@@ -211,6 +265,17 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 			idx = t->calm + t->calm_off[r];
 		else
 			engine_row(rd, row, sc, refl);
+		if (rd->cur_page >= 0) {
+			/* the same indices as this page shows: nothing to write */
+			uint64_t h = row_hash(idx, refl, n);
+			uint64_t *slot = &rd->row_hash[rd->cur_page][r];
+
+			if (*slot == h) {
+				sc->rows_skipped++;
+				continue;
+			}
+			*slot = h;
+		}
 		if (mode == SCENE_REFL_NONE)
 			gather_row(sky, out, row->j, row->first, n, idx);
 		else {
@@ -233,10 +298,12 @@ void render_add_stats(render *rd, const render_scratch *sc, int first)
 	rd->stats.clamped += sc->st.clamped;
 	rd->stats.normals += sc->st.normals;
 	rd->stats.blended += sc->blended;
+	rd->stats.rows_skipped += sc->rows_skipped;
 }
 
 void render_frame(render *rd, canvas *out)
 {
+	render_begin_frame(rd, out);
 	render_band(rd, out, 0, render_rows(rd), rd->main);
 	render_add_stats(rd, rd->main, 1);
 }

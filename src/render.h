@@ -36,6 +36,15 @@ void render_frame(render *rd, canvas *out);
  * whole frames only (band 0 does all).
  */
 typedef struct render_scratch render_scratch;
+/*
+ * Before the bands of a frame: which page `out` is.  A row whose gather
+ * indices are those this page already shows is not rewritten (writes to
+ * framebuffer memory are the dear part on small boards); render_frame does
+ * this itself.  render_invalidate() forgets what the pages show (call it
+ * after writing them from elsewhere, e.g. restoring the pristine screen).
+ */
+void render_begin_frame(render *rd, const canvas *out);
+void render_invalidate(render *rd);
 render_scratch *render_scratch_new(const render *rd);
 void render_scratch_free(render_scratch *sc);
 int render_rows(const render *rd);
@@ -47,6 +56,7 @@ void render_add_stats(render *rd, const render_scratch *sc, int first);
 typedef struct render_stats {
 	uint64_t water, fallback, dive, above, clamped, normals;
 	uint64_t blended; /* pixels that went through the colour blend */
+	uint64_t rows_skipped; /* rows left as they were: nothing changed */
 } render_stats;
 const render_stats *render_get_stats(const render *rd);
 

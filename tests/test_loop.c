@@ -261,3 +261,34 @@ TEST(loop_view_actions_stay_valid)
 	CHECK(view_apply(&v, ACTION_CALMER, msg, sizeof(msg)) == VIEW_CHANGED);
 	CHECK(fabs(v.cur.waves[0].amplitude - sc.waves[0].amplitude / 1.25) < 1e-12);
 }
+
+/* A row whose samples did not change is not rewritten; after an
+ * invalidation it is. */
+TEST(loop_unchanged_rows_are_not_rewritten)
+{
+	static const char *const kv[] = { "preset=breeze", NULL };
+	memfb *screen;
+	render *rd = make(kv, 64, 48, &screen, OPT_RENDER_FIXED);
+	const render_stats *st;
+	scene_time t = { 5, 0 };
+	uint32_t probe;
+
+	REQUIRE(rd);
+	st = render_get_stats(rd);
+	render_set_time(rd, t);
+	render_frame(rd, &screen->cv);
+	CHECK(st->rows_skipped == 0);
+	render_frame(rd, &screen->cv);
+	CHECKF(st->rows_skipped == (uint64_t)render_rows(rd),
+	       "skipped %llu of %d", (unsigned long long)st->rows_skipped,
+	       render_rows(rd));
+	/* someone else wrote the page: without invalidation it would stay */
+	probe = canvas_get_native(&screen->cv, 10, 47);
+	canvas_put_native(&screen->cv, 10, 47, probe ^ 1);
+	render_invalidate(rd);
+	render_frame(rd, &screen->cv);
+	CHECK(st->rows_skipped == 0);
+	CHECK(canvas_get_native(&screen->cv, 10, 47) == probe);
+	render_free(rd);
+	memfb_free(screen);
+}

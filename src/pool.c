@@ -26,12 +26,20 @@ struct pool {
 	render *rd;
 	canvas *out;
 	int nrows;
+	int bands; /* bands that pay: at most one per POOL_MIN_ROWS rows */
 };
+
+/* Fewer rows than this per band cost more in handshakes than they save. */
+#define POOL_MIN_ROWS 16
 
 static void band(const pool *p, int k, int *r0, int *r1)
 {
-	*r0 = (int)((long)p->nrows * k / p->n);
-	*r1 = (int)((long)p->nrows * (k + 1) / p->n);
+	if (k >= p->bands) {
+		*r0 = *r1 = 0;
+		return;
+	}
+	*r0 = (int)((long)p->nrows * k / p->bands);
+	*r1 = (int)((long)p->nrows * (k + 1) / p->bands);
 }
 
 static void *worker_main(void *arg)
@@ -130,8 +138,13 @@ int pool_frame(pool *p, render *rd, canvas *out)
 	p->rd = rd;
 	p->out = out;
 	p->nrows = render_rows(rd);
+	p->bands = p->nrows / POOL_MIN_ROWS;
+	if (p->bands > p->n)
+		p->bands = p->n;
+	if (p->bands < 1)
+		p->bands = 1;
 	render_begin_frame(rd, out);
-	if (p->n > 1) {
+	if (p->bands > 1) {
 		pthread_mutex_lock(&p->mu);
 		p->pending = p->n - 1;
 		p->generation++;
@@ -140,13 +153,13 @@ int pool_frame(pool *p, render *rd, canvas *out)
 	}
 	band(p, 0, &r0, &r1);
 	render_band(rd, out, r0, r1, p->w[0].sc);
-	if (p->n > 1) {
+	if (p->bands > 1) {
 		pthread_mutex_lock(&p->mu);
 		while (p->pending)
 			pthread_cond_wait(&p->done, &p->mu);
 		pthread_mutex_unlock(&p->mu);
 	}
-	for (int k = 0; k < p->n; k++)
+	for (int k = 0; k < (p->bands > 1 ? p->n : 1); k++)
 		render_add_stats(rd, p->w[k].sc, k == 0);
 	return 0;
 }

@@ -183,21 +183,32 @@ void render_invalidate(render *rd)
 			       ((size_t)render_rows(rd) + 1) * sizeof(uint64_t));
 }
 
-/* FNV-1a over 32-bit words, finished with a 64-bit mix: a changed row
- * collides with its old hash with probability ~2^-64. */
+/*
+ * A 64-bit hash of a row's indices (and reflectances), in four independent
+ * lanes so that the multiplies overlap (a one-lane hash is a chain of
+ * multiply latencies, ~1 ns a pixel); a changed row keeps its old hash with
+ * probability ~2^-64.
+ */
 static uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)
 {
-	uint64_t h = 1469598103934665603ull;
+	const uint64_t m = 0x9e3779b97f4a7c15ull;
+	uint64_t h[4] = { 1, 2, 3, 4 }, r;
+	int x = 0;
 
-	for (int x = 0; x < n; x++) {
-		h = (h ^ idx[x]) * 1099511628211ull;
-		if (refl)
-			h = (h ^ refl[x]) * 1099511628211ull;
-	}
-	h ^= h >> 33;
-	h *= 0xff51afd7ed558ccdull;
-	h ^= h >> 33;
-	return h ? h : 1;
+	for (; x + 4 <= n; x += 4)
+		for (int l = 0; l < 4; l++)
+			h[l] = (h[l] ^ idx[x + l]) * m;
+	for (; x < n; x++)
+		h[0] = (h[0] ^ idx[x]) * m;
+	if (refl)
+		for (x = 0; x < n; x++)
+			h[x & 3] = (h[x & 3] ^ ((uint64_t)refl[x] << 32)) * m;
+	r = h[0] ^ (h[1] << 1 | h[1] >> 63) ^ (h[2] << 2 | h[2] >> 62) ^
+	    (h[3] << 3 | h[3] >> 61);
+	r ^= r >> 33;
+	r *= 0xff51afd7ed558ccdull;
+	r ^= r >> 33;
+	return r ? r : 1;
 }
 
 void render_set_cos_bits(render *rd, unsigned bits)
@@ -266,8 +277,9 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 		else
 			engine_row(rd, row, sc, refl);
 		if (rd->cur_page >= 0) {
-			/* the same indices as this page shows: nothing to write */
-			uint64_t h = row_hash(idx, refl, n);
+			/* the same indices as this page shows: nothing to write
+			 * (calm rows never change: no need to hash them) */
+			uint64_t h = idx != sc->idx ? 1 : row_hash(idx, refl, n);
 			uint64_t *slot = &rd->row_hash[rd->cur_page][r];
 
 			if (*slot == h) {

@@ -205,6 +205,8 @@ static void fill_sky(canvas *c)
 }
 
 static volatile uint32_t sink;
+static char summary[8][400];
+static int nsummary;
 
 int main(int argc, char **argv)
 {
@@ -342,6 +344,9 @@ int main(int argc, char **argv)
 						    sc.time.sec++;
 					    }
 					    render_set_time(rd, sc.time);
+					    /* time the full write: no row skipped
+					     * for being unchanged */
+					    render_invalidate(rd);
 					    render_frame(rd, &copy->cv);
 				    });
 			sc.time = t0;
@@ -364,11 +369,30 @@ int main(int argc, char **argv)
 					t_frame * 1e3, t_frame / t_memcpy,
 					t_frame / t_gather);
 			fflush(stdout);
+			if (!strncmp(bs->name, "1920x1080", 9) &&
+			    st->engine == OPT_RENDER_FIXED && st->cos_bits == 14 &&
+			    nsummary < 8) {
+				snprintf(summary[nsummary++], sizeof(summary[0]),
+					 "- %s, fixed renderer, one core: %.2f ms a frame "
+					 "= %.0f frames/s; %.1f x a memcpy and %.2f x a "
+					 "plain gather of the water region; %.1f x faster "
+					 "than the reference; table rebuild %.2f ms = "
+					 "%.0f%% of a 60 Hz frame (16.7 ms)",
+					 bs->name, t_frame * 1e3, 1 / t_frame,
+					 t_frame / t_memcpy, t_frame / t_gather,
+					 t_ref > 0 ? t_ref / t_frame : 0, t_build * 1e3,
+					 100 * t_build / (1.0 / 60));
+			}
 			render_free(rd);
 		}
 		memfb_free(screen);
 		memfb_free(copy);
 		free(gidx);
+	}
+	if (nsummary) {
+		printf("\n");
+		for (int k = 0; k < nsummary; k++)
+			printf("%s\n", summary[k]);
 	}
 	if (!only && !only_setting)
 		extreme_table();

@@ -83,10 +83,10 @@ qemu: $(B)/reflect-static
 	sh board/qemu/test.sh $(B)/reflect-static $(B)
 
 check: deps
-	$(MAKE) unit
-	$(MAKE) cli
-	$(MAKE) qemu
-	@echo "all test groups passed"
+	$(MAKE) $(B)/unit $(B)/unit-san $(B)/reflect $(B)/reflect-san \
+		$(B)/reflect-static $(B)/reflect-bench
+	$(B)/reflect-bench --quick >$(B)/bench-quick.md
+	sh tests/check.sh $(B)
 
 $(B)/reflect-bench: tools/bench.c $(OBJ)
 	$(CC) $(CFLAGS_ALL) tools/bench.c $(OBJ) -o $@ $(LIBS)

@@ -1,0 +1,64 @@
+#!/bin/sh
+# make check: every test group, then one closing line for all of them.
+#
+#   sh tests/check.sh BUILD_DIR
+#
+# Groups: the unit tests (plain and under ASan/UBSan), the command-line
+# tests, and the qemu board (real kernel framebuffers, simulated GPIO).  A
+# group that fails does not stop the others; the exit status is non-zero
+# if any failed.  Each group's own output is kept in BUILD_DIR/check-*.log
+# and shown as it runs.
+set -u
+B=${1:-build}
+passed=0
+failed=0
+status=0
+
+# Adds a runner's "N passed, N failed" closing line to the totals; a runner
+# that died without one counts as one failure.
+tally() {
+	line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$1" | tail -n 1)
+	if [ -z "$line" ]; then
+		failed=$((failed + 1))
+		return
+	fi
+	p=${line%% passed*}
+	f=${line#*passed, }
+	f=${f%% failed*}
+	passed=$((passed + p))
+	failed=$((failed + f))
+}
+
+group() {
+	name=$1
+	shift
+	log="$B/check-$name.log"
+	echo "== $name"
+	"$@" >"$log" 2>&1
+	rc=$?
+	cat "$log"
+	[ $rc -eq 0 ] || status=1
+	echo "== $name: exit $rc"
+}
+
+group unit "$B/unit"
+tally "$B/check-unit.log"
+group unit-san "$B/unit-san"
+tally "$B/check-unit-san.log"
+group cli sh tests/cli.sh "$B/reflect-san"
+tally "$B/check-cli.log"
+group qemu sh board/qemu/test.sh "$B/reflect-static" "$B"
+# the board reports one line per test script
+q_ok=$(grep -c '^qemu: .*: ok$' "$B/check-qemu.log")
+q_bad=$(grep -c '^qemu: .*: FAILED$' "$B/check-qemu.log")
+if [ "$q_ok" -eq 0 ] && [ "$q_bad" -eq 0 ] && [ $rc -ne 0 ]; then
+	q_bad=1 # the board itself failed before its tests
+fi
+passed=$((passed + q_ok))
+failed=$((failed + q_bad))
+if [ $rc -ne 0 ] && [ "$q_bad" -eq 0 ]; then
+	failed=$((failed + 1))
+fi
+
+echo "$passed passed, $failed failed"
+[ $status -eq 0 ] && [ $failed -eq 0 ]

@@ -297,14 +297,14 @@ int fbdev_two_pages_fit(const struct fb_var_screeninfo *v,
 
 	if (need > f->smem_len) {
 		say(why, whylen,
-		    "the buffer holds one page only (%u bytes, two need %llu)",
+		    "the buffer holds one page only: %u bytes, two need %llu",
 		    f->smem_len, (unsigned long long)need);
 		return 0;
 	}
 	if ((v->vmode & FB_VMODE_YWRAP) && f->ywrapstep)
 		step = f->ywrapstep;
 	if (!step) {
-		say(why, whylen, "the driver cannot pan (ypanstep 0)");
+		say(why, whylen, "the driver cannot pan: ypanstep is 0");
 		return 0;
 	}
 	if (v->yres % step) {
@@ -898,8 +898,7 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 		e = errno;
 		fb->map = NULL;
 		snprintf(err, errlen,
-			 "%s: the driver refused to map its %zu-byte buffer "
-			 "(mmap: %s)",
+			 "%s: cannot map its %zu-byte buffer (mmap: %s)",
 			 path, fb->map_len, strerror(e));
 		goto close_fd;
 	}

@@ -210,12 +210,13 @@ int fbdev_check_info(const struct fb_var_screeninfo *v,
 		goto unsupported;
 	}
 	if (canvas_format_check(&fmt, reason, sizeof(reason)) < 0) {
+		/* reason ends with the supported layouts */
 		say(why, whylen,
-		    "unsupported pixel layout: %s (found %u bpp, red %u/%u, "
-		    "green %u/%u, blue %u/%u as offset/length); supported: %s",
-		    reason, v->bits_per_pixel, v->red.offset, v->red.length,
+		    "unsupported pixel layout (found %u bpp, red %u/%u, "
+		    "green %u/%u, blue %u/%u as offset/length): %s",
+		    v->bits_per_pixel, v->red.offset, v->red.length,
 		    v->green.offset, v->green.length, v->blue.offset,
-		    v->blue.length, canvas_format_names());
+		    v->blue.length, reason);
 		goto unsupported;
 	}
 	if (v->red.msb_right || v->green.msb_right || v->blue.msb_right) {

@@ -1,0 +1,119 @@
+#!/bin/sh
+# reflect on real kernel framebuffers (the fbdev backend, src/fbdev.c):
+#
+#   sh board/qemu/tests/fbdev.sh REFLECT_STATIC OUTDIR [CONFIG...]
+#
+# One boot per framebuffer configuration (CONFIG defaults to all):
+#   vesa32   vesafb 800x600 XRGB8888: single buffer (vesafb cannot pan);
+#            every step: signals, crash, console switch, --no-vt, bad
+#            devices (missing, /dev/null, /dev/tty0, permissions, mmap)
+#   vesa16   vesafb 640x480 RGB565: single buffer, the sky clipped
+#   bochs    bochs DRM fbdev emulation 800x600: one page of memory
+#   bochs2   the same with drm_kms_helper.drm_fbdev_overalloc=200: double
+#            buffer by panning; signals, console switch, --single-buffer
+#   vesa8    vesafb 640x480 8 bpp palette: refused with a clear message
+# In each, the guest (fbdev/guest.sh) paints data/sky.png with reflect
+# --paint, runs reflect, and dumps the screen: after --paint (the sky,
+# clipped and black-filled), after calm water with --keep, after one frame
+# of waves at --time 2.5 with --keep, while running, and after SIGTERM.
+# The host then checks the dumps against what the same REFLECT_STATIC
+# renders with --image from the sky padded to the screen, in the device's
+# --format: pixel-exact, also for RGB565 (canvas_unpack and QEMU's
+# screendump both widen 5/6-bit channels by bit replication).  The screen
+# after SIGTERM must equal the screen before, byte for byte.  The guest
+# checks exit statuses, messages, the console mode (fbtool vtmode) and the
+# restored pan offset itself.  Exit 0 when everything passed.
+set -eu
+[ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/fbdev.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
+here=$(cd "$(dirname "$0")" && pwd)
+board=$(cd "$here/.." && pwd)
+root=$(cd "$board/../.." && pwd)
+reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+out=$2
+shift 2
+configs=${*:-vesa32 vesa16 bochs bochs2 vesa8}
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+cmp_py="python3 $here/fbdev/fbcompare.py"
+
+cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
+	"$board/fbprobe.c" -o "$out/fbprobe"
+cc -std=c11 -O2 -Wall -Wextra -Werror -static \
+	"$here/fbdev/fbtool.c" -o "$out/fbtool"
+
+# Two images: the DRM fbdev emulation's overallocation is a module
+# parameter of drm_kms_helper, which mkinitramfs.py writes into the load
+# lists of that image.
+files="--file $out/fbprobe --file $out/fbtool --file $reflect:/bin/reflect --file $root/data/sky.png"
+# shellcheck disable=SC2086 # $files is a list of options
+python3 "$board/mkinitramfs.py" -o "$out/plain.cpio.gz" --script "$here/fbdev/guest.sh" $files
+case " $configs " in *" bochs2 "*)
+	# shellcheck disable=SC2086
+	python3 "$board/mkinitramfs.py" -o "$out/overalloc.cpio.gz" --script "$here/fbdev/guest.sh" \
+		$files --module drm_kms_helper=drm_fbdev_overalloc=200 ;;
+esac
+
+failed=""
+bad() {
+	echo "fbdev: $1: FAIL: $2" >&2
+	ok=no
+}
+# same NAME DUMP EXPECTED [--bits R,G,B]: OUT/CFG/DUMP.ppm shows EXPECTED
+same() {
+	name=$1 dump=$2 want=$3
+	shift 3
+	[ -f "$dir/$dump.ppm" ] || { bad "$name" "no dump $dump.ppm"; return; }
+	$cmp_py same "$dir/$dump.ppm" "$want" "$@" || bad "$name" "$dump.ppm is not $(basename "$want")"
+}
+
+for cfg in $configs; do
+	sets="basic" initrd=plain vga="" fb=$cfg
+	case $cfg in
+	vesa32) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic signals vt novt baddev" ;;
+	vesa16) size=640x480 fmt=rgb565 bits=5,6,5 ;;
+	bochs) size=800x600 fmt=xrgb8888 bits=8,8,8 ;;
+	bochs2) fb=bochs initrd=overalloc size=800x600 fmt=xrgb8888 bits=8,8,8
+		sets="basic signals vt single" ;;
+	vesa8) fb=vesa32 vga=0x301 size="" sets=layout ;;
+	*) echo "fbdev: unknown configuration $cfg" >&2; exit 2 ;;
+	esac
+	dir=$out/$cfg
+	rm -rf "$dir"
+	mkdir -p "$dir"
+	ok=yes
+	status=0
+	# guest.sh reads its configuration from the kernel command line.
+	python3 "$here/fbdev/boot.py" --fb "$fb" --initramfs "$out/$initrd.cpio.gz" --out "$dir" \
+		${vga:+--vga $vga} --append "fbtest.cfg=$cfg fbtest.sets=$(echo $sets | tr ' ' ,)" ||
+		status=$?
+	grep -F "fbdev-test: FAIL" "$dir/serial.log" >&2 || true
+	[ $status -eq 0 ] || bad "$cfg" "the guest reported status $status (console: $dir/serial.log)"
+	if [ -n "$size" ]; then
+		sky=$dir/sky-$size.png
+		$cmp_py pad "$root/data/sky.png" "$size" "$sky"
+		"$reflect" --image "$sky" --format $fmt --waves none --out "$dir/calm-expected.png"
+		"$reflect" --image "$sky" --format $fmt --time 2.5 --out "$dir/waves-expected.png"
+		same "$cfg" sky "$sky" --bits $bits
+		same "$cfg" calm "$dir/calm-expected.png"
+		same "$cfg" waves "$dir/waves-expected.png"
+		same "$cfg" before "$sky" --bits $bits
+		same "$cfg" running "$dir/calm-expected.png"
+		[ -f "$dir/after.ppm" ] && $cmp_py same "$dir/after.ppm" "$dir/before.ppm" ||
+			bad "$cfg" "the screen after SIGTERM is not the screen before"
+		case " $sets " in *" vt "*)
+			same "$cfg" back "$dir/calm-expected.png"
+			$cmp_py differ "$dir/away.ppm" "$dir/calm-expected.png" ||
+				bad "$cfg" "switched away, the screen still shows reflect" ;;
+		esac
+		case " $sets " in *" novt "*) same "$cfg" novt "$dir/calm-expected.png" ;; esac
+		case " $sets " in *" single "*) same "$cfg" single "$dir/calm-expected.png" ;; esac
+	fi
+	if [ $ok = yes ]; then
+		echo "fbdev: $cfg: ok"
+	else
+		echo "fbdev: $cfg: FAILED" >&2
+		failed="$failed $cfg"
+	fi
+done
+[ -z "$failed" ] || { echo "fbdev: failed:$failed" >&2; exit 1; }
+echo "fbdev: all passed ($configs)"

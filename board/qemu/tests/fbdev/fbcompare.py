@@ -1,0 +1,238 @@
+#!/usr/bin/python3
+"""Image checks for the fbdev board tests (python3 stdlib only).
+
+    fbcompare.py pad IN.png WxH OUT.png
+        OUT is IN on a W x H black screen: top-left, clipped (what
+        reflect --paint puts on a device of that size)
+    fbcompare.py same A B [--bits R,G,B] [--max-diff N]
+        A and B (PNG or P6 PPM, 8 bits a channel) have the same size and
+        pixels; with --bits, B is first cut to R, G, B bits a channel
+        (rounded to nearest, as canvas_pack does) and widened back by bit
+        replication (as canvas_unpack and QEMU's screendump do); with
+        --max-diff, up to N pixels may differ (for reporting only)
+    fbcompare.py differ A B
+        A and B differ in at least one pixel
+    fbcompare.py png IN.ppm OUT.png
+        a screendump as PNG, to look at
+
+The PNG reader takes 8-bit grey, RGB and RGBA, not interlaced (what
+tools/mksky.py and reflect write); it is written apart from the program's
+libpng path so that a bug there cannot hide itself.  Exit 0 when the check
+holds, 1 with the first differences listed, 2 on bad usage or input.
+"""
+
+import struct
+import sys
+import zlib
+
+SIG = b"\x89PNG\r\n\x1a\n"
+
+
+class Bad(Exception):
+    pass
+
+
+def read_png(path):
+    with open(path, "rb") as f:
+        data = f.read()
+    if data[:8] != SIG:
+        raise Bad("%s: not a PNG" % path)
+    pos, idat, hdr = 8, [], None
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            hdr = struct.unpack(">IIBBBBB", body)
+        elif kind == b"IDAT":
+            idat.append(body)
+        elif kind == b"IEND":
+            break
+        pos += 12 + n
+    if hdr is None:
+        raise Bad("%s: no IHDR" % path)
+    w, h, depth, ctype, _c, _f, interlace = hdr
+    chans = {0: 1, 2: 3, 6: 4}.get(ctype)
+    if depth != 8 or chans is None or interlace:
+        raise Bad("%s: only 8-bit grey/RGB/RGBA, not interlaced" % path)
+    raw = zlib.decompress(b"".join(idat))
+    stride = w * chans
+    out = bytearray(w * h * 3)
+    prev = bytearray(stride)
+    for y in range(h):
+        line = raw[y * (stride + 1):(y + 1) * (stride + 1)]
+        ft, cur = line[0], bytearray(line[1:])
+        for i in range(stride):
+            a = cur[i - chans] if i >= chans else 0
+            b = prev[i]
+            c = prev[i - chans] if i >= chans else 0
+            if ft == 1:
+                cur[i] = (cur[i] + a) & 255
+            elif ft == 2:
+                cur[i] = (cur[i] + b) & 255
+            elif ft == 3:
+                cur[i] = (cur[i] + (a + b) // 2) & 255
+            elif ft == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                pr = a if pa <= pb and pa <= pc else b if pb <= pc else c
+                cur[i] = (cur[i] + pr) & 255
+            elif ft != 0:
+                raise Bad("%s: bad filter %d" % (path, ft))
+        for x in range(w):
+            px = cur[x * chans:x * chans + chans]
+            rgb = (px[0], px[0], px[0]) if chans == 1 else px[:3]
+            # Alpha composited on black, as image_load_png does.
+            if chans == 4:
+                al = px[3]
+                rgb = [(v * al + 127) // 255 for v in rgb]
+            out[(y * w + x) * 3:(y * w + x) * 3 + 3] = bytes(rgb)
+        prev = cur
+    return w, h, bytes(out)
+
+
+def read_ppm(path):
+    with open(path, "rb") as f:
+        data = f.read()
+    fields, pos = [], 0
+    while len(fields) < 4:
+        while data[pos:pos + 1].isspace():
+            pos += 1
+        if data[pos:pos + 1] == b"#":
+            pos = data.index(b"\n", pos) + 1
+            continue
+        end = pos
+        while not data[end:end + 1].isspace():
+            end += 1
+        fields.append(data[pos:end])
+        pos = end
+    if fields[0] != b"P6" or fields[3] != b"255":
+        raise Bad("%s: not an 8-bit P6 PPM" % path)
+    w, h = int(fields[1]), int(fields[2])
+    pix = data[pos + 1:pos + 1 + w * h * 3]
+    if len(pix) != w * h * 3:
+        raise Bad("%s: short pixel data" % path)
+    return w, h, pix
+
+
+def read_any(path):
+    with open(path, "rb") as f:
+        head = f.read(8)
+    return read_png(path) if head == SIG else read_ppm(path)
+
+
+def write_png(path, w, h, rgb):
+    raw = b"".join(b"\0" + rgb[y * w * 3:(y + 1) * w * 3] for y in range(h))
+
+    def chunk(kind, body):
+        c = struct.pack(">I", len(body)) + kind + body
+        return c + struct.pack(">I", zlib.crc32(kind + body) & 0xffffffff)
+
+    with open(path, "wb") as f:
+        f.write(SIG + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0,
+                                                 0, 0)) +
+                chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
+
+
+def narrow(v, n):
+    return v if n >= 8 else (v * ((1 << n) - 1) + 127) // 255
+
+
+def widen(v, n):
+    if n >= 8:
+        return v
+    out, shift = 0, 8 - n
+    while shift > 0:
+        out |= v << shift
+        shift -= n
+    return (out | v >> -shift) & 0xff
+
+
+def cut(pix, bits):
+    tables = [bytes(widen(narrow(v, n), n) for v in range(256)) for n in bits]
+    out = bytearray(pix)
+    for c in range(3):
+        out[c::3] = out[c::3].translate(tables[c])
+    return bytes(out)
+
+
+def cmd_pad(src, size, dst):
+    w, h = (int(v) for v in size.split("x"))
+    sw, sh, pix = read_png(src)
+    out = bytearray(w * h * 3)
+    cw = min(w, sw)
+    for y in range(min(h, sh)):
+        out[y * w * 3:(y * w + cw) * 3] = pix[y * sw * 3:(y * sw + cw) * 3]
+    write_png(dst, w, h, bytes(out))
+    return 0
+
+
+def differences(a, b, w, limit=8):
+    diffs = []
+    for i in range(0, len(a), 3):
+        if a[i:i + 3] != b[i:i + 3]:
+            diffs.append(i // 3)
+    lines = []
+    for p in diffs[:limit]:
+        x, y = p % w, p // w
+        lines.append("  (%d, %d): %s vs %s" % (x, y, a[p * 3:p * 3 + 3].hex(),
+                                               b[p * 3:p * 3 + 3].hex()))
+    return diffs, lines
+
+
+def cmd_same(pa, pb, bits=None, max_diff=0):
+    wa, ha, a = read_any(pa)
+    wb, hb, b = read_any(pb)
+    if (wa, ha) != (wb, hb):
+        print("fbcompare: %s is %dx%d, %s is %dx%d" % (pa, wa, ha, pb, wb, hb))
+        return 1
+    if bits:
+        b = cut(b, bits)
+    if a == b:
+        return 0
+    diffs, lines = differences(a, b, wa)
+    rows = sorted({p // wa for p in diffs})
+    print("fbcompare: %s and %s differ in %d pixels (rows %d..%d):"
+          % (pa, pb, len(diffs), rows[0], rows[-1]))
+    print("\n".join(lines))
+    return 0 if len(diffs) <= max_diff else 1
+
+
+def cmd_differ(pa, pb):
+    wa, ha, a = read_any(pa)
+    wb, hb, b = read_any(pb)
+    if (wa, ha) == (wb, hb) and a == b:
+        print("fbcompare: %s and %s are the same image" % (pa, pb))
+        return 1
+    return 0
+
+
+def main(argv):
+    try:
+        if len(argv) == 4 and argv[0] == "pad":
+            return cmd_pad(*argv[1:])
+        if len(argv) >= 3 and argv[0] == "same":
+            bits, max_diff, rest = None, 0, argv[3:]
+            while rest:
+                if rest[0] == "--bits" and len(rest) >= 2:
+                    bits = [int(v) for v in rest[1].split(",")]
+                elif rest[0] == "--max-diff" and len(rest) >= 2:
+                    max_diff = int(rest[1])
+                else:
+                    raise Bad("unknown option %s" % rest[0])
+                rest = rest[2:]
+            return cmd_same(argv[1], argv[2], bits, max_diff)
+        if len(argv) == 3 and argv[0] == "differ":
+            return cmd_differ(argv[1], argv[2])
+        if len(argv) == 3 and argv[0] == "png":
+            w, h, pix = read_any(argv[1])
+            write_png(argv[2], w, h, pix)
+            return 0
+    except (Bad, OSError, ValueError, zlib.error) as e:
+        print("fbcompare: %s" % e, file=sys.stderr)
+        return 2
+    print(__doc__, file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,232 @@
+# Guest half of board/qemu/tests/fbdev.sh, run as /test.sh.  The kernel
+# command line names the configuration (fbtest.cfg=vesa32) and which groups
+# of steps to run (fbtest.sets=basic,signals,vt,novt,single,baddev or
+# layout).  Every step runs; each failed check prints "fbdev-test: FAIL:
+# ..." and the exit status is the number of failures.  The host compares
+# the dumps.
+set -u
+CFG="" SETS=""
+for word in $(cat /proc/cmdline); do
+	case $word in
+	fbtest.cfg=*) CFG=${word#fbtest.cfg=} ;;
+	fbtest.sets=*) SETS=$(echo "${word#fbtest.sets=}" | tr , ' ') ;;
+	esac
+done
+# What --stats must say about the pages, as measured on each driver.
+case $CFG in
+vesa32 | vesa16) MODE="single buffer (the driver cannot pan: ypanstep is 0)" ;;
+bochs) MODE="single buffer (the buffer holds one page only" ;;
+bochs2) MODE="double buffer (pan), no vsync (the driver returns without waiting)" ;;
+*) MODE="" ;;
+esac
+fails=0
+fail() {
+	echo "fbdev-test: FAIL: $*"
+	fails=$((fails + 1))
+}
+note() { echo "fbdev-test: $*"; }
+has() { case " $SETS " in *" $1 "*) return 0 ;; esac; return 1; }
+
+# run WANT LABEL CMD...: CMD's output into /tmp/out (and the log), its exit
+# status must be WANT.
+run() {
+	want=$1 label=$2
+	shift 2
+	"$@" >/tmp/out 2>&1
+	rc=$?
+	sed "s/^/  $label: /" /tmp/out
+	[ "$rc" -eq "$want" ] || fail "$label: exit status $rc, expected $want"
+}
+says() { grep -qF -- "$2" /tmp/out || fail "$1: the output lacks '$2'"; }
+console_is() {
+	m=$(fbtool vtmode 2>&1)
+	[ "$m" = "$2" ] || fail "$1: console is '$m', expected '$2'"
+}
+# The screen equals the sky saved at the start (what fbprobe reads back:
+# the mapping; the dumps prove what is shown).
+screen_is_sky() {
+	fbprobe save /tmp/now.raw || fail "$1: fbprobe save failed"
+	cmp -s /tmp/sky.raw /tmp/now.raw || fail "$1: the screen is not the sky any more"
+	fbprobe info | grep -E 'offset|virtual' > /tmp/info.now
+	cmp -s /tmp/info.sky /tmp/info.now ||
+		fail "$1: pan offset or virtual size not restored: $(tr '\n' ' ' < /tmp/info.now)"
+}
+# start LABEL ARGS...: reflect in the background, $pid; waits (at most 10 s)
+# until its console is in graphics mode (with --no-vt: 1.5 s), then 0.5 s
+# more so both pages hold a frame.
+start() {
+	label=$1
+	shift
+	reflect --fb /dev/fb0 "$@" >/tmp/bg.out 2>&1 &
+	pid=$!
+	case " $* " in
+	*" --no-vt "*) sleep 1.5 ;;
+	*)
+		i=0
+		while [ "$(fbtool vtmode 2>&1)" != "tty1 graphics process" ]; do
+			i=$((i + 1))
+			if [ $i -gt 100 ] || ! kill -0 $pid 2>/dev/null; then
+				fail "$label: reflect did not take over the console"
+				cat /tmp/bg.out
+				break
+			fi
+			sleep 0.1
+		done
+		;;
+	esac
+	sleep 0.5
+}
+# stop LABEL SIGNAL WANT...: signal the background reflect, wait for it,
+# its exit status must be one of WANT.
+stop() {
+	label=$1 sig=$2
+	shift 2
+	kill -"$sig" $pid
+	wait $pid
+	rc=$?
+	sed "s/^/  $label: /" /tmp/bg.out
+	for w in "$@"; do
+		[ "$rc" -eq "$w" ] && return 0
+	done
+	fail "$label: exit status $rc after SIG$sig, expected $*"
+}
+
+note "fb=$BOARD_FB cfg=$CFG sets: $SETS"
+fbprobe info | sed 's/^/  /'
+
+if has layout; then
+	run 1 layout reflect --fb /dev/fb0 --frames 1
+	says layout "/dev/fb0: unsupported pixel layout (found 8 bpp, red 0/8, green 0/8, blue 0/8 as offset/length): 8 bpp (palette) is not supported"
+	says layout "supported: xrgb8888"
+	console_is layout "tty1 text auto"
+	echo "fbdev-test: $fails failures"
+	exit $fails
+fi
+
+# The sky: painted by reflect itself, restored at exit.
+run 0 sky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none --stats
+says sky "$MODE"
+console_is sky "tty1 text auto"
+board dump sky
+fbprobe save /tmp/sky.raw
+fbprobe info | grep -E 'offset|virtual' > /tmp/info.sky
+
+# Calm water (time-independent), left on the screen with --keep.
+run 0 calm reflect --fb /dev/fb0 --frames 4 --fps 20 --waves none --keep
+console_is calm "tty1 text auto"
+board dump calm
+
+# Waves: one frame at a fixed time.
+run 0 waves reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --time 2.5 --keep
+board dump waves
+
+# SIGTERM while running: the sky comes back byte for byte.
+run 0 resky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+screen_is_sky resky
+board dump before
+start term --waves none --fps 10
+console_is term "tty1 graphics process"
+board dump running
+stop term TERM 0
+board dump after
+console_is term "tty1 text auto"
+screen_is_sky term
+
+if has signals; then
+	for s in INT HUP; do
+		start "$s" --waves none --fps 10
+		stop "$s" "$s" 0
+		console_is "$s" "tty1 text auto"
+		screen_is_sky "$s"
+	done
+	# A crash: the handler restores what it safely can, then dies by
+	# the signal (the shell sees 128 + signal).
+	start segv --fps 10
+	stop segv SEGV 139
+	console_is segv "tty1 text auto"
+	screen_is_sky segv
+	start abrt --fps 10
+	stop abrt ABRT 134
+	console_is abrt "tty1 text auto"
+	screen_is_sky abrt
+	# Two signals at once: the second may land during cleanup (then
+	# 128 + 15) or merge with the first (0); the console and the screen
+	# come back either way.
+	start twice --fps 10
+	kill -TERM $pid
+	stop twice TERM 0 143
+	console_is twice "tty1 text auto"
+	screen_is_sky twice
+fi
+
+if has vt; then
+	# Switching consoles: reflect lets go, the other VT draws, and
+	# switching back repaints the calm frame.
+	start vt --waves none --fps 10
+	timeout 5 chvt 2 || fail "vt: chvt 2 did not complete (switch not acknowledged?)"
+	sleep 0.3
+	console_is vt-away "tty2 text auto"
+	board dump away
+	timeout 5 chvt 1 || fail "vt: chvt 1 did not complete"
+	sleep 1
+	console_is vt-back "tty1 graphics process"
+	board dump back
+	stop vt TERM 0
+	console_is vt "tty1 text auto"
+	screen_is_sky vt
+fi
+
+if has novt; then
+	start novt --no-vt --waves none --fps 10
+	console_is novt "tty1 text auto"
+	board dump novt
+	stop novt TERM 0
+	screen_is_sky novt
+fi
+
+if has single; then
+	run 0 single reflect --fb /dev/fb0 --single-buffer --frames 3 --fps 20 --waves none --keep --stats
+	says single "single buffer (--single-buffer)"
+	board dump single
+	run 0 single-resky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+fi
+
+if has baddev; then
+	run 1 missing reflect --fb /dev/fb7 --frames 1
+	says missing "/dev/fb7: no such device"
+	run 1 null reflect --fb /dev/null --frames 1
+	says null "/dev/null: not a framebuffer device (FBIOGET_VSCREENINFO: "
+	run 1 tty0 reflect --fb /dev/tty0 --frames 1
+	says tty0 "/dev/tty0: not a framebuffer device"
+
+	# Permissions: a user outside the device's group, then inside it
+	# (but without the console), then inside it with --no-vt.
+	echo "video:x:44:" >> /etc/group
+	chown 0:44 /dev/fb0 && chmod 0660 /dev/fb0 || fail "perm: cannot chown /dev/fb0"
+	run 1 perm fbtool asuser 1000 1000 -- reflect --fb /dev/fb0 --frames 1
+	says perm "/dev/fb0: permission denied (join the 'video' group"
+	run 1 perm-vt fbtool asuser 1000 1000,44 -- reflect --fb /dev/fb0 --frames 1
+	says perm-vt "pass --no-vt"
+	run 0 perm-novt fbtool asuser 1000 1000,44 -- reflect --fb /dev/fb0 --no-vt --frames 1 --waves none
+	chmod 0600 /dev/fb0
+	run 1 perm-0600 fbtool asuser 1000 1000,44 -- reflect --fb /dev/fb0 --frames 1
+	says perm-0600 "mode 0600"
+	chown 0:0 /dev/fb0
+
+	# mmap refused: an address-space limit just large enough for reflect
+	# to reach its ioctls (proven on /dev/null) but not for the mapping.
+	limit=1024
+	while [ $limit -le 16384 ]; do
+		out=$( (ulimit -v $limit && exec reflect --fb /dev/null --frames 1) 2>&1)
+		case $out in *"not a framebuffer device"*) break ;; esac
+		limit=$((limit + 256))
+	done
+	note "mmap: address space limit ${limit} KiB"
+	run 1 mmap sh -c "ulimit -v $limit && exec reflect --fb /dev/fb0 --frames 1"
+	says mmap "/dev/fb0: cannot map its"
+	console_is baddev "tty1 text auto"
+	screen_is_sky baddev
+fi
+
+echo "fbdev-test: $fails failures"
+exit $fails

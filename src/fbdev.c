@@ -26,6 +26,7 @@
 #include <sys/ioctl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -476,7 +477,6 @@ static int setup_double(fbdev *fb)
 		snprintf(why, sizeof(why), "FBIOPAN_DISPLAY failed: %s",
 			 strerror(errno));
 		go_single(fb, why);
-		pristine_to(fb, &fb->page[0]);
 		return -1;
 	}
 	fb->front = 1;
@@ -502,9 +502,17 @@ static void timer_setup(fbdev *fb)
 	sa.sa_flags = 0; /* no SA_RESTART: the ioctl must see EINTR */
 	if (sigaction(SIGRTMIN, &sa, &fb->old_alarm) < 0)
 		return;
+	/* To this thread (the one that presents), not to the process: a
+	 * render thread could otherwise take the signal and the wait would
+	 * go on. */
 	memset(&sev, 0, sizeof(sev));
-	sev.sigev_notify = SIGEV_SIGNAL;
+	sev.sigev_notify = SIGEV_THREAD_ID;
 	sev.sigev_signo = SIGRTMIN;
+#ifdef sigev_notify_thread_id
+	sev.sigev_notify_thread_id = (pid_t)syscall(SYS_gettid);
+#else
+	sev._sigev_un._tid = (pid_t)syscall(SYS_gettid);
+#endif
 	if (timer_create(CLOCK_MONOTONIC, &sev, &fb->timer) < 0) {
 		sigaction(SIGRTMIN, &fb->old_alarm, NULL);
 		return;
@@ -932,6 +940,10 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 	} else if (setup_double(fb) == 0) {
 		timer_setup(fb);
 		vsync_probe(fb);
+	} else {
+		/* A refused or undone mode change may have cleared it. */
+		pristine_to(fb, &fb->page[0]);
+		fsync(fb->fd);
 	}
 	em_arm(fb);
 	em_open = 1;

@@ -51,16 +51,23 @@ static void on_switch(int sig)
 		acquire_pending = 1;
 }
 
-static int is_vt(int fd)
+/* The number of the VT behind fd (1 for tty1), or 0 if it is none.  An fd
+ * opened through /dev/tty stats as /dev/tty itself: TIOCGDEV names the
+ * terminal behind it. */
+static int vt_of(int fd)
 {
+	unsigned int dev = 0;
 	struct stat st;
-	struct vt_stat vs;
 
-	if (fstat(fd, &st) < 0 || !S_ISCHR(st.st_mode) ||
-	    major(st.st_rdev) != VT_MAJOR || minor(st.st_rdev) < 1 ||
-	    minor(st.st_rdev) > VT_MAX_MINOR)
+	if (ioctl(fd, TIOCGDEV, &dev) < 0) {
+		if (fstat(fd, &st) < 0 || !S_ISCHR(st.st_mode))
+			return 0;
+		dev = (unsigned int)st.st_rdev;
+	}
+	if (major(dev) != VT_MAJOR || minor(dev) < 1 ||
+	    minor(dev) > VT_MAX_MINOR)
 		return 0;
-	return ioctl(fd, VT_GETSTATE, &vs) == 0;
+	return (int)minor(dev);
 }
 
 static int open_tty(const char *path)
@@ -79,16 +86,14 @@ static int open_tty(const char *path)
 static int find_vt(int *num, char *err, size_t errlen)
 {
 	struct vt_stat vs;
-	struct stat st;
 	char path[32];
 	int fd, fd0, e;
 
 	fd = open("/dev/tty", O_RDWR | O_NOCTTY | O_CLOEXEC);
 	if (fd >= 0) {
-		if (is_vt(fd) && fstat(fd, &st) == 0) {
-			*num = (int)minor(st.st_rdev);
+		*num = vt_of(fd);
+		if (*num && ioctl(fd, VT_GETSTATE, &vs) == 0)
 			return fd;
-		}
 		close(fd);
 	}
 	fd0 = open_tty("/dev/tty0");

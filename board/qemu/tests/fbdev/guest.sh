@@ -208,6 +208,11 @@ if has baddev; then
 	run 1 perm-vt fbtool asuser 1000 1000,44 -- reflect --fb /dev/fb0 --frames 1
 	says perm-vt "pass --no-vt"
 	run 0 perm-novt fbtool asuser 1000 1000,44 -- reflect --fb /dev/fb0 --no-vt --frames 1 --waves none
+	# What the kiosk service does (TTYPath=/dev/tty1, StandardInput=tty):
+	# a plain user whose controlling terminal is the VT may take it over.
+	run 0 perm-ctty fbtool asuser 1000 1000,44 -- setsid -c reflect --fb /dev/fb0 --frames 2 --waves none --stats </dev/tty1
+	says perm-ctty "console tty1"
+	console_is perm-ctty "tty1 text auto"
 	chmod 0600 /dev/fb0
 	run 1 perm-0600 fbtool asuser 1000 1000,44 -- reflect --fb /dev/fb0 --frames 1
 	says perm-0600 "mode 0600"

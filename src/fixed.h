@@ -89,6 +89,17 @@ extern const turn32_t fx_atan_table[FX_ATAN_SIZE + 1];
 #define FX_ATANR_RANGE 64
 extern const q30_t fx_atanr_table[FX_ATANR_SIZE + 1];
 
+/*
+ * Reciprocals, for the divisions of the exact path: fx_recip_table[k] =
+ * round(2^32 / (1 + (k + 1/2) / FX_RECIP_SIZE)), the reciprocal of the
+ * midpoint of the k-th of FX_RECIP_SIZE intervals of [1, 2), Q32 (in
+ * (2^31, 2^32)).  Its relative error over the interval is below 2^-12;
+ * one Newton step squares it (render_fixed.c, recip47).
+ */
+#define FX_RECIP_BITS 11
+#define FX_RECIP_SIZE (1 << FX_RECIP_BITS)
+extern const uint32_t fx_recip_table[FX_RECIP_SIZE];
+
 /* Index of phase p in a table of 2^bits entries, as an index into the full
  * table (bits <= FX_COS_BITS). */
 static inline uint32_t fx_cos_index(turn32_t p, unsigned bits)

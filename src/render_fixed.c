@@ -1,38 +1,112 @@
 /*
  * render_fixed.c - SCENE.md steps 2-7 in integers, from tables.c's tables.
  *
- * Design note.  Per water pixel, with t' the scaled line of sight (Q1.30)
- * and 1/sigma its row's scale:
+ * Design note.  A rectilinear row is rendered in chunks of RF_CHUNK pixels,
+ * each in two passes over arrays (so that both vectorise and each can be
+ * timed, RFIXED_TIME_STAGES):
  *
- *   slopes   h = sum_k A_k K_k (cos a_k, sin a_k) cos(phase_k)    Q24
- *            phase_k advances by a constant per pixel along a
- *            rectilinear row (one add), or is t'-linear (sphere: two
- *            64-bit products modulo 2^64); saturated to |h| <= 4.
- *   reflect  P  = t'_x h_x + t'_y h_y,  B = P + 1/sigma,  h2 = |h|^2
- *            s'_x = (1 + h2) t'_x - 2 B h_x
- *            s'_y = (1 + h2) t'_y - 2 B h_y
- *            s'_z = (1 - h2) / sigma + 2 P                          Q24
- *            which is s = |m|^2 q - 2 (q.m) m divided by V sigma
- *            (tables.c); bounds with |h| <= 4, |t'| <= 1: |s'| <= 105.
- *   project  Dn = s'_y a1 - s'_z a2,  Nw = s'_y b1 + s'_z b2,
- *            Nu = s'_y t'_x g1 + s'_x g2                            Q52
- *            each term below 2^60.  Dn is normalised to [2^23, 2^24)
- *            (the same shift on Nu, Nw keeps the ratios), one 64-bit
- *            division gives 2^47 / Dn, and two products give the ratios
- *            Nu / Dn and Nw / Dn in Q24, saturated at 256 (far off
- *            screen).  u' = fu Nu / Dn, w' = F Nw / Dn, in Q8 pixels.
- *   sample   i' = floor(u' + W/2), j' = floor(S/2 - w'), clamped.
+ * 1. Slopes.  Along a rectilinear row every wave's phase is linear in the
+ *    column (phase = ph0 + i dph, turns, exact modulo 2^32), so within a
+ *    block of TABLES_BLOCK = 16 pixels starting at phase p
+ *      ak cos(p + j dph) = C ak cos(j dph) + S (-ak sin(j dph)),
+ *    with (C, S) = (cos p, sin p) looked up once per block and wave (Q14,
+ *    nearest entry of a 2^cos_bits table) and the bracketed pairs per row
+ *    and wave from tables.c (int16, Q(slope_q - 14)).  A block's slopes are
+ *    then sums of 16 x 16 -> 32-bit products, pairwise: SSE2's pmaddwd,
+ *    NEON's smull + addp.  Raw slopes are Q(slope_q), |raw| < 2^29.
+ *    Error: the block-start phase is rounded to the table's step, half a
+ *    step at most, pi / 2^cos_bits rad, the same for the 16 pixels (so
+ *    the cos error is 1.9e-4 of A K at 14 bits, as for a lookup per pixel),
+ *    plus the Q14 rounding (3e-5) and the pairs' rounding, half a unit of
+ *    2^-(slope_q - 14) per wave and component (tables.c: 1e-6 for the
+ *    breeze preset).
  *
- * Error budget (measured by `make report`, docs/accuracy.md): the cosine
- * table (fixed.h) dominates, ~2 F |A K| 2e-4 px; the ratios keep 23 bits,
- * 1e-4 px at u' = 2000; coefficients 1e-5 px.  A sample differs from the
- * reference only when its exact position lies within that much of a pixel
- * edge, or the problem is ill-conditioned (grazing rays, |s_y| ~ 0).
+ * 2. Geometry: reflection, projection, sample index.  Two paths.
+ *
+ *    The fast path (rows that tables.c admits, tables_fast): everything in
+ *    int32 lanes, every product a 32 x 32 -> 64-bit one shifted back by at
+ *    most 32 (AVX2's vpmuldq + vpsrlq in 64-bit lanes, NEON's smull +
+ *    shrn), so that the portable C below, AVX2 and NEON give the same bits.
+ *    Per pixel, T = t'_x (Q30, (tx0 + i dtx) >> 16), U = t'_y, I = 1/sigma
+ *    (Q30), h from the raw slopes (Q30; |h| <= 1/2 on fast rows):
+ *
+ *      P  = (T hx + U hy) >> 31                       Q29  |P| < 1.9
+ *      h2 = (hx^2 + hy^2) >> 31,  M = 1 + h2           Q29  M < 1.5
+ *      Bn = -2 (P + I/2)                               Q29  |Bn| < 3.9
+ *      sx = (M T + Bn hx) >> 30                        Q29  |s| < 3.9
+ *      sy = (M U + Bn hy) >> 30
+ *      sz = ((1 - h2) I >> 30) + 2 P
+ *      s_y <= 0 (fallback): s = (T, U, I) / 2, the flat ray
+ *      s_z < 0 (dive): s_z = 0
+ *      d  = (al1 sy + al2 sz) >> kd                    Q30  |d - 1| <= delta
+ *      nw = (be1 sy + be2 sz) >> 32                    Q12 px, < 2^17
+ *      nu = (G sy + ga2 sx) >> 32                      Q12 px, < 2^17
+ *      x  = 2 - d, then newton times x = x (2 - d x)   Q30, ~ 1/d
+ *      u' = nu x >> 30, w' = nw x >> 30                Q12 px
+ *      i' = (u' + 2^11 W) >> 12, j' = (2^11 S - w') >> 12, clamped
+ *
+ *    The bounds in the right column are tables.c's admission conditions
+ *    (row_fast), so no product exceeds 2^62, no sum 2^63 and no result
+ *    int32.  d > 0 on an admitted row: v.f <= 0 cannot happen there.
+ *    Error: x has relative error delta^(2^(newton+1)) <= 2^-21 (newton is
+ *    chosen for it), each shift floors (a few units of 2^-29 in s, 2^-12
+ *    px in the position), the Q15 coefficients add < 2^-14 px: under 1e-3
+ *    px for positions on a 4096-wide screen.
+ *
+ *    The exact path (other rows, sphere rows, RFIXED_EXACT) follows
+ *    SCENE.md per pixel in 64-bit integers with any slope up to
+ *    FX_SLOPE_MAX:
+ *
+ *      reflect  P  = t'_x h_x + t'_y h_y,  B = P + 1/sigma,  h2 = |h|^2
+ *               s'_x = (1 + h2) t'_x - 2 B h_x
+ *               s'_y = (1 + h2) t'_y - 2 B h_y
+ *               s'_z = (1 - h2) / sigma + 2 P                      Q24
+ *               which is s = |m|^2 q - 2 (q.m) m divided by V sigma
+ *               (tables.c); bounds with |h| <= 4, |t'| <= 1: |s'| <= 105.
+ *      project  Dn = s'_y a1 - s'_z a2,  Nw = s'_y b1 + s'_z b2,
+ *               Nu = s'_y t'_x g1 + s'_x g2                        Q52
+ *               each term below 2^60.  Dn is normalised to [2^23, 2^24)
+ *               (the same shift on Nu, Nw keeps the ratios), and 2^47 / Dn
+ *               comes from a reciprocal table and one Newton step (relative
+ *               error < 2^-23, no division); two products give the ratios
+ *               Nu / Dn and Nw / Dn in Q24, saturated at 256 (far off
+ *               screen).  u' = fu Nu / Dn, w' = F Nw / Dn, in Q8 pixels.
+ *      sample   i' = floor(u' + W/2), j' = floor(S/2 - w'), clamped.
+ *
+ *    Its error (docs/accuracy.md): the cosine table dominates, ~2 F |A K|
+ *    2e-4 px; the ratios keep 23 bits, 1e-4 px at u' = 2000.
+ *
+ * Rows whose wave_reach (tables.c: a bound on how far any slope of the
+ * scene can move any sample of the row) is below half a pixel skip the
+ * slope stage and take the flat sample, unless RFIXED_EXACT.
+ *
+ * A sample differs from the reference only when its exact position lies
+ * within the error of a pixel edge, or the problem is ill-conditioned
+ * (grazing rays, |s_y| ~ 0).
  */
 #include "render_fixed.h"
 
 #include <errno.h>
 #include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define RF_X86 1
+#define RF_NEON 0
+#elif defined(__aarch64__) && defined(__ARM_NEON)
+#include <arm_neon.h>
+#define RF_X86 0
+#define RF_NEON 1
+#else
+#define RF_X86 0
+#define RF_NEON 0
+#endif
+
+/* Pixels per pass; a multiple of TABLES_BLOCK.  Two int32 arrays of it
+ * live on the stack (4 KB). */
+#define RF_CHUNK 512
 
 enum { K_WATER, K_DIVE, K_ABOVE, K_FALLBACK };
 
@@ -44,7 +118,42 @@ void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 	fr->cos_bits = cos_bits ? cos_bits : FX_COS_BITS;
 	if (fr->cos_bits > FX_COS_BITS)
 		fr->cos_bits = FX_COS_BITS;
+	fr->flags = 0;
 }
+
+enum { KERN_C, KERN_SSE2, KERN_AVX2, KERN_NEON };
+
+static int kernel(const rfixed_frame *fr)
+{
+	if (fr->flags & RFIXED_PORTABLE)
+		return KERN_C;
+#if RF_X86
+	return __builtin_cpu_supports("avx2") ? KERN_AVX2 : KERN_SSE2;
+#elif RF_NEON
+	return KERN_NEON;
+#else
+	return KERN_C;
+#endif
+}
+
+const char *rfixed_kernel_name(void)
+{
+	static const char *const names[] = { "c", "sse2", "avx2", "neon" };
+	rfixed_frame fr = { { 0 }, FX_COS_BITS, 0 };
+
+	return names[kernel(&fr)];
+}
+
+static uint64_t now_ns(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
+/* ------------------------------------------------------------------ */
+/* The exact path.                                                     */
 
 /* The ray's coefficients for one pixel (per row in rectilinear). */
 typedef struct coefs {
@@ -78,14 +187,36 @@ static inline int64_t shl_sat(int64_t x, int l)
 }
 
 /*
+ * 2^47 / x for x in [2^23, 2^24), without a division: the table's
+ * reciprocal of the interval's midpoint (relative error below 2^-12), and
+ * one Newton step r (1 + e) with e = 1 - x r (error e^2 < 2^-24, plus the
+ * floors, below 2^-23 in all).  The result is in (2^23, 2^24].
+ */
+static inline int64_t recip47(int64_t x)
+{
+	int64_t r = fx_recip_table[(x >> (23 - FX_RECIP_BITS)) &
+				   (FX_RECIP_SIZE - 1)]; /* ~2^55 / x, Q32 */
+	int64_t e = ((int64_t)1 << 55) - x * r;        /* |e| < 2^44 */
+
+	r += (r * (e >> 23)) >> 32;
+	return r >> 8;
+}
+
+/* The shift that brings x > 0 to [2^23, 2^24) (right if positive). */
+static inline int norm24(uint64_t x)
+{
+	return 63 - __builtin_clzll(x) - 23;
+}
+
+/*
  * Nu / Dn and Nw / Dn in Q24 for Dn > 0, saturated to +-2^32 (256).
  * Returns 1 if either saturated.
  */
-static inline __attribute__((always_inline)) int ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru,
-			 int64_t *rw)
+static inline __attribute__((always_inline)) int
+ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw)
 {
 	const int64_t lim = (int64_t)1 << 31;
-	int e = 63 - __builtin_clzll((unsigned long long)dn) - 23, sat = 0;
+	int e = norm24((uint64_t)dn), sat = 0;
 	int64_t inv;
 
 	if (e >= 0) {
@@ -106,10 +237,26 @@ static inline __attribute__((always_inline)) int ratios(int64_t dn, int64_t nu, 
 		sat = 1;
 	}
 	/* dn in [2^23, 2^24): inv in (2^23, 2^24], products below 2^56 */
-	inv = ((int64_t)1 << 47) / dn;
+	inv = recip47(dn);
 	*ru = (nu * inv) >> 23;
 	*rw = (nw * inv) >> 23;
 	return sat;
+}
+
+/* n / d in Q24 for 0 <= n <= d, d > 0, by the reciprocal. */
+static inline int64_t ratio_q24(uint64_t n, uint64_t d)
+{
+	int e = norm24(d);
+
+	if (e >= 0) {
+		d >>= e;
+		n >>= e;
+	} else {
+		d <<= -e;
+		n <<= -e;
+	}
+	/* n <= d < 2^24 and 2^47 / d <= 2^24: the product is below 2^48 */
+	return (int64_t)(n * (uint64_t)recip47((int64_t)d)) >> 23;
 }
 
 static inline turn32_t atan_ratio(uint64_t n, uint64_t d)
@@ -118,13 +265,9 @@ static inline turn32_t atan_ratio(uint64_t n, uint64_t d)
 	int64_t tq, frac;
 	uint32_t idx;
 
-	while (d >= ((uint64_t)1 << 38)) {
-		d >>= 1;
-		n >>= 1;
-	}
 	if (!d)
 		return 0;
-	tq = (int64_t)((n << 24) / d); /* Q24, <= 2^24 */
+	tq = ratio_q24(n, d); /* Q24, <= 2^24 (plus rounding) */
 	idx = (uint32_t)(tq >> (24 - FX_ATAN_BITS));
 	frac = tq & ((1 << (24 - FX_ATAN_BITS)) - 1);
 	if (idx >= FX_ATAN_SIZE)
@@ -185,12 +328,12 @@ static inline int bits_over(int64_t x, int bits)
 /*
  * The sphere's angles for the homogeneous direction (kappa Nu, Dn, Nw),
  * any Dn: theta = atan2(e, Dn), e = |(kappa Nu, Nw)|, rho = F theta.  The
- * slow path: an integer square root and two divisions.
+ * slow path: an integer square root and reciprocals.
  */
 static void sphere_slow(const tables *t, int64_t kappa, int64_t dn,
 			int64_t nu, int64_t nw, int64_t *u, int64_t *w)
 {
-	int64_t vr, rho;
+	int64_t vr, rho, cu, cw;
 	uint64_t e;
 	turn32_t th;
 	int sh;
@@ -214,8 +357,14 @@ static void sphere_slow(const tables *t, int64_t kappa, int64_t dn,
 	}
 	th = fx_atan2(e, dn);
 	rho = (int64_t)(((uint64_t)th * (uint64_t)t->fturn_q8) >> 32); /* Q8 */
-	*u = rho * vr / (int64_t)e;
-	*w = rho * nw / (int64_t)e;
+	/* the direction (vr, nw) / e, Q24: |vr|, |nw| <= e up to the
+	 * square root's floor, so clamp to 1 */
+	cu = ratio_q24(vr < 0 ? (uint64_t)-vr : (uint64_t)vr, e);
+	cw = ratio_q24(nw < 0 ? (uint64_t)-nw : (uint64_t)nw, e);
+	cu = cu > FX_ONE24 ? FX_ONE24 : cu;
+	cw = cw > FX_ONE24 ? FX_ONE24 : cw;
+	*u = (rho * (vr < 0 ? -cu : cu)) >> 24;
+	*w = (rho * (nw < 0 ? -cw : cw)) >> 24;
 }
 
 /* The sphere's fast path: the rectilinear coordinates (x, y) = (kappa Nu,
@@ -244,32 +393,37 @@ static inline int sphere_fast(const tables *t, int64_t kappa, int64_t ru,
 	return 0;
 }
 
+/* Counts of one exact-path pixel. */
+typedef struct kinds {
+	int kind;
+	int clamped;
+} kinds;
+
 /*
  * Steps 5-7 for the scaled ray s' from a pixel with line of sight t' (in
  * column i): the gather index, and the kind.
  */
-static inline __attribute__((always_inline)) uint32_t project(const tables *t, const tables_row *row,
-			       const coefs *c, int i, q30_t tx, int64_t sx,
-			       int64_t sy, int64_t sz, int *kind,
-			       rfixed_stats *st)
+static inline __attribute__((always_inline)) uint32_t
+project(const tables *t, const tables_row *row, const coefs *c, int i,
+	q30_t tx, int64_t sx, int64_t sy, int64_t sz, kinds *kd,
+	rfixed_stats *st)
 {
-	int64_t dn, nu, nw, ru, rw, u, w, ii, jj;
+	int64_t dn, nu, nw, ru, rw, u, w, ii, jj, top;
 
-	*kind = K_WATER;
+	kd->kind = K_WATER;
 	if (sz < 0) {
 		sz = 0;
-		*kind = K_DIVE;
+		kd->kind = K_DIVE;
 	}
 	dn = sy * c->a1 - sz * c->a2;
 	nw = sy * c->b1 + sz * c->b2;
 	nu = ((sy * tx) >> 30) * c->g1 + sx * c->g2;
 	if (t->projection == SCENE_RECTILINEAR) {
 		if (dn <= 0) {
-			*kind = K_ABOVE;
+			kd->kind = K_ABOVE;
 			return (uint32_t)i; /* row 0, own column */
 		}
-		if (ratios(dn, nu, nw, &ru, &rw))
-			st->clamped++;
+		ratios(dn, nu, nw, &ru, &rw);
 		u = (ru * row->fu) >> 24;
 		w = (rw * t->f_q8) >> 24;
 	} else if (dn <= 0 || ratios(dn, nu, nw, &ru, &rw) ||
@@ -278,20 +432,25 @@ static inline __attribute__((always_inline)) uint32_t project(const tables *t, c
 		sphere_slow(t, row->kappa, dn, nu, nw, &u, &w);
 	}
 	ii = (u + (int64_t)t->W * 128) >> 8;
-	ii = fx_clamp64(ii, 0, t->W - 1);
 	jj = ((int64_t)t->S * 128 - w) >> 8;
-	if (jj < 0 || jj >= t->first_row[ii]) {
-		st->clamped++;
-		jj = fx_clamp64(jj, 0, t->first_row[ii] - 1);
+	if (ii < 0 || ii > t->W - 1) {
+		kd->clamped = 1;
+		ii = fx_clamp64(ii, 0, t->W - 1);
+	}
+	top = t->first_row[ii];
+	if (jj < 0 || jj >= top) {
+		kd->clamped = 1;
+		jj = fx_clamp64(jj, 0, top - 1);
 	}
 	return (uint32_t)(jj * t->W + ii);
 }
 
-/* Steps 3-7 for slopes (hx, hy); the flat-water fallback for s_y <= 0. */
-static inline __attribute__((always_inline)) uint32_t pixel(const tables *t, const tables_row *row,
-			     const coefs *c, int i, q30_t tx, q30_t ty,
-			     int64_t hx, int64_t hy, int *kind,
-			     rfixed_stats *st)
+/* Steps 3-7 for slopes (hx, hy), Q24; the flat-water fallback for
+ * s_y <= 0. */
+static inline __attribute__((always_inline)) uint32_t
+pixel(const tables *t, const tables_row *row, const coefs *c, int i,
+      q30_t tx, q30_t ty, int64_t hx, int64_t hy, kinds *kd,
+      rfixed_stats *st)
 {
 	int64_t is24 = row->inv_sigma >> 6;
 	int64_t h2 = (hx * hx + hy * hy) >> 24;
@@ -302,27 +461,30 @@ static inline __attribute__((always_inline)) uint32_t pixel(const tables *t, con
 	int64_t sz = (((FX_ONE24 - h2) * row->inv_sigma) >> 30) + 2 * P;
 	uint32_t idx;
 
+	kd->clamped = 0;
 	if (sy > 0)
-		return project(t, row, c, i, tx, sx, sy, sz, kind, st);
-	st->fallback++;
+		return project(t, row, c, i, tx, sx, sy, sz, kd, st);
 	if (ty <= 0) {
 		/* flat water reflects away from the sky too: top row */
-		*kind = K_FALLBACK;
+		kd->kind = K_FALLBACK;
 		return (uint32_t)i;
 	}
 	idx = project(t, row, c, i, tx, (int64_t)tx >> 6, (int64_t)ty >> 6,
-		      is24, kind, st);
-	*kind = K_FALLBACK;
+		      is24, kd, st);
+	kd->kind = K_FALLBACK;
 	return idx;
 }
 
-static inline void count(rfixed_stats *st, int kind)
+static inline void count(rfixed_stats *st, const kinds *kd)
 {
-	st->dive += kind == K_DIVE;
-	st->above += kind == K_ABOVE;
+	st->dive += kd->kind == K_DIVE;
+	st->above += kd->kind == K_ABOVE;
+	st->fallback += kd->kind == K_FALLBACK;
+	st->clamped += (uint64_t)kd->clamped;
 }
 
-/* Slopes of all waves at phases ph (advanced by the caller). */
+/* Slopes of all waves at phases ph, one lookup per wave (sphere rows),
+ * Q24. */
 static inline void slopes(const tables *t, const turn32_t *ph, unsigned bits,
 			  int64_t *hx, int64_t *hy)
 {
@@ -338,6 +500,15 @@ static inline void slopes(const tables *t, const turn32_t *ph, unsigned bits,
 	*hy = sat_slope(ay >> 14);
 }
 
+/* A raw slope of the slope stage, Q(slope_q), as Q24 saturated to
+ * +-FX_SLOPE_MAX. */
+static inline int64_t raw_to_q24(int32_t raw, int slope_q)
+{
+	if (slope_q >= 24)
+		return sat_slope((int64_t)raw >> (slope_q - 24));
+	return sat_slope((int64_t)raw) * ((int64_t)1 << (24 - slope_q));
+}
+
 /* Schlick's reflectance in Q8 for the angle between -q and n. */
 static uint16_t fresnel(q30_t tx, q30_t ty, q30_t inv_sigma, int64_t hx,
 			int64_t hy)
@@ -348,12 +519,14 @@ static uint16_t fresnel(q30_t tx, q30_t ty, q30_t inv_sigma, int64_t hx,
 	int64_t tt = (((int64_t)tx * tx) >> 30) + (((int64_t)ty * ty) >> 30) +
 		     (((int64_t)inv_sigma * inv_sigma) >> 30); /* Q30 */
 	int64_t den = (tt * M2) >> 30, c2, x, x2, r;
+	uint64_t b2;
 
 	if (B <= 0 || den <= 0)
 		return 256;
-	c2 = ((B * B) / den) >> 8; /* cos^2, Q16 */
-	if (c2 > 65536)
-		c2 = 65536;
+	/* cos^2 = B^2 / den (Q24 / Q24, at most 1 up to rounding): with
+	 * b2 = B^2 >> 24 (Q24, b2 <= den), c2 = b2 / den in Q16 */
+	b2 = (uint64_t)((B * B) >> 24);
+	c2 = b2 >= (uint64_t)den ? 65536 : ratio_q24(b2, (uint64_t)den) >> 8;
 	/* cos = sqrt(c2): isqrt of a Q32 value gives Q16 */
 	x = 65536 - (int64_t)fx_isqrt64((uint64_t)c2 << 16); /* 1 - cos, Q16 */
 	x2 = (x * x) >> 16;
@@ -363,45 +536,666 @@ static uint16_t fresnel(q30_t tx, q30_t ty, q30_t inv_sigma, int64_t hx,
 	return (uint16_t)((r + 128) >> 8);
 }
 
-void rfixed_row(const tables *t, const rfixed_frame *fr,
-		const tables_row *row, uint32_t *idx, uint16_t *refl,
-		rfixed_stats *st)
+/* ------------------------------------------------------------------ */
+/* Stage 1: slopes of a rectilinear row, by blocks.                    */
+
+/* A raw slope shifted by hs (right; left if negative): to Q30 for the fast
+ * path, where |h| <= 1/2 keeps it in range. */
+static inline int32_t hq30(int32_t raw, int hs)
+{
+	return hs >= 0 ? raw >> hs : raw * (int32_t)(1 << -hs);
+}
+
+/* The block-start lookup: (C, S) of phase p, nearest of 2^bits entries. */
+static inline void cos_sin(turn32_t p, unsigned bits, int32_t *c, int32_t *s)
+{
+	uint32_t k = ((p + ((turn32_t)1 << (31 - bits))) >> (32 - bits))
+		     << (FX_COS_BITS - bits);
+
+	*c = fx_cos_table[k];
+	*s = fx_cos_table[(k - FX_COS_SIZE / 4) & FX_COS_MASK];
+}
+
+/*
+ * Raw slopes of nb blocks: hx[16 b + j], hy[16 b + j] (Q(slope_q)) from the
+ * block-start phases ph[k], which advance by one block each.
+ */
+static void slopes_c(const tables *t, const tables_row *row, turn32_t *ph,
+		     unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
+{
+	for (int b = 0; b < nb; b++, hx += TABLES_BLOCK, hy += TABLES_BLOCK) {
+		for (int j = 0; j < TABLES_BLOCK; j++)
+			hx[j] = hy[j] = 0;
+		for (int k = 0; k < t->nwaves; k++) {
+			const int16_t *rx = row->rot + k * 4 * TABLES_BLOCK;
+			const int16_t *ry = rx + 2 * TABLES_BLOCK;
+			int32_t c, s;
+
+			cos_sin(ph[k], bits, &c, &s);
+			for (int j = 0; j < TABLES_BLOCK; j++) {
+				hx[j] += c * rx[2 * j] + s * rx[2 * j + 1];
+				hy[j] += c * ry[2 * j] + s * ry[2 * j + 1];
+			}
+			ph[k] += row->dph[k] * TABLES_BLOCK;
+		}
+		for (int j = 0; j < TABLES_BLOCK; j++) {
+			hx[j] = hq30(hx[j], hs);
+			hy[j] = hq30(hy[j], hs);
+		}
+	}
+}
+
+#if RF_X86
+/* The pair (C, S) as pmaddwd's multiplier: C in the low half. */
+static inline uint32_t cs_pair(int32_t c, int32_t s)
+{
+	return (uint32_t)(uint16_t)c | (uint32_t)(uint16_t)s << 16;
+}
+
+static void slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
+			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
+{
+	const __m128i r = _mm_cvtsi32_si128(hs > 0 ? hs : 0),
+		      l = _mm_cvtsi32_si128(hs < 0 ? -hs : 0);
+
+	for (int b = 0; b < nb; b++, hx += TABLES_BLOCK, hy += TABLES_BLOCK) {
+		__m128i ax[4], ay[4];
+
+		for (int q = 0; q < 4; q++)
+			ax[q] = ay[q] = _mm_setzero_si128();
+		for (int k = 0; k < t->nwaves; k++) {
+			const __m128i *rx =
+				(const __m128i *)(const void *)(row->rot +
+								k * 4 * TABLES_BLOCK);
+			int32_t c, s;
+			__m128i cs;
+
+			cos_sin(ph[k], bits, &c, &s);
+			cs = _mm_set1_epi32((int32_t)cs_pair(c, s));
+			for (int q = 0; q < 4; q++) {
+				ax[q] = _mm_add_epi32(
+					ax[q], _mm_madd_epi16(_mm_loadu_si128(rx + q), cs));
+				ay[q] = _mm_add_epi32(
+					ay[q],
+					_mm_madd_epi16(_mm_loadu_si128(rx + 4 + q), cs));
+			}
+			ph[k] += row->dph[k] * TABLES_BLOCK;
+		}
+		for (int q = 0; q < 4; q++) {
+			_mm_storeu_si128((__m128i *)(void *)(hx + 4 * q),
+					 _mm_sll_epi32(_mm_sra_epi32(ax[q], r), l));
+			_mm_storeu_si128((__m128i *)(void *)(hy + 4 * q),
+					 _mm_sll_epi32(_mm_sra_epi32(ay[q], r), l));
+		}
+	}
+}
+
+__attribute__((target("avx2"))) static void
+slopes_avx2(const tables *t, const tables_row *row, turn32_t *ph,
+	    unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
+{
+	const __m128i r = _mm_cvtsi32_si128(hs > 0 ? hs : 0),
+		      l = _mm_cvtsi32_si128(hs < 0 ? -hs : 0);
+
+	for (int b = 0; b < nb; b++, hx += TABLES_BLOCK, hy += TABLES_BLOCK) {
+		__m256i ax0 = _mm256_setzero_si256(), ax1 = ax0, ay0 = ax0,
+			ay1 = ax0;
+
+		for (int k = 0; k < t->nwaves; k++) {
+			const __m256i *rx =
+				(const __m256i *)(const void *)(row->rot +
+								k * 4 * TABLES_BLOCK);
+			int32_t c, s;
+			__m256i cs;
+
+			cos_sin(ph[k], bits, &c, &s);
+			cs = _mm256_set1_epi32((int32_t)cs_pair(c, s));
+			ax0 = _mm256_add_epi32(
+				ax0, _mm256_madd_epi16(_mm256_loadu_si256(rx), cs));
+			ax1 = _mm256_add_epi32(
+				ax1, _mm256_madd_epi16(_mm256_loadu_si256(rx + 1), cs));
+			ay0 = _mm256_add_epi32(
+				ay0, _mm256_madd_epi16(_mm256_loadu_si256(rx + 2), cs));
+			ay1 = _mm256_add_epi32(
+				ay1, _mm256_madd_epi16(_mm256_loadu_si256(rx + 3), cs));
+			ph[k] += row->dph[k] * TABLES_BLOCK;
+		}
+		ax0 = _mm256_sll_epi32(_mm256_sra_epi32(ax0, r), l);
+		ax1 = _mm256_sll_epi32(_mm256_sra_epi32(ax1, r), l);
+		ay0 = _mm256_sll_epi32(_mm256_sra_epi32(ay0, r), l);
+		ay1 = _mm256_sll_epi32(_mm256_sra_epi32(ay1, r), l);
+		_mm256_storeu_si256((__m256i *)(void *)hx, ax0);
+		_mm256_storeu_si256((__m256i *)(void *)(hx + 8), ax1);
+		_mm256_storeu_si256((__m256i *)(void *)hy, ay0);
+		_mm256_storeu_si256((__m256i *)(void *)(hy + 8), ay1);
+	}
+}
+#endif
+
+#if RF_NEON
+static void slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,
+			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
+{
+	const int32x4_t r = vdupq_n_s32(hs > 0 ? -hs : 0),
+			l = vdupq_n_s32(hs < 0 ? -hs : 0);
+
+	for (int b = 0; b < nb; b++, hx += TABLES_BLOCK, hy += TABLES_BLOCK) {
+		int32x4_t ax[4], ay[4];
+
+		for (int q = 0; q < 4; q++)
+			ax[q] = ay[q] = vdupq_n_s32(0);
+		for (int k = 0; k < t->nwaves; k++) {
+			const int16_t *rx = row->rot + k * 4 * TABLES_BLOCK;
+			int32_t c, s;
+			int16x8_t cs;
+
+			cos_sin(ph[k], bits, &c, &s);
+			cs = vreinterpretq_s16_s32(vdupq_n_s32(
+				(int32_t)((uint32_t)(uint16_t)c |
+					  (uint32_t)(uint16_t)s << 16)));
+			for (int q = 0; q < 4; q++) {
+				int16x8_t px = vld1q_s16(rx + 8 * q);
+				int16x8_t py = vld1q_s16(rx + 32 + 8 * q);
+				int32x4_t lo, hi;
+
+				lo = vmull_s16(vget_low_s16(px), vget_low_s16(cs));
+				hi = vmull_high_s16(px, cs);
+				ax[q] = vaddq_s32(ax[q], vpaddq_s32(lo, hi));
+				lo = vmull_s16(vget_low_s16(py), vget_low_s16(cs));
+				hi = vmull_high_s16(py, cs);
+				ay[q] = vaddq_s32(ay[q], vpaddq_s32(lo, hi));
+			}
+			ph[k] += row->dph[k] * TABLES_BLOCK;
+		}
+		for (int q = 0; q < 4; q++) {
+			vst1q_s32(hx + 4 * q, vshlq_s32(vshlq_s32(ax[q], r), l));
+			vst1q_s32(hy + 4 * q, vshlq_s32(vshlq_s32(ay[q], r), l));
+		}
+	}
+}
+#endif
+
+/* hs: the right shift (left if negative) applied to the raw sums. */
+static void slopes_stage(int kern, const tables *t, const tables_row *row,
+			 turn32_t *ph, unsigned bits, int nb, int hs,
+			 int32_t *hx, int32_t *hy)
+{
+	switch (kern) {
+#if RF_X86
+	case KERN_AVX2:
+		slopes_avx2(t, row, ph, bits, nb, hs, hx, hy);
+		return;
+	case KERN_SSE2:
+		slopes_sse2(t, row, ph, bits, nb, hs, hx, hy);
+		return;
+#endif
+#if RF_NEON
+	case KERN_NEON:
+		slopes_neon(t, row, ph, bits, nb, hs, hx, hy);
+		return;
+#endif
+	default:
+		slopes_c(t, row, ph, bits, nb, hs, hx, hy);
+	}
+}
+
+/* ------------------------------------------------------------------ */
+/* Stage 2, the fast path.                                             */
+
+/* What a fast pass needs, per row. */
+typedef struct fastrow {
+	int64_t tx, dtx;   /* T(x) = (tx + x dtx) >> 16 for chunk pixel x */
+	int64_t g, dg;     /* G(x) = (g + x dg) >> 16 */
+	int32_t U, I, U29, I29;
+	int32_t al1, al2, be1, be2, ga2;
+	int kd, newton;
+	int32_t W, S, R, i0; /* i0: column of chunk pixel 0 */
+} fastrow;
+
+typedef struct fastcount {
+	uint64_t fallback, dive, clamped;
+} fastcount;
+
+/* One pixel by the fast path: the normative arithmetic that the SIMD
+ * kernels reproduce bit for bit.  hx, hy are Q30 already (the slope stage
+ * shifted them, hq30). */
+static inline __attribute__((always_inline)) uint32_t
+fast_pixel(const fastrow *f, int x, int32_t hx, int32_t hy, int newton,
+	   fastcount *n)
+{
+	int32_t T = (int32_t)((f->tx + x * f->dtx) >> 16);
+	int32_t G = (int32_t)((f->g + x * f->dg) >> 16);
+	int32_t P2 = (int32_t)(((int64_t)T * hx + (int64_t)f->U * hy) >> 30);
+	int32_t h2 = (int32_t)(((int64_t)hx * hx + (int64_t)hy * hy) >> 31);
+	int32_t M = (1 << 29) + h2, Bn = -f->I - P2;
+	int32_t sx = (int32_t)(((int64_t)M * T + (int64_t)Bn * hx) >> 30);
+	int32_t sy = (int32_t)(((int64_t)M * f->U + (int64_t)Bn * hy) >> 30);
+	int32_t sz = (int32_t)(((int64_t)((1 << 30) - M) * f->I) >> 30) + P2;
+	int32_t d, nu, nw, xr, u, w, ii, jj, ic, jc;
+
+	if (sy <= 0) {
+		sx = T >> 1;
+		sy = f->U29;
+		sz = f->I29;
+		n->fallback++;
+	}
+	if (sz < 0) {
+		sz = 0;
+		n->dive++;
+	}
+	d = (int32_t)(((int64_t)f->al1 * sy + (int64_t)f->al2 * sz) >> f->kd);
+	nw = (int32_t)(((int64_t)f->be1 * sy + (int64_t)f->be2 * sz) >> 32);
+	nu = (int32_t)(((int64_t)G * sy + (int64_t)f->ga2 * sx) >> 32);
+	xr = (int32_t)(((int64_t)1 << 31) - d);
+	for (int k = 0; k < newton; k++) {
+		int32_t y = (int32_t)(((int64_t)d * xr) >> 30);
+
+		xr = (int32_t)(((int64_t)xr * (((int64_t)1 << 31) - y)) >> 30);
+	}
+	u = (int32_t)(((int64_t)nu * xr) >> 30);
+	w = (int32_t)(((int64_t)nw * xr) >> 30);
+	ii = (u + (f->W << 11)) >> 12;
+	jj = ((f->S << 11) - w) >> 12;
+	ic = ii < 0 ? 0 : ii > f->W - 1 ? f->W - 1 : ii;
+	jc = jj < 0 ? 0 : jj > f->R - 1 ? f->R - 1 : jj;
+	n->clamped += (uint64_t)(ic != ii || jc != jj);
+	return (uint32_t)jc * (uint32_t)f->W + (uint32_t)ic;
+}
+
+static void fast_c(const fastrow *f, int x0, int n, const int32_t *hx,
+		   const int32_t *hy, uint32_t *idx, fastcount *cnt)
+{
+	if (f->newton == 1)
+		for (int x = x0; x < n; x++)
+			idx[x] = fast_pixel(f, x, hx[x], hy[x], 1, cnt);
+	else
+		for (int x = x0; x < n; x++)
+			idx[x] = fast_pixel(f, x, hx[x], hy[x], 2, cnt);
+}
+
+#if RF_X86
+/*
+ * AVX2: four pixels per vector, each an int32 in the low half of a 64-bit
+ * lane (high halves are don't-care), so that vpmuldq multiplies all four
+ * to 64 bits and vpsrlq by at most 32 leaves the floor of the shifted
+ * product in the low half, exactly fast_pixel's arithmetic.
+ */
+#define AV_MULS(a, b, k) _mm256_srli_epi64(_mm256_mul_epi32((a), (b)), (k))
+#define AV_MAC2(a, b, c, d, sh)                                              \
+	_mm256_srl_epi64(_mm256_add_epi64(_mm256_mul_epi32((a), (b)),        \
+					  _mm256_mul_epi32((c), (d))),       \
+			 (sh))
+
+__attribute__((target("avx2"))) static inline __attribute__((always_inline)) int
+fast_avx2_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
+	    uint32_t *idx, fastcount *cnt, const int newton)
+{
+	const __m128i s30 = _mm_cvtsi32_si128(30), s31 = _mm_cvtsi32_si128(31),
+		      s32 = _mm_cvtsi32_si128(32), skd = _mm_cvtsi32_si128(f->kd);
+	const __m256i U = _mm256_set1_epi32(f->U), I = _mm256_set1_epi32(f->I),
+		      nI = _mm256_set1_epi32(-f->I);
+	const __m256i U29 = _mm256_set1_epi32(f->U29),
+		      I29 = _mm256_set1_epi32(f->I29);
+	const __m256i al1 = _mm256_set1_epi32(f->al1),
+		      al2 = _mm256_set1_epi32(f->al2);
+	const __m256i be1 = _mm256_set1_epi32(f->be1),
+		      be2 = _mm256_set1_epi32(f->be2),
+		      ga2 = _mm256_set1_epi32(f->ga2);
+	const __m256i one29 = _mm256_set1_epi32(1 << 29),
+		      one30 = _mm256_set1_epi32(1 << 30),
+		      two30 = _mm256_set1_epi32(INT32_MIN); /* 2^31, wrapping */
+	const __m256i zero = _mm256_setzero_si256(), one = _mm256_set1_epi32(1);
+	const __m256i offw = _mm256_set1_epi32(f->W << 11),
+		      offs = _mm256_set1_epi32(f->S << 11);
+	const __m256i wmax = _mm256_set1_epi32(f->W - 1),
+		      rmax = _mm256_set1_epi32(f->R - 1),
+		      wv = _mm256_set1_epi32(f->W);
+	const __m256i pack = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+	const __m256i dtx4 = _mm256_set1_epi64x(4 * f->dtx),
+		      dg4 = _mm256_set1_epi64x(4 * f->dg);
+	/* ramps: lane l holds tx + l dtx (64-bit adds are exact) */
+	__m256i tx = _mm256_add_epi64(_mm256_set1_epi64x(f->tx),
+				      _mm256_setr_epi64x(0, f->dtx, 2 * f->dtx,
+							 3 * f->dtx));
+	__m256i g = _mm256_add_epi64(_mm256_set1_epi64x(f->g),
+				     _mm256_setr_epi64x(0, f->dg, 2 * f->dg,
+							3 * f->dg));
+	__m256i cfb = zero, cdv = zero, cok = zero;
+	int x;
+
+	for (x = 0; x + 4 <= n; x += 4) {
+		__m256i T = _mm256_srli_epi64(tx, 16), G = _mm256_srli_epi64(g, 16);
+		__m256i Hx = _mm256_cvtepi32_epi64(
+			_mm_loadu_si128((const __m128i *)(const void *)(hx + x)));
+		__m256i Hy = _mm256_cvtepi32_epi64(
+			_mm_loadu_si128((const __m128i *)(const void *)(hy + x)));
+		__m256i P2, h2, M, Bn, sx, sy, sz, fb, dv, d, nu, nw, xr;
+		__m256i u, w, ii, jj, ic, jc, ok, id;
+
+		P2 = AV_MAC2(T, Hx, U, Hy, s30);
+		h2 = AV_MAC2(Hx, Hx, Hy, Hy, s31);
+		M = _mm256_add_epi32(one29, h2);
+		Bn = _mm256_sub_epi32(nI, P2);
+		sx = AV_MAC2(M, T, Bn, Hx, s30);
+		sy = AV_MAC2(M, U, Bn, Hy, s30);
+		sz = _mm256_add_epi32(AV_MULS(_mm256_sub_epi32(one30, M), I, 30), P2);
+		fb = _mm256_cmpgt_epi32(one, sy); /* sy <= 0 */
+		sx = _mm256_blendv_epi8(sx, _mm256_srai_epi32(T, 1), fb);
+		sy = _mm256_blendv_epi8(sy, U29, fb);
+		sz = _mm256_blendv_epi8(sz, I29, fb);
+		dv = _mm256_cmpgt_epi32(zero, sz);
+		sz = _mm256_max_epi32(sz, zero);
+		d = AV_MAC2(al1, sy, al2, sz, skd);
+		nw = AV_MAC2(be1, sy, be2, sz, s32);
+		nu = AV_MAC2(G, sy, ga2, sx, s32);
+		xr = _mm256_sub_epi32(two30, d);
+		for (int k = 0; k < newton; k++)
+			xr = AV_MULS(xr, _mm256_sub_epi32(two30, AV_MULS(d, xr, 30)),
+				     30);
+		u = AV_MULS(nu, xr, 30);
+		w = AV_MULS(nw, xr, 30);
+		ii = _mm256_srai_epi32(_mm256_add_epi32(u, offw), 12);
+		jj = _mm256_srai_epi32(_mm256_sub_epi32(offs, w), 12);
+		ic = _mm256_min_epi32(_mm256_max_epi32(ii, zero), wmax);
+		jc = _mm256_min_epi32(_mm256_max_epi32(jj, zero), rmax);
+		ok = _mm256_and_si256(_mm256_cmpeq_epi32(ic, ii),
+				      _mm256_cmpeq_epi32(jc, jj));
+		id = _mm256_add_epi32(_mm256_mul_epu32(jc, wv), ic);
+		id = _mm256_permutevar8x32_epi32(id, pack);
+		_mm_storeu_si128((__m128i *)(void *)(idx + x),
+				 _mm256_castsi256_si128(id));
+		cfb = _mm256_sub_epi32(cfb, fb);
+		cdv = _mm256_sub_epi32(cdv, dv);
+		cok = _mm256_sub_epi32(cok, ok);
+		tx = _mm256_add_epi64(tx, dtx4);
+		g = _mm256_add_epi64(g, dg4);
+	}
+	{
+		/* the counts are in the low halves */
+		const __m256i lo = _mm256_set1_epi64x(0xffffffff);
+		int64_t v[4];
+
+		_mm256_storeu_si256((__m256i *)(void *)v, _mm256_and_si256(cfb, lo));
+		cnt->fallback += (uint64_t)(v[0] + v[1] + v[2] + v[3]);
+		_mm256_storeu_si256((__m256i *)(void *)v, _mm256_and_si256(cdv, lo));
+		cnt->dive += (uint64_t)(v[0] + v[1] + v[2] + v[3]);
+		_mm256_storeu_si256((__m256i *)(void *)v, _mm256_and_si256(cok, lo));
+		cnt->clamped += (uint64_t)(x - (v[0] + v[1] + v[2] + v[3]));
+	}
+	return x;
+}
+
+__attribute__((target("avx2"))) static int
+fast_avx2(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
+	  uint32_t *idx, fastcount *cnt)
+{
+	return f->newton == 1 ? fast_avx2_n(f, n, hx, hy, idx, cnt, 1)
+			      : fast_avx2_n(f, n, hx, hy, idx, cnt, 2);
+}
+#undef AV_MULS
+#undef AV_MAC2
+#endif
+
+#if RF_NEON
+/* NEON: four int32 lanes; products widen to two int64x2 halves (smull,
+ * smlal) and narrow back by the shift (shrn for constant shifts). */
+static inline int32x4_t nv_mac2(int32x4_t a, int32x4_t b, int32x4_t c,
+				int32x4_t d, int64x2_t negsh)
+{
+	int64x2_t lo = vmlal_s32(vmull_s32(vget_low_s32(a), vget_low_s32(b)),
+				 vget_low_s32(c), vget_low_s32(d));
+	int64x2_t hi = vmlal_high_s32(vmull_high_s32(a, b), c, d);
+
+	return vcombine_s32(vmovn_s64(vshlq_s64(lo, negsh)),
+			    vmovn_s64(vshlq_s64(hi, negsh)));
+}
+
+#define NV_MULS(a, b, k)                                                     \
+	vcombine_s32(vshrn_n_s64(vmull_s32(vget_low_s32(a), vget_low_s32(b)), \
+				 (k)),                                       \
+		     vshrn_n_s64(vmull_high_s32((a), (b)), (k)))
+
+static inline __attribute__((always_inline)) int
+fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
+	    uint32_t *idx, fastcount *cnt, const int newton)
+{
+	const int64x2_t n30 = vdupq_n_s64(-30), n31 = vdupq_n_s64(-31),
+			n32 = vdupq_n_s64(-32), nkd = vdupq_n_s64(-f->kd);
+	const int32x4_t U = vdupq_n_s32(f->U), I = vdupq_n_s32(f->I),
+			nI = vdupq_n_s32(-f->I);
+	const int32x4_t U29 = vdupq_n_s32(f->U29), I29 = vdupq_n_s32(f->I29);
+	const int32x4_t al1 = vdupq_n_s32(f->al1), al2 = vdupq_n_s32(f->al2);
+	const int32x4_t be1 = vdupq_n_s32(f->be1), be2 = vdupq_n_s32(f->be2);
+	const int32x4_t ga2 = vdupq_n_s32(f->ga2);
+	const int32x4_t one29 = vdupq_n_s32(1 << 29), one30 = vdupq_n_s32(1 << 30);
+	const uint32x4_t two30 = vdupq_n_u32(0x80000000u); /* 2^31, wrapping */
+	const int32x4_t zero = vdupq_n_s32(0);
+	const int32x4_t offw = vdupq_n_s32(f->W << 11),
+			offs = vdupq_n_s32(f->S << 11);
+	const int32x4_t wmax = vdupq_n_s32(f->W - 1), rmax = vdupq_n_s32(f->R - 1);
+	/* ramps: lanes hold tx + l dtx, l = 0 .. 3 (64-bit adds are exact) */
+	const int64_t tl[4] = { f->tx, f->tx + f->dtx, f->tx + 2 * f->dtx,
+				f->tx + 3 * f->dtx };
+	const int64_t gl[4] = { f->g, f->g + f->dg, f->g + 2 * f->dg,
+				f->g + 3 * f->dg };
+	int64x2_t t01 = vld1q_s64(tl), t23 = vld1q_s64(tl + 2);
+	int64x2_t g01 = vld1q_s64(gl), g23 = vld1q_s64(gl + 2);
+	const int64x2_t dt4 = vdupq_n_s64(4 * f->dtx), dg4 = vdupq_n_s64(4 * f->dg);
+	uint32x4_t cfb = vdupq_n_u32(0), cdv = cfb, cok = cfb;
+	int x;
+
+	for (x = 0; x + 4 <= n; x += 4) {
+		int32x4_t T = vcombine_s32(vshrn_n_s64(t01, 16), vshrn_n_s64(t23, 16));
+		int32x4_t G = vcombine_s32(vshrn_n_s64(g01, 16), vshrn_n_s64(g23, 16));
+		int32x4_t Hx = vld1q_s32(hx + x), Hy = vld1q_s32(hy + x);
+		int32x4_t P2 = nv_mac2(T, Hx, U, Hy, n30);
+		int32x4_t h2 = nv_mac2(Hx, Hx, Hy, Hy, n31);
+		int32x4_t M = vaddq_s32(one29, h2);
+		int32x4_t Bn = vsubq_s32(nI, P2);
+		int32x4_t sx = nv_mac2(M, T, Bn, Hx, n30);
+		int32x4_t sy = nv_mac2(M, U, Bn, Hy, n30);
+		int32x4_t sz = vaddq_s32(NV_MULS(vsubq_s32(one30, M), I, 30), P2);
+		uint32x4_t fb = vcleq_s32(sy, zero), dv, ok;
+		int32x4_t d, nu, nw, xr, u, w, ii, jj, ic, jc;
+		uint32x4_t id;
+
+		sx = vbslq_s32(fb, vshrq_n_s32(T, 1), sx);
+		sy = vbslq_s32(fb, U29, sy);
+		sz = vbslq_s32(fb, I29, sz);
+		dv = vcltq_s32(sz, zero);
+		sz = vmaxq_s32(sz, zero);
+		d = nv_mac2(al1, sy, al2, sz, nkd);
+		nw = nv_mac2(be1, sy, be2, sz, n32);
+		nu = nv_mac2(G, sy, ga2, sx, n32);
+		xr = vreinterpretq_s32_u32(vsubq_u32(two30, vreinterpretq_u32_s32(d)));
+		for (int k = 0; k < newton; k++) {
+			int32x4_t y = NV_MULS(d, xr, 30);
+
+			y = vreinterpretq_s32_u32(
+				vsubq_u32(two30, vreinterpretq_u32_s32(y)));
+			xr = NV_MULS(xr, y, 30);
+		}
+		u = NV_MULS(nu, xr, 30);
+		w = NV_MULS(nw, xr, 30);
+		ii = vshrq_n_s32(vaddq_s32(u, offw), 12);
+		jj = vshrq_n_s32(vsubq_s32(offs, w), 12);
+		ic = vminq_s32(vmaxq_s32(ii, zero), wmax);
+		jc = vminq_s32(vmaxq_s32(jj, zero), rmax);
+		ok = vandq_u32(vceqq_s32(ic, ii), vceqq_s32(jc, jj));
+		id = vmlaq_n_u32(vreinterpretq_u32_s32(ic),
+				 vreinterpretq_u32_s32(jc), (uint32_t)f->W);
+		vst1q_u32(idx + x, id);
+		cfb = vsubq_u32(cfb, fb);
+		cdv = vsubq_u32(cdv, dv);
+		cok = vsubq_u32(cok, ok);
+		t01 = vaddq_s64(t01, dt4);
+		t23 = vaddq_s64(t23, dt4);
+		g01 = vaddq_s64(g01, dg4);
+		g23 = vaddq_s64(g23, dg4);
+	}
+	cnt->fallback += vaddvq_u32(cfb);
+	cnt->dive += vaddvq_u32(cdv);
+	cnt->clamped += (uint64_t)x - vaddvq_u32(cok);
+	return x;
+}
+
+static int fast_neon(const fastrow *f, int n, const int32_t *hx,
+		     const int32_t *hy, uint32_t *idx, fastcount *cnt)
+{
+	return f->newton == 1 ? fast_neon_n(f, n, hx, hy, idx, cnt, 1)
+			      : fast_neon_n(f, n, hx, hy, idx, cnt, 2);
+}
+#undef NV_MULS
+#endif
+
+/* ------------------------------------------------------------------ */
+/* Rows.                                                               */
+
+static void fast_setup(const tables *t, const tables_row *row, int x0,
+		       fastrow *f)
+{
+	const tables_fast *tf = &row->fast;
+	int i0 = row->first + x0;
+
+	f->tx = row->tx0 + (int64_t)i0 * row->dtx;
+	f->dtx = row->dtx;
+	f->g = tf->g0 + (int64_t)i0 * tf->dg;
+	f->dg = tf->dg;
+	f->U = row->ty;
+	f->I = row->inv_sigma;
+	f->U29 = row->ty >> 1;
+	f->I29 = row->inv_sigma >> 1;
+	f->al1 = tf->al1;
+	f->al2 = tf->al2;
+	f->be1 = tf->be1;
+	f->be2 = tf->be2;
+	f->ga2 = tf->ga2;
+	f->kd = tf->kd;
+	f->newton = tf->newton;
+	f->W = t->W;
+	f->S = t->S;
+	f->R = t->first_const;
+	f->i0 = i0;
+}
+
+static void geometry_fast(int kern, const tables *t, const tables_row *row,
+			  int x0, int n, const int32_t *hx, const int32_t *hy,
+			  uint32_t *idx, rfixed_stats *st)
+{
+	fastrow f;
+	fastcount cnt = { 0, 0, 0 };
+	int done = 0;
+
+	fast_setup(t, row, x0, &f);
+	switch (kern) {
+#if RF_X86
+	case KERN_AVX2:
+		done = fast_avx2(&f, n, hx, hy, idx, &cnt);
+		break;
+#endif
+#if RF_NEON
+	case KERN_NEON:
+		done = fast_neon(&f, n, hx, hy, idx, &cnt);
+		break;
+#endif
+	default:
+		break;
+	}
+	fast_c(&f, done, n, hx, hy, idx, &cnt);
+	st->fallback += cnt.fallback;
+	st->dive += cnt.dive;
+	st->clamped += cnt.clamped;
+	st->fast += (uint64_t)n;
+}
+
+/* The exact path for pixels [x0, x0 + n) of a rectilinear row. */
+static void geometry_exact(const tables *t, const tables_row *row, int x0,
+			   int n, const int32_t *hx, const int32_t *hy,
+			   int waves, uint32_t *idx, rfixed_stats *st)
+{
+	int64_t tx = row->tx0 + (int64_t)(row->first + x0) * row->dtx;
+	coefs c;
+
+	pixel_coefs(row, row->ty, &c);
+	for (int x = 0; x < n; x++, tx += row->dtx) {
+		int64_t sx = waves ? raw_to_q24(hx[x], t->slope_q) : 0;
+		int64_t sy = waves ? raw_to_q24(hy[x], t->slope_q) : 0;
+		kinds kd;
+
+		idx[x] = pixel(t, row, &c, row->first + x0 + x, (q30_t)(tx >> 16),
+			       row->ty, sx, sy, &kd, st);
+		count(st, &kd);
+	}
+}
+
+static void rect_row(const tables *t, const rfixed_frame *fr,
+		     const tables_row *row, uint32_t *idx, uint16_t *refl,
+		     rfixed_stats *st)
+{
+	int32_t hx[RF_CHUNK], hy[RF_CHUNK];
+	turn32_t ph[SCENE_MAX_WAVES];
+	int n = row->last - row->first, kern = kernel(fr);
+	int exact = (fr->flags & RFIXED_EXACT) != 0;
+	int waves = t->nwaves > 0 && (exact || !row->skip_waves);
+	int fast = !exact && row->fast.newton > 0;
+	int timing = (fr->flags & RFIXED_TIME_STAGES) != 0;
+
+	for (int k = 0; k < t->nwaves; k++)
+		ph[k] = row->ph0[k] - fr->time[k] +
+			row->dph[k] * (turn32_t)row->first;
+	for (int x0 = 0; x0 < n; x0 += RF_CHUNK) {
+		int cn = n - x0 < RF_CHUNK ? n - x0 : RF_CHUNK;
+		uint64_t t0 = timing ? now_ns() : 0, t1, t2;
+
+		if (waves)
+			slopes_stage(kern, t, row, ph, fr->cos_bits,
+				     (cn + TABLES_BLOCK - 1) / TABLES_BLOCK,
+				     fast ? t->slope_q - 30 : 0, hx, hy);
+		else
+			memset(hx, 0, sizeof(hx)), memset(hy, 0, sizeof(hy));
+		t1 = timing ? now_ns() : 0;
+		if (fast)
+			geometry_fast(kern, t, row, x0, cn, hx, hy, idx + x0, st);
+		else
+			geometry_exact(t, row, x0, cn, hx, hy, waves, idx + x0, st);
+		t2 = timing ? now_ns() : 0;
+		if (refl) {
+			int64_t tx = row->tx0 + (int64_t)(row->first + x0) * row->dtx;
+
+			for (int x = 0; x < cn; x++, tx += row->dtx)
+				refl[x0 + x] = fresnel(
+					(q30_t)(tx >> 16), row->ty, row->inv_sigma,
+					waves ? raw_to_q24(hx[x], t->slope_q) : 0,
+					waves ? raw_to_q24(hy[x], t->slope_q) : 0);
+		}
+		if (timing) {
+			uint64_t t3 = now_ns();
+
+			st->ns_slopes += t1 - t0;
+			st->ns_geometry += t2 - t1;
+			st->ns_fresnel += t3 - t2;
+		}
+	}
+	st->water += (uint64_t)n;
+	st->normals += waves ? (uint64_t)n : 0;
+	st->skipped += t->nwaves > 0 && !waves ? (uint64_t)n : 0;
+}
+
+static void sphere_row(const tables *t, const rfixed_frame *fr,
+		       const tables_row *row, uint32_t *idx, uint16_t *refl,
+		       rfixed_stats *st)
 {
 	turn32_t ph[SCENE_MAX_WAVES];
 	unsigned bits = fr->cos_bits;
-	int n = row->last - row->first, kind;
+	int n = row->last - row->first;
+	int timing = (fr->flags & RFIXED_TIME_STAGES) != 0;
+	uint64_t t0 = timing ? now_ns() : 0;
 	coefs c;
 
-	if (t->projection == SCENE_RECTILINEAR) {
-		int64_t tx = row->tx0 + (int64_t)row->first * row->dtx;
-
-		pixel_coefs(row, row->ty, &c);
-		for (int k = 0; k < t->nwaves; k++)
-			ph[k] = row->ph0[k] - fr->time[k] +
-				row->dph[k] * (turn32_t)row->first;
-		for (int x = 0; x < n; x++, tx += row->dtx) {
-			int64_t hx = 0, hy = 0;
-			q30_t txq = (q30_t)(tx >> 16);
-
-			if (t->nwaves) {
-				slopes(t, ph, bits, &hx, &hy);
-				for (int k = 0; k < t->nwaves; k++)
-					ph[k] += row->dph[k];
-			}
-			idx[x] = pixel(t, row, &c, row->first + x, txq, row->ty,
-				       hx, hy, &kind, st);
-			count(st, kind);
-			if (refl)
-				refl[x] = fresnel(txq, row->ty, row->inv_sigma, hx,
-						  hy);
-		}
-		st->water += (uint64_t)n;
-		st->normals += t->nwaves ? (uint64_t)n : 0;
-		return;
-	}
 	for (int x = 0; x < n; x++) {
 		const tables_pix *px = &t->pix[row->pix + (size_t)x];
 		int64_t hx = 0, hy = 0;
+		kinds kd;
 
 		if (px->tx == TABLES_NOT_WATER) {
 			idx[x] = RFIXED_SKY;
@@ -420,18 +1214,32 @@ void rfixed_row(const tables *t, const rfixed_frame *fr,
 			st->normals++;
 		}
 		idx[x] = pixel(t, row, &c, row->first + x, px->tx, px->ty, hx, hy,
-			       &kind, st);
-		count(st, kind);
+			       &kd, st);
+		count(st, &kd);
 		if (refl)
 			refl[x] = fresnel(px->tx, px->ty, row->inv_sigma, hx, hy);
 		st->water++;
 	}
+	if (timing)
+		st->ns_geometry += now_ns() - t0; /* one stage: all of it */
+}
+
+void rfixed_row(const tables *t, const rfixed_frame *fr,
+		const tables_row *row, uint32_t *idx, uint16_t *refl,
+		rfixed_stats *st)
+{
+	if (row->last <= row->first)
+		return;
+	if (t->projection == SCENE_RECTILINEAR)
+		rect_row(t, fr, row, idx, refl, st);
+	else
+		sphere_row(t, fr, row, idx, refl, st);
 }
 
 int rfixed_build_calm(tables *t)
 {
 	tables calm = *t;
-	rfixed_frame fr = { { 0 }, FX_COS_BITS };
+	rfixed_frame fr = { { 0 }, FX_COS_BITS, 0 };
 	rfixed_stats st = { 0 };
 	size_t n = 0;
 

@@ -14,7 +14,8 @@
 #include "fixed.h"
 #include "tables.h"
 
-/* What happened to the pixels, counted (SCENE.md's cases). */
+/* What happened to the pixels, counted (SCENE.md's cases), and which
+ * stages ran. */
 typedef struct rfixed_stats {
 	uint64_t water;    /* pixels computed */
 	uint64_t fallback; /* s_y <= 0: the flat-water sample */
@@ -23,13 +24,32 @@ typedef struct rfixed_stats {
 	uint64_t clamped;  /* sample position outside the saved sky */
 	uint64_t slow;     /* sphere, > 82.9 degrees off axis: atan2 path */
 	uint64_t normals;  /* pixels whose normal was computed */
+	uint64_t fast;     /* pixels of the rectilinear fast path */
+	uint64_t skipped;  /* pixels of rows whose waves could not move a
+			    * sample by half a pixel: the flat sample */
+	/* With RFIXED_TIME_STAGES: nanoseconds in each stage (CLOCK_MONOTONIC
+	 * around each stage of each chunk of a row). */
+	uint64_t ns_slopes;   /* wave slopes */
+	uint64_t ns_geometry; /* reflection, projection, sample index */
+	uint64_t ns_fresnel;  /* reflectance, when asked for */
 } rfixed_stats;
+
+/* rfixed_frame.flags */
+#define RFIXED_TIME_STAGES 1u /* fill the ns_ counters (costs ~20 ns a stage) */
+#define RFIXED_EXACT 2u       /* no fast path, no skipped rows: the exact
+				 * per-pixel path everywhere (tests, report) */
+#define RFIXED_PORTABLE 4u    /* plain C kernels even where SIMD ones exist
+				 * (they give the same result, bit for bit) */
 
 /* One frame's time: each wave's omega t, in turns. */
 typedef struct rfixed_frame {
 	turn32_t time[SCENE_MAX_WAVES];
 	unsigned cos_bits; /* table entries used: 2^cos_bits */
+	unsigned flags;    /* RFIXED_*, 0 after rfixed_frame_init */
 } rfixed_frame;
+
+/* Which SIMD kernels this machine runs ("avx2", "sse2", "neon", "c"). */
+const char *rfixed_kernel_name(void);
 
 void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 		       unsigned cos_bits);

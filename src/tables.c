@@ -160,17 +160,227 @@ static void row_waves(tables_row *row, const tables *t, const scene_geom *g,
 	}
 }
 
+/*
+ * The slope stage's rotations for one rectilinear row: for wave k, output
+ * o (0: h_x, 1: h_y) and pixel j of a block, the pair
+ *   ( round(ak_o cos(2 pi j dph) 2^f), round(-ak_o sin(2 pi j dph) 2^f) )
+ * with ak_0 = A K cos a, ak_1 = A K sin a (each saturated to
+ * +-FX_SLOPE_MAX like akc, aks) and f = slope_q - 14.  Returns the bounds
+ * on |h_x|, |h_y| that the slope stage can produce from them: by
+ * Cauchy-Schwarz each wave adds at most |(C, S)| |pair| with the Q14 table
+ * pair |(C, S)| < 16385.
+ */
+static void row_rot(tables_row *row, tables *t, int16_t *rot, double *hx,
+		    double *hy)
+{
+	double bound[2] = { 0, 0 };
+	int f = t->slope_q - 14;
+
+	row->rot = rot;
+	for (int k = 0; k < t->nwaves; k++) {
+		/* cos and sin of j dph (turns, modulo 1 as the phases are),
+		 * by rotation: 16 steps of complex products lose < 1e-15 */
+		double a = ldexp((double)row->dph[k], -32) * 2 * PI;
+		double c1 = cos(a), s1 = sin(a), cs[TABLES_BLOCK][2];
+
+		cs[0][0] = 1;
+		cs[0][1] = 0;
+		for (int j = 1; j < TABLES_BLOCK; j++) {
+			cs[j][0] = cs[j - 1][0] * c1 - cs[j - 1][1] * s1;
+			cs[j][1] = cs[j - 1][0] * s1 + cs[j - 1][1] * c1;
+		}
+		for (int o = 0; o < 2; o++) {
+			double ak = o ? t->wk[k].sin_a : t->wk[k].cos_a, big = 0;
+
+			ak *= t->wk[k].K * t->amp[k];
+			if (ak > FX_SLOPE_MAX)
+				ak = FX_SLOPE_MAX;
+			if (ak < -FX_SLOPE_MAX)
+				ak = -FX_SLOPE_MAX;
+			for (int j = 0; j < TABLES_BLOCK; j++) {
+				int16_t *p = rot + ((k * 2 + o) * TABLES_BLOCK + j) * 2;
+
+				p[0] = (int16_t)fx_from_double(ak * cs[j][0], f, -32767,
+							       32767);
+				p[1] = (int16_t)fx_from_double(-ak * cs[j][1], f, -32767,
+							       32767);
+				big = maxd(big, sqrt((double)p[0] * p[0] +
+						     (double)p[1] * p[1]));
+			}
+			bound[o] += big * 16385;
+		}
+	}
+	*hx = ldexp(bound[0], -t->slope_q);
+	*hy = ldexp(bound[1], -t->slope_q);
+}
+
+/*
+ * The fast path's constants and admission for one rectilinear row, from
+ * the exact (double) geometry and the slope bounds Hx, Hy of row_rot.
+ * Metres, unnormalised: A1 = H D + V^2, A2 = V dY, B1 = V Y, B2 = H dY,
+ * G1 = V sigma, G2 = dY, and the flat-water Dm = A1 U - A2 I (U = t'_y,
+ * I = 1 / sigma).  Then Dn / Dn0 = d = al1 s_y - al2 s_z, and the screen
+ * position is (nu, nw) / d with nu = G s_y + ga2 s_x, nw = be1 s_y + be2
+ * s_z (pixels): the coefficients of tables_fast, scaled by 1 / Dm.
+ *
+ * Bounds, for every |h_x| <= Hx, |h_y| <= Hy and |T| <= Tm on the row
+ * (triangle inequality on render_fixed.c's formulas, s = s0 + ds with the
+ * flat ray s0 = (T, U, I)):
+ *   |P| <= Pm = Tm Hx + U Hy,  h2 <= H2 = Hx^2 + Hy^2
+ *   |ds_x| <= Tm H2 + 2 (Pm + I) Hx
+ *   |ds_y| <= U H2 + 2 (Pm + I) Hy
+ *   |ds_z| <= I H2 + 2 Pm       (a dive's s_z := 0 moves it by less)
+ *   |d - 1| <= delta = |al1| |ds_y| + |al2| |ds_z|
+ * A fallback pixel (s_y <= 0) takes s0 itself: ds = 0.  The reach (how far
+ * waves can move a sample), the smaller of two bounds per coordinate:
+ * with nu0, nw0 the flat position,
+ *   |nu / d - nu0| <= (|dnu| + |nu0| delta) / (1 - delta)
+ * and the same for nw; and, since the position depends only on r = s_x /
+ * s_y and z = s_z / s_y (for s_y >= U - |ds_y| > 0),
+ *   u' = (G + ga2 r) / (al1 - al2 z),  w' = (be1 + be2 z) / (al1 - al2 z)
+ *   |dr| <= (|ds_x| U + Tm |ds_y|) / ((U - |ds_y|) U), |dz| likewise,
+ * and the mean value theorem with the partial derivatives bounded over
+ * that box (al1 - al2 z0 = 1 / U).  The second bound is the tight one
+ * near the shore, where al2, be2 and ga2 (all proportional to dY) vanish.
+ * wave_reach is the length of the (u', w') bound.
+ * Each bound carries an absolute slack of 2^-24 for the fixed-point
+ * floors (every format keeps at least 29 bits, a pixel 12).
+ */
+static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
+		     double sigma, double T0, double T1, double U, double I,
+		     double Hx, double Hy)
+{
+	const double eps = ldexp(1, -24), lim = 65535;
+	double H = g->H, V = g->V, D = g->Y + g->H, dY = D - V * U * sigma;
+	double A1 = H * D + V * V, A2 = V * dY, B1 = V * g->Y, B2 = H * dY;
+	double FL = g->F * g->L, Dm = A1 * U - A2 * I;
+	double Tm, Pm, H2, dsx, dsy, dsz, al1, al2, delta, be1, be2, ga2;
+	double Ga, Gb, Gm, nu0, nw0, du, dw, m;
+	tables_fast *f = &row->fast;
+	int e;
+
+	memset(f, 0, sizeof(*f));
+	row->wave_reach = t->nwaves ? INFINITY : 0;
+	if (!(U > 0) || !(Dm > 0))
+		return;
+	Hx = Hx < FX_SLOPE_MAX ? Hx : FX_SLOPE_MAX;
+	Hy = Hy < FX_SLOPE_MAX ? Hy : FX_SLOPE_MAX;
+	Tm = maxd(fabs(T0), fabs(T1)) + eps;
+	Pm = Tm * Hx + U * Hy + eps;
+	H2 = Hx * Hx + Hy * Hy + eps;
+	dsx = Tm * H2 + 2 * (Pm + I) * Hx + eps;
+	dsy = U * H2 + 2 * (Pm + I) * Hy + eps;
+	dsz = I * H2 + 2 * Pm + eps;
+	al1 = A1 / Dm;
+	al2 = A2 / Dm;
+	be1 = g->F * B1 / Dm;
+	be2 = g->F * B2 / Dm;
+	ga2 = FL * dY / Dm;
+	Ga = FL * V * sigma * T0 / Dm;
+	Gb = FL * V * sigma * T1 / Dm;
+	Gm = maxd(fabs(Ga), fabs(Gb));
+	delta = fabs(al1) * dsy + fabs(al2) * dsz + eps;
+	if (t->nwaves && delta < 1) {
+		nu0 = Gm * U + fabs(ga2) * Tm;
+		nw0 = fabs(be1 * U + be2 * I);
+		du = (Gm * dsy + fabs(ga2) * dsx + nu0 * delta) / (1 - delta);
+		dw = (fabs(be1) * dsy + fabs(be2) * dsz + nw0 * delta) /
+		     (1 - delta);
+		if (U > dsy) {
+			/* scale-free: the position depends on r = s_x / s_y
+			 * and z = s_z / s_y only */
+			double sym = (U - dsy) * U, dr, dz, den;
+
+			dr = (dsx * U + Tm * dsy) / sym;
+			dz = (dsz * U + I * dsy) / sym;
+			den = 1 / U - fabs(al2) * dz;
+			if (den > 0) {
+				du = fmin(du, fabs(ga2) * dr / den +
+						      (Gm + fabs(ga2) * (Tm / U + dr)) *
+							      fabs(al2) * dz / (den * den));
+				dw = fmin(dw, fabs(be2 * al1 + al2 * be1) * dz /
+						      (den * den));
+			}
+		}
+		row->wave_reach = (float)sqrt(du * du + dw * dw);
+		row->skip_waves = row->wave_reach < TABLES_SKIP_PX;
+	}
+
+	/* Admission: every Q29 quantity below 3.9 (render_fixed.c), the
+	 * pixel-scaled ones in Q15 and the positions below 2^17 px. */
+	if (!t->first_const || Hx > 0.5 || Hy > 0.5 || 1 + H2 > 3.9 ||
+	    2 * (Pm + I) > 3.9 || Tm + dsx > 3.9 || U + dsy > 3.9 ||
+	    I + dsz > 3.9)
+		return;
+	if (fabs(be1) > lim || fabs(be2) > lim || fabs(ga2) > lim || Gm > lim)
+		return;
+	if (Gm * (U + dsy) + fabs(ga2) * (Tm + dsx) > 131072 ||
+	    fabs(be1) * (U + dsy) + fabs(be2) * (I + dsz) > 131072)
+		return;
+	m = maxd(fabs(al1), fabs(al2));
+	e = (int)floor(log2(2147483000.0 / m));
+	if (e > 33)
+		e = 33;
+	if (e < 1)
+		return;
+	/* the rounding of al1, al2 (half a unit of Q(e)) times |s| < 4 */
+	delta += ldexp(4, -e);
+	/* Newton steps for a relative error (delta^(2^(n+1))) of 2^-10 px
+	 * at the screen's edge (half its larger side); a position farther
+	 * out stays off the screen by more than the error. */
+	m = ldexp(1, -10) / (maxd(g->W, g->S) / 2 + 2);
+	f->newton = pow(delta, 4) <= m ? 1 : pow(delta, 8) <= m ? 2 : 0;
+	f->delta = (float)delta;
+	f->kd = e - 1;
+	f->al1 = (int32_t)fx_from_double(al1, e, -INT32_MAX, INT32_MAX);
+	f->al2 = (int32_t)fx_from_double(-al2, e, -INT32_MAX, INT32_MAX);
+	f->be1 = (int32_t)fx_from_double(be1, 15, -INT32_MAX, INT32_MAX);
+	f->be2 = (int32_t)fx_from_double(be2, 15, -INT32_MAX, INT32_MAX);
+	f->ga2 = (int32_t)fx_from_double(ga2, 15, -INT32_MAX, INT32_MAX);
+	f->g0 = fx_from_double(Ga, 31, -INT64_MAX, INT64_MAX);
+	f->dg = fx_from_double(g->W > 1 ? (Gb - Ga) / (g->W - 1) : 0, 31,
+			       -INT64_MAX, INT64_MAX);
+}
+
+/*
+ * The raw slopes' format: sums over the waves of (Q14 cosine) x (int16
+ * rotation), Q(f + 14), with the largest f that keeps every rotation
+ * entry within int16 (|ak| 2^f <= 32767 for the sum of |A K| of either
+ * component).  Every partial sum of the stage is then below 2^29.
+ */
+static int slope_q(const tables *t)
+{
+	double sx = 0, sy = 0, m;
+	int f;
+
+	for (int k = 0; k < t->nwaves; k++) {
+		double ak = t->amp[k] * t->wk[k].K;
+
+		sx += fmin(fabs(ak * t->wk[k].cos_a), FX_SLOPE_MAX);
+		sy += fmin(fabs(ak * t->wk[k].sin_a), FX_SLOPE_MAX);
+	}
+	m = maxd(sx, sy);
+	f = m > 0 ? (int)floor(log2(32767 / m)) : 30;
+	return (f < 0 ? 0 : f > 30 ? 30 : f) + 14;
+}
+
 static int build_rect_rows(tables *t, const scene_geom *g)
 {
 	int R = t->shore_row;
+	size_t per_row = (size_t)t->nwaves * 2 * TABLES_BLOCK * 2;
 
 	t->nrows = g->S - R;
 	t->rows = calloc((size_t)t->nrows, sizeof(*t->rows));
 	if (!t->rows)
 		return -1;
+	if (per_row) {
+		t->rot = malloc((size_t)t->nrows * per_row * sizeof(*t->rot));
+		if (!t->rot)
+			return -1;
+	}
 	for (int j = R; j < g->S; j++) {
 		tables_row *row = &t->rows[j - R];
-		double tx0, tx1, ty, sigma, ndz, dtx;
+		double tx0, tx1, ty, sigma, ndz, dtx, hx, hy;
 
 		if (!pixel_t(g, 0, j, &tx0, &ty) ||
 		    !pixel_t(g, g->W - 1, j, &tx1, &ty))
@@ -187,6 +397,12 @@ static int build_rect_rows(tables *t, const scene_geom *g)
 		row->dtx = fx_from_double(dtx / sigma, 46, -INT64_MAX, INT64_MAX);
 		row_coefficients(row, g, sigma, g->Y + g->H - g->V * ty, 0);
 		row_waves(row, t, g, sigma, tx0, dtx, ty);
+		hx = hy = 0;
+		if (per_row)
+			row_rot(row, t, t->rot + (size_t)(j - R) * per_row, &hx,
+				&hy);
+		row_fast(row, t, g, sigma, tx0 / sigma, tx1 / sigma, ty / sigma,
+			 1 / sigma, hx, hy);
 		t->nwater += (size_t)g->W;
 	}
 	return 0;
@@ -252,6 +468,7 @@ static int build_sphere_rows(tables *t, const scene_geom *g)
 		}
 		row_coefficients(row, g, sigma, dy_max, 1);
 		row_waves(row, t, g, sigma, 0, 0, 0);
+		row->wave_reach = t->nwaves ? INFINITY : 0;
 	}
 	t->npix = n;
 	return 0;
@@ -282,13 +499,19 @@ tables *tables_build(const scene *sc, const scene_geom *g)
 	t->f_q8 = fx_from_double(g->F, 8, 0, (int64_t)1 << 40);
 	t->fturn_q8 = fx_from_double(g->F * 2 * PI, 8, 0, (int64_t)1 << 40);
 
+	t->first_const = t->first_row[0];
+	for (int i = 1; i < g->W; i++)
+		if (t->first_row[i] != t->first_const)
+			t->first_const = 0;
+
 	t->nwaves = sc->nwaves;
 	for (int k = 0; k < sc->nwaves; k++) {
 		double ak = sc->waves[k].amplitude;
 
 		scene_wave_derive(&sc->waves[k], &t->wk[k]);
+		t->amp[k] = ak;
 		ak *= t->wk[k].K;
-		t->max_slope += ak;
+		t->max_slope += fabs(ak);
 		t->akc[k] = (q24_t)fx_from_double(ak * t->wk[k].cos_a, 24,
 						  -FX_SLOPE_MAX * FX_ONE24,
 						  FX_SLOPE_MAX * FX_ONE24);
@@ -297,10 +520,14 @@ tables *tables_build(const scene *sc, const scene_geom *g)
 						  FX_SLOPE_MAX * FX_ONE24);
 	}
 
+	t->slope_q = slope_q(t);
 	if ((g->projection == SCENE_RECTILINEAR ? build_rect_rows(t, g)
 						: build_sphere_rows(t, g)) < 0)
 		goto free_tables;
 	t->bytes = sizeof(*t) + (size_t)t->nrows * sizeof(*t->rows) +
+		   (t->rot ? (size_t)t->nrows * (size_t)t->nwaves * 2 *
+				     TABLES_BLOCK * 2 * sizeof(*t->rot)
+			   : 0) +
 		   t->npix * sizeof(*t->pix) +
 		   (size_t)g->W * sizeof(*t->first_row);
 	return t;
@@ -317,6 +544,7 @@ void tables_free(tables *t)
 		return;
 	free(t->first_row);
 	free(t->rows);
+	free(t->rot);
 	free(t->pix);
 	free(t->calm);
 	free(t->calm_off);

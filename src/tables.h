@@ -27,6 +27,29 @@
 #include "scene.h"
 
 /*
+ * The rectilinear fast path of render_fixed.c for one row: coefficients
+ * normalised by the row's flat-water Dn (tables.c derives them and the
+ * bounds that admit the row), so that d = Dn / Dn0 is within `delta` of 1
+ * for every slope the scene can make.  newton = 0: the row takes the
+ * exact path.
+ */
+typedef struct tables_fast {
+	int newton;       /* Newton steps after x0 = 2 - d: 1 or 2; 0 = exact */
+	int kd;           /* d = (al1 sy + al2 sz) >> kd, Q30 */
+	int32_t al1, al2; /* A1 / Dm and -A2 / Dm, Q(kd + 1) */
+	int32_t be1, be2; /* F B1 / Dm, F B2 / Dm, pixels, Q15 */
+	int32_t ga2;      /* F L G2 / Dm, pixels, Q15 */
+	int64_t g0, dg;   /* G(i) = (g0 + i dg) >> 16: F L G1 T(i) / Dm, Q15 */
+	float delta;      /* bound on |d - 1| */
+} tables_fast;
+
+/* Pixels per slope rotation block (the slope stage's unit). */
+#define TABLES_BLOCK 16
+
+/* A row whose wave_reach is below this many pixels skips the waves. */
+#define TABLES_SKIP_PX 0.5f
+
+/*
  * One water row.  Units: the line of sight t = q / V = d / -d_z (so
  * t_z = -1) is stored scaled by the row's sigma = max(|t_x|, |t_y|, 1) over
  * the row: t' = t / sigma, |t'| <= 1.  Coefficients are the design note's
@@ -53,8 +76,16 @@ typedef struct tables_row {
 	turn32_t dph[SCENE_MAX_WAVES];
 	uint64_t phx[SCENE_MAX_WAVES], phy[SCENE_MAX_WAVES];
 	/* Largest sample displacement, in pixels, that waves of the scene
-	 * can cause anywhere in this row (an upper bound; see tables.c). */
+	 * can cause anywhere in this row (an upper bound; see tables.c);
+	 * INFINITY where no bound was derived. */
 	float wave_reach;
+	/* 1 if wave_reach is below half a pixel: the row takes the flat
+	 * sample unless the frame asks for the exact path. */
+	int skip_waves;
+	/* Rectilinear: the slope stage's rotations for this row (see
+	 * tables.c), nwaves * 2 * TABLES_BLOCK pairs of int16. */
+	const int16_t *rot;
+	tables_fast fast;
 } tables_row;
 
 /* Sphere: one water pixel's line of sight; tx = TABLES_NOT_WATER marks a
@@ -81,7 +112,15 @@ typedef struct tables {
 	int nwaves;
 	q24_t akc[SCENE_MAX_WAVES], aks[SCENE_MAX_WAVES];
 	scene_wave_k wk[SCENE_MAX_WAVES];
+	double amp[SCENE_MAX_WAVES]; /* A_k, m */
 	double max_slope;    /* sum of A K: no slope exceeds it */
+	/* Rectilinear slope stage: raw slopes are sums of int16 products in
+	 * Q(slope_q); rot holds every row's rotations (tables.c). */
+	int slope_q;
+	int16_t *rot;
+	/* Rectilinear: R(i) is the same for every column (rows are then
+	 * clamped to [0, first_const - 1] without a lookup); 0 if not. */
+	int first_const;
 	/* Calm water: the gather index (j' W + i') of every water pixel, in
 	 * row order, and nothing else is needed per frame. */
 	uint32_t *calm;

@@ -6,6 +6,8 @@
  *                      k = 0 .. 2^10 (turns, Q0.32)
  *   fx_atanr_table[k] = round(atan(sqrt(s)) / sqrt(s) * 2^30),
  *                      s = k * 64 / 2^12, k = 0 .. 2^12 (1 at s = 0)
+ *   fx_recip_table[k] = round(2^32 / (1 + (k + 1/2) / 2^11)),
+ *                      k = 0 .. 2^11-1 (Q32 reciprocals of [1, 2))
  *
  * Run by `make tables`; the output is committed so that the build needs no
  * generator and the tables can be reviewed.  tests/test_fixed.c checks
@@ -53,6 +55,13 @@ int main(void)
 
 		row(lround((k ? atan(r) / r : 1.0) * (1 << 30)), k, n);
 	}
+	printf("};\n\n");
+
+	n = 1 << 11;
+	printf("/* fx_recip_table[k] = round(2^32 / (1 + (k + 1/2) / 2^11)) */\n");
+	printf("const uint32_t fx_recip_table[FX_RECIP_SIZE] = {\n");
+	for (int k = 0; k < n; k++)
+		row((long)llround(4294967296.0 / (1 + (k + 0.5) / n)), k, n);
 	printf("};\n");
 	return 0;
 }

@@ -7,7 +7,8 @@
 #
 # Permission denied needs a user without rights: as root the test drops to
 # nobody with setpriv (util-linux); as anyone else a file without write
-# permission does.  The last line is "N passed, N failed".
+# permission does.  Also: board/raspberrypi/reflect.service passes
+# systemd-analyze verify.  The last line is "N passed, N failed".
 set -u
 if [ $# -ne 1 ]; then
 	echo "usage: tests/fbdev-host.sh BINARY" >&2
@@ -81,6 +82,23 @@ if [ "$(id -u)" -eq 0 ]; then
 else
 	chmod 0444 "$tmp/plain"
 	check permission 1 "reflect: $tmp/plain: permission denied (" -- --fb "$tmp/plain" --frames 1
+fi
+
+# The kiosk unit parses (its ExecStart pointed at BINARY: verify wants an
+# executable there); skipped without systemd.
+unit=$(dirname "$0")/../board/raspberrypi/reflect.service
+if command -v systemd-analyze >/dev/null && [ -f "$unit" ]; then
+	sed "s|/usr/local/bin/reflect|$bin|" "$unit" > "$tmp/reflect.service"
+	if systemd-analyze verify "$tmp/reflect.service" > "$tmp/err" 2>&1 && [ ! -s "$tmp/err" ]; then
+		echo "ok unit-verifies"
+		passed=$((passed + 1))
+	else
+		echo "not ok unit-verifies"
+		sed 's/^/    /' "$tmp/err"
+		failed=$((failed + 1))
+	fi
+else
+	echo "skip unit-verifies: no systemd-analyze"
 fi
 
 echo "$passed passed, $failed failed"

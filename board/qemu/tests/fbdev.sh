@@ -107,6 +107,8 @@ for cfg in $configs; do
 		esac
 		case " $sets " in *" novt "*) same "$cfg" novt "$dir/calm-expected.png" ;; esac
 		case " $sets " in *" single "*) same "$cfg" single "$dir/calm-expected.png" ;; esac
+		# To look at (board/raspberrypi/qemu-screen.png is bochs2's).
+		[ ! -f "$dir/waves.ppm" ] || $cmp_py png "$dir/waves.ppm" "$dir/screen.png"
 	fi
 	if [ $ok = yes ]; then
 		echo "fbdev: $cfg: ok"

@@ -100,6 +100,16 @@ install: $(B)/reflect
 	install -D -m 0755 $(B)/reflect $(DESTDIR)$(PREFIX)/bin/reflect
 	install -D -m 0644 data/sky.png $(DESTDIR)$(PREFIX)/share/reflect/sky.png
 
+# The kiosk unit (board/raspberrypi/README.md), its paths moved to PREFIX;
+# then: systemctl daemon-reload && systemctl enable --now reflect
+SYSTEMDDIR ?= $(PREFIX)/lib/systemd/system
+.PHONY: install-service
+install-service: install
+	mkdir -p $(DESTDIR)$(SYSTEMDDIR)
+	sed 's|/usr/local/|$(PREFIX)/|g' board/raspberrypi/reflect.service \
+		> $(DESTDIR)$(SYSTEMDDIR)/reflect.service
+	chmod 0644 $(DESTDIR)$(SYSTEMDDIR)/reflect.service
+
 clean:
 	rm -rf $(B)
 

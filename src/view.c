@@ -28,6 +28,20 @@ int view_init(view *v, const scene *sc, const view_steps *steps, int W,
 	return scene_geom_init(&v->g, sc, W, S, sky_end, err, errlen);
 }
 
+/* Heights and distances a step may reach: at most what a scene file
+ * accepts (scene_set: 1e7 m), at least a millimetre.  Measured: held
+ * height-down or farther stays a valid geometry down to V = 5e-323 m or up
+ * to H = 1.7e308 m, but the tables cannot be built below V of about 1e-13
+ * m (render_new fails), so the lake would stop following the buttons.  A
+ * start outside the range may still step back into it. */
+#define VIEW_MIN_M 1e-3
+#define VIEW_MAX_M 1e7
+
+static int leaves_range(double next, double cur)
+{
+	return (next < VIEW_MIN_M && next < cur) || (next > VIEW_MAX_M && next > cur);
+}
+
 static void scale_waves(scene *sc, double f)
 {
 	for (int k = 0; k < sc->nwaves; k++)
@@ -80,13 +94,19 @@ view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
 	default:
 		return VIEW_SAME;
 	}
-	if (scene_geom_init(&g, &next, v->W, v->S, v->sky_end, why,
-			    sizeof(why)) < 0 ||
-	    (a == ACTION_ROUGHER && next.nwaves &&
-	     next.waves[0].amplitude > 100)) {
+	why[0] = '\0';
+	if (a == ACTION_ROUGHER && next.nwaves && next.waves[0].amplitude > 100)
+		snprintf(why, sizeof(why), "waves at their limit");
+	else if (a != ACTION_RESET && leaves_range(next.V, v->cur.V))
+		snprintf(why, sizeof(why), "height at its limit (%g .. %g m)",
+			 VIEW_MIN_M, VIEW_MAX_M);
+	else if (a != ACTION_RESET && leaves_range(next.H, v->cur.H))
+		snprintf(why, sizeof(why), "distance at its limit (%g .. %g m)",
+			 VIEW_MIN_M, VIEW_MAX_M);
+	if (why[0] || scene_geom_init(&g, &next, v->W, v->S, v->sky_end, why,
+				      sizeof(why)) < 0) {
 		if (v->refused != a)
-			snprintf(msg, msglen, "%s refused: %s", actions_name(a),
-				 a == ACTION_ROUGHER ? "waves at their limit" : why);
+			snprintf(msg, msglen, "%s refused: %s", actions_name(a), why);
 		v->refused = a;
 		return VIEW_REFUSED;
 	}

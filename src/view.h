@@ -3,9 +3,10 @@
  *
  * The scene from the scene file and command line is the reset target.
  * Every step is tried on a copy and applied only if the copy is a valid
- * scene on this screen (scene_geom_init), so a held button can never push
- * the view into an impossible one; a refused step is reported once until
- * some other step succeeds.
+ * scene on this screen (scene_geom_init) with the height and distance
+ * within 1 mm .. 1e7 m, so a held button can never push the view into an
+ * impossible one; a refused step is reported once until some other step
+ * succeeds.
  */
 #ifndef VIEW_H
 #define VIEW_H

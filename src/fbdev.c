@@ -77,6 +77,8 @@ enum { EM_NONE, EM_PAN, EM_PUT };
 
 static struct {
 	volatile sig_atomic_t armed;
+	/* Switched to another console: the screen and the var are its. */
+	volatile sig_atomic_t away;
 	int fd;
 	int restore; /* EM_* */
 	struct fb_var_screeninfo var;
@@ -104,6 +106,7 @@ static void em_arm(const fbdev *fb)
 	em.row_bytes = (size_t)fb->pristine->cv.width *
 		       canvas_bytes_pp(&fb->pristine->cv.fmt);
 	em.rows = fb->pristine->cv.height;
+	em.away = fb->vt && !vt_shown(fb->vt);
 	atomic_signal_fence(memory_order_seq_cst);
 	em.armed = 1;
 }
@@ -122,6 +125,10 @@ void fbdev_emergency_restore(void)
 	}
 	em.armed = 0;
 	atomic_signal_fence(memory_order_seq_cst);
+	if (em.away) {
+		vt_emergency_restore();
+		return;
+	}
 	if (em.restore == EM_PUT)
 		ioctl(em.fd, FBIOPUT_VSCREENINFO, &em.var);
 	else if (em.restore == EM_PAN)
@@ -672,6 +679,7 @@ static int fb_poll(display *d, int *repaint)
 	if (!fb->vt)
 		return 1;
 	active = vt_poll(fb->vt, &acquired);
+	em.away = !active;
 	if (acquired) {
 		reinstate(fb);
 		*repaint = 1;
@@ -713,7 +721,11 @@ static void fb_close(display *d, int keep)
 
 	if (!fb)
 		return;
-	if (fb->map && fb->pristine) {
+	/* Switched away, the screen shows another console: leave it be
+	 * (that console redraws its own, and ours is text mode again). */
+	if (fb->vt && !vt_shown(fb->vt))
+		em.away = 1;
+	if (fb->map && fb->pristine && !em.away) {
 		/* The text console is about to redraw the screen: save the
 		 * last frame first (one read of device memory). */
 		if (keep) {

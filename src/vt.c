@@ -234,6 +234,11 @@ int vt_poll(vt *v, int *acquired)
 	return v->active;
 }
 
+int vt_shown(vt *v)
+{
+	return shown(v);
+}
+
 int vt_number(const vt *v)
 {
 	return v->num;

@@ -39,6 +39,9 @@ vt *vt_open(char *err, size_t errlen);
  */
 int vt_poll(vt *v, int *acquired);
 
+/* 1 if this VT is the one shown right now (asks the kernel), else 0. */
+int vt_shown(vt *v);
+
 /* The VT's number (1 for /dev/tty1). */
 int vt_number(const vt *v);
 

@@ -174,6 +174,20 @@ if has vt; then
 	stop vt TERM 0
 	console_is vt "tty1 text auto"
 	screen_is_sky vt
+	# Stopped while switched away: the other console's screen is not
+	# touched, and tty1 is back in text mode when it is shown again.
+	start vt-gone --waves none --fps 10
+	timeout 5 chvt 2 || fail "vt-gone: chvt 2 did not complete"
+	sleep 0.3
+	fbprobe save /tmp/other.raw
+	stop vt-gone TERM 0
+	console_is vt-gone "tty2 text auto"
+	fbprobe save /tmp/now.raw
+	cmp -s /tmp/other.raw /tmp/now.raw || fail "vt-gone: reflect wrote over another console's screen"
+	timeout 5 chvt 1 || fail "vt-gone: chvt 1 did not complete"
+	console_is vt-gone "tty1 text auto"
+	run 0 vt-resky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	screen_is_sky vt-resky
 fi
 
 if has novt; then

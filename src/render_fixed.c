@@ -84,6 +84,9 @@
  * within the error of a pixel edge, or the problem is ill-conditioned
  * (grazing rays, |s_y| ~ 0).
  */
+#ifndef _POSIX_C_SOURCE
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, for the stage timers */
+#endif
 #include "render_fixed.h"
 
 #include <errno.h>

@@ -14,6 +14,8 @@
 #include "memfb.h"
 #include "reference.h"
 #include "render.h"
+#include "render_fixed.h"
+#include "tables.h"
 #include "test.h"
 #include "testutil.h"
 
@@ -100,4 +102,377 @@ TEST(fixed_accuracy_against_reference)
 TEST(float_accuracy_against_reference)
 {
 	check_accuracy(OPT_RENDER_FLOAT);
+}
+
+TEST(fixed_recip_table_matches_libm)
+{
+	for (int k = 0; k < FX_RECIP_SIZE; k++) {
+		double want = 4294967296.0 / (1 + (k + 0.5) / FX_RECIP_SIZE);
+
+		CHECKF(fabs((double)fx_recip_table[k] - want) <= 0.5 + 1e-6,
+		       "recip %d", k);
+	}
+}
+
+/* Scenes for the row-level tests: every path of rfixed_row (fast rows,
+ * exact rows, fallbacks, dives, clamps, sphere), odd widths for the SIMD
+ * tails. */
+typedef struct row_case {
+	const char *name;
+	const char *kv[12];
+	int W, S;
+} row_case;
+
+static const row_case row_cases[] = {
+	{ "breeze", { "preset=breeze", NULL }, 203, 120 },
+	{ "calm", { "preset=calm", NULL }, 160, 100 },
+	{ "flat", { "waves=none", NULL }, 97, 60 },
+	{ "steep", { "waves=none", "wave=0.08,1.0,80", "wave=0.04,0.5,130", NULL },
+	  160, 100 },
+	{ "grazing", { "preset=breeze", "height=0.3", "distance=200", NULL }, 161,
+	  100 },
+	{ "far-shore", { "preset=breeze", "height=2", "sky-distance=20000", NULL },
+	  150, 90 },
+	{ "wide", { "preset=choppy", "fov=160", "height=3", NULL }, 143, 80 },
+	{ "eight-waves",
+	  { "waves=none", "wave=0.003,2.1,80", "wave=0.0016,1.1,112",
+	    "wave=0.0006,0.5,60", "wave=0.00025,0.21,95", "wave=0.001,3,10",
+	    "wave=0.0005,0.7,170", "wave=0.0002,0.3,45", "wave=0.0001,0.1,130",
+	    NULL },
+	  131, 90 },
+	{ "sphere", { "projection=sphere", "fov=120", "preset=breeze", NULL }, 120,
+	  80 },
+	{ "odd", { "preset=breeze", NULL }, 23, 7 },
+};
+
+typedef struct rowrun {
+	uint32_t *idx; /* every row's indices, nrows * (W + guard) */
+	rfixed_stats st;
+} rowrun;
+
+#define ROW_GUARD 5
+#define POISON 0xdeadbeefu
+
+/* Every row of tables t at time `sec` with the given flags; 0 on success,
+ * -1 if a guard entry after a row was written. */
+static int run_rows(const tables *t, double sec, unsigned flags, rowrun *out)
+{
+	size_t stride = (size_t)t->W + ROW_GUARD;
+	rfixed_frame fr;
+	scene_time tm = { (int64_t)sec, (int32_t)((sec - floor(sec)) * 1e9) };
+
+	rfixed_frame_init(&fr, t, tm, 0);
+	fr.flags = flags;
+	memset(&out->st, 0, sizeof(out->st));
+	out->idx = malloc((size_t)t->nrows * stride * sizeof(*out->idx));
+	if (!out->idx)
+		return -1;
+	for (size_t k = 0; k < (size_t)t->nrows * stride; k++)
+		out->idx[k] = POISON;
+	for (int r = 0; r < t->nrows; r++) {
+		const tables_row *row = &t->rows[r];
+		uint32_t *idx = out->idx + (size_t)r * stride;
+
+		rfixed_row(t, &fr, row, idx, NULL, &out->st);
+		for (int g = row->last - row->first; g < t->W + ROW_GUARD; g++)
+			if (idx[g] != POISON)
+				return -1;
+	}
+	return 0;
+}
+
+static tables *row_tables(const row_case *c, scene_geom *g)
+{
+	scene sc;
+	char err[256];
+
+	tu_scene(&sc, c->kv);
+	if (scene_geom_init(g, &sc, c->W, c->S, -1, err, sizeof(err)) < 0) {
+		test_fail(__FILE__, __LINE__, "%s: %s", c->name, err);
+		return NULL;
+	}
+	return tables_build(&sc, g);
+}
+
+/* The SIMD kernels (whichever this machine has) against the portable C
+ * ones: the same indices and counts, bit for bit, and no write past a
+ * row. */
+TEST(fixed_kernels_agree_bit_for_bit)
+{
+	for (size_t k = 0; k < ARRAY_LEN(row_cases); k++) {
+		const row_case *c = &row_cases[k];
+		scene_geom g;
+		tables *t = row_tables(c, &g);
+		size_t stride;
+
+		REQUIRE(t);
+		stride = (size_t)t->W + ROW_GUARD;
+		for (double sec = 0; sec < 30; sec += 7.3) {
+			rowrun a, b;
+			size_t diff = 0;
+
+			CHECKF(run_rows(t, sec, 0, &a) == 0, "%s: guard (%s)", c->name,
+			       rfixed_kernel_name());
+			CHECKF(run_rows(t, sec, RFIXED_PORTABLE, &b) == 0,
+			       "%s: guard (c)", c->name);
+			for (size_t q = 0; q < (size_t)t->nrows * stride; q++)
+				diff += a.idx && b.idx && a.idx[q] != b.idx[q];
+			CHECKF(diff == 0, "%s t=%g: %zu indices differ (%s vs c)",
+			       c->name, sec, diff, rfixed_kernel_name());
+			CHECKF(!memcmp(&a.st, &b.st, sizeof(a.st)),
+			       "%s: counts differ (fallback %llu/%llu dive %llu/%llu "
+			       "clamped %llu/%llu)",
+			       c->name, (unsigned long long)a.st.fallback,
+			       (unsigned long long)b.st.fallback,
+			       (unsigned long long)a.st.dive,
+			       (unsigned long long)b.st.dive,
+			       (unsigned long long)a.st.clamped,
+			       (unsigned long long)b.st.clamped);
+			free(a.idx);
+			free(b.idx);
+		}
+		tables_free(t);
+	}
+}
+
+/* The fast path against the exact one: both approximate the same
+ * geometry, so they may differ only where a position is within their
+ * errors of a pixel edge (or at a fallback's edge, s_y ~ 0), by one
+ * pixel. */
+TEST(fixed_fast_path_matches_exact_path)
+{
+	for (size_t k = 0; k < ARRAY_LEN(row_cases); k++) {
+		const row_case *c = &row_cases[k];
+		scene_geom g;
+		tables *t = row_tables(c, &g);
+		rowrun a, b;
+		size_t stride, n = 0, diff = 0, far = 0;
+
+		REQUIRE(t);
+		stride = (size_t)t->W + ROW_GUARD;
+		REQUIRE(run_rows(t, 11.5, 0, &a) == 0);
+		REQUIRE(run_rows(t, 11.5, RFIXED_EXACT, &b) == 0);
+		for (int r = 0; r < t->nrows; r++)
+			for (int x = 0; x < t->rows[r].last - t->rows[r].first; x++) {
+				uint32_t p = a.idx[(size_t)r * stride + (size_t)x];
+				uint32_t q = b.idx[(size_t)r * stride + (size_t)x];
+				long di = (long)(p % (uint32_t)t->W) - (long)(q % (uint32_t)t->W);
+				long dj = (long)(p / (uint32_t)t->W) - (long)(q / (uint32_t)t->W);
+
+				n++;
+				diff += p != q;
+				far += labs(di) > 1 || labs(dj) > 1;
+			}
+		CHECKF(diff * 200 <= n, "%s: %zu of %zu samples differ", c->name, diff,
+		       n);
+		CHECKF(far * 1000 <= n, "%s: %zu of %zu samples differ by > 1 px",
+		       c->name, far, n);
+		if (t->projection == SCENE_RECTILINEAR && t->nwaves)
+			CHECKF(a.st.normals + a.st.skipped == a.st.water, "%s", c->name);
+		free(a.idx);
+		free(b.idx);
+		tables_free(t);
+	}
+}
+
+/* Which rows the fast path takes is a performance contract: all of the
+ * breeze preset's, none of the steep scene's (slopes beyond 1/2). */
+TEST(fixed_fast_path_admission)
+{
+	scene_geom g;
+	tables *t = row_tables(&row_cases[0], &g);
+	int fast = 0;
+
+	REQUIRE(t);
+	for (int r = 0; r < t->nrows; r++)
+		fast += t->rows[r].fast.newton > 0;
+	CHECKF(fast == t->nrows, "breeze: %d of %d rows fast", fast, t->nrows);
+	tables_free(t);
+	t = row_tables(&row_cases[3], &g);
+	REQUIRE(t);
+	for (int r = 0; r < t->nrows; r++)
+		CHECK(t->rows[r].fast.newton == 0);
+	tables_free(t);
+}
+
+/* wave_reach is an upper bound: at several times, every water pixel's
+ * sample position (the reference's, in double) is within wave_reach of
+ * its flat-water position. */
+TEST(fixed_wave_reach_bounds_every_displacement)
+{
+	static const acc_case cases[] = {
+		{ "breeze", { "preset=breeze", NULL }, 160, 100 },
+		{ "calm", { "preset=calm", NULL }, 160, 100 },
+		{ "grazing", { "preset=breeze", "height=0.3", "distance=200", NULL },
+		  160, 100 },
+		{ "far-shore",
+		  { "preset=breeze", "height=2", "sky-distance=20000", NULL }, 160,
+		  100 },
+		{ "one-wave", { "waves=none", "wave=0.01,1.5,90", NULL }, 160, 100 },
+	};
+
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		const acc_case *c = &cases[k];
+		scene sc, flat;
+		scene_geom g;
+		reference *ref, *ref0;
+		tables *t;
+		char err[256];
+		int bounded = 0;
+
+		tu_scene(&sc, c->kv);
+		flat = sc;
+		flat.nwaves = 0;
+		REQUIRE(scene_geom_init(&g, &sc, c->W, c->S, -1, err, sizeof(err)) == 0);
+		t = tables_build(&sc, &g);
+		ref = reference_new(&sc, &g);
+		ref0 = reference_new(&flat, &g);
+		REQUIRE(t && ref && ref0);
+		for (int r = 0; r < t->nrows; r++)
+			bounded += isfinite(t->rows[r].wave_reach);
+		CHECKF(bounded == t->nrows, "%s: %d of %d rows bounded", c->name,
+		       bounded, t->nrows);
+		for (int step = 0; step < 6; step++) {
+			scene_time tm = { 3 + 17 * step, 123456789 * step % 1000000000 };
+
+			reference_set_time(ref, tm);
+			for (int r = 0; r < t->nrows; r++) {
+				const tables_row *row = &t->rows[r];
+
+				for (int i = row->first; i < row->last; i++) {
+					reference_sample s, s0;
+					double e;
+
+					if (reference_sample_at(ref, i, row->j, &s) == REF_SKY ||
+					    s.kind == REF_ABOVE ||
+					    reference_sample_at(ref0, i, row->j, &s0) !=
+						    REF_WATER)
+						continue;
+					e = hypot(s.su - s0.su, s.sw - s0.sw);
+					CHECKF(e <= (double)row->wave_reach * (1 + 1e-6) + 1e-6,
+					       "%s row %d pixel %d: moved %.6f px, reach %.6f",
+					       c->name, row->j, i, e, (double)row->wave_reach);
+				}
+			}
+		}
+		reference_free(ref);
+		reference_free(ref0);
+		tables_free(t);
+	}
+}
+
+/* A row that skips its waves (reach below half a pixel) takes the flat
+ * sample: its sampled pixel is within the reach (plus the pixel's own
+ * half-width and the fixed path's error) of the exact wavy position, and
+ * at most one pixel from what the exact path computes with waves. */
+TEST(fixed_skipped_rows_stay_within_the_reach)
+{
+	static const acc_case cases[] = {
+		{ "ripples", { "waves=none", "wave=0.00001,1.5,90",
+			       "wave=0.000004,0.6,40", NULL },
+		  160, 100 },
+		{ "calm", { "preset=calm", NULL }, 320, 200 },
+	};
+
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		const acc_case *c = &cases[k];
+		scene sc;
+		scene_geom g;
+		reference *ref;
+		tables *t;
+		rowrun a, b;
+		char err[256];
+		size_t stride;
+		int skipped = 0;
+
+		tu_scene(&sc, c->kv);
+		sc.time.sec = 5;
+		REQUIRE(scene_geom_init(&g, &sc, c->W, c->S, -1, err, sizeof(err)) == 0);
+		t = tables_build(&sc, &g);
+		ref = reference_new(&sc, &g);
+		REQUIRE(t && ref);
+		stride = (size_t)t->W + ROW_GUARD;
+		REQUIRE(run_rows(t, 5, 0, &a) == 0);
+		REQUIRE(run_rows(t, 5, RFIXED_EXACT, &b) == 0);
+		for (int r = 0; r < t->nrows; r++) {
+			const tables_row *row = &t->rows[r];
+
+			if (!row->skip_waves)
+				continue;
+			skipped++;
+			CHECK(row->wave_reach < 0.5f);
+			for (int i = row->first; i < row->last; i++) {
+				uint32_t p = a.idx[(size_t)r * stride + (size_t)(i - row->first)];
+				uint32_t q = b.idx[(size_t)r * stride + (size_t)(i - row->first)];
+				long pi = (long)(p % (uint32_t)t->W), pj = (long)(p / (uint32_t)t->W);
+				long qi = (long)(q % (uint32_t)t->W), qj = (long)(q / (uint32_t)t->W);
+				reference_sample s;
+				double fi, fj;
+				double lim = 0.5 + (double)row->wave_reach + 0.01;
+
+				CHECKF(labs(pi - qi) <= 1 && labs(pj - qj) <= 1,
+				       "%s row %d: skipped (%ld,%ld) exact (%ld,%ld)",
+				       c->name, row->j, pi, pj, qi, qj);
+				if (reference_sample_at(ref, i, row->j, &s) != REF_WATER)
+					continue;
+				fi = s.su + g.W / 2.0;
+				fj = g.S / 2.0 - s.sw;
+				if (fi < 0 || fi >= g.W || fj < 0 ||
+				    fj >= reference_first_water_row(ref, s.si))
+					continue; /* clamped: no position to compare */
+				CHECKF(fabs(pi + 0.5 - fi) <= lim && fabs(pj + 0.5 - fj) <= lim,
+				       "%s row %d pixel %d: sampled (%ld,%ld), exact (%.3f,%.3f),"
+				       " reach %.3f",
+				       c->name, row->j, i, pi, pj, fi, fj,
+				       (double)row->wave_reach);
+			}
+		}
+		CHECKF(skipped > 0, "%s: no row skipped its waves", c->name);
+		CHECK(a.st.skipped > 0 && b.st.skipped == 0);
+		free(a.idx);
+		free(b.idx);
+		reference_free(ref);
+		tables_free(t);
+	}
+}
+
+/* RFIXED_TIME_STAGES fills the stage timers; without it they stay 0. */
+TEST(fixed_stage_timers)
+{
+	scene_geom g;
+	tables *t = row_tables(&row_cases[0], &g);
+	rowrun a, b;
+
+	REQUIRE(t);
+	REQUIRE(run_rows(t, 1, RFIXED_TIME_STAGES, &a) == 0);
+	REQUIRE(run_rows(t, 1, 0, &b) == 0);
+	CHECK(a.st.ns_slopes > 0 && a.st.ns_geometry > 0);
+	CHECK(b.st.ns_slopes == 0 && b.st.ns_geometry == 0 && b.st.ns_fresnel == 0);
+	CHECK(a.st.fast == a.st.water && a.st.normals == a.st.water);
+	free(a.idx);
+	free(b.idx);
+	tables_free(t);
+}
+
+/* The accuracy knob: coarser cosine tables cost accuracy, in order, and
+ * every setting still samples the saved sky (the report's settings). */
+TEST(fixed_cos_bits_settings_order_the_error)
+{
+	static const unsigned bits[] = { 14, 12, 10, 8 };
+	double prev = -1;
+	scene sc;
+
+	tu_scene(&sc, (const char *const[]){ "preset=breeze", NULL });
+	sc.time.sec = 3;
+	for (size_t k = 0; k < ARRAY_LEN(bits); k++) {
+		measure_result m;
+		char err[256];
+
+		REQUIRE(measure_compare(OPT_RENDER_FIXED, &sc, 320, 200, -1, bits[k],
+					&m, err, sizeof(err)) == 0);
+		CHECKF(m.mean >= prev, "cos%u: mean %.4f after %.4f", bits[k], m.mean,
+		       prev);
+		CHECKF(isfinite(m.max_all), "cos%u: a pixel was missed", bits[k]);
+		prev = m.mean;
+	}
 }

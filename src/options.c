@@ -334,6 +334,23 @@ static int file_key(void *ctx, const char *key, const char *value, char *err,
 	/* what to read and where to write belong to one run, not a scene */
 	if (!strcmp(key, "image") || !strcmp(key, "out"))
 		return 1;
+	/* set_prog keeps string values by pointer, and value lives in the
+	 * loader's line buffer: give those keys a copy that lasts */
+	{
+		static const char *const str_keys[] = { "fb", "paint", "gpio-chip",
+							"keys", "input" };
+		size_t k;
+
+		for (k = 0; k < NKEYS(str_keys); k++)
+			if (!strcmp(key, str_keys[k]))
+				break;
+		if (k < NKEYS(str_keys)) {
+			char *copy = o->file_strings[k < 4 ? k : 3];
+
+			snprintf(copy, sizeof(o->file_strings[0]), "%s", value);
+			value = copy;
+		}
+	}
 	rc = set_prog(o, key, value, err, errlen);
 	return rc == OPT_EXIT_USAGE ? -1 : rc;
 }

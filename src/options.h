@@ -47,6 +47,9 @@ typedef struct options {
 			     * when standard input is a terminal */
 	view_steps steps;
 	scene sc;
+	/* Copies of the scene file's string values (fb, paint, gpio-chip,
+	 * keys): the file's lines are gone once it is read. */
+	char file_strings[4][1024];
 } options;
 
 /* Exit codes: 0 success, 1 runtime failure, 2 usage error. */

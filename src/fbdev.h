@@ -32,6 +32,8 @@
  * redraws the whole screen at this point), then the pristine screen (or,
  * with keep, the last frame shown) into the original page, so that what
  * the screen showed before reflect is what it shows after, byte for byte.
+ * Switched to another console at that moment, it leaves the screen and the
+ * var alone (they are that console's now) and only restores the VT.
  *
  * One fbdev display may be open at a time (the emergency restore is
  * global).

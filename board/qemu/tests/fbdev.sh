@@ -89,24 +89,30 @@ for cfg in $configs; do
 	grep -F "fbdev-test: FAIL" "$dir/serial.log" >&2 || true
 	[ $status -eq 0 ] || bad "$cfg" "the guest reported status $status (console: $dir/serial.log)"
 	if [ -n "$size" ]; then
-		sky=$dir/sky-$size.png
-		$cmp_py pad "$root/data/sky.png" "$size" "$sky"
-		"$reflect" --image "$sky" --format $fmt --waves none --out "$dir/calm-expected.png"
-		"$reflect" --image "$sky" --format $fmt --time 2.5 --out "$dir/waves-expected.png"
+		# The expected screens, decoded once into PPMs.
+		$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky-expected.png"
+		"$reflect" --image "$dir/sky-expected.png" --format $fmt --waves none \
+			--out "$dir/calm-expected.png"
+		"$reflect" --image "$dir/sky-expected.png" --format $fmt --time 2.5 \
+			--out "$dir/waves-expected.png"
+		for e in sky calm waves; do
+			$cmp_py ppm "$dir/$e-expected.png" "$dir/$e-expected.ppm"
+		done
+		sky=$dir/sky-expected.ppm calm=$dir/calm-expected.ppm
 		same "$cfg" sky "$sky" --bits $bits
-		same "$cfg" calm "$dir/calm-expected.png"
-		same "$cfg" waves "$dir/waves-expected.png"
+		same "$cfg" calm "$calm"
+		same "$cfg" waves "$dir/waves-expected.ppm"
 		same "$cfg" before "$sky" --bits $bits
-		same "$cfg" running "$dir/calm-expected.png"
+		same "$cfg" running "$calm"
 		[ -f "$dir/after.ppm" ] && $cmp_py same "$dir/after.ppm" "$dir/before.ppm" ||
 			bad "$cfg" "the screen after SIGTERM is not the screen before"
 		case " $sets " in *" vt "*)
-			same "$cfg" back "$dir/calm-expected.png"
-			$cmp_py differ "$dir/away.ppm" "$dir/calm-expected.png" ||
+			same "$cfg" back "$calm"
+			$cmp_py differ "$dir/away.ppm" "$calm" ||
 				bad "$cfg" "switched away, the screen still shows reflect" ;;
 		esac
-		case " $sets " in *" novt "*) same "$cfg" novt "$dir/calm-expected.png" ;; esac
-		case " $sets " in *" single "*) same "$cfg" single "$dir/calm-expected.png" ;; esac
+		case " $sets " in *" novt "*) same "$cfg" novt "$calm" ;; esac
+		case " $sets " in *" single "*) same "$cfg" single "$calm" ;; esac
 		# To look at (board/raspberrypi/qemu-screen.png is bochs2's).
 		[ ! -f "$dir/waves.ppm" ] || $cmp_py png "$dir/waves.ppm" "$dir/screen.png"
 	fi

@@ -14,6 +14,8 @@
         A and B differ in at least one pixel
     fbcompare.py png IN.ppm OUT.png
         a screendump as PNG, to look at
+    fbcompare.py ppm IN.png OUT.ppm
+        a PNG as P6 PPM (decoded once: comparing PPMs is fast)
 
 The PNG reader takes 8-bit grey, RGB and RGBA, not interlaced (what
 tools/mksky.py and reflect write); it is written apart from the program's
@@ -223,6 +225,11 @@ def main(argv):
             return cmd_same(argv[1], argv[2], bits, max_diff)
         if len(argv) == 3 and argv[0] == "differ":
             return cmd_differ(argv[1], argv[2])
+        if len(argv) == 3 and argv[0] == "ppm":
+            w, h, pix = read_any(argv[1])
+            with open(argv[2], "wb") as f:
+                f.write(b"P6\n%d %d\n255\n" % (w, h) + pix)
+            return 0
         if len(argv) == 3 and argv[0] == "png":
             w, h, pix = read_any(argv[1])
             write_png(argv[2], w, h, pix)

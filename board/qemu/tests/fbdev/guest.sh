@@ -126,6 +126,7 @@ screen_is_sky resky
 board dump before
 start term --waves none --fps 10
 console_is term "tty1 graphics process"
+sleep 0.5 # margin for a slow emulator: both pages drawn
 board dump running
 stop term TERM 0
 board dump after

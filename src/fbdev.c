@@ -63,9 +63,8 @@ typedef struct fbdev {
 	int front;     /* the page shown, when pages == 2 */
 	enum vsync_state vsync;
 	int vsync_timeout_ms;
-	timer_t timer;
-	int have_timer;
-	struct sigaction old_alarm;
+	fbdev_bound bound;
+	int have_bound;
 	char single_why[128]; /* why there is one page */
 	char vsync_why[96];   /* why there is no vsync */
 	char desc[320];
@@ -491,27 +490,25 @@ static int setup_double(fbdev *fb)
 	return 0;
 }
 
-static void on_vsync_timer(int sig)
+static void on_bound_timer(int sig)
 {
 	(void)sig;
 }
 
-/* The one-shot timer that interrupts a vsync wait; quietly absent if the
- * system has none (the slow-call rule still holds). */
-static void timer_setup(fbdev *fb)
+int fbdev_bound_init(fbdev_bound *b)
 {
 	struct sigevent sev;
 	struct sigaction sa;
 
+	memset(b, 0, sizeof(*b));
 	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_vsync_timer;
+	sa.sa_handler = on_bound_timer;
 	sigemptyset(&sa.sa_mask);
-	sa.sa_flags = 0; /* no SA_RESTART: the ioctl must see EINTR */
-	if (sigaction(SIGRTMIN, &sa, &fb->old_alarm) < 0)
-		return;
-	/* To this thread (the one that presents), not to the process: a
-	 * render thread could otherwise take the signal and the wait would
-	 * go on. */
+	sa.sa_flags = 0; /* no SA_RESTART: the call must see EINTR */
+	if (sigaction(SIGRTMIN, &sa, &b->old) < 0)
+		return -1;
+	/* To this thread, not to the process: another thread (a renderer)
+	 * could otherwise take the signal and the call would go on. */
 	memset(&sev, 0, sizeof(sev));
 	sev.sigev_notify = SIGEV_THREAD_ID;
 	sev.sigev_signo = SIGRTMIN;
@@ -520,39 +517,67 @@ static void timer_setup(fbdev *fb)
 #else
 	sev._sigev_un._tid = (pid_t)syscall(SYS_gettid);
 #endif
-	if (timer_create(CLOCK_MONOTONIC, &sev, &fb->timer) < 0) {
-		sigaction(SIGRTMIN, &fb->old_alarm, NULL);
-		return;
+	if (timer_create(CLOCK_MONOTONIC, &sev, &b->timer) < 0) {
+		int e = errno;
+
+		sigaction(SIGRTMIN, &b->old, NULL);
+		errno = e;
+		return -1;
 	}
-	fb->have_timer = 1;
+	return 0;
 }
 
-static void timer_arm(fbdev *fb, int64_t ns)
+static void bound_arm(fbdev_bound *b, int64_t ns)
 {
 	struct itimerspec it;
 
-	if (!fb->have_timer)
-		return;
 	memset(&it, 0, sizeof(it));
 	it.it_value.tv_sec = (time_t)(ns / 1000000000);
 	it.it_value.tv_nsec = (long)(ns % 1000000000);
-	timer_settime(fb->timer, 0, &it, NULL);
+	timer_settime(b->timer, 0, &it, NULL);
+}
+
+int fbdev_bound_call(fbdev_bound *b, int (*fn)(void *), void *arg,
+		     int timeout_ms, int64_t *took_ns)
+{
+	int64_t t0 = mono_ns();
+	int r, e;
+
+	if (b)
+		bound_arm(b, (int64_t)timeout_ms * 1000000);
+	r = fn(arg);
+	e = errno;
+	if (b)
+		bound_arm(b, 0);
+	*took_ns = mono_ns() - t0;
+	errno = e;
+	return r;
+}
+
+void fbdev_bound_fini(fbdev_bound *b)
+{
+	timer_delete(b->timer);
+	sigaction(SIGRTMIN, &b->old, NULL);
+}
+
+static int wait_for_vsync(void *fbp)
+{
+	const fbdev *fb = fbp;
+	__u32 crtc = 0;
+
+	return ioctl(fb->fd, FBIO_WAITFORVSYNC, &crtc);
 }
 
 /* One bounded wait.  Returns its duration, or -1 (and vsync off) when it
  * failed or ran past the bound. */
 static int64_t vsync_wait(fbdev *fb)
 {
-	int64_t bound = (int64_t)fb->vsync_timeout_ms * 1000000, t0, dt;
-	__u32 crtc = 0;
+	int64_t bound = (int64_t)fb->vsync_timeout_ms * 1000000, dt;
 	int r, e;
 
-	t0 = mono_ns();
-	timer_arm(fb, bound);
-	r = ioctl(fb->fd, FBIO_WAITFORVSYNC, &crtc);
+	r = fbdev_bound_call(fb->have_bound ? &fb->bound : NULL,
+			     wait_for_vsync, fb, fb->vsync_timeout_ms, &dt);
 	e = errno;
-	timer_arm(fb, 0);
-	dt = mono_ns() - t0;
 	if (dt >= bound) {
 		snprintf(fb->vsync_why, sizeof(fb->vsync_why),
 			 "a wait took %lld ms, over the %d ms bound",
@@ -750,10 +775,8 @@ static void fb_close(display *d, int keep)
 	vt_close(fb->vt);
 	em_disarm();
 	em_open = 0;
-	if (fb->have_timer) {
-		timer_delete(fb->timer);
-		sigaction(SIGRTMIN, &fb->old_alarm, NULL);
-	}
+	if (fb->have_bound)
+		fbdev_bound_fini(&fb->bound);
 	if (fb->map)
 		munmap(fb->map, fb->map_len);
 	if (fb->fd >= 0)
@@ -950,7 +973,8 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 	if (o && o->force_single) {
 		go_single(fb, "--single-buffer");
 	} else if (setup_double(fb) == 0) {
-		timer_setup(fb);
+		/* Without a timer only the slow-call rule bounds the waits. */
+		fb->have_bound = fbdev_bound_init(&fb->bound) == 0;
 		vsync_probe(fb);
 	} else {
 		/* A refused or undone mode change may have cleared it. */

@@ -47,7 +47,10 @@
 #define FBDEV_H
 
 #include <linux/fb.h>
+#include <signal.h>
 #include <stddef.h>
+#include <stdint.h>
+#include <time.h>
 
 #include "canvas.h"
 #include "display.h"
@@ -127,5 +130,24 @@ int fbdev_two_pages_fit(const struct fb_var_screeninfo *v,
 
 /* Frames per second from pixclock and the margins; 0 when unknown. */
 double fbdev_refresh_hz(const struct fb_var_screeninfo *v);
+
+/*
+ * The bound on a vsync wait: a one-shot CLOCK_MONOTONIC timer whose signal
+ * (SIGRTMIN, handler without SA_RESTART) goes to the thread that called
+ * fbdev_bound_init, so that a blocking call of that thread returns with
+ * EINTR at the timeout.  init: 0, or -1 with errno (then b is unusable).
+ * call: runs fn(arg) with the timer armed for timeout_ms (b NULL: no
+ * timer), returns fn's result with its errno, and its duration in
+ * *took_ns.  fini: the timer deleted, the old SIGRTMIN action back.
+ */
+typedef struct fbdev_bound {
+	timer_t timer;
+	struct sigaction old;
+} fbdev_bound;
+
+int fbdev_bound_init(fbdev_bound *b);
+int fbdev_bound_call(fbdev_bound *b, int (*fn)(void *), void *arg,
+		     int timeout_ms, int64_t *took_ns);
+void fbdev_bound_fini(fbdev_bound *b);
 
 #endif

@@ -9,6 +9,9 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <poll.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -446,4 +449,102 @@ TEST(fbdev_paint_refuses_others)
 	fbdev_emergency_restore();
 	fbdev_emergency_restore();
 	memfb_free(img);
+}
+
+/* ---- the vsync bound: a blocking call of this thread is interrupted ---- */
+
+static int read_pipe(void *fdp)
+{
+	char c;
+
+	return (int)read(*(int *)fdp, &c, 1);
+}
+
+static int answer(void *arg)
+{
+	(void)arg;
+	errno = EDOM;
+	return 42;
+}
+
+#define MS 1000000LL
+
+TEST(fbdev_bound_interrupts_a_blocked_call)
+{
+	fbdev_bound b;
+	int64_t took;
+	int p[2], r;
+	struct pollfd pf;
+
+	REQUIRE(pipe(p) == 0);
+	REQUIRE(fbdev_bound_init(&b) == 0);
+	/* Nothing will ever be written: the read blocks until the timer. */
+	errno = 0;
+	r = fbdev_bound_call(&b, read_pipe, &p[0], 50, &took);
+	CHECKF(r == -1 && errno == EINTR, "r %d errno %d", r, errno);
+	CHECKF(took >= 50 * MS && took < 450 * MS, "took %lld ns",
+	       (long long)took);
+	/* A quick call: its result and errno, and the timer disarmed after
+	 * it (a wait right after is not interrupted). */
+	r = fbdev_bound_call(&b, answer, NULL, 50, &took);
+	CHECKF(r == 42 && errno == EDOM && took < 50 * MS, "r %d took %lld",
+	       r, (long long)took);
+	pf.fd = p[0];
+	pf.events = POLLIN;
+	errno = 0;
+	CHECKF(poll(&pf, 1, 120) == 0, "poll: errno %d", errno);
+	/* Without a timer the call just runs. */
+	r = fbdev_bound_call(NULL, answer, NULL, 50, &took);
+	CHECK(r == 42);
+	fbdev_bound_fini(&b);
+	close(p[0]);
+	close(p[1]);
+}
+
+struct bound_thread {
+	int fd, r, err;
+	int64_t took;
+	atomic_int done;
+};
+
+static void *bounded_in_thread(void *arg)
+{
+	struct bound_thread *t = arg;
+	fbdev_bound b;
+
+	if (fbdev_bound_init(&b) < 0) {
+		t->err = errno;
+		t->r = -2;
+		return NULL;
+	}
+	t->r = fbdev_bound_call(&b, read_pipe, &t->fd, 40, &t->took);
+	t->err = errno;
+	fbdev_bound_fini(&b);
+	atomic_store(&t->done, 1);
+	return NULL;
+}
+
+/* The signal goes to the thread that waits, not to the process (whose
+ * main thread would take it and leave the wait blocked). */
+TEST(fbdev_bound_aims_at_its_thread)
+{
+	struct bound_thread t = {0};
+	pthread_t th;
+	int p[2];
+
+	REQUIRE(pipe(p) == 0);
+	t.fd = p[0];
+	REQUIRE(pthread_create(&th, NULL, bounded_in_thread, &t) == 0);
+	/* Should the signal go astray, the read is freed by a byte after
+	 * 2 s (and the checks below fail) instead of hanging the tests. */
+	for (int i = 0; i < 200 && !atomic_load(&t.done); i++)
+		usleep(10000);
+	if (!atomic_load(&t.done))
+		CHECK(write(p[1], "x", 1) == 1);
+	pthread_join(th, NULL);
+	CHECKF(t.r == -1 && t.err == EINTR, "r %d errno %d", t.r, t.err);
+	CHECKF(t.took >= 40 * MS && t.took < 440 * MS, "took %lld ns",
+	       (long long)t.took);
+	close(p[0]);
+	close(p[1]);
 }

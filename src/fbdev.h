@@ -17,11 +17,13 @@
  * bochs, and SPI panels) copy their shadow buffer to the screen then
  * instead of up to 50 ms later, so the pan never shows a stale page.
  *
- * Vsync, bounded: at open, three FBIO_WAITFORVSYNC calls are timed.  An
+ * Vsync, bounded (double buffer only: a single page gains nothing from
+ * it): at open, three FBIO_WAITFORVSYNC calls are timed.  An
  * error (ENOTTY: vesafb and most simple drivers) means no vsync; calls that
  * return at once (the DRM emulation on a CRTC without vblank interrupts
  * answers 0 without waiting) mean no vsync either.  Every later call runs
- * under a one-shot timer (SIGRTMIN, no SA_RESTART) of vsync_timeout_ms; a
+ * under a one-shot timer (fbdev_bound: SIGRTMIN to the presenting thread,
+ * no SA_RESTART) of vsync_timeout_ms; a
  * call that fails or takes longer than that switches vsync off for good,
  * so a driver that never signals vblank costs at most one timeout.  A
  * driver that waits uninterruptibly and forever cannot be bounded by any
@@ -36,7 +38,11 @@
  * var alone (they are that console's now) and only restores the VT.
  *
  * One fbdev display may be open at a time (the emergency restore is
- * global).
+ * global).  present() and back() must be called from the thread that
+ * opened the display (the vsync timer's signal goes to that thread).  While
+ * open, the display owns SIGUSR1 and SIGUSR2 (console switches, vt.h) and
+ * SIGRTMIN (the vsync bound).  A console switch waits for the next poll():
+ * at most one frame period.
  *
  * Exit status convention (main.c): 0 after the end of --frames and after
  * SIGINT, SIGTERM or SIGHUP once the screen is restored; 128 + signal when

@@ -124,13 +124,15 @@ void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 	fr->flags = 0;
 }
 
-enum { KERN_C, KERN_SSE2, KERN_AVX2, KERN_NEON };
+enum { KERN_C, KERN_SSE2, KERN_AVX2, KERN_NEON, KERN_AVX512 };
 
 static int kernel(const rfixed_frame *fr)
 {
 	if (fr->flags & RFIXED_PORTABLE)
 		return KERN_C;
 #if RF_X86
+	if (__builtin_cpu_supports("avx512f"))
+		return KERN_AVX512;
 	return __builtin_cpu_supports("avx2") ? KERN_AVX2 : KERN_SSE2;
 #elif RF_NEON
 	return KERN_NEON;
@@ -141,7 +143,8 @@ static int kernel(const rfixed_frame *fr)
 
 const char *rfixed_kernel_name(void)
 {
-	static const char *const names[] = { "c", "sse2", "avx2", "neon" };
+	static const char *const names[] = { "c", "sse2", "avx2", "neon",
+					      "avx512" };
 	rfixed_frame fr = { { 0 }, FX_COS_BITS, 0 };
 
 	return names[kernel(&fr)];
@@ -602,9 +605,9 @@ static void slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
 		      l = _mm_cvtsi32_si128(hs < 0 ? -hs : 0);
 
 	for (int b = 0; b < nb; b++, hx += TABLES_BLOCK, hy += TABLES_BLOCK) {
-		__m128i ax[4], ay[4];
+		__m128i ax[TABLES_BLOCK / 4], ay[TABLES_BLOCK / 4];
 
-		for (int q = 0; q < 4; q++)
+		for (int q = 0; q < TABLES_BLOCK / 4; q++)
 			ax[q] = ay[q] = _mm_setzero_si128();
 		for (int k = 0; k < t->nwaves; k++) {
 			const __m128i *rx =
@@ -615,16 +618,16 @@ static void slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
 
 			cos_sin(ph[k], bits, &c, &s);
 			cs = _mm_set1_epi32((int32_t)cs_pair(c, s));
-			for (int q = 0; q < 4; q++) {
+			for (int q = 0; q < TABLES_BLOCK / 4; q++) {
 				ax[q] = _mm_add_epi32(
 					ax[q], _mm_madd_epi16(_mm_loadu_si128(rx + q), cs));
 				ay[q] = _mm_add_epi32(
 					ay[q],
-					_mm_madd_epi16(_mm_loadu_si128(rx + 4 + q), cs));
+					_mm_madd_epi16(_mm_loadu_si128(rx + TABLES_BLOCK / 4 + q), cs));
 			}
 			ph[k] += row->dph[k] * TABLES_BLOCK;
 		}
-		for (int q = 0; q < 4; q++) {
+		for (int q = 0; q < TABLES_BLOCK / 4; q++) {
 			_mm_storeu_si128((__m128i *)(void *)(hx + 4 * q),
 					 _mm_sll_epi32(_mm_sra_epi32(ax[q], r), l));
 			_mm_storeu_si128((__m128i *)(void *)(hy + 4 * q),
@@ -632,6 +635,8 @@ static void slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
 		}
 	}
 }
+
+#define RF_V8 (TABLES_BLOCK / 8) /* AVX2 vectors of eight slopes a block */
 
 __attribute__((target("avx2"))) static void
 slopes_avx2(const tables *t, const tables_row *row, turn32_t *ph,
@@ -641,9 +646,10 @@ slopes_avx2(const tables *t, const tables_row *row, turn32_t *ph,
 		      l = _mm_cvtsi32_si128(hs < 0 ? -hs : 0);
 
 	for (int b = 0; b < nb; b++, hx += TABLES_BLOCK, hy += TABLES_BLOCK) {
-		__m256i ax0 = _mm256_setzero_si256(), ax1 = ax0, ay0 = ax0,
-			ay1 = ax0;
+		__m256i ax[RF_V8], ay[RF_V8];
 
+		for (int q = 0; q < RF_V8; q++)
+			ax[q] = ay[q] = _mm256_setzero_si256();
 		for (int k = 0; k < t->nwaves; k++) {
 			const __m256i *rx =
 				(const __m256i *)(const void *)(row->rot +
@@ -653,24 +659,22 @@ slopes_avx2(const tables *t, const tables_row *row, turn32_t *ph,
 
 			cos_sin(ph[k], bits, &c, &s);
 			cs = _mm256_set1_epi32((int32_t)cs_pair(c, s));
-			ax0 = _mm256_add_epi32(
-				ax0, _mm256_madd_epi16(_mm256_loadu_si256(rx), cs));
-			ax1 = _mm256_add_epi32(
-				ax1, _mm256_madd_epi16(_mm256_loadu_si256(rx + 1), cs));
-			ay0 = _mm256_add_epi32(
-				ay0, _mm256_madd_epi16(_mm256_loadu_si256(rx + 2), cs));
-			ay1 = _mm256_add_epi32(
-				ay1, _mm256_madd_epi16(_mm256_loadu_si256(rx + 3), cs));
+			for (int q = 0; q < RF_V8; q++) {
+				ax[q] = _mm256_add_epi32(
+					ax[q],
+					_mm256_madd_epi16(_mm256_loadu_si256(rx + q), cs));
+				ay[q] = _mm256_add_epi32(
+					ay[q], _mm256_madd_epi16(
+						       _mm256_loadu_si256(rx + RF_V8 + q), cs));
+			}
 			ph[k] += row->dph[k] * TABLES_BLOCK;
 		}
-		ax0 = _mm256_sll_epi32(_mm256_sra_epi32(ax0, r), l);
-		ax1 = _mm256_sll_epi32(_mm256_sra_epi32(ax1, r), l);
-		ay0 = _mm256_sll_epi32(_mm256_sra_epi32(ay0, r), l);
-		ay1 = _mm256_sll_epi32(_mm256_sra_epi32(ay1, r), l);
-		_mm256_storeu_si256((__m256i *)(void *)hx, ax0);
-		_mm256_storeu_si256((__m256i *)(void *)(hx + 8), ax1);
-		_mm256_storeu_si256((__m256i *)(void *)hy, ay0);
-		_mm256_storeu_si256((__m256i *)(void *)(hy + 8), ay1);
+		for (int q = 0; q < RF_V8; q++) {
+			_mm256_storeu_si256((__m256i *)(void *)(hx + 8 * q),
+					    _mm256_sll_epi32(_mm256_sra_epi32(ax[q], r), l));
+			_mm256_storeu_si256((__m256i *)(void *)(hy + 8 * q),
+					    _mm256_sll_epi32(_mm256_sra_epi32(ay[q], r), l));
+		}
 	}
 }
 #endif
@@ -683,9 +687,9 @@ static void slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,
 			l = vdupq_n_s32(hs < 0 ? -hs : 0);
 
 	for (int b = 0; b < nb; b++, hx += TABLES_BLOCK, hy += TABLES_BLOCK) {
-		int32x4_t ax[4], ay[4];
+		int32x4_t ax[TABLES_BLOCK / 4], ay[TABLES_BLOCK / 4];
 
-		for (int q = 0; q < 4; q++)
+		for (int q = 0; q < TABLES_BLOCK / 4; q++)
 			ax[q] = ay[q] = vdupq_n_s32(0);
 		for (int k = 0; k < t->nwaves; k++) {
 			const int16_t *rx = row->rot + k * 4 * TABLES_BLOCK;
@@ -696,9 +700,9 @@ static void slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,
 			cs = vreinterpretq_s16_s32(vdupq_n_s32(
 				(int32_t)((uint32_t)(uint16_t)c |
 					  (uint32_t)(uint16_t)s << 16)));
-			for (int q = 0; q < 4; q++) {
+			for (int q = 0; q < TABLES_BLOCK / 4; q++) {
 				int16x8_t px = vld1q_s16(rx + 8 * q);
-				int16x8_t py = vld1q_s16(rx + 32 + 8 * q);
+				int16x8_t py = vld1q_s16(rx + 2 * TABLES_BLOCK + 8 * q);
 				int32x4_t lo, hi;
 
 				lo = vmull_s16(vget_low_s16(px), vget_low_s16(cs));
@@ -710,7 +714,7 @@ static void slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,
 			}
 			ph[k] += row->dph[k] * TABLES_BLOCK;
 		}
-		for (int q = 0; q < 4; q++) {
+		for (int q = 0; q < TABLES_BLOCK / 4; q++) {
 			vst1q_s32(hx + 4 * q, vshlq_s32(vshlq_s32(ax[q], r), l));
 			vst1q_s32(hy + 4 * q, vshlq_s32(vshlq_s32(ay[q], r), l));
 		}
@@ -725,6 +729,7 @@ static void slopes_stage(int kern, const tables *t, const tables_row *row,
 {
 	switch (kern) {
 #if RF_X86
+	case KERN_AVX512:
 	case KERN_AVX2:
 		slopes_avx2(t, row, ph, bits, nb, hs, hx, hy);
 		return;
@@ -752,6 +757,7 @@ typedef struct fastrow {
 	int32_t U, I, U29, I29;
 	int32_t al1, al2, be1, be2, ga2;
 	int kd, newton;
+	int fallback, dive; /* whether the row can have them (tables_fast) */
 	int32_t W, S, R, i0; /* i0: column of chunk pixel 0 */
 } fastrow;
 
@@ -816,6 +822,20 @@ static void fast_c(const fastrow *f, int x0, int n, const int32_t *hx,
 			idx[x] = fast_pixel(f, x, hx[x], hy[x], 2, cnt);
 }
 
+/* One specialisation per Newton count and per possible case. */
+#define RF_SPECIALISE(fn, f, ...)                                           \
+	((f)->newton == 1                                                   \
+		 ? ((f)->fallback                                           \
+			    ? ((f)->dive ? fn(__VA_ARGS__, 1, 1, 1)         \
+					 : fn(__VA_ARGS__, 1, 1, 0))        \
+			    : ((f)->dive ? fn(__VA_ARGS__, 1, 0, 1)         \
+					 : fn(__VA_ARGS__, 1, 0, 0)))       \
+		 : ((f)->fallback                                           \
+			    ? ((f)->dive ? fn(__VA_ARGS__, 2, 1, 1)         \
+					 : fn(__VA_ARGS__, 2, 1, 0))        \
+			    : ((f)->dive ? fn(__VA_ARGS__, 2, 0, 1)         \
+					 : fn(__VA_ARGS__, 2, 0, 0))))
+
 #if RF_X86
 /*
  * AVX2: four pixels per vector, each an int32 in the low half of a 64-bit
@@ -831,7 +851,8 @@ static void fast_c(const fastrow *f, int x0, int n, const int32_t *hx,
 
 __attribute__((target("avx2"))) static inline __attribute__((always_inline)) int
 fast_avx2_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
-	    uint32_t *idx, fastcount *cnt, const int newton)
+	    uint32_t *idx, fastcount *cnt, const int newton, const int fbp,
+	    const int dvp)
 {
 	const __m128i s30 = _mm_cvtsi32_si128(30), s31 = _mm_cvtsi32_si128(31),
 		      s32 = _mm_cvtsi32_si128(32), skd = _mm_cvtsi32_si128(f->kd);
@@ -875,6 +896,9 @@ fast_avx2_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 		__m256i P2, h2, M, Bn, sx, sy, sz, fb, dv, d, nu, nw, xr;
 		__m256i u, w, ii, jj, ic, jc, ok, id;
 
+		(void)fb;
+		(void)dv;
+
 		P2 = AV_MAC2(T, Hx, U, Hy, s30);
 		h2 = AV_MAC2(Hx, Hx, Hy, Hy, s31);
 		M = _mm256_add_epi32(one29, h2);
@@ -882,12 +906,18 @@ fast_avx2_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 		sx = AV_MAC2(M, T, Bn, Hx, s30);
 		sy = AV_MAC2(M, U, Bn, Hy, s30);
 		sz = _mm256_add_epi32(AV_MULS(_mm256_sub_epi32(one30, M), I, 30), P2);
-		fb = _mm256_cmpgt_epi32(one, sy); /* sy <= 0 */
-		sx = _mm256_blendv_epi8(sx, _mm256_srai_epi32(T, 1), fb);
-		sy = _mm256_blendv_epi8(sy, U29, fb);
-		sz = _mm256_blendv_epi8(sz, I29, fb);
-		dv = _mm256_cmpgt_epi32(zero, sz);
-		sz = _mm256_max_epi32(sz, zero);
+		if (fbp) {
+			fb = _mm256_cmpgt_epi32(one, sy); /* sy <= 0 */
+			sx = _mm256_blendv_epi8(sx, _mm256_srai_epi32(T, 1), fb);
+			sy = _mm256_blendv_epi8(sy, U29, fb);
+			sz = _mm256_blendv_epi8(sz, I29, fb);
+			cfb = _mm256_sub_epi32(cfb, fb);
+		}
+		if (dvp) {
+			dv = _mm256_cmpgt_epi32(zero, sz);
+			sz = _mm256_max_epi32(sz, zero);
+			cdv = _mm256_sub_epi32(cdv, dv);
+		}
 		d = AV_MAC2(al1, sy, al2, sz, skd);
 		nw = AV_MAC2(be1, sy, be2, sz, s32);
 		nu = AV_MAC2(G, sy, ga2, sx, s32);
@@ -907,8 +937,6 @@ fast_avx2_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 		id = _mm256_permutevar8x32_epi32(id, pack);
 		_mm_storeu_si128((__m128i *)(void *)(idx + x),
 				 _mm256_castsi256_si128(id));
-		cfb = _mm256_sub_epi32(cfb, fb);
-		cdv = _mm256_sub_epi32(cdv, dv);
 		cok = _mm256_sub_epi32(cok, ok);
 		tx = _mm256_add_epi64(tx, dtx4);
 		g = _mm256_add_epi64(g, dg4);
@@ -932,11 +960,127 @@ __attribute__((target("avx2"))) static int
 fast_avx2(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 	  uint32_t *idx, fastcount *cnt)
 {
-	return f->newton == 1 ? fast_avx2_n(f, n, hx, hy, idx, cnt, 1)
-			      : fast_avx2_n(f, n, hx, hy, idx, cnt, 2);
+	return RF_SPECIALISE(fast_avx2_n, f, f, n, hx, hy, idx, cnt);
 }
 #undef AV_MULS
 #undef AV_MAC2
+
+/*
+ * AVX-512F: fast_avx2's arithmetic with eight pixels a vector (the same
+ * 64-bit lane layout, twice as wide); compares give masks, of which the
+ * even bits are the lanes' low halves.
+ */
+#define RF_AVX512 __attribute__((target("avx512f")))
+#define AZ_MULS(a, b, k) _mm512_srli_epi64(_mm512_mul_epi32((a), (b)), (k))
+#define AZ_MAC2(a, b, c, d, sh)                                              \
+	_mm512_srl_epi64(_mm512_add_epi64(_mm512_mul_epi32((a), (b)),        \
+					  _mm512_mul_epi32((c), (d))),       \
+			 (sh))
+
+RF_AVX512 static inline __attribute__((always_inline)) int
+fast_avx512_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
+	      uint32_t *idx, fastcount *cnt, const int newton, const int fbp,
+	      const int dvp)
+{
+	const __m128i s30 = _mm_cvtsi32_si128(30), s31 = _mm_cvtsi32_si128(31),
+		      s32 = _mm_cvtsi32_si128(32), skd = _mm_cvtsi32_si128(f->kd);
+	const __m512i U = _mm512_set1_epi32(f->U), I = _mm512_set1_epi32(f->I),
+		      nI = _mm512_set1_epi32(-f->I);
+	const __m512i U29 = _mm512_set1_epi32(f->U29),
+		      I29 = _mm512_set1_epi32(f->I29);
+	const __m512i al1 = _mm512_set1_epi32(f->al1),
+		      al2 = _mm512_set1_epi32(f->al2);
+	const __m512i be1 = _mm512_set1_epi32(f->be1),
+		      be2 = _mm512_set1_epi32(f->be2),
+		      ga2 = _mm512_set1_epi32(f->ga2);
+	const __m512i one29 = _mm512_set1_epi32(1 << 29),
+		      one30 = _mm512_set1_epi32(1 << 30),
+		      two30 = _mm512_set1_epi32(INT32_MIN); /* 2^31, wrapping */
+	const __m512i zero = _mm512_setzero_si512(), one = _mm512_set1_epi32(1);
+	const __m512i offw = _mm512_set1_epi32(f->W << 11),
+		      offs = _mm512_set1_epi32(f->S << 11);
+	const __m512i wmax = _mm512_set1_epi32(f->W - 1),
+		      rmax = _mm512_set1_epi32(f->R - 1),
+		      wv = _mm512_set1_epi32(f->W);
+	const __m512i dtx8 = _mm512_set1_epi64(8 * f->dtx),
+		      dg8 = _mm512_set1_epi64(8 * f->dg);
+	const __m512i lane = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7);
+	/* ramps: lane l holds tx + l dtx (64-bit adds are exact) */
+	__m512i tx = _mm512_add_epi64(
+		_mm512_set1_epi64(f->tx),
+		_mm512_mullox_epi64(lane, _mm512_set1_epi64(f->dtx)));
+	__m512i g = _mm512_add_epi64(
+		_mm512_set1_epi64(f->g),
+		_mm512_mullox_epi64(lane, _mm512_set1_epi64(f->dg)));
+	uint64_t nfb = 0, ndv = 0, nok = 0;
+	int x;
+
+	for (x = 0; x + 8 <= n; x += 8) {
+		__m512i T = _mm512_srli_epi64(tx, 16), G = _mm512_srli_epi64(g, 16);
+		__m512i Hx = _mm512_cvtepi32_epi64(
+			_mm256_loadu_si256((const __m256i *)(const void *)(hx + x)));
+		__m512i Hy = _mm512_cvtepi32_epi64(
+			_mm256_loadu_si256((const __m256i *)(const void *)(hy + x)));
+		__m512i P2, h2, M, Bn, sx, sy, sz, d, nu, nw, xr;
+		__m512i u, w, ii, jj, ic, jc, id;
+		__mmask16 ok;
+
+		P2 = AZ_MAC2(T, Hx, U, Hy, s30);
+		h2 = AZ_MAC2(Hx, Hx, Hy, Hy, s31);
+		M = _mm512_add_epi32(one29, h2);
+		Bn = _mm512_sub_epi32(nI, P2);
+		sx = AZ_MAC2(M, T, Bn, Hx, s30);
+		sy = AZ_MAC2(M, U, Bn, Hy, s30);
+		sz = _mm512_add_epi32(AZ_MULS(_mm512_sub_epi32(one30, M), I, 30), P2);
+		if (fbp) {
+			__mmask16 fb = _mm512_cmpgt_epi32_mask(one, sy); /* sy <= 0 */
+
+			sx = _mm512_mask_blend_epi32(fb, sx, _mm512_srai_epi32(T, 1));
+			sy = _mm512_mask_blend_epi32(fb, sy, U29);
+			sz = _mm512_mask_blend_epi32(fb, sz, I29);
+			nfb += (uint64_t)__builtin_popcount(fb & 0x5555u);
+		}
+		if (dvp) {
+			__mmask16 dv = _mm512_cmpgt_epi32_mask(zero, sz);
+
+			sz = _mm512_max_epi32(sz, zero);
+			ndv += (uint64_t)__builtin_popcount(dv & 0x5555u);
+		}
+		d = AZ_MAC2(al1, sy, al2, sz, skd);
+		nw = AZ_MAC2(be1, sy, be2, sz, s32);
+		nu = AZ_MAC2(G, sy, ga2, sx, s32);
+		xr = _mm512_sub_epi32(two30, d);
+		for (int k = 0; k < newton; k++)
+			xr = AZ_MULS(xr, _mm512_sub_epi32(two30, AZ_MULS(d, xr, 30)),
+				     30);
+		u = AZ_MULS(nu, xr, 30);
+		w = AZ_MULS(nw, xr, 30);
+		ii = _mm512_srai_epi32(_mm512_add_epi32(u, offw), 12);
+		jj = _mm512_srai_epi32(_mm512_sub_epi32(offs, w), 12);
+		ic = _mm512_min_epi32(_mm512_max_epi32(ii, zero), wmax);
+		jc = _mm512_min_epi32(_mm512_max_epi32(jj, zero), rmax);
+		ok = _mm512_cmpeq_epi32_mask(ic, ii) & _mm512_cmpeq_epi32_mask(jc, jj);
+		nok += (uint64_t)__builtin_popcount(ok & 0x5555u);
+		id = _mm512_add_epi32(_mm512_mul_epu32(jc, wv), ic);
+		_mm256_storeu_si256((__m256i *)(void *)(idx + x),
+				    _mm512_cvtepi64_epi32(id));
+		tx = _mm512_add_epi64(tx, dtx8);
+		g = _mm512_add_epi64(g, dg8);
+	}
+	cnt->fallback += nfb;
+	cnt->dive += ndv;
+	cnt->clamped += (uint64_t)x - nok;
+	return x;
+}
+
+RF_AVX512 static int fast_avx512(const fastrow *f, int n, const int32_t *hx,
+				 const int32_t *hy, uint32_t *idx,
+				 fastcount *cnt)
+{
+	return RF_SPECIALISE(fast_avx512_n, f, f, n, hx, hy, idx, cnt);
+}
+#undef AZ_MULS
+#undef AZ_MAC2
 #endif
 
 #if RF_NEON
@@ -960,7 +1104,8 @@ static inline int32x4_t nv_mac2(int32x4_t a, int32x4_t b, int32x4_t c,
 
 static inline __attribute__((always_inline)) int
 fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
-	    uint32_t *idx, fastcount *cnt, const int newton)
+	    uint32_t *idx, fastcount *cnt, const int newton, const int fbp,
+	    const int dvp)
 {
 	const int64x2_t n30 = vdupq_n_s64(-30), n31 = vdupq_n_s64(-31),
 			n32 = vdupq_n_s64(-32), nkd = vdupq_n_s64(-f->kd);
@@ -998,15 +1143,22 @@ fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 		int32x4_t sx = nv_mac2(M, T, Bn, Hx, n30);
 		int32x4_t sy = nv_mac2(M, U, Bn, Hy, n30);
 		int32x4_t sz = vaddq_s32(NV_MULS(vsubq_s32(one30, M), I, 30), P2);
-		uint32x4_t fb = vcleq_s32(sy, zero), dv, ok;
+		uint32x4_t fb, dv, ok;
 		int32x4_t d, nu, nw, xr, u, w, ii, jj, ic, jc;
 		uint32x4_t id;
 
-		sx = vbslq_s32(fb, vshrq_n_s32(T, 1), sx);
-		sy = vbslq_s32(fb, U29, sy);
-		sz = vbslq_s32(fb, I29, sz);
-		dv = vcltq_s32(sz, zero);
-		sz = vmaxq_s32(sz, zero);
+		if (fbp) {
+			fb = vcleq_s32(sy, zero);
+			sx = vbslq_s32(fb, vshrq_n_s32(T, 1), sx);
+			sy = vbslq_s32(fb, U29, sy);
+			sz = vbslq_s32(fb, I29, sz);
+			cfb = vsubq_u32(cfb, fb);
+		}
+		if (dvp) {
+			dv = vcltq_s32(sz, zero);
+			sz = vmaxq_s32(sz, zero);
+			cdv = vsubq_u32(cdv, dv);
+		}
 		d = nv_mac2(al1, sy, al2, sz, nkd);
 		nw = nv_mac2(be1, sy, be2, sz, n32);
 		nu = nv_mac2(G, sy, ga2, sx, n32);
@@ -1028,8 +1180,6 @@ fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 		id = vmlaq_n_u32(vreinterpretq_u32_s32(ic),
 				 vreinterpretq_u32_s32(jc), (uint32_t)f->W);
 		vst1q_u32(idx + x, id);
-		cfb = vsubq_u32(cfb, fb);
-		cdv = vsubq_u32(cdv, dv);
 		cok = vsubq_u32(cok, ok);
 		t01 = vaddq_s64(t01, dt4);
 		t23 = vaddq_s64(t23, dt4);
@@ -1045,8 +1195,7 @@ fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 static int fast_neon(const fastrow *f, int n, const int32_t *hx,
 		     const int32_t *hy, uint32_t *idx, fastcount *cnt)
 {
-	return f->newton == 1 ? fast_neon_n(f, n, hx, hy, idx, cnt, 1)
-			      : fast_neon_n(f, n, hx, hy, idx, cnt, 2);
+	return RF_SPECIALISE(fast_neon_n, f, f, n, hx, hy, idx, cnt);
 }
 #undef NV_MULS
 #endif
@@ -1075,6 +1224,8 @@ static void fast_setup(const tables *t, const tables_row *row, int x0,
 	f->ga2 = tf->ga2;
 	f->kd = tf->kd;
 	f->newton = tf->newton;
+	f->fallback = tf->fallback;
+	f->dive = tf->dive;
 	f->W = t->W;
 	f->S = t->S;
 	f->R = t->first_const;
@@ -1092,6 +1243,9 @@ static void geometry_fast(int kern, const tables *t, const tables_row *row,
 	fast_setup(t, row, x0, &f);
 	switch (kern) {
 #if RF_X86
+	case KERN_AVX512:
+		done = fast_avx512(&f, n, hx, hy, idx, &cnt);
+		break;
 	case KERN_AVX2:
 		done = fast_avx2(&f, n, hx, hy, idx, &cnt);
 		break;

@@ -330,6 +330,9 @@ static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
 	 * out stays off the screen by more than the error. */
 	m = ldexp(1, -10) / (maxd(g->W, g->S) / 2 + 2);
 	f->newton = pow(delta, 4) <= m ? 1 : pow(delta, 8) <= m ? 2 : 0;
+	/* s_y >= U - |ds_y| and s_z >= I - |ds_z| */
+	f->fallback = !(U - dsy > 0);
+	f->dive = !(I - dsz > 0);
 	f->delta = (float)delta;
 	f->kd = e - 1;
 	f->al1 = (int32_t)fx_from_double(al1, e, -INT32_MAX, INT32_MAX);

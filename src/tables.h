@@ -41,6 +41,8 @@ typedef struct tables_fast {
 	int32_t ga2;      /* F L G2 / Dm, pixels, Q15 */
 	int64_t g0, dg;   /* G(i) = (g0 + i dg) >> 16: F L G1 T(i) / Dm, Q15 */
 	float delta;      /* bound on |d - 1| */
+	int fallback;     /* 1 if s_y <= 0 can happen on the row */
+	int dive;         /* 1 if s_z < 0 can happen on the row */
 } tables_fast;
 
 /* Pixels per slope rotation block (the slope stage's unit). */

@@ -84,25 +84,25 @@ for cfg in $configs; do
 	status=0
 	# guest.sh reads its configuration from the kernel command line.
 	python3 "$here/fbdev/boot.py" --fb "$fb" --initramfs "$out/$initrd.cpio.gz" --out "$dir" \
-		${vga:+--vga $vga} --append "fbtest.cfg=$cfg fbtest.sets=$(echo $sets | tr ' ' ,)" ||
+		${vga:+--vga $vga} --append "fbtest.cfg=$cfg fbtest.sets=$(echo "$sets" | tr ' ' ,)" ||
 		status=$?
 	grep -F "fbdev-test: FAIL" "$dir/serial.log" >&2 || true
 	[ $status -eq 0 ] || bad "$cfg" "the guest reported status $status (console: $dir/serial.log)"
 	if [ -n "$size" ]; then
 		# The expected screens, decoded once into PPMs.
 		$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky-expected.png"
-		"$reflect" --image "$dir/sky-expected.png" --format $fmt --waves none \
+		"$reflect" --image "$dir/sky-expected.png" --format "$fmt" --waves none \
 			--out "$dir/calm-expected.png"
-		"$reflect" --image "$dir/sky-expected.png" --format $fmt --time 2.5 \
+		"$reflect" --image "$dir/sky-expected.png" --format "$fmt" --time 2.5 \
 			--out "$dir/waves-expected.png"
 		for e in sky calm waves; do
 			$cmp_py ppm "$dir/$e-expected.png" "$dir/$e-expected.ppm"
 		done
 		sky=$dir/sky-expected.ppm calm=$dir/calm-expected.ppm
-		same "$cfg" sky "$sky" --bits $bits
+		same "$cfg" sky "$sky" --bits "$bits"
 		same "$cfg" calm "$calm"
 		same "$cfg" waves "$dir/waves-expected.ppm"
-		same "$cfg" before "$sky" --bits $bits
+		same "$cfg" before "$sky" --bits "$bits"
 		same "$cfg" running "$calm"
 		[ -f "$dir/after.ppm" ] && $cmp_py same "$dir/after.ppm" "$dir/before.ppm" ||
 			bad "$cfg" "the screen after SIGTERM is not the screen before"

@@ -235,6 +235,7 @@ if has baddev; then
 
 	# mmap refused: an address-space limit just large enough for reflect
 	# to reach its ioctls (proven on /dev/null) but not for the mapping.
+	# shellcheck disable=SC3045 # busybox sh has ulimit -v
 	limit=1024
 	while [ $limit -le 16384 ]; do
 		out=$( (ulimit -v $limit && exec reflect --fb /dev/null --frames 1) 2>&1)

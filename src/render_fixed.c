@@ -747,6 +747,22 @@ static void slopes_stage(int kern, const tables *t, const tables_row *row,
 	}
 }
 
+void rfixed_slopes(const tables *t, const tables_row *row,
+		   const turn32_t *time, unsigned cos_bits, unsigned flags,
+		   int x0, int n, int32_t *hx, int32_t *hy)
+{
+	rfixed_frame fr = { { 0 }, cos_bits, flags };
+	turn32_t ph[SCENE_MAX_WAVES];
+
+	for (int k = 0; k < t->nwaves; k++)
+		ph[k] = row->ph0[k] - time[k] +
+			row->dph[k] * (turn32_t)(row->first + x0);
+	slopes_stage(kernel(&fr), t, row, ph,
+		     cos_bits ? (cos_bits > FX_COS_BITS ? FX_COS_BITS : cos_bits)
+			      : FX_COS_BITS,
+		     (n + TABLES_BLOCK - 1) / TABLES_BLOCK, 0, hx, hy);
+}
+
 /* ------------------------------------------------------------------ */
 /* Stage 2, the fast path.                                             */
 

@@ -64,6 +64,17 @@ void rfixed_row(const tables *t, const rfixed_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
 		rfixed_stats *st);
 
+/*
+ * The slope stage alone, shared with render_float.c: the raw slopes
+ * (Q(t->slope_q), |raw| < 2^29) of pixels [x0, x0 + n) of rectilinear row
+ * `row` at wave times `time` (rfixed_frame.time), from 2^cos_bits cosine
+ * entries.  x0 must be a multiple of TABLES_BLOCK; hx and hy must hold n
+ * rounded up to a multiple of TABLES_BLOCK.  flags: RFIXED_PORTABLE.
+ */
+void rfixed_slopes(const tables *t, const tables_row *row,
+		   const turn32_t *time, unsigned cos_bits, unsigned flags,
+		   int x0, int n, int32_t *hx, int32_t *hy);
+
 /* Fills t->calm with the flat-water gather of every water pixel (for a
  * calm scene, the whole frame).  -1 with errno ENOMEM. */
 int rfixed_build_calm(tables *t);

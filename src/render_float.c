@@ -4,10 +4,19 @@
  * The coefficients are the fixed tables' values converted once per row;
  * per pixel there is one float division and no libm call (the sphere's
  * rare wide-angle path interpolates the same arctangent table).
+ *
+ * Rectilinear rows run in render_fixed.c's two stages per chunk: its
+ * integer slope stage (the same slopes as the fixed renderer, bit for
+ * bit), then the geometry in float, in blocks of TABLES_BLOCK pixels
+ * without a branch (SCENE.md's fallback, dive and above-the-screen cases
+ * are selects), which the compiler vectorises: 4 lanes with SSE2 or NEON,
+ * 8 with AVX2 where the machine has it (a clone chosen at load time).
+ * Float keeps 24 bits: a position of 1000 px is good to 6e-5 px.
  */
 #include "render_float.h"
 
 #include <math.h>
+#include <string.h>
 
 #define Q(x, n) ((float)(x) * (1.0f / (float)(1ull << (n))))
 
@@ -194,6 +203,172 @@ static inline void count(rfixed_stats *st, int kind)
 	st->above += kind == K_ABOVE;
 }
 
+/* What the geometry pass needs, per chunk of a rectilinear row. */
+typedef struct frect {
+	float tx0, dtx;  /* t'_x(x) = tx0 + x dtx for chunk pixel x */
+	float ty, is, a1, b1, a2, b2, g1, g2, fu, F;
+	float hscale;    /* raw slope to float: 2^-slope_q */
+	float W2, S2, Wf, Rf, Wm, Rm; /* W/2, S/2, W, R, W - 1, R - 1 */
+	uint32_t W, i0;  /* i0: column of chunk pixel 0 */
+	int top;         /* t'_y <= 0: a fallback samples the top row */
+} frect;
+
+typedef struct fcount {
+	uint32_t fallback, dive, above, clamped;
+} fcount;
+
+/*
+ * One block of TABLES_BLOCK pixels from chunk pixel x0, of which the first
+ * m are counted, in GCC's generic vectors of 8 lanes (two SSE2 or NEON
+ * registers; one AVX2 register in the avx2 clone).  SCENE.md's cases are
+ * masks: comparisons give -1 in a true lane.
+ */
+typedef float v8f __attribute__((vector_size(32)));
+typedef int32_t v8i __attribute__((vector_size(32)));
+#define V8SEL(m, a, b) ((v8f)(((v8i)(a) & (m)) | ((v8i)(b) & ~(m))))
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void geometry_block(const frect *c, int x0, int m, const int32_t *rx,
+			   const int32_t *ry, uint32_t *idx, fcount *cnt)
+{
+	const v8i lane = { 0, 1, 2, 3, 4, 5, 6, 7 };
+	const v8f zero = { 0 }, one = zero + 1, lo = zero - FX_SLOPE_MAX,
+		  hi = zero + FX_SLOPE_MAX;
+	const v8i top = (v8i){ 0 } - (c->top ? 1 : 0);
+	v8i nfb = { 0 }, ndv = { 0 }, nab = { 0 }, ncl = { 0 };
+
+	for (int q = 0; q < TABLES_BLOCK; q += 8) {
+		v8i xi = lane + (x0 + q), r, t, fb, dv, ab, cl, sel, in, id, own;
+		v8f tx = c->tx0 + __builtin_convertvector(xi, v8f) * c->dtx;
+		v8f hx, hy, h2, P, B, M, sx, sy, sz, dn, nw, nu, inv, fi, fj;
+
+		memcpy(&r, rx + q, sizeof(r));
+		memcpy(&t, ry + q, sizeof(t));
+		hx = __builtin_convertvector(r, v8f) * c->hscale;
+		hy = __builtin_convertvector(t, v8f) * c->hscale;
+		hx = V8SEL(hx < hi, hx, hi);
+		hx = V8SEL(hx > lo, hx, lo);
+		hy = V8SEL(hy < hi, hy, hi);
+		hy = V8SEL(hy > lo, hy, lo);
+		h2 = hx * hx + hy * hy;
+		P = tx * hx + c->ty * hy;
+		B = P + c->is;
+		M = 1 + h2;
+		sx = M * tx - 2 * B * hx;
+		sy = M * c->ty - 2 * B * hy;
+		sz = (1 - h2) * c->is + 2 * P;
+		fb = sy <= zero;
+		sx = V8SEL(fb, tx, sx);
+		sy = V8SEL(fb, zero + c->ty, sy);
+		sz = V8SEL(fb, zero + c->is, sz);
+		dv = sz < zero;
+		sz = V8SEL(dv, zero, sz);
+		dn = sy * c->a1 - sz * c->a2;
+		nw = sy * c->b1 + sz * c->b2;
+		nu = sy * tx * c->g1 + sx * c->g2;
+		ab = ~(dn > zero);
+		inv = one / V8SEL(ab, one, dn);
+		fi = c->W2 + c->fu * nu * inv;
+		fj = c->S2 - c->F * nw * inv;
+		cl = (fi < zero) | (fi >= c->Wf) | (fj < zero) | (fj >= c->Rf);
+		/* clamp in float first: a huge or NaN float has no int value */
+		fi = V8SEL(fi >= zero, fi, zero);
+		fi = V8SEL(fi <= c->Wm, fi, zero + c->Wm);
+		fj = V8SEL(fj >= zero, fj, zero);
+		fj = V8SEL(fj <= c->Rm, fj, zero + c->Rm);
+		id = __builtin_convertvector(fj, v8i) * (int32_t)c->W +
+		     __builtin_convertvector(fi, v8i);
+		own = xi + (int32_t)c->i0; /* row 0, own column */
+		sel = ab | (fb & top);
+		id = (own & sel) | (id & ~sel);
+		memcpy(idx + q, &id, sizeof(id));
+		in = xi < x0 + m;
+		nfb -= fb & in;
+		ndv -= dv & ~ab & in;
+		nab -= ab & ~fb & in;
+		ncl -= cl & ~sel & in;
+	}
+	for (int l = 0; l < 8; l++) {
+		cnt->fallback += (uint32_t)nfb[l];
+		cnt->dive += (uint32_t)ndv[l];
+		cnt->above += (uint32_t)nab[l];
+		cnt->clamped += (uint32_t)ncl[l];
+	}
+}
+#undef V8SEL
+
+#define RF_CHUNK 512
+
+static void rect_row(const tables *t, const rfloat_frame *fr,
+		     const tables_row *row, uint32_t *idx, uint16_t *refl,
+		     rfixed_stats *st)
+{
+	int32_t rx[RF_CHUNK], ry[RF_CHUNK];
+	uint32_t tail[TABLES_BLOCK];
+	int n = row->last - row->first;
+	int waves = t->nwaves > 0 && !row->skip_waves;
+	fcount cnt = { 0, 0, 0, 0 };
+	frow co;
+	frect c;
+
+	row_coefs(row, Q(row->ty, 30), &co);
+	c.ty = Q(row->ty, 30);
+	c.is = co.inv_sigma;
+	c.a1 = co.a1;
+	c.b1 = co.b1;
+	c.a2 = co.a2;
+	c.b2 = co.b2;
+	c.g1 = co.g1;
+	c.g2 = co.g2;
+	c.fu = co.fu;
+	c.F = Q(t->f_q8, 8);
+	c.hscale = 1.0f / (float)(1ull << t->slope_q);
+	c.W2 = (float)t->W * 0.5f;
+	c.S2 = (float)t->S * 0.5f;
+	c.Wf = (float)t->W;
+	c.Rf = (float)t->first_const;
+	c.Wm = (float)(t->W - 1);
+	c.Rm = (float)(t->first_const - 1);
+	c.W = (uint32_t)t->W;
+	c.top = row->ty <= 0;
+	c.dtx = Q(row->dtx, 46);
+	for (int x0 = 0; x0 < n; x0 += RF_CHUNK) {
+		int cn = n - x0 < RF_CHUNK ? n - x0 : RF_CHUNK;
+		int x = 0;
+
+		if (waves)
+			rfixed_slopes(t, row, fr->time, FX_COS_BITS, 0, x0, cn, rx,
+				      ry);
+		else
+			memset(rx, 0, sizeof(rx)), memset(ry, 0, sizeof(ry));
+		c.i0 = (uint32_t)(row->first + x0);
+		c.tx0 = Q(row->tx0 + (int64_t)(row->first + x0) * row->dtx, 46);
+		for (; x + TABLES_BLOCK <= cn; x += TABLES_BLOCK)
+			geometry_block(&c, x, TABLES_BLOCK, rx + x, ry + x,
+				       idx + x0 + x, &cnt);
+		if (x < cn) {
+			geometry_block(&c, x, cn - x, rx + x, ry + x, tail, &cnt);
+			memcpy(idx + x0 + x, tail, (size_t)(cn - x) * sizeof(*idx));
+		}
+		if (refl)
+			for (int k = 0; k < cn; k++) {
+				float tx = c.tx0 + (float)k * c.dtx;
+				float hx = (float)rx[k] * c.hscale, hy = (float)ry[k] * c.hscale;
+
+				refl[x0 + k] = fresnel(tx, c.ty, c.is, hx, hy);
+			}
+	}
+	st->fallback += cnt.fallback;
+	st->dive += cnt.dive;
+	st->above += cnt.above;
+	st->clamped += cnt.clamped;
+	st->water += (uint64_t)n;
+	st->normals += waves ? (uint64_t)n : 0;
+	st->skipped += t->nwaves > 0 && !waves ? (uint64_t)n : 0;
+}
+
 void rfloat_row(const tables *t, const rfloat_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
 		rfixed_stats *st)
@@ -202,6 +377,12 @@ void rfloat_row(const tables *t, const rfloat_frame *fr,
 	int n = row->last - row->first, kind;
 	frow c;
 
+	if (n <= 0)
+		return;
+	if (t->projection == SCENE_RECTILINEAR && t->first_const > 0) {
+		rect_row(t, fr, row, idx, refl, st);
+		return;
+	}
 	if (t->projection == SCENE_RECTILINEAR) {
 		float ty = Q(row->ty, 30), dtx = Q(row->dtx, 46);
 		float tx0 = Q(row->tx0, 46);

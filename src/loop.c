@@ -307,7 +307,10 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 			s.dirty[0] = s.dirty[1] = 1;
 			s.fresh = 0;
 		}
-		if (cfg->paced)
+		/* An endless run shows real time; a bounded one (--frames N)
+		 * shows frame k at t0 + k / fps, as --image does, so the two
+		 * can be compared pixel for pixel. */
+		if (cfg->paced && !cfg->frames)
 			elapsed = (v->paused ? s.paused_at : now) - start -
 				  s.paused_total;
 		else

@@ -4,8 +4,9 @@
  * Pacing is on CLOCK_MONOTONIC with absolute deadlines k / fps after the
  * start, so frames do not drift; a frame that runs late makes the loop skip
  * the deadlines already past (dropped, counted) rather than queue them.
- * The waves' time is the scene's time plus the monotonic time since start,
- * as whole seconds and nanoseconds (scene_time), so the motion is the same
+ * The waves' time is the scene's time plus the monotonic time since start
+ * (or, for a bounded run of N frames, frame k at k / fps after it, as for
+ * images), as whole seconds and nanoseconds (scene_time), so the motion is the same
  * after a year as after a second.  Input (buttons, keys) is read from
  * poll() while waiting for the next deadline: a press costs nothing between
  * frames and never blocks a frame.

@@ -257,7 +257,7 @@ TEST(actions_limits_held_buttons_keep_the_view_valid)
 				enum action a = moving[a_i], back = opposite(a);
 				char tag[128], err[256], msg[512];
 				struct hold_result r;
-				scene sc, limit;
+				scene sc;
 				view v;
 
 				snprintf(tag, sizeof(tag), "scene %zu, %dx%d sky_end %d, %s",
@@ -277,7 +277,6 @@ TEST(actions_limits_held_buttons_keep_the_view_valid)
 				if (r.refused) {
 					/* The way back from the limit, then the same limit
 					 * again: refused and said again. */
-					limit = v.cur;
 					CHECKF(view_apply(&v, back, msg, sizeof(msg)) == VIEW_CHANGED,
 					       "%s: cannot step back (%s)", tag, msg);
 					CHECKF(view_apply(&v, a, msg, sizeof(msg)) == VIEW_CHANGED,
@@ -286,7 +285,6 @@ TEST(actions_limits_held_buttons_keep_the_view_valid)
 					       msg[0] != '\0',
 					       "%s: the limit moved or was not said again ('%s')",
 					       tag, msg);
-					(void)limit;
 				}
 				/* reset: the start-up viewpoint, the clock kept */
 				v.cur.time = (scene_time){ 99, 1 };

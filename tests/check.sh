@@ -4,7 +4,7 @@
 #   sh tests/check.sh BUILD_DIR
 #
 # Groups: the unit tests (plain and under ASan/UBSan), the command-line
-# tests, and the qemu board (real kernel framebuffers, simulated GPIO).  A
+# tests, bad framebuffer devices on the host, and the qemu board (real kernel framebuffers, simulated GPIO).  A
 # group that fails does not stop the others; the exit status is non-zero
 # if any failed.  Each group's own output is kept in BUILD_DIR/check-*.log
 # and shown as it runs.
@@ -47,6 +47,8 @@ group unit-san "$B/unit-san"
 tally "$B/check-unit-san.log"
 group cli sh tests/cli.sh "$B/reflect-san"
 tally "$B/check-cli.log"
+group fbdev-host sh tests/fbdev-host.sh "$B/reflect-san"
+tally "$B/check-fbdev-host.log"
 group qemu sh board/qemu/test.sh "$B/reflect-static" "$B"
 # the board reports one line per test script
 q_ok=$(grep -c '^qemu: .*: ok$' "$B/check-qemu.log")

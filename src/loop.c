@@ -19,6 +19,7 @@
 #include "keys.h"
 #include "pool.h"
 #include "render.h"
+#include "sdnotify.h"
 
 #define NS 1000000000LL
 #define MAX_FDS (BUTTONS_MAX + 2)
@@ -81,6 +82,8 @@ typedef struct state {
 	int quit;
 	int buttons_lost;
 	int64_t paused_at, paused_total;
+	int notified;          /* READY=1 sent to systemd */
+	int64_t wd_period, wd_last; /* systemd watchdog: ping each period */
 	char err[512];
 } state;
 
@@ -294,6 +297,8 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 	if (period < 1)
 		period = 1;
 	start = mono_ns();
+	s.wd_period = (int64_t)sdnotify_watchdog_usec() * 1000 / 2;
+	s.wd_last = start;
 	memset(&w, 0, sizeof(w));
 	w.start_wall = start;
 	w.start_cpu = cpu_ns();
@@ -338,6 +343,12 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 						 strerror(errno));
 					goto fail_msg;
 				}
+				if (!s.notified) {
+					/* the first frame is up: ready (a no-op
+					 * outside a Type=notify service) */
+					sdnotify_send("READY=1");
+					s.notified = 1;
+				}
 				res->normals += render_get_stats(s.rd)->normals;
 				res->rendered++;
 				w.rendered++;
@@ -361,6 +372,11 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 		}
 		if (cfg->stats && now - w.start_wall >= NS)
 			print_stats(&s, &w, now);
+		if (s.wd_period && now - s.wd_last >= s.wd_period) {
+			/* the loop is alive, whether or not it drew */
+			sdnotify_send("WATCHDOG=1");
+			s.wd_last = now;
+		}
 		if (cfg->frames && res->frames >= cfg->frames)
 			break;
 		wait_input(&s, deadline, stop);

@@ -48,6 +48,30 @@ static void scale_waves(scene *sc, double f)
 		sc->waves[k].amplitude *= f;
 }
 
+/* The steepest wave's slope A K, and the largest amplitude. */
+static double max_slope(const scene *sc, double *max_amp)
+{
+	double m = 0;
+
+	*max_amp = 0;
+	for (int k = 0; k < sc->nwaves; k++) {
+		double ak = sc->waves[k].amplitude * 2 * 3.14159265358979323846 /
+			    sc->waves[k].length;
+
+		if (ak > m)
+			m = ak;
+		if (sc->waves[k].amplitude > *max_amp)
+			*max_amp = sc->waves[k].amplitude;
+	}
+	return m;
+}
+
+/* Waves steeper than this (45 degrees) are no longer water; waves whose
+ * every amplitude is below VIEW_MIN_WAVE_M move no sample on any screen
+ * and would take as many 'rougher' steps to come back. */
+#define VIEW_MAX_SLOPE 1.0
+#define VIEW_MIN_WAVE_M 1e-5
+
 view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
 {
 	scene next = v->cur;
@@ -76,10 +100,17 @@ view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
 		next.fov_deg -= v->steps.fov;
 		break;
 	case ACTION_CALMER:
-		scale_waves(&next, 1 / v->steps.waves);
-		break;
 	case ACTION_ROUGHER:
-		scale_waves(&next, v->steps.waves);
+		if (!next.nwaves) {
+			/* calm water has nothing to scale: no rebuild */
+			if (v->refused != a)
+				snprintf(msg, msglen, "%s: the water has no waves",
+					 actions_name(a));
+			v->refused = a;
+			return VIEW_REFUSED;
+		}
+		scale_waves(&next, a == ACTION_CALMER ? 1 / v->steps.waves
+						      : v->steps.waves);
 		break;
 	case ACTION_PAUSE:
 		v->paused = !v->paused;
@@ -95,8 +126,18 @@ view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
 		return VIEW_SAME;
 	}
 	why[0] = '\0';
-	if (a == ACTION_ROUGHER && next.nwaves && next.waves[0].amplitude > 100)
-		snprintf(why, sizeof(why), "waves at their limit");
+	if (a == ACTION_ROUGHER || a == ACTION_CALMER) {
+		double amp, slope = max_slope(&next, &amp);
+
+		if (a == ACTION_ROUGHER && (slope > VIEW_MAX_SLOPE || amp > 100))
+			snprintf(why, sizeof(why),
+				 "waves at their limit (slope %.2f)", slope);
+		else if (a == ACTION_CALMER && amp < VIEW_MIN_WAVE_M)
+			snprintf(why, sizeof(why), "waves at their limit (%g m)",
+				 VIEW_MIN_WAVE_M);
+	}
+	if (why[0])
+		; /* refused above */
 	else if (a != ACTION_RESET && leaves_range(next.V, v->cur.V))
 		snprintf(why, sizeof(why), "height at its limit (%g .. %g m)",
 			 VIEW_MIN_M, VIEW_MAX_M);

@@ -269,6 +269,20 @@ TEST(actions_limits_held_buttons_keep_the_view_valid)
 					test_fail(__FILE__, __LINE__, "%s: view_init: %s", tag, err);
 					continue;
 				}
+				if ((a == ACTION_CALMER || a == ACTION_ROUGHER) &&
+				    !sc.nwaves) {
+					/* calm water: nothing to scale, said once,
+					 * nothing rebuilt */
+					CHECKF(view_apply(&v, a, msg, sizeof(msg)) ==
+							       VIEW_REFUSED &&
+						       strstr(msg, "no waves"),
+					       "%s: '%s'", tag, msg);
+					CHECKF(view_apply(&v, a, msg, sizeof(msg)) ==
+							       VIEW_REFUSED &&
+						       !msg[0],
+					       "%s: said twice", tag);
+					continue;
+				}
 				r = hold(&v, a, tag);
 				CHECKF(r.applied > 0, "%s: not even one step", tag);
 				CHECKF(r.refused == 0 || r.messages == 1,
@@ -297,7 +311,7 @@ TEST(actions_limits_held_buttons_keep_the_view_valid)
 }
 
 /* The documented limits are where they are: fov 1 .. 170 with any step,
- * waves refused past 100 m of amplitude, and a step exactly onto a limit
+ * waves refused past a slope of 1, and a step exactly onto a limit
  * is allowed. */
 TEST(actions_limits_documented_bounds)
 {
@@ -334,7 +348,7 @@ TEST(actions_limits_documented_bounds)
 		       cases[i].step, v.cur.fov_deg, cases[i].last, msg);
 	}
 
-	/* rougher: amplitude 0.0008 * 1.25^k stays <= 100 */
+	/* rougher: the steepest wave's slope A K stays <= 1 (45 degrees) */
 	{
 		view_steps st;
 		scene sc;
@@ -348,10 +362,21 @@ TEST(actions_limits_documented_bounds)
 		while (view_apply(&v, ACTION_ROUGHER, msg, sizeof(msg)) == VIEW_CHANGED &&
 		       n < 1000)
 			n++;
-		CHECKF(v.cur.waves[0].amplitude <= 100 &&
-		       v.cur.waves[0].amplitude * st.waves > 100 &&
-		       !strcmp(msg, "rougher refused: waves at their limit"),
-		       "rougher stops at %g ('%s')", v.cur.waves[0].amplitude, msg);
+		{
+			double m = 0;
+
+			for (int k = 0; k < v.cur.nwaves; k++) {
+				double ak = v.cur.waves[k].amplitude * 2 *
+					    3.14159265358979323846 /
+					    v.cur.waves[k].length;
+
+				m = ak > m ? ak : m;
+			}
+			CHECKF(m <= 1 && m * st.waves > 1 &&
+				       starts_with(msg,
+						   "rougher refused: waves at their limit"),
+			       "rougher stops at slope %g ('%s')", m, msg);
+		}
 	}
 }
 

@@ -48,14 +48,14 @@ typedef int16_t q14c_t;
 
 /*
  * The cosine table: fx_cos_table[k] = round(cos(2 pi k / FX_COS_SIZE)
- * * 2^14), made by tools/gen_costab.c.  Index by the top FX_COS_BITS bits
- * of a turn32_t: cos(phase) ~ fx_cos_table[phase >> (32 - FX_COS_BITS)].
- * Worst error, nearest entry without interpolation: half a step times the
- * largest slope of cos, pi / FX_COS_SIZE = 1.9e-4, plus 3.1e-5 of Q14
- * rounding.  A slope error e moves a sample by about 2 F e pixels (F the
- * focal length), so a wave of steepness A K = 0.05 on a 1920-wide screen
- * costs at most ~0.03 px.  Coarser tables for the accuracy report take
- * every 2^n-th entry (fx_cos_index).
+ * * 2^14), made by tools/gen_tables.c.  Index by the phase rounded to
+ * FX_COS_BITS bits (fx_cos_index): the nearest entry, without
+ * interpolation, is off by at most half a step times the largest slope of
+ * cos, pi / FX_COS_SIZE = 1.9e-4, plus 3.1e-5 of Q14 rounding; sin(p) is
+ * the entry a quarter turn earlier.  A slope error e moves a sample by
+ * about 2 F e pixels (F the focal length), so a wave of steepness A K =
+ * 0.05 on a 1920-wide screen costs at most ~0.03 px.  Coarser tables for
+ * the accuracy report take every 2^n-th entry (fx_cos_index).
  */
 #define FX_COS_BITS 14
 #define FX_COS_SIZE (1 << FX_COS_BITS)
@@ -100,11 +100,12 @@ extern const q30_t fx_atanr_table[FX_ATANR_SIZE + 1];
 #define FX_RECIP_SIZE (1 << FX_RECIP_BITS)
 extern const uint32_t fx_recip_table[FX_RECIP_SIZE];
 
-/* Index of phase p in a table of 2^bits entries, as an index into the full
- * table (bits <= FX_COS_BITS). */
+/* Index of phase p, rounded to the nearest of 2^bits entries, as an index
+ * into the full table (bits <= FX_COS_BITS; the sum wraps a full turn). */
 static inline uint32_t fx_cos_index(turn32_t p, unsigned bits)
 {
-	return (p >> (32 - bits)) << (FX_COS_BITS - bits);
+	return ((p + ((turn32_t)1 << (31 - bits))) >> (32 - bits))
+	       << (FX_COS_BITS - bits);
 }
 
 static inline int64_t fx_clamp64(int64_t x, int64_t lo, int64_t hi)

@@ -555,8 +555,7 @@ static inline int32_t hq30(int32_t raw, int hs)
 /* The block-start lookup: (C, S) of phase p, nearest of 2^bits entries. */
 static inline void cos_sin(turn32_t p, unsigned bits, int32_t *c, int32_t *s)
 {
-	uint32_t k = ((p + ((turn32_t)1 << (31 - bits))) >> (32 - bits))
-		     << (FX_COS_BITS - bits);
+	uint32_t k = fx_cos_index(p, bits);
 
 	*c = fx_cos_table[k];
 	*s = fx_cos_table[(k - FX_COS_SIZE / 4) & FX_COS_MASK];
@@ -1334,12 +1333,13 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 		t2 = timing ? now_ns() : 0;
 		if (refl) {
 			int64_t tx = row->tx0 + (int64_t)(row->first + x0) * row->dtx;
+			int q = fast ? 30 : t->slope_q; /* the slope stage's format */
 
 			for (int x = 0; x < cn; x++, tx += row->dtx)
-				refl[x0 + x] = fresnel(
-					(q30_t)(tx >> 16), row->ty, row->inv_sigma,
-					waves ? raw_to_q24(hx[x], t->slope_q) : 0,
-					waves ? raw_to_q24(hy[x], t->slope_q) : 0);
+				refl[x0 + x] = fresnel((q30_t)(tx >> 16), row->ty,
+						       row->inv_sigma,
+						       waves ? raw_to_q24(hx[x], q) : 0,
+						       waves ? raw_to_q24(hy[x], q) : 0);
 		}
 		if (timing) {
 			uint64_t t3 = now_ns();

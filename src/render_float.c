@@ -169,7 +169,7 @@ static inline void slopes(const tables *t, const turn32_t *ph, float *hx,
 	float ax = 0, ay = 0;
 
 	for (int k = 0; k < t->nwaves; k++) {
-		float cv = (float)fx_cos_table[ph[k] >> (32 - FX_COS_BITS)];
+		float cv = (float)fx_cos_table[fx_cos_index(ph[k], FX_COS_BITS)];
 
 		ax += (float)t->akc[k] * cv;
 		ay += (float)t->aks[k] * cv;

@@ -38,6 +38,28 @@
  * its row's scale, a relative error of 4e-9, which moves no sample by more
  * than 1e-5 px on a 4096-wide screen.  The wave phases are rounded to
  * 2^-32 turns at the row start and per pixel: after 4096 pixels 1e-6 turns.
+ *
+ * Two more things per rectilinear row serve render_fixed.c's stages:
+ *
+ * - Slope rotations (row_rot).  Along the row each wave's phase advances
+ *   by dph a pixel, so a block of TABLES_BLOCK pixels needs only the
+ *   block-start (cos, sin) and, per wave, the int16 pairs
+ *   (ak cos(j dph), -ak sin(j dph)) for j < TABLES_BLOCK: nwaves * 128
+ *   bytes a row.  Their rounding, half a unit of 2^-(slope_q - 14), is
+ *   1e-6 in slope for the breeze preset (slope_q = 33), below the cosine
+ *   table's 1.9e-4 A K.  row_rot also bounds |h_x|, |h_y| from the stored
+ *   pairs themselves.
+ *
+ * - The fast path's constants and its admission (row_fast, whose comment
+ *   derives them): the row's coefficients divided by its flat-water Dn, so
+ *   that Dn / Dn0 = d stays within delta of 1 for every slope within the
+ *   bounds, and one or two Newton steps give 1/d without a division.  A
+ *   row is admitted only if every intermediate of the fast arithmetic
+ *   provably fits its format for all such slopes; the same bounds give the
+ *   row's wave_reach (how far any slope can move any of its samples) and
+ *   whether a fallback (s_y <= 0) or a dive (s_z < 0) can happen at all.
+ *   For the breeze preset at 1920x1080 every row is admitted, with one
+ *   Newton step, and no row can fall back.
  */
 #include "tables.h"
 

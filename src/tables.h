@@ -8,14 +8,15 @@
  * per-pixel arithmetic that consumes them.
  *
  * Memory, all tables together, for a W x S screen with N water pixels:
- *   rectilinear: sizeof(tables_row) per water row (~0.5 KB) + 2 bytes per
- *     column: 0.6 MB at 1920x1080, 0.6 bytes per water pixel.
+ *   rectilinear: sizeof(tables_row) per water row (~0.5 KB) plus the slope
+ *     rotations, 128 bytes per wave per row, + 2 bytes per column: 0.5 MB
+ *     for four waves at 1920x1080, 0.5 bytes per water pixel.
  *   sphere: the same plus 8 bytes per water pixel (its line of sight, which
  *     is not linear along a row): 8.6 bytes per water pixel.
  *   calm water (either projection) adds the 4-byte gather index of every
  *     water pixel: the frame is one precomputed gather.
- * The fixed cosine and arctangent tables (fixed.h) are shared and constant:
- * 32 KB + 4 KB + 16 KB.
+ * The fixed cosine, arctangent and reciprocal tables (fixed.h) are shared
+ * and constant: 32 KB + 4 KB + 16 KB + 8 KB.
  */
 #ifndef TABLES_H
 #define TABLES_H

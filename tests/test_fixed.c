@@ -15,6 +15,7 @@
 #include "reference.h"
 #include "render.h"
 #include "render_fixed.h"
+#include "render_float.h"
 #include "tables.h"
 #include "test.h"
 #include "testutil.h"
@@ -475,4 +476,66 @@ TEST(fixed_cos_bits_settings_order_the_error)
 		CHECKF(isfinite(m.max_all), "cos%u: a pixel was missed", bits[k]);
 		prev = m.mean;
 	}
+}
+
+/* Schlick's reflectance per pixel (reflectance=fresnel) against the
+ * reference's, for both table engines: the same normal up to the cosine
+ * table, so within a few Q8 steps. */
+TEST(fixed_fresnel_matches_reference)
+{
+	static const char *const kv[] = { "preset=choppy", "reflectance=fresnel",
+					  NULL };
+	scene sc;
+	scene_geom g;
+	char err[256];
+	tables *t;
+	reference *ref;
+	uint32_t idx[160];
+	uint16_t refl[160 + ROW_GUARD];
+
+	tu_scene(&sc, kv);
+	sc.time.sec = 9;
+	REQUIRE(scene_geom_init(&g, &sc, 160, 100, -1, err, sizeof(err)) == 0);
+	t = tables_build(&sc, &g);
+	ref = reference_new(&sc, &g);
+	REQUIRE(t && ref);
+	for (int e = 0; e < 2; e++) {
+		double worst = 0;
+		size_t n = 0;
+
+		for (int r = 0; r < t->nrows; r++) {
+			const tables_row *row = &t->rows[r];
+			rfixed_stats st = { 0 };
+
+			for (size_t k = 0; k < ARRAY_LEN(refl); k++)
+				refl[k] = 0xbeef;
+			if (e == 0) {
+				rfixed_frame fr;
+
+				rfixed_frame_init(&fr, t, sc.time, 0);
+				rfixed_row(t, &fr, row, idx, refl, &st);
+			} else {
+				rfloat_frame fr;
+
+				rfloat_frame_init(&fr, t, sc.time);
+				rfloat_row(t, &fr, row, idx, refl, &st);
+			}
+			for (int k = row->last - row->first; k < (int)ARRAY_LEN(refl); k++)
+				CHECK(refl[k] == 0xbeef);
+			for (int i = row->first; i < row->last; i++) {
+				reference_sample s;
+				double d;
+
+				if (reference_sample_at(ref, i, row->j, &s) != REF_WATER)
+					continue;
+				d = fabs(refl[i - row->first] / 256.0 - s.reflectance);
+				worst = d > worst ? d : worst;
+				n++;
+			}
+		}
+		CHECKF(n > 0 && worst <= 6 / 256.0, "%s: reflectance off by %.4f",
+		       e ? "float" : "fixed", worst);
+	}
+	reference_free(ref);
+	tables_free(t);
 }

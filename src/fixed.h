@@ -63,6 +63,24 @@ typedef int16_t q14c_t;
 extern const q14c_t fx_cos_table[FX_COS_SIZE];
 
 /*
+ * The same entries paired for the slope stage, one load a lookup:
+ * fx_cossin_table[k] holds fx_cos_table[k] in its low 16 bits and
+ * round(sin(2 pi k / FX_COS_SIZE) * 2^14) in its high 16 bits (two's
+ * complement), so that a 32-bit broadcast is pmaddwd's (C, S) pair.
+ */
+extern const uint32_t fx_cossin_table[FX_COS_SIZE];
+
+static inline int32_t fx_cossin_c(uint32_t v)
+{
+	return (int32_t)(v & 0x7fff) - (int32_t)(v & 0x8000);
+}
+
+static inline int32_t fx_cossin_s(uint32_t v)
+{
+	return fx_cossin_c(v >> 16);
+}
+
+/*
  * The arctangent table, for the sphere projection's angles:
  * fx_atan_table[k] = round(atan(k / FX_ATAN_SIZE) / 2 pi * 2^32), turns,
  * k = 0 .. FX_ATAN_SIZE (one extra entry so that interpolation needs no

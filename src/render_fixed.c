@@ -552,13 +552,20 @@ static inline int32_t hq30(int32_t raw, int hs)
 	return hs >= 0 ? raw >> hs : raw * (int32_t)(1 << -hs);
 }
 
-/* The block-start lookup: (C, S) of phase p, nearest of 2^bits entries. */
-static inline void cos_sin(turn32_t p, unsigned bits, int32_t *c, int32_t *s)
+/* The block-start lookup: the (C, S) pair of phase p, nearest of 2^bits
+ * entries, as fx_cossin_table packs it. */
+static inline uint32_t cos_sin(turn32_t p, unsigned bits)
 {
-	uint32_t k = fx_cos_index(p, bits);
+	return fx_cossin_table[fx_cos_index(p, bits)];
+}
 
-	*c = fx_cos_table[k];
-	*s = fx_cos_table[(k - FX_COS_SIZE / 4) & FX_COS_MASK];
+/* The pair's bits as an int32, for a SIMD broadcast. */
+static inline int32_t cs_bits(uint32_t v)
+{
+	int32_t x;
+
+	memcpy(&x, &v, sizeof(x));
+	return x;
 }
 
 /*
@@ -574,9 +581,9 @@ static void slopes_c(const tables *t, const tables_row *row, turn32_t *ph,
 		for (int k = 0; k < t->nwaves; k++) {
 			const int16_t *rx = row->rot + k * 4 * TABLES_BLOCK;
 			const int16_t *ry = rx + 2 * TABLES_BLOCK;
-			int32_t c, s;
+			uint32_t v = cos_sin(ph[k], bits);
+			int32_t c = fx_cossin_c(v), s = fx_cossin_s(v);
 
-			cos_sin(ph[k], bits, &c, &s);
 			for (int j = 0; j < TABLES_BLOCK; j++) {
 				hx[j] += c * rx[2 * j] + s * rx[2 * j + 1];
 				hy[j] += c * ry[2 * j] + s * ry[2 * j + 1];
@@ -591,11 +598,6 @@ static void slopes_c(const tables *t, const tables_row *row, turn32_t *ph,
 }
 
 #if RF_X86
-/* The pair (C, S) as pmaddwd's multiplier: C in the low half. */
-static inline uint32_t cs_pair(int32_t c, int32_t s)
-{
-	return (uint32_t)(uint16_t)c | (uint32_t)(uint16_t)s << 16;
-}
 
 static void slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
 			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
@@ -612,11 +614,8 @@ static void slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
 			const __m128i *rx =
 				(const __m128i *)(const void *)(row->rot +
 								k * 4 * TABLES_BLOCK);
-			int32_t c, s;
-			__m128i cs;
+			__m128i cs = _mm_set1_epi32(cs_bits(cos_sin(ph[k], bits)));
 
-			cos_sin(ph[k], bits, &c, &s);
-			cs = _mm_set1_epi32((int32_t)cs_pair(c, s));
 			for (int q = 0; q < TABLES_BLOCK / 4; q++) {
 				ax[q] = _mm_add_epi32(
 					ax[q], _mm_madd_epi16(_mm_loadu_si128(rx + q), cs));
@@ -653,11 +652,8 @@ slopes_avx2(const tables *t, const tables_row *row, turn32_t *ph,
 			const __m256i *rx =
 				(const __m256i *)(const void *)(row->rot +
 								k * 4 * TABLES_BLOCK);
-			int32_t c, s;
-			__m256i cs;
+			__m256i cs = _mm256_set1_epi32(cs_bits(cos_sin(ph[k], bits)));
 
-			cos_sin(ph[k], bits, &c, &s);
-			cs = _mm256_set1_epi32((int32_t)cs_pair(c, s));
 			for (int q = 0; q < RF_V8; q++) {
 				ax[q] = _mm256_add_epi32(
 					ax[q],
@@ -692,13 +688,9 @@ static void slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,
 			ax[q] = ay[q] = vdupq_n_s32(0);
 		for (int k = 0; k < t->nwaves; k++) {
 			const int16_t *rx = row->rot + k * 4 * TABLES_BLOCK;
-			int32_t c, s;
-			int16x8_t cs;
+			int16x8_t cs =
+				vreinterpretq_s16_u32(vdupq_n_u32(cos_sin(ph[k], bits)));
 
-			cos_sin(ph[k], bits, &c, &s);
-			cs = vreinterpretq_s16_s32(vdupq_n_s32(
-				(int32_t)((uint32_t)(uint16_t)c |
-					  (uint32_t)(uint16_t)s << 16)));
 			for (int q = 0; q < TABLES_BLOCK / 4; q++) {
 				int16x8_t px = vld1q_s16(rx + 8 * q);
 				int16x8_t py = vld1q_s16(rx + 2 * TABLES_BLOCK + 8 * q);

@@ -105,6 +105,18 @@ TEST(float_accuracy_against_reference)
 	check_accuracy(OPT_RENDER_FLOAT);
 }
 
+TEST(fixed_cossin_table_matches_libm)
+{
+	for (int k = 0; k < FX_COS_SIZE; k++) {
+		uint32_t v = fx_cossin_table[k];
+
+		CHECKF(fx_cossin_c(v) == fx_cos_table[k], "cos %d", k);
+		CHECKF(fabs(fx_cossin_s(v) - sin(2 * PI * k / FX_COS_SIZE) * 16384) <=
+			       0.5 + 1e-9,
+		       "sin %d", k);
+	}
+}
+
 TEST(fixed_recip_table_matches_libm)
 {
 	for (int k = 0; k < FX_RECIP_SIZE; k++) {

@@ -2,6 +2,8 @@
  * gen_tables.c - writes src/fxtables.c, the constant tables of src/fixed.h:
  *
  *   fx_cos_table[k]  = round(cos(2 pi k / 2^14) * 2^14),  k = 0 .. 2^14-1
+ *   fx_cossin_table[k] = the same cosine | round(sin(...) * 2^14) << 16
+ *                      (each as 16-bit two's complement)
  *   fx_atan_table[k] = round(atan(k / 2^10) / (2 pi) * 2^32),
  *                      k = 0 .. 2^10 (turns, Q0.32)
  *   fx_atanr_table[k] = round(atan(sqrt(s)) / sqrt(s) * 2^30),
@@ -36,6 +38,20 @@ int main(void)
 	printf("const q14c_t fx_cos_table[FX_COS_SIZE] = {\n");
 	for (int k = 0; k < n; k++)
 		row(lround(cos(2 * PI * k / n) * (1 << 14)), k, n);
+	printf("};\n\n");
+
+	n = 1 << 14;
+	printf("/* fx_cossin_table[k] = (round(cos(2 pi k / 2^14) * 2^14) & 0xffff)\n"
+	       " *   | (round(sin(2 pi k / 2^14) * 2^14) & 0xffff) << 16 */\n");
+	printf("const uint32_t fx_cossin_table[FX_COS_SIZE] = {\n");
+	for (int k = 0; k < n; k++) {
+		long c = lround(cos(2 * PI * k / n) * (1 << 14));
+		long s = lround(sin(2 * PI * k / n) * (1 << 14));
+
+		row((long)(((unsigned long)c & 0xffff) |
+			   ((unsigned long)s & 0xffff) << 16),
+		    k, n);
+	}
 	printf("};\n\n");
 
 	n = (1 << 10) + 1;

@@ -10,10 +10,12 @@
  *    block of TABLES_BLOCK = 16 pixels starting at phase p
  *      ak cos(p + j dph) = C ak cos(j dph) + S (-ak sin(j dph)),
  *    with (C, S) = (cos p, sin p) looked up once per block and wave (Q14,
- *    nearest entry of a 2^cos_bits table) and the bracketed pairs per row
- *    and wave from tables.c (int16, Q(slope_q - 14)).  A block's slopes are
- *    then sums of 16 x 16 -> 32-bit products, pairwise: SSE2's pmaddwd,
- *    NEON's smull + addp.  Raw slopes are Q(slope_q), |raw| < 2^29.
+ *    nearest entry of a 2^cos_bits table, both in one 32-bit load from
+ *    fx_cossin_table) and the bracketed pairs per row and wave from
+ *    tables.c (int16, Q(slope_q - 14)).  A block's slopes are then sums of
+ *    16 x 16 -> 32-bit products, pairwise: SSE2's pmaddwd, NEON's smull +
+ *    addp.  Raw slopes are Q(slope_q), |raw| < 2^29 (every partial sum:
+ *    tables.c picks slope_q for it).
  *    Error: the block-start phase is rounded to the table's step, half a
  *    step at most, pi / 2^cos_bits rad, the same for the 16 pixels (so
  *    the cos error is 1.9e-4 of A K at 14 bits, as for a lookup per pixel),
@@ -30,24 +32,27 @@
  *    Per pixel, T = t'_x (Q30, (tx0 + i dtx) >> 16), U = t'_y, I = 1/sigma
  *    (Q30), h from the raw slopes (Q30; |h| <= 1/2 on fast rows):
  *
- *      P  = (T hx + U hy) >> 31                       Q29  |P| < 1.9
- *      h2 = (hx^2 + hy^2) >> 31,  M = 1 + h2           Q29  M < 1.5
- *      Bn = -2 (P + I/2)                               Q29  |Bn| < 3.9
- *      sx = (M T + Bn hx) >> 30                        Q29  |s| < 3.9
+ *      P2 = (T hx + U hy) >> 30          Q29, 2P       |2P| < 3.8
+ *      h2 = (hx^2 + hy^2) >> 31          Q29           h2 < 0.5
+ *      M  = 1 + h2                       Q29           M < 1.5
+ *      Bn = -(P2 + I)                    Q29, -2(P+I)  |Bn| < 3.9
+ *      sx = (M T + Bn hx) >> 30          Q29           |s| < 3.9
  *      sy = (M U + Bn hy) >> 30
- *      sz = ((1 - h2) I >> 30) + 2 P
+ *      sz = ((1 - h2) I >> 30) + P2
  *      s_y <= 0 (fallback): s = (T, U, I) / 2, the flat ray
  *      s_z < 0 (dive): s_z = 0
- *      d  = (al1 sy + al2 sz) >> kd                    Q30  |d - 1| <= delta
- *      nw = (be1 sy + be2 sz) >> 32                    Q12 px, < 2^17
- *      nu = (G sy + ga2 sx) >> 32                      Q12 px, < 2^17
- *      x  = 2 - d, then newton times x = x (2 - d x)   Q30, ~ 1/d
- *      u' = nu x >> 30, w' = nw x >> 30                Q12 px
+ *      d  = (al1 sy + al2 sz) >> kd      Q30           |d - 1| <= delta
+ *      nw = (be1 sy + be2 sz) >> 32      Q12 px        < 2^17 px
+ *      nu = (G sy + ga2 sx) >> 32        Q12 px        < 2^17 px
+ *      x  = 2 - d, then newton times x = x (2 - d x)   Q30, ~ 1/d < 1.2
+ *      u' = nu x >> 30, w' = nw x >> 30  Q12 px        < 2^17.3 px
  *      i' = (u' + 2^11 W) >> 12, j' = (2^11 S - w') >> 12, clamped
  *
  *    The bounds in the right column are tables.c's admission conditions
  *    (row_fast), so no product exceeds 2^62, no sum 2^63 and no result
- *    int32.  d > 0 on an admitted row: v.f <= 0 cannot happen there.
+ *    int32 (2 - d and 2 - d x are below 2^31 although 2 is not: SIMD lanes
+ *    compute them as uint32 differences from 2^31, C in int64).  d > 0 on
+ *    an admitted row: v.f <= 0 cannot happen there.
  *    Error: x has relative error delta^(2^(newton+1)) <= 2^-21 (newton is
  *    chosen for it), each shift floors (a few units of 2^-29 in s, 2^-12
  *    px in the position), the Q15 coefficients add < 2^-14 px: under 1e-3
@@ -79,6 +84,18 @@
  * Rows whose wave_reach (tables.c: a bound on how far any slope of the
  * scene can move any sample of the row) is below half a pixel skip the
  * slope stage and take the flat sample, unless RFIXED_EXACT.
+ *
+ * Kernels.  The C functions (slopes_c, fast_pixel) define the arithmetic;
+ * SSE2 (slopes only), AVX2 and AVX-512F (both stages, chosen at run time)
+ * and NEON (aarch64) reproduce it bit for bit: tests/test_fixed.c compares
+ * them with RFIXED_PORTABLE, and the NEON and SSE2 kernels were checked
+ * the same way under qemu.  Each fast kernel is specialised at compile
+ * time on the Newton count and on whether the row can fall back or dive
+ * (tables_fast), so rows where tables.c proves a case impossible do not
+ * test for it.  Measured on the development machine (x86-64, one core,
+ * 1920x1080 breeze, 1.04 M water pixels): slopes 0.4 ms and geometry
+ * 1.0 ms a frame with AVX-512 (1.95 ms with AVX2), against 17.7 ms for
+ * the per-pixel exact path that was the only one before.
  *
  * A sample differs from the reference only when its exact position lies
  * within the error of a pixel edge, or the problem is ill-conditioned

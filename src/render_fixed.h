@@ -1,10 +1,14 @@
 /*
  * render_fixed.h - the fixed-point renderer: integers only per frame.
  *
- * Per water pixel: the wave slopes from the cosine table, the reflected
- * ray, and the sky point's screen position by one 64-bit division (see
+ * Per water pixel: the wave slopes (one cosine lookup per wave per 16
+ * pixels and a rotation), the reflected ray, and the sky point's screen
+ * position by a reciprocal without division; in SIMD lanes where the
+ * machine has them, with the same result as the plain C (see
  * render_fixed.c).  The output of a row is a list of gather indices into
- * the saved sky (j' W + i'), which gather.c turns into pixels.
+ * the saved sky (j' W + i'), which gather.c turns into pixels.  Rows may
+ * be rendered by several threads at once: nothing here writes shared
+ * state.
  */
 #ifndef RENDER_FIXED_H
 #define RENDER_FIXED_H

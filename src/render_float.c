@@ -13,10 +13,14 @@
  * 8 with AVX2 where the machine has it (a clone chosen at load time).
  * Float keeps 24 bits: a position of 1000 px is good to 6e-5 px.
  */
+#ifndef _POSIX_C_SOURCE
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, for the stage timers */
+#endif
 #include "render_float.h"
 
 #include <math.h>
 #include <string.h>
+#include <time.h>
 
 #define Q(x, n) ((float)(x) * (1.0f / (float)(1ull << (n))))
 
@@ -26,6 +30,15 @@ void rfloat_frame_init(rfloat_frame *fr, const tables *t, scene_time time)
 {
 	for (int k = 0; k < t->nwaves; k++)
 		fr->time[k] = scene_wave_time_phase(&t->wk[k], time);
+	fr->flags = 0;
+}
+
+static uint64_t now_ns(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
 }
 
 typedef struct frow {
@@ -309,6 +322,7 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 	uint32_t tail[TABLES_BLOCK];
 	int n = row->last - row->first;
 	int waves = t->nwaves > 0 && !row->skip_waves;
+	int timing = (fr->flags & RFIXED_TIME_STAGES) != 0;
 	fcount cnt = { 0, 0, 0, 0 };
 	frow co;
 	frect c;
@@ -337,12 +351,14 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 	for (int x0 = 0; x0 < n; x0 += RF_CHUNK) {
 		int cn = n - x0 < RF_CHUNK ? n - x0 : RF_CHUNK;
 		int x = 0;
+		uint64_t t0 = timing ? now_ns() : 0, t1, t2;
 
 		if (waves)
-			rfixed_slopes(t, row, fr->time, FX_COS_BITS, 0, x0, cn, rx,
-				      ry);
+			rfixed_slopes(t, row, fr->time, FX_COS_BITS,
+				      fr->flags & RFIXED_PORTABLE, x0, cn, rx, ry);
 		else
 			memset(rx, 0, sizeof(rx)), memset(ry, 0, sizeof(ry));
+		t1 = timing ? now_ns() : 0;
 		c.i0 = (uint32_t)(row->first + x0);
 		c.tx0 = Q(row->tx0 + (int64_t)(row->first + x0) * row->dtx, 46);
 		for (; x + TABLES_BLOCK <= cn; x += TABLES_BLOCK)
@@ -352,6 +368,7 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 			geometry_block(&c, x, cn - x, rx + x, ry + x, tail, &cnt);
 			memcpy(idx + x0 + x, tail, (size_t)(cn - x) * sizeof(*idx));
 		}
+		t2 = timing ? now_ns() : 0;
 		if (refl)
 			for (int k = 0; k < cn; k++) {
 				float tx = c.tx0 + (float)k * c.dtx;
@@ -359,6 +376,13 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 
 				refl[x0 + k] = fresnel(tx, c.ty, c.is, hx, hy);
 			}
+		if (timing) {
+			uint64_t t3 = now_ns();
+
+			st->ns_slopes += t1 - t0;
+			st->ns_geometry += t2 - t1;
+			st->ns_fresnel += t3 - t2;
+		}
 	}
 	st->fallback += cnt.fallback;
 	st->dive += cnt.dive;

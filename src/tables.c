@@ -182,6 +182,18 @@ static void row_waves(tables_row *row, const tables *t, const scene_geom *g,
 	}
 }
 
+/* x rounded half away from zero (as llround) and saturated to int16's
+ * symmetric range: the rotations' format (~30 per row and wave, so no
+ * libm call). */
+static int16_t q16(double x)
+{
+	if (!(x < 32767))
+		return 32767;
+	if (!(x > -32767))
+		return -32767;
+	return (int16_t)(x < 0 ? -(int)(0.5 - x) : (int)(x + 0.5));
+}
+
 /*
  * The slope stage's rotations for one rectilinear row: for wave k, output
  * o (0: h_x, 1: h_y) and pixel j of a block, the pair
@@ -219,17 +231,15 @@ static void row_rot(tables_row *row, tables *t, int16_t *rot, double *hx,
 				ak = FX_SLOPE_MAX;
 			if (ak < -FX_SLOPE_MAX)
 				ak = -FX_SLOPE_MAX;
+			ak = ldexp(ak, f);
 			for (int j = 0; j < TABLES_BLOCK; j++) {
 				int16_t *p = rot + ((k * 2 + o) * TABLES_BLOCK + j) * 2;
 
-				p[0] = (int16_t)fx_from_double(ak * cs[j][0], f, -32767,
-							       32767);
-				p[1] = (int16_t)fx_from_double(-ak * cs[j][1], f, -32767,
-							       32767);
-				big = maxd(big, sqrt((double)p[0] * p[0] +
-						     (double)p[1] * p[1]));
+				p[0] = q16(ak * cs[j][0]);
+				p[1] = q16(-ak * cs[j][1]);
+				big = maxd(big, (double)p[0] * p[0] + (double)p[1] * p[1]);
 			}
-			bound[o] += big * 16385;
+			bound[o] += sqrt(big) * 16385;
 		}
 	}
 	*hx = ldexp(bound[0], -t->slope_q);

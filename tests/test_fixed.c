@@ -464,6 +464,21 @@ TEST(fixed_stage_timers)
 	CHECK(a.st.fast == a.st.water && a.st.normals == a.st.water);
 	free(a.idx);
 	free(b.idx);
+	{
+		/* the float engine times the same stages */
+		rfloat_frame fr;
+		rfixed_stats st = { 0 };
+		uint32_t idx[256];
+
+		REQUIRE(t->W <= (int)ARRAY_LEN(idx));
+		rfloat_frame_init(&fr, t, (scene_time){ 1, 0 });
+		CHECK(fr.flags == 0);
+		fr.flags = RFIXED_TIME_STAGES;
+		for (int r = 0; r < t->nrows; r++)
+			rfloat_row(t, &fr, &t->rows[r], idx, NULL, &st);
+		CHECK(st.ns_slopes > 0 && st.ns_geometry > 0);
+		CHECK(st.normals == st.water && st.fast == 0);
+	}
 	tables_free(t);
 }
 

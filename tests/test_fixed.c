@@ -566,3 +566,102 @@ TEST(fixed_fresnel_matches_reference)
 	reference_free(ref);
 	tables_free(t);
 }
+
+/* A deterministic generator for the random scenes below. */
+static double rnd(uint64_t *s)
+{
+	*s = *s * 6364136223846793005ull + 1442695040888963407ull;
+	return (double)(*s >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static double log_uniform(uint64_t *s, double lo, double hi)
+{
+	return lo * pow(hi / lo, rnd(s));
+}
+
+/*
+ * Random viewpoints, screens and waves (slopes from 1e-5 to 3): every
+ * kernel gives the C kernels' indices, every index lands in the saved sky,
+ * and (under UBSan, build/unit-san) the C arithmetic of both paths never
+ * overflows: the admission bounds of tables.c hold for scenes nobody
+ * picked.
+ */
+TEST(fixed_random_scenes_stay_in_range)
+{
+	uint64_t seed = 12345;
+	int done = 0, fast_rows = 0;
+
+	for (int n = 0; n < 400; n++) {
+		scene sc;
+		scene_geom g;
+		char err[256];
+		tables *t;
+		rowrun a, b;
+		int W = 8 + (int)(rnd(&seed) * 90), S = 6 + (int)(rnd(&seed) * 60);
+		size_t stride;
+
+		scene_defaults(&sc);
+		sc.H = log_uniform(&seed, 0.05, 2000);
+		sc.V = log_uniform(&seed, 0.02, 200);
+		sc.fov_deg = 1 + rnd(&seed) * 169;
+		sc.projection = rnd(&seed) < 0.2 ? SCENE_SPHERE : SCENE_RECTILINEAR;
+		sc.nwaves = (int)(rnd(&seed) * (SCENE_MAX_WAVES + 1));
+		for (int k = 0; k < sc.nwaves; k++) {
+			double l = log_uniform(&seed, 0.01, 100);
+
+			sc.waves[k].length = l;
+			sc.waves[k].amplitude = log_uniform(&seed, 1e-5, 0.5) * l / (2 * PI);
+			sc.waves[k].direction = rnd(&seed) * 360;
+			sc.waves[k].phase = rnd(&seed) * 360;
+		}
+		if (scene_geom_init(&g, &sc, W, S, -1, err, sizeof(err)) < 0)
+			continue;
+		t = tables_build(&sc, &g);
+		REQUIRE(t);
+		stride = (size_t)t->W + ROW_GUARD;
+		for (int r = 0; r < t->nrows; r++)
+			fast_rows += t->rows[r].fast.newton > 0;
+		for (int f = 0; f < 2; f++) {
+			double sec = rnd(&seed) * 1e6;
+
+			CHECKF(run_rows(t, sec, f ? RFIXED_EXACT : 0, &a) == 0 &&
+				       run_rows(t, sec,
+						RFIXED_PORTABLE | (f ? RFIXED_EXACT : 0),
+						&b) == 0,
+			       "scene %d: a row wrote past its end", n);
+			for (int r = 0; r < t->nrows; r++)
+				for (int x = 0; x < t->rows[r].last - t->rows[r].first; x++) {
+					uint32_t p = a.idx[(size_t)r * stride + (size_t)x];
+
+					CHECKF(p == b.idx[(size_t)r * stride + (size_t)x],
+					       "scene %d row %d pixel %d: kernels differ", n,
+					       t->rows[r].j, x);
+					CHECKF(p == RFIXED_SKY ||
+						       p < (uint32_t)t->W * (uint32_t)t->sky_rows,
+					       "scene %d: index %u outside the saved sky", n, p);
+				}
+			free(a.idx);
+			free(b.idx);
+		}
+		{
+			rfloat_frame fr;
+			uint32_t idx[128];
+			rfixed_stats st = { 0 };
+
+			REQUIRE(t->W <= (int)ARRAY_LEN(idx));
+			rfloat_frame_init(&fr, t, (scene_time){ 77, 5 });
+			for (int r = 0; r < t->nrows; r++) {
+				rfloat_row(t, &fr, &t->rows[r], idx, NULL, &st);
+				for (int x = 0; x < t->rows[r].last - t->rows[r].first; x++)
+					CHECKF(idx[x] == RFIXED_SKY ||
+						       idx[x] < (uint32_t)t->W *
+								       (uint32_t)t->sky_rows,
+					       "scene %d: float index %u outside", n, idx[x]);
+			}
+		}
+		tables_free(t);
+		done++;
+	}
+	CHECKF(done > 300 && fast_rows > 1500, "%d scenes, %d fast rows", done,
+	       fast_rows);
+}

@@ -53,10 +53,11 @@
  *    int32 (2 - d and 2 - d x are below 2^31 although 2 is not: SIMD lanes
  *    compute them as uint32 differences from 2^31, C in int64).  d > 0 on
  *    an admitted row: v.f <= 0 cannot happen there.
- *    Error: x has relative error delta^(2^(newton+1)) <= 2^-21 (newton is
- *    chosen for it), each shift floors (a few units of 2^-29 in s, 2^-12
- *    px in the position), the Q15 coefficients add < 2^-14 px: under 1e-3
- *    px for positions on a 4096-wide screen.
+ *    Error: x has relative error delta^(2^(newton+1)), newton chosen so
+ *    that this moves no position on the screen by more than 2^-10 px
+ *    (tables.c); each shift floors (a few units of 2^-29 in s, 2^-12 px
+ *    in the position) and the Q15 coefficients add < 2^-14 px: about 1e-3
+ *    px in all.
  *
  *    The exact path (other rows, sphere rows, RFIXED_EXACT) follows
  *    SCENE.md per pixel in 64-bit integers with any slope up to

@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "gather.h"
 #include "memfb.h"
@@ -27,6 +28,7 @@ struct render_scratch {
 	rfixed_stats st;
 	uint64_t blended;
 	uint64_t rows_skipped;
+	uint64_t ns_gather; /* with stage timing */
 };
 
 struct render {
@@ -40,6 +42,7 @@ struct render {
 	rfloat_frame ffr;
 	unsigned cos_bits;
 	render_scratch *main; /* the calling thread's scratch */
+	unsigned engine_flags; /* RFIXED_TIME_STAGES ... for the engines */
 	render_stats stats;
 	/* Rows not rewritten when unchanged: per page (the canvas memory a
 	 * frame goes to), a hash of each row's gather indices as last
@@ -211,6 +214,23 @@ static uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)
 	return r ? r : 1;
 }
 
+void render_set_stage_timing(render *rd, int on)
+{
+	if (on)
+		rd->engine_flags |= RFIXED_TIME_STAGES;
+	else
+		rd->engine_flags &= ~RFIXED_TIME_STAGES;
+	render_set_time(rd, rd->sc.time);
+}
+
+static uint64_t ns_now(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
 void render_set_cos_bits(render *rd, unsigned bits)
 {
 	rd->cos_bits = bits;
@@ -225,6 +245,8 @@ void render_set_time(render *rd, scene_time t)
 	if (rd->tab) {
 		rfixed_frame_init(&rd->fr, rd->tab, t, rd->cos_bits);
 		rfloat_frame_init(&rd->ffr, rd->tab, t);
+		rd->fr.flags = rd->engine_flags;
+		rd->ffr.flags = rd->engine_flags & ~RFIXED_EXACT;
 	}
 }
 
@@ -258,6 +280,7 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 	memset(&sc->st, 0, sizeof(sc->st));
 	sc->blended = 0;
 	sc->rows_skipped = 0;
+	sc->ns_gather = 0;
 	if (rd->ref) {
 		/* the reference renders whole frames only */
 		if (r0 == 0)
@@ -288,7 +311,18 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 			}
 			*slot = h;
 		}
-		if (mode == SCENE_REFL_NONE)
+		if (rd->engine_flags & RFIXED_TIME_STAGES) {
+			uint64_t t0 = ns_now();
+
+			if (mode == SCENE_REFL_NONE)
+				gather_row(sky, out, row->j, row->first, n, idx);
+			else
+				gather_row_blend(sky, out, row->j, row->first, n,
+						 idx, refl, const_r_q8(rd),
+						 rd->sc.water_colour);
+			sc->blended += mode == SCENE_REFL_NONE ? 0 : (uint64_t)n;
+			sc->ns_gather += ns_now() - t0;
+		} else if (mode == SCENE_REFL_NONE)
 			gather_row(sky, out, row->j, row->first, n, idx);
 		else {
 			gather_row_blend(sky, out, row->j, row->first, n, idx,
@@ -311,6 +345,12 @@ void render_add_stats(render *rd, const render_scratch *sc, int first)
 	rd->stats.normals += sc->st.normals;
 	rd->stats.blended += sc->blended;
 	rd->stats.rows_skipped += sc->rows_skipped;
+	rd->stats.fast += sc->st.fast;
+	rd->stats.skipped_waves += sc->st.skipped;
+	rd->stats.ns_slopes += sc->st.ns_slopes;
+	rd->stats.ns_geometry += sc->st.ns_geometry;
+	rd->stats.ns_fresnel += sc->st.ns_fresnel;
+	rd->stats.ns_gather += sc->ns_gather;
 }
 
 void render_frame(render *rd, canvas *out)

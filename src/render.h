@@ -57,7 +57,16 @@ typedef struct render_stats {
 	uint64_t water, fallback, dive, above, clamped, normals;
 	uint64_t blended; /* pixels that went through the colour blend */
 	uint64_t rows_skipped; /* rows left as they were: nothing changed */
+	uint64_t fast;          /* pixels on the fixed renderer's fast path */
+	uint64_t skipped_waves; /* pixels whose row's waves cannot move a
+				 * sample by half a pixel: no normals */
+	/* With render_set_stage_timing(): nanoseconds per stage, all bands. */
+	uint64_t ns_slopes, ns_geometry, ns_fresnel, ns_gather;
 } render_stats;
+
+/* Times each stage of the table engines (slopes, geometry, Fresnel,
+ * gather) into render_stats; costs ~20 ns a stage per row chunk. */
+void render_set_stage_timing(render *rd, int on);
 const render_stats *render_get_stats(const render *rd);
 
 /*

@@ -1356,7 +1356,8 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 
 			st->ns_slopes += t1 - t0;
 			st->ns_geometry += t2 - t1;
-			st->ns_fresnel += t3 - t2;
+			if (refl) /* a stage that did not run costs nothing */
+				st->ns_fresnel += t3 - t2;
 		}
 	}
 	st->water += (uint64_t)n;

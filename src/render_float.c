@@ -381,7 +381,8 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 
 			st->ns_slopes += t1 - t0;
 			st->ns_geometry += t2 - t1;
-			st->ns_fresnel += t3 - t2;
+			if (refl)
+				st->ns_fresnel += t3 - t2;
 		}
 	}
 	st->fallback += cnt.fallback;

@@ -48,6 +48,9 @@ static const bscene scenes[] = {
 	{ "1920x1080", { "preset=breeze", NULL }, 1920, 1080, "xrgb8888" },
 	{ "1920x1080-calm", { "waves=none", NULL }, 1920, 1080, "xrgb8888" },
 	{ "3840x2160", { "preset=breeze", NULL }, 3840, 2160, "xrgb8888" },
+	{ "800x480-tinted", { "preset=breeze", "reflectance=fresnel",
+			      "water-colour=203848", NULL },
+	  800, 480, "xrgb8888" },
 };
 
 /* Stiff and extreme cases (tests/test_extreme.c holds them to the bound
@@ -107,6 +110,90 @@ static int set_scene(scene *sc, const bscene *bs, char *err, size_t errlen)
 		}
 	}
 	return 0;
+}
+
+static double now_s(void);
+static void fill_sky(canvas *c);
+
+/* Which stages ran per scene and what each cost (fixed renderer, stage
+ * timers on): issue 4's "a scene pays only for what it uses". */
+static void stage_table(int quick)
+{
+	char err[512];
+
+	printf("\n| scene (fixed renderer) | frame ms | slopes ms | geometry ms | "
+	       "Fresnel ms | gather/blend ms | normals computed | fast path | "
+	       "blend | rows left as they were, same frame again |\n");
+	printf("|---|---|---|---|---|---|---|---|---|---|\n");
+	for (size_t i = 0; i < sizeof(scenes) / sizeof(scenes[0]); i++) {
+		const bscene *bs = &scenes[i];
+		int W = quick ? bs->W / 8 : bs->W, S = quick ? bs->S / 8 : bs->S;
+		canvas_format fmt;
+		scene sc;
+		scene_geom g;
+		memfb *screen;
+		render *rd;
+		render_stats sum;
+		const render_stats *st;
+		double frame = 0;
+		int n = quick ? 2 : 20;
+
+		if (W * S > 3000000)
+			continue;
+		if (set_scene(&sc, bs, err, sizeof(err)) < 0)
+			continue;
+		canvas_format_by_name(bs->format, &fmt);
+		if (scene_geom_init(&g, &sc, W, S, -1, err, sizeof(err)) < 0)
+			continue;
+		screen = memfb_new(W, S, &fmt, 0);
+		if (!screen)
+			continue;
+		fill_sky(&screen->cv);
+		rd = render_new(OPT_RENDER_FIXED, &sc, &g, &screen->cv, err,
+				sizeof(err));
+		if (!rd) {
+			memfb_free(screen);
+			continue;
+		}
+		render_set_stage_timing(rd, 1);
+		memset(&sum, 0, sizeof(sum));
+		for (int k = 0; k < n; k++) {
+			double t0;
+
+			sc.time.nsec = (int32_t)(k * 16666667);
+			render_set_time(rd, sc.time);
+			render_invalidate(rd);
+			t0 = now_s();
+			render_frame(rd, &screen->cv);
+			frame += now_s() - t0;
+			st = render_get_stats(rd);
+			sum.ns_slopes += st->ns_slopes;
+			sum.ns_geometry += st->ns_geometry;
+			sum.ns_fresnel += st->ns_fresnel;
+			sum.ns_gather += st->ns_gather;
+		}
+		st = render_get_stats(rd);
+		sum.water = st->water;
+		sum.normals = st->normals;
+		sum.fast = st->fast;
+		sum.blended = st->blended;
+		render_frame(rd, &screen->cv); /* the same frame again */
+		st = render_get_stats(rd);
+		printf("| %s %dx%d | %.3f | %.3f | %.3f | %.3f | %.3f | %s | %.0f%% | "
+		       "%s | %llu of %d |\n",
+		       bs->name, W, S, frame / n * 1e3,
+		       (double)sum.ns_slopes / n * 1e-6,
+		       (double)sum.ns_geometry / n * 1e-6,
+		       (double)sum.ns_fresnel / n * 1e-6,
+		       (double)sum.ns_gather / n * 1e-6,
+		       sum.normals ? "yes" : "no (calm: one gather)",
+		       sum.water ? 100.0 * (double)sum.fast / (double)sum.water : 0,
+		       sum.blended ? "yes" : "no",
+		       (unsigned long long)st->rows_skipped, render_rows(rd));
+		fflush(stdout);
+		render_free(rd);
+		memfb_free(screen);
+	}
 }
 
 static void extreme_table(void)
@@ -394,8 +481,10 @@ int main(int argc, char **argv)
 		for (int k = 0; k < nsummary; k++)
 			printf("%s\n", summary[k]);
 	}
-	if (!only && !only_setting)
+	if (!only && !only_setting) {
+		stage_table(quick);
 		extreme_table();
+	}
 	if (data)
 		fclose(data);
 	return 0;

@@ -67,6 +67,18 @@ EOF2
 
 ![error against time per frame](accuracy.png)
 
+## What each scene pays for
+
+The fixed renderer with its stage timers on (they cost a little, so the
+frame times here are a bit above the table's): time per frame in each
+stage, whether normals were computed at all, the share of pixels on the
+fast path (rectilinear rows whose every intermediate provably fits 32-bit
+lanes), whether anything was blended, and how many rows a second render of
+the same frame left untouched (their pixels were already right).
+EOF2
+	sed -n '/^| scene (fixed renderer)/,/^$/p' "$B/bench.md"
+	cat <<EOF2
+
 ## Stiff and extreme cases
 
 These run in the test suite too (tests/test_extreme.c), under ASan and

@@ -28,7 +28,6 @@ set grid
 plot $plots
 GP
 fi
-fi
 
 cpu=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
 {
@@ -58,6 +57,12 @@ run on the same buffers, so the ratios hold on other machines; *x
 reference* is the reference's time over the renderer's.  *build ms* is the
 table build per viewpoint (what a held button costs per step; a 60 Hz
 frame is 16.7 ms).  *fixed-cosN* uses a cosine table of 2^N entries.
+
+## Headline figures
+
+EOF2
+	grep '^- ' "$B/bench.md"
+	cat <<EOF2
 
 ## Scenes
 

@@ -33,7 +33,7 @@ SOBJ  := $(LIBSRC:src/%.c=$(B)/san/%.o)
 TOBJ  := $(TSRC:tests/%.c=$(B)/tobj/%.o)
 STOBJ := $(TSRC:tests/%.c=$(B)/stobj/%.o)
 
-.PHONY: all deps demo check unit cli qemu report bench install clean static
+.PHONY: all deps deps-build demo check unit cli qemu report bench install clean static
 all: $(B)/reflect
 
 $(B)/obj/%.o: src/%.c | $(B)/obj
@@ -68,7 +68,11 @@ $(B)/reflect-static: $(SRC) | $(B)/static
 deps:
 	sh tests/deps.sh
 
-demo: deps $(B)/reflect
+deps-build:
+	sh tests/deps.sh build
+
+demo: deps-build
+	$(MAKE) $(B)/reflect
 	$(B)/reflect --image data/sky.png --out $(B)/demo.png
 	@echo "wrote $(B)/demo.png"
 

@@ -1,9 +1,15 @@
 #!/bin/sh
-# Installs the Debian 12 packages that building and testing reflect need.
-# As root it runs apt-get; otherwise it prints the exact line and stops.
+# Installs the Debian 12 packages that building and testing reflect need
+# (tests/packages.txt); with `build`, only those for building (the lines
+# above the "# ==" marker).  As root it runs apt-get; otherwise it prints
+# the exact line and stops.
 set -eu
 here=$(dirname "$0")
-pkgs=$(grep -v '^#' "$here/packages.txt" | tr '\n' ' ')
+if [ "${1:-}" = build ]; then
+	pkgs=$(sed '/^# ==/q' "$here/packages.txt" | grep -v '^#' | tr '\n' ' ')
+else
+	pkgs=$(grep -v '^#' "$here/packages.txt" | tr '\n' ' ')
+fi
 missing=""
 for p in $pkgs; do
 	dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||

@@ -31,6 +31,9 @@ struct render_scratch {
 	uint64_t ns_gather; /* with stage timing */
 };
 
+#define ROW_STREAK 8
+#define ROW_RETRY 32
+
 struct render {
 	opt_renderer engine;
 	scene sc;
@@ -50,6 +53,11 @@ struct render {
 	const void *page[2];
 	uint64_t *row_hash[2];
 	int cur_page;
+	/* Rows that changed in each of the last ROW_STREAK frames are
+	 * written without hashing (the hash would only cost), and tried
+	 * again every ROW_RETRY frames. */
+	uint8_t *streak;
+	unsigned frame_no;
 };
 
 render_scratch *render_scratch_new(const render *rd)
@@ -156,6 +164,7 @@ void render_free(render *rd)
 	render_scratch_free(rd->main);
 	free(rd->row_hash[0]);
 	free(rd->row_hash[1]);
+	free(rd->streak);
 	free(rd);
 }
 
@@ -175,7 +184,12 @@ void render_begin_frame(render *rd, const canvas *out)
 				slot = k;
 			}
 		}
+	if (!rd->streak)
+		rd->streak = calloc((size_t)render_rows(rd) + 1, 1);
+	if (!rd->streak)
+		slot = -1;
 	rd->cur_page = slot; /* -1: a third page, or no memory: no skipping */
+	rd->frame_no++;
 }
 
 void render_invalidate(render *rd)
@@ -302,14 +316,24 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 		if (rd->cur_page >= 0) {
 			/* the same indices as this page shows: nothing to write
 			 * (calm rows never change: no need to hash them) */
-			uint64_t h = idx != sc->idx ? 1 : row_hash(idx, refl, n);
 			uint64_t *slot = &rd->row_hash[rd->cur_page][r];
+			uint8_t *st = &rd->streak[r];
 
-			if (*slot == h) {
-				sc->rows_skipped++;
-				continue;
+			if (*st >= ROW_STREAK && rd->frame_no % ROW_RETRY) {
+				*slot = 0; /* written unhashed: unknown */
+			} else {
+				uint64_t h = idx != sc->idx ? 1
+							    : row_hash(idx, refl, n);
+
+				if (*slot == h) {
+					sc->rows_skipped++;
+					*st = 0;
+					continue;
+				}
+				*slot = h;
+				if (*st < ROW_STREAK)
+					(*st)++;
 			}
-			*slot = h;
 		}
 		if (rd->engine_flags & RFIXED_TIME_STAGES) {
 			uint64_t t0 = ns_now();

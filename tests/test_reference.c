@@ -239,11 +239,31 @@ static double height_at(const scene *sc, double x, double y, double t)
  * rays to the eye and to that sky point make equal angles with a normal
  * found by finite differences of the height, in one plane with it.
  */
-TEST(reference_waves_obey_the_law_of_reflection)
+/* A screen position's line of sight by the projection's definition
+ * (SCENE.md "Screen"), written here apart from the program. */
+static void screen_dir(int sphere, double F, const double f[3],
+		       const double up[3], double u, double w, double d[3])
+{
+	double a = F, b = u, c = w;
+
+	if (sphere) {
+		double rho = sqrt(u * u + w * w), th = rho / F;
+
+		a = cos(th);
+		b = rho > 0 ? sin(th) * u / rho : 0;
+		c = rho > 0 ? sin(th) * w / rho : 0;
+	}
+	for (int k = 0; k < 3; k++)
+		d[k] = a * f[k] + c * up[k];
+	d[0] += b;
+}
+
+static void law_of_reflection(int sphere)
 {
 	const char *kv[] = { "waves=none", "wave=0.03,2.0,80,0",
 			     "wave=0.01,0.7,130,50", "time=2.5", "height=2",
-			     "shore=250", NULL };
+			     "shore=250", sphere ? "projection=sphere" : NULL,
+			     NULL };
 	int W = 161, S = 480, checked = 0;
 	scene sc;
 	scene_geom g;
@@ -265,9 +285,7 @@ TEST(reference_waves_obey_the_law_of_reflection)
 			double a[3], toeye[3], tosky[3], c1, c2, trip, le, ls;
 			reference_sample s;
 
-			for (int c = 0; c < 3; c++)
-				d[c] = g.F * f[c] + w * up[c];
-			d[0] += u;
+			screen_dir(sphere, g.F, f, up, u, w, d);
 			if (reference_sample_at(ref, i, j, &s) != REF_WATER)
 				continue;
 			t = sc.V / -d[2];
@@ -280,9 +298,7 @@ TEST(reference_waves_obey_the_law_of_reflection)
 			len = sqrt(hx * hx + hy * hy + 1);
 			n[0] = -hx / len, n[1] = -hy / len, n[2] = 1 / len;
 			/* the sky point that the sample position shows */
-			for (int c = 0; c < 3; c++)
-				v[c] = g.F * f[c] + s.sw * up[c];
-			v[0] += s.su;
+			screen_dir(sphere, g.F, f, up, s.su, s.sw, v);
 			t = (g.Y + sc.H) / v[1];
 			for (int c = 0; c < 3; c++) {
 				a[c] = p[c] + t * v[c];
@@ -298,14 +314,21 @@ TEST(reference_waves_obey_the_law_of_reflection)
 			trip = (toeye[1] * tosky[2] - toeye[2] * tosky[1]) * n[0] +
 			       (toeye[2] * tosky[0] - toeye[0] * tosky[2]) * n[1] +
 			       (toeye[0] * tosky[1] - toeye[1] * tosky[0]) * n[2];
-			CHECKF(fabs(c1 - c2) < 1e-6, "(%d,%d): cos %.9f vs %.9f", i,
-			       j, c1, c2);
-			CHECKF(fabs(trip) / (le * ls) < 1e-6, "(%d,%d): not coplanar",
-			       i, j);
+			CHECKF(fabs(c1 - c2) < 1e-6, "%s (%d,%d): cos %.9f vs %.9f",
+			       sphere ? "sphere" : "rectilinear", i, j, c1, c2);
+			CHECKF(fabs(trip) / (le * ls) < 1e-6,
+			       "%s (%d,%d): not coplanar",
+			       sphere ? "sphere" : "rectilinear", i, j);
 			checked++;
 		}
 	CHECKF(checked > 100, "only %d pixels checked", checked);
 	reference_free(ref);
+}
+
+TEST(reference_waves_obey_the_law_of_reflection)
+{
+	law_of_reflection(0);
+	law_of_reflection(1);
 }
 
 /* The fallback: waves so steep that some reflected rays point away from

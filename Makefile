@@ -21,7 +21,8 @@ STD = -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -fno-math-errno
 OPT ?= -O2 -g
 CFLAGS_ALL = $(STD) $(WARN) $(OPT) $(CFLAGS) -Isrc -MMD -MP
 LIBS = -lpng -lz -lgpiod -lm -lpthread
-SAN = -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+SAN = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all \
+      -fno-omit-frame-pointer
 
 SRC  := $(sort $(wildcard src/*.c))
 LIBSRC := $(filter-out src/main.c,$(SRC))

@@ -968,6 +968,9 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 		  fb->pristine->cv.height);
 	fb->base.pristine = &fb->pristine->cv;
 	fb->base.refresh_hz = fbdev_refresh_hz(&fb->orig);
+	/* From here a crash or a second signal can put the screen back;
+	 * armed again below once the page setup is known. */
+	em_arm(fb);
 
 	fb->vsync_why[0] = '\0';
 	if (o && o->force_single) {

@@ -65,7 +65,7 @@ typedef struct window {
 	int64_t start_wall, start_cpu;
 	int64_t times[1024];
 	int n, rendered;
-	long dropped;
+	int64_t dropped;
 } window;
 
 typedef struct state {
@@ -110,11 +110,16 @@ static int rebuild(state *s)
 
 static void apply(state *s, enum action a, int64_t now)
 {
+	scene was = s->v->cur;
+	scene_geom was_g = s->v->g;
 	char msg[512];
 
 	switch (view_apply(s->v, a, msg, sizeof(msg))) {
 	case VIEW_CHANGED:
 		if (rebuild(s) < 0) {
+			/* the picture still shows the old view: keep it */
+			s->v->cur = was;
+			s->v->g = was_g;
 			log_line(s, s->err);
 			return;
 		}
@@ -166,7 +171,9 @@ static void wait_input(state *s, int64_t deadline, volatile sig_atomic_t *stop)
 				next = keys_evdev_next_deadline(in->evdev);
 		}
 		if (s->cfg->paced && next > now)
-			timeout = (int)((next - now) / 1000000);
+			/* rounded up: waking early would spin until the
+			 * deadline */
+			timeout = (int)((next - now + 999999) / 1000000);
 		if (n)
 			poll(fds, (nfds_t)n, timeout);
 		else if (s->cfg->paced && next > now) {
@@ -253,9 +260,9 @@ static void print_stats(state *s, window *w, int64_t now)
 	}
 	fprintf(s->cfg->log,
 		"stats: %.1f fps, %d frames (%d rendered), frame ms median %.2f "
-		"max %.2f, cpu %.0f%%, dropped %ld; %s, %s x%d; fallbacks %llu\n",
+		"max %.2f, cpu %.0f%%, dropped %lld; %s, %s x%d; fallbacks %llu\n",
 		wall > 0 ? (double)w->n / wall : 0, w->n, w->rendered, med, max,
-		wall > 0 ? 100 * cpu / wall : 0, w->dropped,
+		wall > 0 ? 100 * cpu / wall : 0, (long long)w->dropped,
 		display_describe(s->d), render_engine_name(s->cfg->engine),
 		pool_threads(s->pl), (unsigned long long)rs->fallback);
 	fflush(s->cfg->log);
@@ -273,7 +280,7 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 	window w;
 	int64_t start, period;
 	scene_time t0 = v->cur.time;
-	long k = 0;
+	int64_t k = 0;
 	int rc = -1;
 
 	memset(&s, 0, sizeof(s));
@@ -323,7 +330,8 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 		if (active) {
 			int64_t t1 = mono_ns();
 
-			if (animated || s.fresh < d->pages) {
+			/* an image run writes every frame, changed or not */
+			if (animated || s.fresh < d->pages || !cfg->paced) {
 				canvas *back = display_back(d);
 				int slot = page_slot(&s, back);
 
@@ -362,7 +370,7 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 		deadline = start + k * period;
 		now = mono_ns();
 		if (cfg->paced && now > deadline) {
-			long missed = (long)((now - deadline) / period);
+			int64_t missed = (now - deadline) / period;
 
 			/* late: skip the deadlines already past */
 			k += missed;

@@ -16,6 +16,7 @@
 
 #include <signal.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "display.h"
@@ -28,7 +29,7 @@ struct keys_evdev;
 
 typedef struct loop_config {
 	double fps;       /* frames per second (> 0) */
-	long frames;      /* stop after this many; 0: until stopped */
+	int64_t frames;   /* stop after this many; 0: until stopped */
 	int stats;        /* print a line per second to log */
 	int threads;      /* render threads, >= 1 */
 	int paced;        /* 1: real time; 0: as fast as possible, frame k at
@@ -45,11 +46,11 @@ typedef struct loop_inputs {
 
 /* Counters the loop keeps, for tests and the final --stats line. */
 typedef struct loop_result {
-	long frames;       /* frames presented */
-	long rendered;     /* frames whose water was computed */
-	long dropped;      /* deadlines skipped */
-	long rebuilds;     /* table rebuilds (viewpoint changes) */
-	unsigned long normals; /* pixels whose normal was computed, in all */
+	int64_t frames;    /* frames presented */
+	int64_t rendered;    /* frames whose water was computed */
+	int64_t dropped;    /* deadlines skipped */
+	int64_t rebuilds;    /* table rebuilds (viewpoint changes) */
+	uint64_t normals; /* pixels whose normal was computed, in all */
 } loop_result;
 
 /*

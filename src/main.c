@@ -29,15 +29,14 @@
 #define REFLECT_VERSION "0.2"
 
 static volatile sig_atomic_t stop_requested;
-static volatile sig_atomic_t device_open;
 
 static void on_stop(int sig)
 {
 	if (stop_requested) {
 		/* a second signal while cleaning up: put the console back
-		 * now, the first cleanup may be stuck */
-		if (device_open)
-			fbdev_emergency_restore();
+		 * now, the first cleanup may be stuck (a no-op when no
+		 * device was opened) */
+		fbdev_emergency_restore();
 		keys_tty_restore_signal_safe();
 		signal(sig, SIG_DFL);
 		raise(sig);
@@ -47,9 +46,9 @@ static void on_stop(int sig)
 
 static void on_crash(int sig)
 {
-	/* only async-signal-safe work: ioctl and memcpy into the mapping */
-	if (device_open)
-		fbdev_emergency_restore();
+	/* only async-signal-safe work: ioctl and memcpy into the mapping;
+	 * also while the device is still being opened */
+	fbdev_emergency_restore();
 	keys_tty_restore_signal_safe();
 	signal(sig, SIG_DFL);
 	raise(sig);
@@ -67,10 +66,16 @@ static void install_signals(void)
 	sigaction(SIGHUP, &sa, NULL);
 	sa.sa_handler = on_crash;
 	sa.sa_flags = SA_RESETHAND;
-	sigaction(SIGSEGV, &sa, NULL);
-	sigaction(SIGBUS, &sa, NULL);
-	sigaction(SIGABRT, &sa, NULL);
-	sigaction(SIGFPE, &sa, NULL);
+	/* Ctrl-\ on the console (the keys keep ISIG), a wrong SIMD choice
+	 * (SIGILL) and every other default-core signal restore too */
+	{
+		static const int crash[] = { SIGSEGV, SIGBUS, SIGABRT, SIGFPE,
+					     SIGQUIT, SIGILL, SIGTRAP, SIGSYS,
+					     SIGXCPU, SIGXFSZ };
+
+		for (size_t k = 0; k < sizeof(crash) / sizeof(crash[0]); k++)
+			sigaction(crash[k], &sa, NULL);
+	}
 	signal(SIGPIPE, SIG_IGN);
 }
 
@@ -97,10 +102,9 @@ static int open_inputs(const options *o, loop_inputs *in, int paced)
 						 (size_t)o->nbuttons, &o->timing,
 						 now, err, sizeof(err));
 		if (!in->buttons) {
-			int soft = errno == ENOENT || errno == ENOTTY ||
-				   errno == EACCES || errno == EBUSY;
-
-			if (!soft || !o->buttons_optional) {
+			/* with --buttons-optional any chip or line that cannot
+			 * be had leaves the lake running without buttons */
+			if (!o->buttons_optional) {
 				fprintf(stderr, "reflect: buttons: %s\n", err);
 				return 1;
 			}
@@ -172,7 +176,6 @@ static display *open_display(const options *o, int *rc)
 			fprintf(stderr, "reflect: %s\n", err);
 			return NULL;
 		}
-		device_open = 1;
 		if (o->paint) {
 			memfb *img = NULL;
 
@@ -181,7 +184,6 @@ static display *open_display(const options *o, int *rc)
 			    fbdev_paint(d, &img->cv, err, sizeof(err)) < 0) {
 				fprintf(stderr, "reflect: --paint: %s\n", err);
 				memfb_free(img);
-				device_open = 0;
 				display_close(d, 0);
 				return NULL;
 			}
@@ -215,6 +217,11 @@ int main(int argc, char **argv)
 		printf("reflect %s\n", REFLECT_VERSION);
 		return 0;
 	}
+	if (o.image && o.frames == 0) {
+		fprintf(stderr, "reflect: --frames 0 (until stopped) needs a "
+				"display; with --image give N >= 1\n");
+		return 2;
+	}
 	install_signals();
 	d = open_display(&o, &rc);
 	if (!d)
@@ -228,7 +235,10 @@ int main(int argc, char **argv)
 	}
 	memset(&cfg, 0, sizeof(cfg));
 	cfg.paced = !o.image;
-	cfg.fps = o.fps > 0 ? o.fps : d->refresh_hz > 0 ? d->refresh_hz : 30;
+	/* a bogus pixclock can claim any rate: trust 1 .. 240 Hz only */
+	cfg.fps = o.fps > 0 ? o.fps
+			    : d->refresh_hz >= 1 && d->refresh_hz <= 240 ? d->refresh_hz
+									 : 30;
 	cfg.frames = o.frames >= 0 ? o.frames : o.image ? 1 : 0;
 	cfg.stats = o.stats;
 	cfg.threads = o.threads ? o.threads : online_cpus();
@@ -253,6 +263,5 @@ close_inputs:
 	close_inputs(&in);
 close_display:
 	display_close(d, o.keep);
-	device_open = 0;
 	return rc;
 }

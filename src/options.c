@@ -8,6 +8,7 @@
 #include "options.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -234,10 +235,10 @@ static int set_prog(options *o, const char *key, const char *value, char *err,
 			return bad(err, errlen, key, value, "0.1 .. 1000");
 		o->fps = v;
 	} else if (!strcmp(key, "frames")) {
-		if (parse_num(value, 0, 1e12, &v) < 0 || v != (long)v)
+		if (parse_num(value, 0, 1e12, &v) < 0 || v != floor(v))
 			return bad(err, errlen, key, value,
 				   "a whole number >= 0");
-		o->frames = (long)v;
+		o->frames = (int64_t)v;
 	} else if (!strcmp(key, "threads")) {
 		if (parse_num(value, 1, 256, &v) < 0 || v != (int)v)
 			return bad(err, errlen, key, value, "1 .. 256");

@@ -34,7 +34,7 @@ typedef struct options {
 	int no_vt, keep, single_buffer;
 	/* the frame loop */
 	double fps;         /* --fps; 0: the display's rate, else 30 */
-	long frames;        /* --frames; 0 = until stopped (-1: not given) */
+	int64_t frames;     /* --frames; 0 = until stopped (-1: not given) */
 	int stats;
 	int threads;        /* --threads; 0: online CPUs */
 	/* input */

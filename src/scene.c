@@ -185,6 +185,12 @@ static int parse_wave(const char *value, scene_wave *w, char *err,
 			    "bad wave '%s': wavelength must be > 0 and at most "
 			    "1e6 m",
 			    value);
+	if (v[1] < 1e-5)
+		return fail(err, errlen,
+			    "bad wave '%s': wavelength must be > 0 and at least "
+			    "1e-5 m (ripples shorter than that are not water "
+			    "waves)",
+			    value);
 	w->amplitude = v[0];
 	w->length = v[1];
 	w->direction = v[2];
@@ -652,7 +658,7 @@ void scene_wave_derive(const scene_wave *w, scene_wave_k *k)
 	freq = k->omega / (2 * PI);
 	whole = floor(freq);
 	frac = ldexp(freq - whole, 64);
-	k->freq_int = (uint64_t)whole;
+	k->freq_int = whole < 1e18 ? (uint64_t)whole : (uint64_t)1e18;
 	k->freq_frac = frac >= 18446744073709551615.0 ? UINT64_MAX
 						       : (uint64_t)frac;
 }

@@ -70,5 +70,7 @@ uint64_t sdnotify_watchdog_usec(void)
 	v = strtoull(us, &end, 10);
 	if (errno || *end || end == us)
 		return 0;
-	return (uint64_t)v;
+	/* more than a day is no watchdog worth pinging (and keeps callers'
+	 * nanosecond arithmetic far from overflow) */
+	return v > 86400000000ull ? 86400000000ull : (uint64_t)v;
 }

@@ -95,6 +95,9 @@ static uint64_t turns_mod64(double x)
 
 	if (v < 0)
 		v += 4294967296.0;
+	/* -1e-16 + 2^32 rounds to 2^32: its product would not fit */
+	if (v >= 4294967296.0)
+		v -= 4294967296.0;
 	return (uint64_t)ldexp(v, 32);
 }
 

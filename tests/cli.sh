@@ -219,6 +219,7 @@ rejects "--wave 0.1,0,90"         2 "--wave&'0.1,0,90'"       +sky --wave 0.1,0,
 rejects "--wave 0.1"              2 "--wave&'0.1'"            +sky --wave 0.1
 rejects "--waves some"            2 "--waves&'some'"          +sky --waves some
 rejects "--preset stormy"        2 "--preset&'stormy'"      +sky --preset stormy
+rejects "--image --frames 0"      2 "--frames 0&--image"     +sky --frames 0
 rejects "--time soon"             2 "--time&'soon'"           +sky --time soon
 rejects "--reflectance 2"         2 "--reflectance&'2'"       +sky --reflectance 2
 rejects "--water-colour blue"     2 "--water-colour&'blue'"   +sky --water-colour blue
@@ -296,6 +297,15 @@ else
 	because "README.md or data/example.scene is missing"
 fi
 verdict "README shows data/example.scene verbatim"
+
+# --frames N --out DIR/ writes N numbered PNGs, calm water too
+mkdir "$box/frames"
+run --image "$sky" --out "$box/frames/" --frames 3 --waves none
+n=$(find "$box/frames" -name 'frame-*.png' | wc -l)
+[ "$rc" -eq 0 ] || because "exit $rc"
+[ "$n" -eq 3 ] || because "$n frames written, want 3"
+verdict "--frames 3 --out DIR/ writes 3 PNGs (calm water)"
+rm -rf "$box/frames"
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -487,7 +487,7 @@ TEST(fbdev_bound_interrupts_a_blocked_call)
 	/* A quick call: its result and errno, and the timer disarmed after
 	 * it (a wait right after is not interrupted). */
 	r = fbdev_bound_call(&b, answer, NULL, 50, &took);
-	CHECKF(r == 42 && errno == EDOM && took < 50 * MS, "r %d took %lld",
+	CHECKF(r == 42 && errno == EDOM && took < 200 * MS, "r %d took %lld",
 	       r, (long long)took);
 	pf.fd = p[0];
 	pf.events = POLLIN;

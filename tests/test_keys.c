@@ -160,8 +160,12 @@ TEST(keys_tty_raw_mode_on_a_pty)
 	CHECK(write(master, "\x1b[Aj ", 5) == 5);
 	struct pollfd pf = { .fd = keys_tty_fd(kt), .events = POLLIN };
 	CHECK(poll(&pf, 1, 1000) == 1);
-	usleep(20000);	/* let the whole write through the line discipline */
-	CHECK(keys_tty_handle(kt, pf.revents, &q) == 0);
+	/* the line discipline may pass the bytes on in pieces: read until
+	 * the three actions are in, for a second at most */
+	for (int tries = 0; tries < 100 && q.count < 3; tries++) {
+		if (poll(&pf, 1, 10) == 1)
+			CHECK(keys_tty_handle(kt, pf.revents, &q) == 0);
+	}
 	drain(&q, got, sizeof(got));
 	CHECKF(!strcmp(got, "height-up height-down pause"), "got '%s'", got);
 	char echo[16];

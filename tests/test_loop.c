@@ -174,7 +174,8 @@ TEST(loop_plan_leaves_out_unused_stages)
 	}
 }
 
-static int run_loop(const char *const *kv, long frames, loop_result *res)
+static int run_loop(const char *const *kv, int64_t frames, int paced,
+		    loop_result *res)
 {
 	canvas_format f;
 	memfb *screen;
@@ -198,29 +199,35 @@ static int run_loop(const char *const *kv, long frames, loop_result *res)
 	view_steps_default(&steps);
 	if (!d || view_init(&v, &sc, &steps, 40, 30, -1, err, sizeof(err)) < 0)
 		return -1;
-	cfg.fps = 50;
+	cfg.fps = 200;
 	cfg.frames = frames;
 	cfg.threads = 2;
-	cfg.paced = 0;
+	cfg.paced = paced;
 	cfg.engine = OPT_RENDER_FIXED;
 	rc = loop_run(d, &v, &cfg, &in, &stop, res, err, sizeof(err));
 	display_close(d, 0);
 	return rc;
 }
 
-/* Waves render every frame; calm water is rendered once, then only
- * counted. */
+/* Waves render every frame; on a display calm water is rendered once,
+ * then only counted; an image run writes every frame. */
 TEST(loop_counts_and_skips_unchanged_frames)
 {
 	static const char *const waves[] = { "preset=breeze", NULL };
 	static const char *const calm[] = { "waves=none", NULL };
 	loop_result r;
 
-	REQUIRE(run_loop(waves, 12, &r) == 0);
+	REQUIRE(run_loop(waves, 12, 0, &r) == 0);
 	CHECK(r.frames == 12 && r.rendered == 12 && r.normals > 0);
-	REQUIRE(run_loop(calm, 12, &r) == 0);
+	REQUIRE(run_loop(calm, 12, 0, &r) == 0);
+	CHECKF(r.frames == 12 && r.rendered == 12 && r.normals == 0,
+	       "calm image run: %lld frames, %lld rendered", (long long)r.frames,
+	       (long long)r.rendered);
+	/* paced at 200 fps: 60 ms */
+	REQUIRE(run_loop(calm, 12, 1, &r) == 0);
 	CHECKF(r.frames == 12 && r.rendered == 1 && r.normals == 0,
-	       "calm: %ld frames, %ld rendered", r.frames, r.rendered);
+	       "calm: %lld frames, %lld rendered", (long long)r.frames,
+	       (long long)r.rendered);
 }
 
 TEST(loop_view_actions_stay_valid)

@@ -124,3 +124,9 @@ sky:
 	python3 tools/mksky.py data/sky.png
 
 -include $(wildcard $(B)/*/*.d)
+
+# Regenerates the constant tables of src/fixed.h (the output is committed).
+.PHONY: tables
+tables: | $(B)/obj
+	$(CC) $(STD) -O2 tools/gen_tables.c -o $(B)/gen_tables -lm
+	$(B)/gen_tables > src/fxtables.c

@@ -533,31 +533,341 @@ static inline int64_t raw_to_q24(int32_t raw, int slope_q)
 	return sat_slope((int64_t)raw) * ((int64_t)1 << (24 - slope_q));
 }
 
-/* Schlick's reflectance in Q8 for the angle between -q and n. */
-static uint16_t fresnel(q30_t tx, q30_t ty, q30_t inv_sigma, int64_t hx,
-			int64_t hy)
-{
-	int64_t is24 = inv_sigma >> 6;
-	int64_t B = (((int64_t)tx * hx + (int64_t)ty * hy) >> 30) + is24;
-	int64_t M2 = FX_ONE24 + ((hx * hx + hy * hy) >> 24);
-	int64_t tt = (((int64_t)tx * tx) >> 30) + (((int64_t)ty * ty) >> 30) +
-		     (((int64_t)inv_sigma * inv_sigma) >> 30); /* Q30 */
-	int64_t den = (tt * M2) >> 30, c2, x, x2, r;
-	uint64_t b2;
+/* ------------------------------------------------------------------ */
+/* Fresnel reflectance.                                                */
 
-	if (B <= 0 || den <= 0)
-		return 256;
-	/* cos^2 = B^2 / den (Q24 / Q24, at most 1 up to rounding): with
-	 * b2 = B^2 >> 24 (Q24, b2 <= den), c2 = b2 / den in Q16 */
-	b2 = (uint64_t)((B * B) >> 24);
-	c2 = b2 >= (uint64_t)den ? 65536 : ratio_q24(b2, (uint64_t)den) >> 8;
-	/* cos = sqrt(c2): isqrt of a Q32 value gives Q16 */
-	x = 65536 - (int64_t)fx_isqrt64((uint64_t)c2 << 16); /* 1 - cos, Q16 */
-	x2 = (x * x) >> 16;
-	r = (((x2 * x2) >> 16) * x) >> 16; /* (1 - cos)^5, Q16 */
-	/* R0 = 0.02 = 1311 / 65536 */
-	r = 1311 + ((r * (65536 - 1311)) >> 16);
-	return (uint16_t)((r + 128) >> 8);
+/*
+ * Schlick's reflectance in Q8 for the angle between -q and n, from the
+ * line of sight a = (t'_x, t'_y, 1/sigma) (-q up to the sign of z and a
+ * positive factor, Q30, |a| components <= 1) and the slopes h (Q24,
+ * saturated to +-FX_SLOPE_MAX): with m = (h_x, h_y, 1) (n up to the sign
+ * of x, y and a factor), cos = B / (|a| |m|), B = t'_x h_x + t'_y h_y +
+ * 1/sigma.
+ *
+ * No division, no square root, no libm:
+ *   B   exact, Q54, |B| < 2^58
+ *   aa  |a|^2, Q30 (floor, then | 1 so that den >= 2^24), < 3 2^30
+ *   mm  |m|^2, Q24 (floor), < 33 2^24
+ *   den aa mm, Q54, in [2^24, 2^62)
+ *   den is brought to [2^60, 2^62) by an even left shift 2k (k = z / 2);
+ *   its top bits index fx_rsqrt_table, y = 2^16 / sqrt(den 2^(2k) / 2^60)
+ *   (fixed.h: relative error 2^-10, so 0.1/256 of R), and
+ *   cos = B 2^k y 2^-60 in Q30 = ((8 B) >> (30 - k)) y >> 16,
+ *   clamped to 1; its top 12 bits index fx_schlick_table (0.65/256).
+ * The floors lose under 2^-24 of den; since B^2 <= |a|^2 |m|^2 and aa >= 1
+ * the shifted B is below 2^31.5 (so 32-bit lanes can multiply it) and the
+ * cosine below 1.42.  A normal facing away from the eye (B <= 0) has cos
+ * 0, R = 1, as in the reference: B is clamped at 0 and the table's entry 0
+ * is 256.  Within 0.75/256 of Schlick's R for these inputs; the SIMD
+ * kernels below compute exactly this.
+ */
+static inline __attribute__((always_inline)) uint16_t
+fresnel(q30_t tx, q30_t ty, q30_t inv_sigma, int64_t hx, int64_t hy)
+{
+	int64_t B = (int64_t)tx * hx + (int64_t)ty * hy +
+		    (int64_t)inv_sigma * FX_ONE24;
+	uint64_t aa = (((uint64_t)((int64_t)tx * tx) +
+			(uint64_t)((int64_t)ty * ty +
+				   (int64_t)inv_sigma * inv_sigma)) >> 30) | 1;
+	uint64_t mm = ((uint64_t)(hx * hx + hy * hy) >> 24) + FX_ONE24;
+	uint64_t den = aa * mm;
+	int z = (__builtin_clzll(den) & ~1) - 2;
+	uint64_t y = fx_rsqrt_table[((den << z) >> (60 - FX_RSQRT_BITS)) -
+				    (1u << FX_RSQRT_BITS)]; /* Q16 */
+	uint64_t c = ((((uint64_t)(B > 0 ? B : 0) * 8) >> (30 - z / 2)) * y) >> 16;
+
+	return fx_schlick_table[(c < FX_ONE30 ? c : FX_ONE30) >>
+				(30 - FX_SCHLICK_BITS)];
+}
+
+/*
+ * A rectilinear chunk for the Fresnel kernels: t'_x of pixel x is
+ * (tx46 + x dtx) >> 16, the geometry's ramp; the slopes come raw from the
+ * slope stage, Q(q), and are taken to Q24 saturated at +-FX_SLOPE_MAX as
+ * h = clamp(clamp(raw, +-pre) >> rs << ls, +-FX_SLOPE_MAX), which is exact
+ * for q >= 24 (rs = q - 24) and for q < 24 (pre = FX_SLOPE_MAX 2^q,
+ * ls = 24 - q).
+ */
+typedef struct fzrow {
+	int64_t tx46, dtx;
+	q30_t ty, is;
+	int64_t kk; /* t'_y^2 + (1/sigma)^2, Q60 */
+	int32_t pre;
+	int rs, ls;
+} fzrow;
+
+#define FZ_LIM (FX_SLOPE_MAX * (1 << 24))
+
+static void fz_setup(const tables_row *row, int x0, int q, fzrow *f)
+{
+	f->tx46 = row->tx0 + (int64_t)(row->first + x0) * row->dtx;
+	f->dtx = row->dtx;
+	f->ty = row->ty;
+	f->is = row->inv_sigma;
+	f->kk = (int64_t)row->ty * row->ty +
+		(int64_t)row->inv_sigma * row->inv_sigma;
+	f->rs = q >= 24 ? q - 24 : 0;
+	f->ls = q < 24 ? 24 - q : 0;
+	f->pre = q < 24 ? FX_SLOPE_MAX * (1 << q) : INT32_MAX;
+}
+
+/* The conversion in two cases, each equal to the formula above: for
+ * q >= 24 the first clamp changes at most INT32_MIN, which the second
+ * clamp maps to -FZ_LIM either way; for q < 24 the second is a no-op. */
+static inline int32_t fz_slope(const fzrow *f, int32_t raw, const int low_q)
+{
+	int32_t v;
+
+	if (low_q) {
+		v = raw < -f->pre ? -f->pre : raw > f->pre ? f->pre : raw;
+		return v * (1 << f->ls);
+	}
+	v = raw >> f->rs;
+	return v < -FZ_LIM ? -FZ_LIM : v > FZ_LIM ? FZ_LIM : v;
+}
+
+static inline __attribute__((always_inline)) void
+fresnel_c_n(const fzrow *f, int x, int n, const int32_t *hx, const int32_t *hy,
+	    uint16_t *refl, const int low_q)
+{
+	int64_t tx = f->tx46 + (int64_t)x * f->dtx;
+
+	for (; x < n; x++, tx += f->dtx)
+		refl[x] = fresnel((q30_t)(tx >> 16), f->ty, f->is,
+				  fz_slope(f, hx[x], low_q),
+				  fz_slope(f, hy[x], low_q));
+}
+
+/* Pixels [x, n) of the chunk, the plain C definition (not inlined into
+ * rect_row, whose registers would spill in this loop). */
+__attribute__((noinline)) static void
+fresnel_c(const fzrow *f, int x, int n, const int32_t *hx, const int32_t *hy,
+	  uint16_t *refl)
+{
+	if (f->ls)
+		fresnel_c_n(f, x, n, hx, hy, refl, 1);
+	else
+		fresnel_c_n(f, x, n, hx, hy, refl, 0);
+}
+
+#if RF_X86
+/*
+ * AVX2: four pixels in 64-bit lanes, two groups a step (one 16-byte
+ * store).  Every product is a 32 x 32 -> 64-bit one (vpmuldq, vpmuludq:
+ * the bounds above keep the operands within 32 bits: |t'|, |h| in Q30 and
+ * Q24, aa < 2^32, mm < 2^30, the shifted B < 2^32); the even shift that
+ * normalises den is found by five conditional shifts (AVX2 has no 64-bit
+ * lzcnt), which give den << z exactly; both tables are gathered as 32-bit
+ * words (their padding entries keep the last word inside).
+ *
+ * Measured on the development machine (800x480 breeze, 192000 water
+ * pixels a frame): 0.29 ms with AVX-512, 0.60 ms with AVX2, 1.2 ms in C,
+ * against 10.1 ms when each pixel took a 64-bit division and a 32-step
+ * square root.
+ */
+#define FZ_TARGET_AVX2 __attribute__((target("avx2")))
+
+FZ_TARGET_AVX2 static inline __attribute__((always_inline)) __m256i
+fz_slopes4_avx2(const int32_t *raw, __m128i pre, __m128i npre, __m128i rs,
+		__m128i ls)
+{
+	const __m128i lim = _mm_set1_epi32(FZ_LIM), nlim = _mm_set1_epi32(-FZ_LIM);
+	__m128i v = _mm_loadu_si128((const __m128i *)(const void *)raw);
+
+	v = _mm_sll_epi32(_mm_sra_epi32(_mm_max_epi32(_mm_min_epi32(v, pre), npre),
+					rs),
+			  ls);
+	return _mm256_cvtepi32_epi64(_mm_max_epi32(_mm_min_epi32(v, lim), nlim));
+}
+
+/* Four reflectances as 32-bit lanes. */
+FZ_TARGET_AVX2 static inline __attribute__((always_inline)) __m128i
+fz_quad_avx2(__m256i t46, __m256i hx, __m256i hy, __m256i ty, __m256i isb,
+	     __m256i kk)
+{
+	const __m256i one24 = _mm256_set1_epi64x(FX_ONE24),
+		      one30 = _mm256_set1_epi64x(FX_ONE30),
+		      one = _mm256_set1_epi64x(1), zero = _mm256_setzero_si256();
+	__m256i tx = _mm256_srli_epi64(t46, 16); /* low 32 bits: t'_x */
+	__m256i B = _mm256_add_epi64(_mm256_add_epi64(_mm256_mul_epi32(tx, hx),
+						      _mm256_mul_epi32(ty, hy)),
+				     isb);
+	__m256i aa = _mm256_or_si256(
+		_mm256_srli_epi64(_mm256_add_epi64(_mm256_mul_epi32(tx, tx), kk), 30),
+		one);
+	__m256i mm = _mm256_add_epi64(
+		_mm256_srli_epi64(_mm256_add_epi64(_mm256_mul_epi32(hx, hx),
+						   _mm256_mul_epi32(hy, hy)),
+				  24),
+		one24);
+	__m256i den = _mm256_mul_epu32(aa, mm), e = _mm256_set1_epi64x(30);
+	__m256i lt, pos, y, c;
+
+	/* den in [2^24, 2^62): shift toward [2^60, 2^62), signed compares
+	 * stay valid below 2^63; e = 30 - z / 2 */
+#define FZ_STEP(bits, k)                                                      \
+	lt = _mm256_cmpgt_epi64(_mm256_set1_epi64x((int64_t)1 << (bits)), den);  \
+	den = _mm256_blendv_epi8(den, _mm256_slli_epi64(den, 2 * (k)), lt);     \
+	e = _mm256_sub_epi64(e, _mm256_and_si256(lt, _mm256_set1_epi64x(k)));
+	FZ_STEP(30, 16)
+	FZ_STEP(46, 8)
+	FZ_STEP(54, 4)
+	FZ_STEP(58, 2)
+	FZ_STEP(60, 1)
+#undef FZ_STEP
+	y = _mm256_and_si256(
+		_mm256_cvtepu32_epi64(_mm256_i64gather_epi32(
+			(const int *)(const void *)fx_rsqrt_table,
+			_mm256_sub_epi64(_mm256_srli_epi64(den, 60 - FX_RSQRT_BITS),
+					 _mm256_set1_epi64x(1 << FX_RSQRT_BITS)),
+			2)),
+		_mm256_set1_epi64x(0xffff));
+	pos = _mm256_cmpgt_epi64(B, zero);
+	c = _mm256_srlv_epi64(_mm256_slli_epi64(_mm256_and_si256(B, pos), 3), e);
+	c = _mm256_srli_epi64(_mm256_mul_epu32(c, y), 16);
+	c = _mm256_blendv_epi8(c, one30, _mm256_cmpgt_epi64(c, one30));
+	return _mm_and_si128(
+		_mm256_i64gather_epi32((const int *)(const void *)fx_schlick_table,
+				       _mm256_srli_epi64(c, 30 - FX_SCHLICK_BITS), 2),
+		_mm_set1_epi32(0xffff));
+}
+
+FZ_TARGET_AVX2 static int fresnel_avx2(const fzrow *f, int n, const int32_t *hx,
+				       const int32_t *hy, uint16_t *refl)
+{
+	const __m256i ty = _mm256_set1_epi64x(f->ty),
+		      isb = _mm256_set1_epi64x((int64_t)f->is * FX_ONE24),
+		      kk = _mm256_set1_epi64x(f->kk),
+		      d4 = _mm256_set1_epi64x(4 * f->dtx);
+	const __m128i pre = _mm_set1_epi32(f->pre), npre = _mm_set1_epi32(-f->pre),
+		      rs = _mm_cvtsi32_si128(f->rs), ls = _mm_cvtsi32_si128(f->ls);
+	__m256i t46 = _mm256_setr_epi64x(f->tx46, f->tx46 + f->dtx,
+					 f->tx46 + 2 * f->dtx, f->tx46 + 3 * f->dtx);
+	int x;
+
+	for (x = 0; x + 8 <= n; x += 8) {
+		__m128i a = fz_quad_avx2(t46, fz_slopes4_avx2(hx + x, pre, npre, rs, ls),
+					 fz_slopes4_avx2(hy + x, pre, npre, rs, ls), ty,
+					 isb, kk);
+		__m128i b;
+
+		t46 = _mm256_add_epi64(t46, d4);
+		b = fz_quad_avx2(t46, fz_slopes4_avx2(hx + x + 4, pre, npre, rs, ls),
+				 fz_slopes4_avx2(hy + x + 4, pre, npre, rs, ls), ty, isb,
+				 kk);
+		t46 = _mm256_add_epi64(t46, d4);
+		_mm_storeu_si128((__m128i *)(void *)(refl + x), _mm_packus_epi32(a, b));
+	}
+	return x;
+}
+
+/*
+ * AVX-512F with CD: the same in eight lanes, den's shift by vplzcntq.
+ */
+#define FZ_TARGET_AVX512 __attribute__((target("avx512f,avx512cd")))
+
+FZ_TARGET_AVX512 static inline __attribute__((always_inline)) __m512i
+fz_slopes8_avx512(const int32_t *raw, __m256i pre, __m256i npre, __m128i rs,
+		  __m128i ls)
+{
+	const __m256i lim = _mm256_set1_epi32(FZ_LIM),
+		      nlim = _mm256_set1_epi32(-FZ_LIM);
+	__m256i v = _mm256_loadu_si256((const __m256i *)(const void *)raw);
+
+	v = _mm256_sll_epi32(
+		_mm256_sra_epi32(_mm256_max_epi32(_mm256_min_epi32(v, pre), npre), rs),
+		ls);
+	return _mm512_cvtepi32_epi64(
+		_mm256_max_epi32(_mm256_min_epi32(v, lim), nlim));
+}
+
+FZ_TARGET_AVX512 static int fresnel_avx512(const fzrow *f, int n,
+					   const int32_t *hx, const int32_t *hy,
+					   uint16_t *refl)
+{
+	const __m512i ty = _mm512_set1_epi64(f->ty),
+		      isb = _mm512_set1_epi64((int64_t)f->is * FX_ONE24),
+		      kk = _mm512_set1_epi64(f->kk), d8 = _mm512_set1_epi64(8 * f->dtx);
+	const __m512i one24 = _mm512_set1_epi64(FX_ONE24),
+		      one30 = _mm512_set1_epi64(FX_ONE30),
+		      one = _mm512_set1_epi64(1), two = _mm512_set1_epi64(2),
+		      zero = _mm512_setzero_si512(), thirty = _mm512_set1_epi64(30),
+		      mask16 = _mm512_set1_epi64(0xffff),
+		      base = _mm512_set1_epi64(1 << FX_RSQRT_BITS);
+	const __m256i pre = _mm256_set1_epi32(f->pre),
+		      npre = _mm256_set1_epi32(-f->pre);
+	const __m128i rs = _mm_cvtsi32_si128(f->rs), ls = _mm_cvtsi32_si128(f->ls);
+	__m512i t46 = _mm512_add_epi64(
+		_mm512_set1_epi64(f->tx46),
+		_mm512_setr_epi64(0, f->dtx, 2 * f->dtx, 3 * f->dtx, 4 * f->dtx,
+				  5 * f->dtx, 6 * f->dtx, 7 * f->dtx));
+	int x;
+
+	for (x = 0; x + 8 <= n; x += 8) {
+		__m512i hxv = fz_slopes8_avx512(hx + x, pre, npre, rs, ls);
+		__m512i hyv = fz_slopes8_avx512(hy + x, pre, npre, rs, ls);
+		__m512i tx = _mm512_srli_epi64(t46, 16);
+		__m512i B = _mm512_add_epi64(
+			_mm512_add_epi64(_mm512_mul_epi32(tx, hxv),
+					 _mm512_mul_epi32(ty, hyv)),
+			isb);
+		__m512i aa = _mm512_or_si512(
+			_mm512_srli_epi64(_mm512_add_epi64(_mm512_mul_epi32(tx, tx), kk),
+					  30),
+			one);
+		__m512i mm = _mm512_add_epi64(
+			_mm512_srli_epi64(_mm512_add_epi64(_mm512_mul_epi32(hxv, hxv),
+							   _mm512_mul_epi32(hyv, hyv)),
+					  24),
+			one24);
+		__m512i den = _mm512_mul_epu32(aa, mm);
+		__m512i z = _mm512_sub_epi64(
+			_mm512_andnot_si512(one, _mm512_lzcnt_epi64(den)), two);
+		__m512i y, c;
+		__m256i r;
+
+		den = _mm512_sllv_epi64(den, z);
+		y = _mm512_cvtepu32_epi64(_mm512_i64gather_epi32(
+			_mm512_sub_epi64(_mm512_srli_epi64(den, 60 - FX_RSQRT_BITS),
+					 base),
+			(const int *)(const void *)fx_rsqrt_table, 2));
+		y = _mm512_and_si512(y, mask16);
+		c = _mm512_srlv_epi64(_mm512_slli_epi64(_mm512_max_epi64(B, zero), 3),
+				      _mm512_sub_epi64(thirty, _mm512_srli_epi64(z, 1)));
+		c = _mm512_min_epu64(_mm512_srli_epi64(_mm512_mul_epu32(c, y), 16),
+				     one30);
+		r = _mm512_i64gather_epi32(_mm512_srli_epi64(c, 30 - FX_SCHLICK_BITS),
+					   (const int *)(const void *)fx_schlick_table,
+					   2);
+		r = _mm256_and_si256(r, _mm256_set1_epi32(0xffff));
+		_mm_storeu_si128((__m128i *)(void *)(refl + x),
+				 _mm_packus_epi32(_mm256_castsi256_si128(r),
+						  _mm256_extracti128_si256(r, 1)));
+		t46 = _mm512_add_epi64(t46, d8);
+	}
+	return x;
+}
+#endif
+
+/* Reflectances of pixels [0, n) of a rectilinear chunk from x0, from the
+ * raw slopes of the slope stage (Q(q); zeros for calm rows). */
+static void fresnel_chunk(int kern, const tables_row *row, int x0, int n,
+			  int q, const int32_t *hx, const int32_t *hy,
+			  uint16_t *refl)
+{
+	fzrow f;
+	int done = 0;
+
+	fz_setup(row, x0, q, &f);
+#if RF_X86
+	if (kern == KERN_AVX512 && __builtin_cpu_supports("avx512cd"))
+		done = fresnel_avx512(&f, n, hx, hy, refl);
+	else if (kern == KERN_AVX512 || kern == KERN_AVX2)
+		done = fresnel_avx2(&f, n, hx, hy, refl);
+#else
+	(void)kern;
+#endif
+	fresnel_c(&f, done, n, hx, hy, refl);
 }
 
 /* ------------------------------------------------------------------ */
@@ -1342,14 +1652,17 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 			geometry_exact(t, row, x0, cn, hx, hy, waves, idx + x0, st);
 		t2 = timing ? now_ns() : 0;
 		if (refl) {
-			int64_t tx = row->tx0 + (int64_t)(row->first + x0) * row->dtx;
-			int q = fast ? 30 : t->slope_q; /* the slope stage's format */
-
-			for (int x = 0; x < cn; x++, tx += row->dtx)
-				refl[x0 + x] = fresnel((q30_t)(tx >> 16), row->ty,
-						       row->inv_sigma,
-						       waves ? raw_to_q24(hx[x], q) : 0,
-						       waves ? raw_to_q24(hy[x], q) : 0);
+			/* The reflectance needs the normals even where the
+			 * waves cannot move a sample by half a pixel (a Q8
+			 * step of R is a slope of ~1e-3): the slope stage
+			 * for it alone, after the flat geometry. */
+			if (t->nwaves > 0 && !waves)
+				slopes_stage(kern, t, row, ph, fr->cos_bits,
+					     (cn + TABLES_BLOCK - 1) / TABLES_BLOCK,
+					     fast ? t->slope_q - 30 : 0, hx, hy);
+			/* the slope stage's format: Q30 on fast rows */
+			fresnel_chunk(kern, row, x0, cn, fast ? 30 : t->slope_q,
+				      hx, hy, refl + x0);
 		}
 		if (timing) {
 			uint64_t t3 = now_ns();

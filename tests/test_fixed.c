@@ -127,6 +127,49 @@ TEST(fixed_recip_table_matches_libm)
 	}
 }
 
+/* The Fresnel reciprocal square roots: every entry (and the padding copy)
+ * against libm, and the worst relative error over each entry's interval
+ * of [1, 4), endpoints included, within the 2^-10 that fixed.h states. */
+TEST(fixed_rsqrt_table_matches_libm)
+{
+	double worst = 0;
+
+	for (int k = 0; k < FX_RSQRT_SIZE; k++) {
+		double lo = 1 + (double)k / (1 << FX_RSQRT_BITS);
+		double hi = 1 + (double)(k + 1) / (1 << FX_RSQRT_BITS);
+		double want = 65536 / sqrt(1 + (k + 0.5) / (1 << FX_RSQRT_BITS));
+		double y = fx_rsqrt_table[k] / 65536.0;
+
+		CHECKF(fabs(fx_rsqrt_table[k] - want) <= 0.5 + 1e-9, "rsqrt %d", k);
+		worst = fmax(worst, fmax(fabs(y * sqrt(lo) - 1), fabs(y * sqrt(hi) - 1)));
+	}
+	CHECK(fx_rsqrt_table[FX_RSQRT_SIZE] == fx_rsqrt_table[FX_RSQRT_SIZE - 1]);
+	CHECKF(worst <= 1.0 / 1024 + 1e-12, "rsqrt worst relative error %g", worst);
+}
+
+/* Schlick's term by the cosine: every entry against libm, entry 0 = 256
+ * (the branch-free B <= 0 case relies on it), and the worst error over
+ * each step of c within the 0.65 (Q8 units) that fixed.h states. */
+TEST(fixed_schlick_table_matches_libm)
+{
+	double worst = 0;
+
+	for (int k = 0; k <= FX_SCHLICK_SIZE; k++) {
+		double c = k < FX_SCHLICK_SIZE ? (k + 0.5) / FX_SCHLICK_SIZE : 1;
+		double lo = (double)k / FX_SCHLICK_SIZE;
+		double hi = k < FX_SCHLICK_SIZE ? (double)(k + 1) / FX_SCHLICK_SIZE : 1;
+		double v = fx_schlick_table[k];
+
+		CHECKF(fabs(v - 256 * (0.02 + 0.98 * pow(1 - c, 5))) <= 0.5 + 1e-9,
+		       "schlick %d", k);
+		worst = fmax(worst, fmax(fabs(v - 256 * (0.02 + 0.98 * pow(1 - lo, 5))),
+					 fabs(v - 256 * (0.02 + 0.98 * pow(1 - hi, 5)))));
+	}
+	CHECK(fx_schlick_table[0] == 256);
+	CHECK(fx_schlick_table[FX_SCHLICK_SIZE + 1] == fx_schlick_table[FX_SCHLICK_SIZE]);
+	CHECKF(worst <= 0.65, "schlick worst error %g/256", worst);
+}
+
 /* Scenes for the row-level tests: every path of rfixed_row (fast rows,
  * exact rows, fallbacks, dives, clamps, sphere), odd widths for the SIMD
  * tails. */

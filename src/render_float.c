@@ -194,20 +194,29 @@ static inline void slopes(const tables *t, const turn32_t *ph, float *hx,
 	*hy = ay > FX_SLOPE_MAX ? FX_SLOPE_MAX : ay < -FX_SLOPE_MAX ? -FX_SLOPE_MAX : ay;
 }
 
-static uint16_t fresnel(float tx, float ty, float is, float hx, float hy)
+/*
+ * Schlick's reflectance in Q8 for the angle between -q and n, as
+ * render_fixed.c's fresnel: cos = B / (|a| |m|) with a = (t'_x, t'_y,
+ * 1/sigma), m = (h_x, h_y, 1), B = a.m, the slopes saturated as the
+ * geometry's; B <= 0 gives cos 0, R = 1.  Per pixel for the sphere and
+ * the slow rectilinear rows; fresnel_chunk below is the same in vectors
+ * (sqrtf is an instruction: -fno-math-errno).
+ */
+static inline uint16_t fresnel(float tx, float ty, float is, float hx, float hy)
 {
-	float B = tx * hx + ty * hy + is;
-	float den = (tx * tx + ty * ty + is * is) * (1 + hx * hx + hy * hy);
-	float c, x, r;
+	float B, den, c, x, x2;
 
-	if (!(B > 0) || !(den > 0))
-		return 256;
+	hx = hx < FX_SLOPE_MAX ? hx : FX_SLOPE_MAX;
+	hx = hx > -FX_SLOPE_MAX ? hx : -FX_SLOPE_MAX;
+	hy = hy < FX_SLOPE_MAX ? hy : FX_SLOPE_MAX;
+	hy = hy > -FX_SLOPE_MAX ? hy : -FX_SLOPE_MAX;
+	B = tx * hx + ty * hy + is;
+	den = (tx * tx + ty * ty + is * is) * (1 + hx * hx + hy * hy);
 	c = B / sqrtf(den);
-	if (c > 1)
-		c = 1;
+	c = B > 0 ? (c < 1 ? c : 1) : 0; /* also when den is 0: NaN, inf */
 	x = 1 - c;
-	r = 0.02f + 0.98f * x * x * x * x * x;
-	return (uint16_t)(r * 256 + 0.5f);
+	x2 = x * x;
+	return (uint16_t)(int32_t)((0.02f + 0.98f * (x2 * x2 * x)) * 256 + 0.5f);
 }
 
 static inline void count(rfixed_stats *st, int kind)
@@ -314,6 +323,66 @@ static void geometry_block(const frect *c, int x0, int m, const int32_t *rx,
 
 #define RF_CHUNK 512
 
+/*
+ * Reflectances of chunk pixels [0, n) from the raw slopes (which the
+ * slope stage fills up to a whole block): fresnel in 8-lane vectors, as
+ * geometry_block, one block of TABLES_BLOCK at a time; the last block goes
+ * through a buffer so that nothing past n is written.  A lane whose den
+ * is 0 gets a NaN or an infinity, which the selects drop.  Measured
+ * (800x480 breeze, 192000 water pixels): 0.18 ms a frame with AVX2,
+ * against 0.87 ms for a call per pixel with branches.
+ */
+#define FZSEL(m, a, b) ((v8f)(((v8i)(a) & (m)) | ((v8i)(b) & ~(m))))
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void fresnel_chunk(const frect *c, int n, const int32_t *rx,
+			  const int32_t *ry, uint16_t *refl)
+{
+	const v8i lane = { 0, 1, 2, 3, 4, 5, 6, 7 };
+	const v8f zero = { 0 }, one = zero + 1, hi = zero + FX_SLOPE_MAX,
+		  lo = zero - FX_SLOPE_MAX;
+	uint16_t tail[TABLES_BLOCK];
+
+	for (int x0 = 0; x0 < n; x0 += TABLES_BLOCK) {
+		uint16_t *out = x0 + TABLES_BLOCK <= n ? refl + x0 : tail;
+
+		for (int q = 0; q < TABLES_BLOCK; q += 8) {
+			v8f tx = c->tx0 + __builtin_convertvector(lane + (x0 + q), v8f) *
+						  c->dtx;
+			v8f hx, hy, B, den, sq, cs, x, x2;
+			v8i r, t, o;
+
+			memcpy(&r, rx + x0 + q, sizeof(r));
+			memcpy(&t, ry + x0 + q, sizeof(t));
+			hx = __builtin_convertvector(r, v8f) * c->hscale;
+			hy = __builtin_convertvector(t, v8f) * c->hscale;
+			hx = FZSEL(hx < hi, hx, hi);
+			hx = FZSEL(hx > lo, hx, lo);
+			hy = FZSEL(hy < hi, hy, hi);
+			hy = FZSEL(hy > lo, hy, lo);
+			B = tx * hx + c->ty * hy + c->is;
+			den = (tx * tx + c->ty * c->ty + c->is * c->is) *
+			      (1 + hx * hx + hy * hy);
+			for (int l = 0; l < 8; l++)
+				sq[l] = sqrtf(den[l]);
+			cs = B / sq;
+			cs = FZSEL(cs < one, cs, one);
+			cs = FZSEL(B > zero, cs, zero);
+			x = 1 - cs;
+			x2 = x * x;
+			o = __builtin_convertvector(
+				(0.02f + 0.98f * (x2 * x2 * x)) * 256 + 0.5f, v8i);
+			for (int l = 0; l < 8; l++)
+				out[q + l] = (uint16_t)o[l];
+		}
+		if (out == tail)
+			memcpy(refl + x0, tail, (size_t)(n - x0) * sizeof(*refl));
+	}
+}
+#undef FZSEL
+
 static void rect_row(const tables *t, const rfloat_frame *fr,
 		     const tables_row *row, uint32_t *idx, uint16_t *refl,
 		     rfixed_stats *st)
@@ -369,13 +438,15 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 			memcpy(idx + x0 + x, tail, (size_t)(cn - x) * sizeof(*idx));
 		}
 		t2 = timing ? now_ns() : 0;
-		if (refl)
-			for (int k = 0; k < cn; k++) {
-				float tx = c.tx0 + (float)k * c.dtx;
-				float hx = (float)rx[k] * c.hscale, hy = (float)ry[k] * c.hscale;
-
-				refl[x0 + k] = fresnel(tx, c.ty, c.is, hx, hy);
-			}
+		if (refl) {
+			/* as render_fixed.c: the reflectance needs the
+			 * normals of rows whose samples skip them */
+			if (t->nwaves > 0 && !waves)
+				rfixed_slopes(t, row, fr->time, FX_COS_BITS,
+					      fr->flags & RFIXED_PORTABLE, x0, cn, rx,
+					      ry);
+			fresnel_chunk(&c, cn, rx, ry, refl + x0);
+		}
 		if (timing) {
 			uint64_t t3 = now_ns();
 

@@ -127,21 +127,18 @@ extern const uint32_t fx_recip_table[FX_RECIP_SIZE];
  * endpoints and rounding included: 2^-10 (at 1; 2^-12 near 4), measured by
  * tests/test_fixed.c.  Schlick's R moves by at most 0.41 times the cosine's
  * relative error (max 4.9 c (1 - c)^4 over c), so the table costs at most
- * 4e-4 = 0.1/256 of R, and the reflectance needs no Newton step.  1.5 KB;
- * entry FX_RSQRT_SIZE repeats the last one, so that a SIMD gather of 32-bit
- * words (the entry and the next) stays inside the array.
+ * 4e-4 = 0.1/256 of R, and the reflectance needs no Newton step.  1.5 KB.
  */
 #define FX_RSQRT_BITS 8
 #define FX_RSQRT_SIZE (3 << FX_RSQRT_BITS)
-extern const uint16_t fx_rsqrt_table[FX_RSQRT_SIZE + 1];
+extern const uint16_t fx_rsqrt_table[FX_RSQRT_SIZE];
 
 /*
  * Schlick's reflectance R(c) = 0.02 + 0.98 (1 - c)^5 as a function of the
  * cosine c, in Q8 (the blend's format): fx_schlick_table[k] =
  * round(256 R((k + 1/2) / 2^12)) for k < 2^12, the value at the middle of
- * the k-th of 2^12 steps of [0, 1]; entry 2^12 is R(1) (c = 1 exactly)
- * and entry 2^12 + 1 repeats it (SIMD gathers of 32-bit words).  Indexed
- * by c in Q30 shifted right by 18.  Worst error against 256 R(c) over each
+ * the k-th of 2^12 steps of [0, 1]; entry 2^12 is R(1) (c = 1 exactly).
+ * Indexed by c in Q30 shifted right by 18.  Worst error against 256 R(c) over each
  * step, endpoints included: 0.65 (half a Q8 step of rounding, and half a
  * step of c times the largest slope 4.9 of R: 0.15), measured by
  * tests/test_fixed.c.  Entry 0 is 256 (R = 1), so a pixel whose normal
@@ -149,7 +146,7 @@ extern const uint16_t fx_rsqrt_table[FX_RSQRT_SIZE + 1];
  */
 #define FX_SCHLICK_BITS 12
 #define FX_SCHLICK_SIZE (1 << FX_SCHLICK_BITS)
-extern const uint16_t fx_schlick_table[FX_SCHLICK_SIZE + 2];
+extern const uint16_t fx_schlick_table[FX_SCHLICK_SIZE + 1];
 
 /* Index of phase p, rounded to the nearest of 2^bits entries, as an index
  * into the full table (bits <= FX_COS_BITS; the sum wraps a full turn). */

@@ -652,16 +652,17 @@ fresnel_c(const fzrow *f, int x, int n, const int32_t *hx, const int32_t *hy,
 
 #if RF_X86
 /*
- * AVX2: four pixels in 64-bit lanes, two groups a step (one 16-byte
- * store).  Every product is a 32 x 32 -> 64-bit one (vpmuldq, vpmuludq:
+ * AVX2: four pixels in 64-bit lanes.  Every product is a 32 x 32 -> 64-bit one (vpmuldq, vpmuludq:
  * the bounds above keep the operands within 32 bits: |t'|, |h| in Q30 and
  * Q24, aa < 2^32, mm < 2^30, the shifted B < 2^32); the even shift that
  * normalises den is found by five conditional shifts (AVX2 has no 64-bit
- * lzcnt), which give den << z exactly; both tables are gathered as 32-bit
- * words (their padding entries keep the last word inside).
+ * lzcnt), which give den << z exactly.  The table entries are loaded
+ * and the results stored one by one: faster than vpgather here (Zen 4:
+ * 0.49 against 0.60 ms), and not at the mercy of microcode that slows
+ * gathers down.
  *
  * Measured on the development machine (800x480 breeze, 192000 water
- * pixels a frame): 0.29 ms with AVX-512, 0.60 ms with AVX2, 1.2 ms in C,
+ * pixels a frame): 0.29 ms with AVX-512, 0.49 ms with AVX2, 1.2 ms in C,
  * against 10.1 ms when each pixel took a 64-bit division and a 32-step
  * square root.
  */
@@ -680,10 +681,10 @@ fz_slopes4_avx2(const int32_t *raw, __m128i pre, __m128i npre, __m128i rs,
 	return _mm256_cvtepi32_epi64(_mm_max_epi32(_mm_min_epi32(v, lim), nlim));
 }
 
-/* Four reflectances as 32-bit lanes. */
-FZ_TARGET_AVX2 static inline __attribute__((always_inline)) __m128i
+/* Four reflectances, into refl[0 .. 3]. */
+FZ_TARGET_AVX2 static inline __attribute__((always_inline)) void
 fz_quad_avx2(__m256i t46, __m256i hx, __m256i hy, __m256i ty, __m256i isb,
-	     __m256i kk)
+	     __m256i kk, uint16_t *refl)
 {
 	const __m256i one24 = _mm256_set1_epi64x(FX_ONE24),
 		      one30 = _mm256_set1_epi64x(FX_ONE30),
@@ -700,36 +701,38 @@ fz_quad_avx2(__m256i t46, __m256i hx, __m256i hy, __m256i ty, __m256i isb,
 						   _mm256_mul_epi32(hy, hy)),
 				  24),
 		one24);
-	__m256i den = _mm256_mul_epu32(aa, mm), e = _mm256_set1_epi64x(30);
-	__m256i lt, pos, y, c;
+	__m256i den = _mm256_mul_epu32(aa, mm), z = _mm256_setzero_si256();
+	__m256i sh, pos, y, c, e;
+	int64_t ix[4];
 
-	/* den in [2^24, 2^62): shift toward [2^60, 2^62), signed compares
-	 * stay valid below 2^63; e = 30 - z / 2 */
+	/* den in [2^24, 2^62): shift toward [2^60, 2^62) (signed compares
+	 * stay valid below 2^63), z the sum of the shifts */
 #define FZ_STEP(bits, k)                                                      \
-	lt = _mm256_cmpgt_epi64(_mm256_set1_epi64x((int64_t)1 << (bits)), den);  \
-	den = _mm256_blendv_epi8(den, _mm256_slli_epi64(den, 2 * (k)), lt);     \
-	e = _mm256_sub_epi64(e, _mm256_and_si256(lt, _mm256_set1_epi64x(k)));
-	FZ_STEP(30, 16)
-	FZ_STEP(46, 8)
-	FZ_STEP(54, 4)
-	FZ_STEP(58, 2)
-	FZ_STEP(60, 1)
+	sh = _mm256_and_si256(                                                 \
+		_mm256_cmpgt_epi64(_mm256_set1_epi64x((int64_t)1 << (bits)), den), \
+		_mm256_set1_epi64x(k));                                        \
+	den = _mm256_sllv_epi64(den, sh);                                      \
+	z = _mm256_add_epi64(z, sh);
+	FZ_STEP(30, 32)
+	FZ_STEP(46, 16)
+	FZ_STEP(54, 8)
+	FZ_STEP(58, 4)
+	FZ_STEP(60, 2)
 #undef FZ_STEP
-	y = _mm256_and_si256(
-		_mm256_cvtepu32_epi64(_mm256_i64gather_epi32(
-			(const int *)(const void *)fx_rsqrt_table,
-			_mm256_sub_epi64(_mm256_srli_epi64(den, 60 - FX_RSQRT_BITS),
-					 _mm256_set1_epi64x(1 << FX_RSQRT_BITS)),
-			2)),
-		_mm256_set1_epi64x(0xffff));
+	e = _mm256_sub_epi64(_mm256_set1_epi64x(30), _mm256_srli_epi64(z, 1));
+	_mm256_storeu_si256((__m256i *)(void *)ix,
+			    _mm256_sub_epi64(_mm256_srli_epi64(den, 60 - FX_RSQRT_BITS),
+					     _mm256_set1_epi64x(1 << FX_RSQRT_BITS)));
+	y = _mm256_setr_epi64x(fx_rsqrt_table[ix[0]], fx_rsqrt_table[ix[1]],
+			       fx_rsqrt_table[ix[2]], fx_rsqrt_table[ix[3]]);
 	pos = _mm256_cmpgt_epi64(B, zero);
 	c = _mm256_srlv_epi64(_mm256_slli_epi64(_mm256_and_si256(B, pos), 3), e);
 	c = _mm256_srli_epi64(_mm256_mul_epu32(c, y), 16);
 	c = _mm256_blendv_epi8(c, one30, _mm256_cmpgt_epi64(c, one30));
-	return _mm_and_si128(
-		_mm256_i64gather_epi32((const int *)(const void *)fx_schlick_table,
-				       _mm256_srli_epi64(c, 30 - FX_SCHLICK_BITS), 2),
-		_mm_set1_epi32(0xffff));
+	_mm256_storeu_si256((__m256i *)(void *)ix,
+			    _mm256_srli_epi64(c, 30 - FX_SCHLICK_BITS));
+	for (int k = 0; k < 4; k++)
+		refl[k] = fx_schlick_table[ix[k]];
 }
 
 FZ_TARGET_AVX2 static int fresnel_avx2(const fzrow *f, int n, const int32_t *hx,
@@ -745,18 +748,11 @@ FZ_TARGET_AVX2 static int fresnel_avx2(const fzrow *f, int n, const int32_t *hx,
 					 f->tx46 + 2 * f->dtx, f->tx46 + 3 * f->dtx);
 	int x;
 
-	for (x = 0; x + 8 <= n; x += 8) {
-		__m128i a = fz_quad_avx2(t46, fz_slopes4_avx2(hx + x, pre, npre, rs, ls),
-					 fz_slopes4_avx2(hy + x, pre, npre, rs, ls), ty,
-					 isb, kk);
-		__m128i b;
-
+	for (x = 0; x + 4 <= n; x += 4) {
+		fz_quad_avx2(t46, fz_slopes4_avx2(hx + x, pre, npre, rs, ls),
+			     fz_slopes4_avx2(hy + x, pre, npre, rs, ls), ty, isb, kk,
+			     refl + x);
 		t46 = _mm256_add_epi64(t46, d4);
-		b = fz_quad_avx2(t46, fz_slopes4_avx2(hx + x + 4, pre, npre, rs, ls),
-				 fz_slopes4_avx2(hy + x + 4, pre, npre, rs, ls), ty, isb,
-				 kk);
-		t46 = _mm256_add_epi64(t46, d4);
-		_mm_storeu_si128((__m128i *)(void *)(refl + x), _mm_packus_epi32(a, b));
 	}
 	return x;
 }
@@ -792,7 +788,6 @@ FZ_TARGET_AVX512 static int fresnel_avx512(const fzrow *f, int n,
 		      one30 = _mm512_set1_epi64(FX_ONE30),
 		      one = _mm512_set1_epi64(1), two = _mm512_set1_epi64(2),
 		      zero = _mm512_setzero_si512(), thirty = _mm512_set1_epi64(30),
-		      mask16 = _mm512_set1_epi64(0xffff),
 		      base = _mm512_set1_epi64(1 << FX_RSQRT_BITS);
 	const __m256i pre = _mm256_set1_epi32(f->pre),
 		      npre = _mm256_set1_epi32(-f->pre);
@@ -824,25 +819,23 @@ FZ_TARGET_AVX512 static int fresnel_avx512(const fzrow *f, int n,
 		__m512i z = _mm512_sub_epi64(
 			_mm512_andnot_si512(one, _mm512_lzcnt_epi64(den)), two);
 		__m512i y, c;
-		__m256i r;
+		int64_t ix[8];
 
 		den = _mm512_sllv_epi64(den, z);
-		y = _mm512_cvtepu32_epi64(_mm512_i64gather_epi32(
-			_mm512_sub_epi64(_mm512_srli_epi64(den, 60 - FX_RSQRT_BITS),
-					 base),
-			(const int *)(const void *)fx_rsqrt_table, 2));
-		y = _mm512_and_si512(y, mask16);
+		_mm512_storeu_si512((void *)ix,
+				    _mm512_sub_epi64(_mm512_srli_epi64(den, 60 - FX_RSQRT_BITS),
+						     base));
+		y = _mm512_setr_epi64(fx_rsqrt_table[ix[0]], fx_rsqrt_table[ix[1]],
+				      fx_rsqrt_table[ix[2]], fx_rsqrt_table[ix[3]],
+				      fx_rsqrt_table[ix[4]], fx_rsqrt_table[ix[5]],
+				      fx_rsqrt_table[ix[6]], fx_rsqrt_table[ix[7]]);
 		c = _mm512_srlv_epi64(_mm512_slli_epi64(_mm512_max_epi64(B, zero), 3),
 				      _mm512_sub_epi64(thirty, _mm512_srli_epi64(z, 1)));
 		c = _mm512_min_epu64(_mm512_srli_epi64(_mm512_mul_epu32(c, y), 16),
 				     one30);
-		r = _mm512_i64gather_epi32(_mm512_srli_epi64(c, 30 - FX_SCHLICK_BITS),
-					   (const int *)(const void *)fx_schlick_table,
-					   2);
-		r = _mm256_and_si256(r, _mm256_set1_epi32(0xffff));
-		_mm_storeu_si128((__m128i *)(void *)(refl + x),
-				 _mm_packus_epi32(_mm256_castsi256_si128(r),
-						  _mm256_extracti128_si256(r, 1)));
+		_mm512_storeu_si512((void *)ix, _mm512_srli_epi64(c, 30 - FX_SCHLICK_BITS));
+		for (int k = 0; k < 8; k++)
+			refl[x + k] = fx_schlick_table[ix[k]];
 		t46 = _mm512_add_epi64(t46, d8);
 	}
 	return x;

@@ -127,9 +127,9 @@ TEST(fixed_recip_table_matches_libm)
 	}
 }
 
-/* The Fresnel reciprocal square roots: every entry (and the padding copy)
- * against libm, and the worst relative error over each entry's interval
- * of [1, 4), endpoints included, within the 2^-10 that fixed.h states. */
+/* The Fresnel reciprocal square roots: every entry against libm, and the
+ * worst relative error over each entry's interval of [1, 4), endpoints
+ * included, within the 2^-10 that fixed.h states. */
 TEST(fixed_rsqrt_table_matches_libm)
 {
 	double worst = 0;
@@ -143,7 +143,6 @@ TEST(fixed_rsqrt_table_matches_libm)
 		CHECKF(fabs(fx_rsqrt_table[k] - want) <= 0.5 + 1e-9, "rsqrt %d", k);
 		worst = fmax(worst, fmax(fabs(y * sqrt(lo) - 1), fabs(y * sqrt(hi) - 1)));
 	}
-	CHECK(fx_rsqrt_table[FX_RSQRT_SIZE] == fx_rsqrt_table[FX_RSQRT_SIZE - 1]);
 	CHECKF(worst <= 1.0 / 1024 + 1e-12, "rsqrt worst relative error %g", worst);
 }
 
@@ -166,7 +165,6 @@ TEST(fixed_schlick_table_matches_libm)
 					 fabs(v - 256 * (0.02 + 0.98 * pow(1 - hi, 5)))));
 	}
 	CHECK(fx_schlick_table[0] == 256);
-	CHECK(fx_schlick_table[FX_SCHLICK_SIZE + 1] == fx_schlick_table[FX_SCHLICK_SIZE]);
 	CHECKF(worst <= 0.65, "schlick worst error %g/256", worst);
 }
 

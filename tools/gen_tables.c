@@ -12,10 +12,10 @@
  *                      k = 0 .. 2^11-1 (Q32 reciprocals of [1, 2))
  *   fx_rsqrt_table[k] = round(2^16 / sqrt(1 + (k + 1/2) / 2^8)),
  *                      k = 0 .. 3 * 2^8 - 1 (Q16 reciprocal square roots
- *                      of [1, 4)), then a copy of the last entry
+ *                      of [1, 4))
  *   fx_schlick_table[k] = round(256 (0.02 + 0.98 (1 - c)^5)),
  *                      c = (k + 1/2) / 2^12 for k < 2^12, c = 1 for
- *                      k = 2^12, then a copy of that (Q8 Schlick terms)
+ *                      k = 2^12 (Q8 Schlick terms)
  *
  * Run by `make tables`; the output is committed so that the build needs no
  * generator and the tables can be reviewed.  tests/test_fixed.c checks
@@ -86,20 +86,17 @@ int main(void)
 		row((long)llround(4294967296.0 / (1 + (k + 0.5) / n)), k, n);
 	printf("};\n\n");
 
-	n = (3 << 8) + 1;
-	printf("/* fx_rsqrt_table[k] = round(2^16 / sqrt(1 + (k + 1/2) / 2^8)),\n"
-	       " * and a copy of the last entry */\n");
-	printf("const uint16_t fx_rsqrt_table[FX_RSQRT_SIZE + 1] = {\n");
+	n = 3 << 8;
+	printf("/* fx_rsqrt_table[k] = round(2^16 / sqrt(1 + (k + 1/2) / 2^8)) */\n");
+	printf("const uint16_t fx_rsqrt_table[FX_RSQRT_SIZE] = {\n");
 	for (int k = 0; k < n; k++)
-		row(lround(65536.0 / sqrt(1 + ((k < n - 1 ? k : k - 1) + 0.5) /
-						 256.0)),
-		    k, n);
+		row(lround(65536.0 / sqrt(1 + (k + 0.5) / 256.0)), k, n);
 	printf("};\n\n");
 
-	n = (1 << 12) + 2;
+	n = (1 << 12) + 1;
 	printf("/* fx_schlick_table[k] = round(256 (0.02 + 0.98 (1 - c)^5)),\n"
-	       " * c = (k + 1/2) / 2^12, c = 1 from k = 2^12 */\n");
-	printf("const uint16_t fx_schlick_table[FX_SCHLICK_SIZE + 2] = {\n");
+	       " * c = (k + 1/2) / 2^12, c = 1 for k = 2^12 */\n");
+	printf("const uint16_t fx_schlick_table[FX_SCHLICK_SIZE + 1] = {\n");
 	for (int k = 0; k < n; k++) {
 		double c = k < 1 << 12 ? (k + 0.5) / 4096.0 : 1.0;
 

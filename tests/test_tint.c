@@ -279,74 +279,85 @@ static uint32_t tint_expect(const canvas_format *f, uint32_t native, unsigned r,
  * stores): the generic path's bits exactly, nothing written outside the
  * span, over the padding or past the guards.
  */
+#define SKY_W 37
+#define SKY_H 11
+
+/* One row of width W (stride padding pad) blended with per-pixel R (r < 0)
+ * or the constant r: the number of pixels that differ from the generic
+ * blend or from the poison they should have kept; -1 if memory ran out or
+ * something was written outside the pixels. */
+static long blend_row_errors(const canvas_format *f, const memfb *sky, int W,
+			     size_t pad, int r, canvas_rgb c, uint64_t *seed)
+{
+	unsigned bpp = canvas_bytes_pp(f);
+	uint32_t poison = TINT_POISON * 0x01010101u &
+			  (bpp == 4 ? 0xffffffffu : (1u << (8 * bpp)) - 1);
+	int first = W / 3, n = W - first - (W > 8);
+	memfb *out = memfb_new(W, 3, f, pad);
+	uint32_t idx[64];
+	uint16_t refl[64];
+	long bad = 0;
+
+	if (!out)
+		return -1;
+	memfb_poison(out, TINT_POISON);
+	for (int x = 0; x < n; x++) {
+		idx[x] = tint_rng(seed) % 10 == 0
+				 ? GATHER_SKIP
+				 : (uint32_t)(tint_rng(seed) % (SKY_W * SKY_H));
+		refl[x] = (uint16_t)(x == 0 ? 0 : x == 1 ? 256 : tint_rng(seed) % 257);
+	}
+	gather_row_blend(&sky->cv, &out->cv, 1, first, n, idx, r < 0 ? refl : NULL,
+			 r < 0 ? 0 : (unsigned)r, c);
+	for (int j = 0; j < 3; j++)
+		for (int i = 0; i < W; i++) {
+			int x = i - first;
+			uint32_t want = poison;
+
+			if (j == 1 && x >= 0 && x < n && idx[x] != GATHER_SKIP)
+				want = tint_expect(
+					f,
+					canvas_get_native(&sky->cv, (int)(idx[x] % SKY_W),
+							  (int)(idx[x] / SKY_W)),
+					r < 0 ? refl[x] : (unsigned)r, c);
+			bad += canvas_get_native(&out->cv, i, j) != want;
+		}
+	if (!memfb_guard_ok(out) || !memfb_padding_ok(out, TINT_POISON))
+		bad = -1;
+	memfb_free(out);
+	return bad;
+}
+
 TEST(tint_blend_matches_generic)
 {
 	static const int widths[] = { 1, 7, 23, 64 };
 	static const size_t pads[] = { 0, 1, 2, 3, 5 };
-	static const unsigned consts[] = { 0, 1, 77, 128, 255, 256 };
+	static const int rs[] = { -1, 0, 1, 77, 128, 255, 256 }; /* -1: per pixel */
 	uint64_t seed = 12345;
 
 	for (size_t fi = 0; fi < ARRAY_LEN(tint_fmts); fi++) {
 		canvas_format f = tint_format(&tint_fmts[fi]);
-		unsigned bpp = canvas_bytes_pp(&f);
-		memfb *sky = memfb_new(37, 11, &f, 0);
-		size_t bad = 0;
+		memfb *sky = memfb_new(SKY_W, SKY_H, &f, 0);
 
 		REQUIRE(sky);
-		for (size_t k = 0; k < 37 * 11 * (size_t)bpp; k++)
+		for (size_t k = 0; k < SKY_W * SKY_H * (size_t)canvas_bytes_pp(&f); k++)
 			sky->cv.pixels[k] = (uint8_t)tint_rng(&seed);
 		for (size_t wi = 0; wi < ARRAY_LEN(widths); wi++)
 			for (size_t pi = 0; pi < ARRAY_LEN(pads); pi++)
-				for (size_t ci = 0; ci <= ARRAY_LEN(consts); ci++) {
-					int W = widths[wi], first = W / 3, n = W - first - (W > 8);
-					memfb *out = memfb_new(W, 3, &f, pads[pi]);
-					uint32_t idx[64];
-					uint16_t refl[64];
-					canvas_rgb c = (canvas_rgb)tint_rng(&seed) & 0xffffff;
-					int per_pixel = ci == ARRAY_LEN(consts);
-					unsigned cr = per_pixel ? 0 : consts[ci];
+				for (size_t ri = 0; ri < ARRAY_LEN(rs); ri++) {
+					canvas_rgb c = ri == 2 ? 0xffffff
+							       : (canvas_rgb)tint_rng(&seed) &
+									 0xffffff;
+					long bad = blend_row_errors(&f, sky, widths[wi],
+								    pads[pi], rs[ri], c,
+								    &seed);
 
-					REQUIRE(out);
-					memfb_poison(out, TINT_POISON);
-					if (ci == 1)
-						c = 0xffffff;
-					for (int x = 0; x < n; x++) {
-						idx[x] = tint_rng(&seed) % 10 == 0
-								 ? GATHER_SKIP
-								 : (uint32_t)(tint_rng(&seed) % (37 * 11));
-						refl[x] = (uint16_t)(x == 0   ? 0
-								     : x == 1 ? 256
-									      : tint_rng(&seed) % 257);
-					}
-					gather_row_blend(&sky->cv, &out->cv, 1, first, n, idx,
-							 per_pixel ? refl : NULL, cr, c);
-					for (int j = 0; j < 3; j++)
-						for (int i = 0; i < W; i++) {
-							uint32_t got = canvas_get_native(&out->cv, i, j);
-							uint32_t want = TINT_POISON * 0x01010101u &
-									(bpp == 4 ? 0xffffffffu
-										  : (1u << (8 * bpp)) - 1);
-							int x = i - first;
-
-							if (j == 1 && x >= 0 && x < n &&
-							    idx[x] != GATHER_SKIP)
-								want = tint_expect(
-									&f,
-									canvas_get_native(
-										&sky->cv,
-										(int)(idx[x] % 37),
-										(int)(idx[x] / 37)),
-									per_pixel ? refl[x] : cr, c);
-							bad += got != want;
-						}
-					CHECKF(memfb_guard_ok(out) &&
-						       memfb_padding_ok(out, TINT_POISON),
-					       "%s W=%d pad=%zu: wrote outside the pixels",
-					       tint_fmts[fi].name, W, pads[pi]);
-					memfb_free(out);
+					CHECKF(bad == 0,
+					       "%s W=%d pad=%zu R=%d: %ld pixels wrong "
+					       "(-1: wrote outside the pixels)",
+					       tint_fmts[fi].name, widths[wi], pads[pi],
+					       rs[ri], bad);
 				}
-		CHECKF(bad == 0, "%s: %zu pixels differ from the generic blend",
-		       tint_fmts[fi].name, bad);
 		memfb_free(sky);
 	}
 }

@@ -23,9 +23,14 @@ libpng path so that a bug there cannot hide itself.  Exit 0 when the check
 holds, 1 with the first differences listed, 2 on bad usage or input.
 """
 
+import os
 import struct
 import sys
 import zlib
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                "..", ".."))
+import ppmcheck  # noqa: E402
 
 SIG = b"\x89PNG\r\n\x1a\n"
 
@@ -93,27 +98,11 @@ def read_png(path):
 
 
 def read_ppm(path):
-    with open(path, "rb") as f:
-        data = f.read()
-    fields, pos = [], 0
-    while len(fields) < 4:
-        while data[pos:pos + 1].isspace():
-            pos += 1
-        if data[pos:pos + 1] == b"#":
-            pos = data.index(b"\n", pos) + 1
-            continue
-        end = pos
-        while not data[end:end + 1].isspace():
-            end += 1
-        fields.append(data[pos:end])
-        pos = end
-    if fields[0] != b"P6" or fields[3] != b"255":
-        raise Bad("%s: not an 8-bit P6 PPM" % path)
-    w, h = int(fields[1]), int(fields[2])
-    pix = data[pos + 1:pos + 1 + w * h * 3]
-    if len(pix) != w * h * 3:
-        raise Bad("%s: short pixel data" % path)
-    return w, h, pix
+    # the board's own PPM reader (board/qemu/ppmcheck.py)
+    try:
+        return ppmcheck.read_ppm(path)
+    except ValueError as e:
+        raise Bad(str(e))
 
 
 def read_any(path):

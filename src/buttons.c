@@ -10,8 +10,7 @@
 
 #define MS 1000000LL
 
-__attribute__((format(printf, 3, 4)))
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
+void buttons_set_err(char *err, size_t errlen, const char *fmt, ...)
 {
 	va_list ap;
 
@@ -43,11 +42,11 @@ int buttons_parse_spec(const char *arg, struct buttons_spec *out,
 	int polarity_seen = 0, bias_seen = 0;
 
 	if (!arg || !(eq = strchr(arg, '='))) {
-		set_err(err, errlen, "expected ACTION=LINE[,active-low|active-high]");
+		buttons_set_err(err, errlen, "expected ACTION=LINE[,active-low|active-high]");
 		goto invalid;
 	}
 	if (token(word, sizeof(word), arg, eq) || actions_parse(word, &spec.action)) {
-		set_err(err, errlen, "unknown action (one of: %s)",
+		buttons_set_err(err, errlen, "unknown action (one of: %s)",
 			actions_list(names, sizeof(names), " "));
 		goto invalid;
 	}
@@ -56,11 +55,11 @@ int buttons_parse_spec(const char *arg, struct buttons_spec *out,
 	if (!line_end)
 		line_end = line + strlen(line);
 	if (line == line_end) {
-		set_err(err, errlen, "missing LINE after '=' (a line offset or name)");
+		buttons_set_err(err, errlen, "missing LINE after '=' (a line offset or name)");
 		goto invalid;
 	}
 	if (token(spec.line, sizeof(spec.line), line, line_end)) {
-		set_err(err, errlen, "line name too long (at most %d characters)", BUTTONS_LINE_MAX - 1);
+		buttons_set_err(err, errlen, "line name too long (at most %d characters)", BUTTONS_LINE_MAX - 1);
 		goto invalid;
 	}
 	if (strspn(spec.line, "0123456789") == strlen(spec.line)) {
@@ -70,7 +69,7 @@ int buttons_parse_spec(const char *arg, struct buttons_spec *out,
 		errno = 0;
 		v = strtol(spec.line, &end, 10);
 		if (errno || v > 65535) {
-			set_err(err, errlen, "line offset %s out of range", spec.line);
+			buttons_set_err(err, errlen, "line offset %s out of range", spec.line);
 			goto invalid;
 		}
 		spec.offset = (int)v;
@@ -86,7 +85,7 @@ int buttons_parse_spec(const char *arg, struct buttons_spec *out,
 		if (!strcmp(word, "active-low") || !strcmp(word, "active-high")) {
 			int low = word[7] == 'l';
 			if (polarity_seen && spec.active_low != low) {
-				set_err(err, errlen, "both active-low and active-high given");
+				buttons_set_err(err, errlen, "both active-low and active-high given");
 				goto invalid;
 			}
 			polarity_seen = 1;
@@ -97,13 +96,13 @@ int buttons_parse_spec(const char *arg, struct buttons_spec *out,
 					      word[5] == 'u' ? BUTTONS_BIAS_PULL_UP :
 							       BUTTONS_BIAS_PULL_DOWN;
 			if (bias_seen && spec.bias != b) {
-				set_err(err, errlen, "conflicting pull options");
+				buttons_set_err(err, errlen, "conflicting pull options");
 				goto invalid;
 			}
 			bias_seen = 1;
 			spec.bias = b;
 		} else {
-			set_err(err, errlen, "unknown option '%s' (active-low, active-high, "
+			buttons_set_err(err, errlen, "unknown option '%s' (active-low, active-high, "
 				"pull-up, pull-down, no-pull)", word);
 			goto invalid;
 		}

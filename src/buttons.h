@@ -62,6 +62,11 @@ struct buttons_spec {
  * with errno = EINVAL and a one-line message in err (without the argument
  * itself, which the caller prints).
  */
+/* A one-line message into err (NULL or 0 length: nothing), for the
+ * button modules' error reports. */
+void buttons_set_err(char *err, size_t errlen, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+
 int buttons_parse_spec(const char *arg, struct buttons_spec *out,
 		       char *err, size_t errlen);
 

@@ -36,18 +36,6 @@ struct buttons_gpiod {
 	struct bline l[BUTTONS_MAX];
 };
 
-__attribute__((format(printf, 3, 4)))
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-	va_list ap;
-
-	if (!err || !errlen)
-		return;
-	va_start(ap, fmt);
-	vsnprintf(err, errlen, fmt, ap);
-	va_end(ap);
-}
-
 static int64_t ts_ns(const struct timespec *ts)
 {
 	return (int64_t)ts->tv_sec * 1000000000 + ts->tv_nsec;
@@ -80,20 +68,20 @@ static struct gpiod_chip *open_chip(const char *name, char *err, size_t errlen)
 		errno = ENOENT;
 	switch (errno) {
 	case ENOENT:
-		set_err(err, errlen, "%s: no such GPIO chip", name);
+		buttons_set_err(err, errlen, "%s: no such GPIO chip", name);
 		break;
 	case EACCES:
 	case EPERM:
-		set_err(err, errlen, "%s: permission denied (needs access to /dev/gpiochip*)", name);
+		buttons_set_err(err, errlen, "%s: permission denied (needs access to /dev/gpiochip*)", name);
 		break;
 	case ENOTTY:
 	case ENODEV:
 	case EINVAL:
 		errno = ENOTTY;
-		set_err(err, errlen, "%s: not a GPIO chip", name);
+		buttons_set_err(err, errlen, "%s: not a GPIO chip", name);
 		break;
 	default:
-		set_err(err, errlen, "%s: %s", name, strerror(errno));
+		buttons_set_err(err, errlen, "%s: %s", name, strerror(errno));
 	}
 	return NULL;
 }
@@ -110,13 +98,13 @@ static struct gpiod_line *find_line(struct buttons_gpiod *bg, const struct butto
 		unsigned nlines = gpiod_chip_num_lines(bg->chip);
 		if ((unsigned)s->offset >= nlines) {
 			errno = ERANGE;
-			set_err(err, errlen, "line %d: %s has %u lines (0-%u)", s->offset,
+			buttons_set_err(err, errlen, "line %d: %s has %u lines (0-%u)", s->offset,
 				gpiod_chip_name(bg->chip), nlines, nlines ? nlines - 1 : 0);
 			return NULL;
 		}
 		line = gpiod_chip_get_line(bg->chip, (unsigned)s->offset);
 		if (!line)
-			set_err(err, errlen, "line %d on %s: %s", s->offset,
+			buttons_set_err(err, errlen, "line %d on %s: %s", s->offset,
 				gpiod_chip_name(bg->chip), strerror(errno));
 		return line;
 	}
@@ -132,10 +120,10 @@ static struct gpiod_line *find_line(struct buttons_gpiod *bg, const struct butto
 		if (!errno)
 			errno = ENOENT;
 		if (errno == ENOENT)
-			set_err(err, errlen, "no GPIO line named '%s' on %s", s->line,
+			buttons_set_err(err, errlen, "no GPIO line named '%s' on %s", s->line,
 				bg->names_anywhere ? "any chip" : gpiod_chip_name(bg->chip));
 		else
-			set_err(err, errlen, "looking up line '%s': %s", s->line, strerror(errno));
+			buttons_set_err(err, errlen, "looking up line '%s': %s", s->line, strerror(errno));
 	}
 	return line;
 }
@@ -156,10 +144,10 @@ static int request_line(struct gpiod_line *line, const struct buttons_spec *s,
 		int e = errno;
 		if (e == EBUSY) {
 			const char *who = gpiod_line_consumer(line);
-			set_err(err, errlen, "%s on %s: busy, held by '%s' (another process "
+			buttons_set_err(err, errlen, "%s on %s: busy, held by '%s' (another process "
 				"or a kernel driver)", what, chipname, who && *who ? who : "?");
 		} else {
-			set_err(err, errlen, "%s on %s: cannot request it: %s", what, chipname,
+			buttons_set_err(err, errlen, "%s on %s: cannot request it: %s", what, chipname,
 				strerror(e));
 		}
 		errno = e;
@@ -170,7 +158,7 @@ static int request_line(struct gpiod_line *line, const struct buttons_spec *s,
 	flags = fd < 0 ? -1 : fcntl(fd, F_GETFL);
 	if (flags < 0 || fcntl(fd, F_SETFL, flags | O_NONBLOCK) < 0) {
 		int e = errno ? errno : EIO;
-		set_err(err, errlen, "%s on %s: event fd: %s", what, chipname, strerror(e));
+		buttons_set_err(err, errlen, "%s on %s: event fd: %s", what, chipname, strerror(e));
 		gpiod_line_release(line);
 		errno = e;
 		return -1;
@@ -178,7 +166,7 @@ static int request_line(struct gpiod_line *line, const struct buttons_spec *s,
 	v = gpiod_line_get_value(line);
 	if (v < 0) {
 		int e = errno;
-		set_err(err, errlen, "%s on %s: reading it: %s", what, chipname, strerror(e));
+		buttons_set_err(err, errlen, "%s on %s: reading it: %s", what, chipname, strerror(e));
 		gpiod_line_release(line);
 		errno = e;
 		return -1;
@@ -201,13 +189,13 @@ struct buttons_gpiod *buttons_gpiod_open(const char *chip, const struct buttons_
 	int e;
 
 	if (n > BUTTONS_MAX) {
-		set_err(err, errlen, "%zu buttons given, at most %d", n, BUTTONS_MAX);
+		buttons_set_err(err, errlen, "%zu buttons given, at most %d", n, BUTTONS_MAX);
 		errno = ENOSPC;
 		return NULL;
 	}
 	bg = calloc(1, sizeof(*bg));
 	if (!bg) {
-		set_err(err, errlen, "out of memory");
+		buttons_set_err(err, errlen, "out of memory");
 		return NULL;
 	}
 	buttons_init(&bg->sm, t);
@@ -234,7 +222,7 @@ struct buttons_gpiod *buttons_gpiod_open(const char *chip, const struct buttons_
 			goto fail;
 		for (size_t k = 0; k < bg->n; k++)
 			if (same_line(bg->l[k].line, bl->line)) {
-				set_err(err, errlen, "%s: the same line as for %s", what,
+				buttons_set_err(err, errlen, "%s: the same line as for %s", what,
 					actions_name(specs[bg->l[k].spec].action));
 				if (bl->own_chip)
 					gpiod_chip_close(bl->own_chip);

@@ -24,41 +24,51 @@ LIBS = -lpng -lz -lgpiod -lm -lpthread
 SAN = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all \
       -fno-omit-frame-pointer
 
-SRC  := $(sort $(wildcard src/*.c))
-LIBSRC := $(filter-out src/main.c,$(SRC))
-TSRC := $(sort $(wildcard tests/*.c))
+SRC    := $(sort $(shell find src -name '*.c'))
+LIBSRC := $(filter-out src/app/main.c,$(SRC))
+TSRC   := $(sort $(wildcard tests/*.c))
 
 B := build
 OBJ   := $(LIBSRC:src/%.c=$(B)/obj/%.o)
 SOBJ  := $(LIBSRC:src/%.c=$(B)/san/%.o)
 TOBJ  := $(TSRC:tests/%.c=$(B)/tobj/%.o)
 STOBJ := $(TSRC:tests/%.c=$(B)/stobj/%.o)
+LIB   := $(B)/libreflect.a
+SLIB  := $(B)/libreflect-san.a
 
 .PHONY: all deps deps-build demo check unit cli qemu report bench install clean static
 all: $(B)/reflect
 
-$(B)/obj/%.o: src/%.c | $(B)/obj
+$(B)/obj/%.o: src/%.c
+	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
-$(B)/san/%.o: src/%.c | $(B)/san
+$(B)/san/%.o: src/%.c
+	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -O1 $(SAN) -c $< -o $@
-$(B)/tobj/%.o: tests/%.c | $(B)/tobj
+$(B)/tobj/%.o: tests/%.c
+	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -Itests -c $< -o $@
-$(B)/stobj/%.o: tests/%.c | $(B)/stobj
+$(B)/stobj/%.o: tests/%.c
+	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -O1 $(SAN) -Itests -c $< -o $@
-$(B)/obj $(B)/san $(B)/tobj $(B)/stobj $(B)/static:
+$(B)/static:
 	mkdir -p $@
 
-$(B)/reflect: $(B)/obj/main.o $(OBJ)
+# Everything but main: the program, the tests and the benchmark link it.
+$(LIB): $(OBJ)
+	rm -f $@
+	$(AR) rcs $@ $^
+$(SLIB): $(SOBJ)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(B)/reflect: $(B)/obj/app/main.o $(LIB)
 	$(CC) $(OPT) $^ -o $@ $(LIBS)
-$(B)/obj/main.o: src/main.c | $(B)/obj
-	$(CC) $(CFLAGS_ALL) -c $< -o $@
-$(B)/reflect-san: $(B)/san/main.o $(SOBJ)
+$(B)/reflect-san: $(B)/san/app/main.o $(SLIB)
 	$(CC) $(SAN) $^ -o $@ $(LIBS)
-$(B)/san/main.o: src/main.c | $(B)/san
-	$(CC) $(CFLAGS_ALL) -O1 $(SAN) -c $< -o $@
-$(B)/unit: $(TOBJ) $(OBJ)
+$(B)/unit: $(TOBJ) $(LIB)
 	$(CC) $(OPT) $^ -o $@ $(LIBS)
-$(B)/unit-san: $(STOBJ) $(SOBJ)
+$(B)/unit-san: $(STOBJ) $(SLIB)
 	$(CC) $(SAN) $^ -o $@ $(LIBS)
 
 # A static binary for the qemu board's initramfs and for boards without the
@@ -93,8 +103,8 @@ check: deps
 	$(B)/reflect-bench --quick >$(B)/bench-quick.md
 	sh tests/check.sh $(B)
 
-$(B)/reflect-bench: tools/bench.c $(OBJ)
-	$(CC) $(CFLAGS_ALL) tools/bench.c $(OBJ) -o $@ $(LIBS)
+$(B)/reflect-bench: tools/bench.c $(LIB)
+	$(CC) $(CFLAGS_ALL) tools/bench.c $(LIB) -o $@ $(LIBS)
 
 bench: $(B)/reflect-bench
 	$(B)/reflect-bench
@@ -123,10 +133,11 @@ clean:
 sky:
 	python3 tools/mksky.py data/sky.png
 
--include $(wildcard $(B)/*/*.d)
+-include $(shell find $(B) -name '*.d' 2>/dev/null)
 
-# Regenerates the constant tables of src/fixed.h (the output is committed).
+# Regenerates the constant tables of src/render/fixed/fx.h (the output is committed).
 .PHONY: tables
-tables: | $(B)/obj
+tables:
+	mkdir -p $(B)
 	$(CC) $(STD) -O2 tools/gen_tables.c -o $(B)/gen_tables -lm
-	$(B)/gen_tables > src/fxtables.c
+	$(B)/gen_tables > src/render/fixed/fxtables.c

@@ -3,7 +3,7 @@
 #
 #   sh tests/check.sh BUILD_DIR
 #
-# Groups: the unit tests (plain and under ASan/UBSan), the command-line
+# Groups: the layer check of src/, the unit tests (plain and under ASan/UBSan), the command-line
 # tests, bad framebuffer devices on the host, and the qemu board (real kernel framebuffers, simulated GPIO).  A
 # group that fails does not stop the others; the exit status is non-zero
 # if any failed.  Each group's own output is kept in BUILD_DIR/check-*.log
@@ -41,6 +41,8 @@ group() {
 	echo "== $name: exit $rc"
 }
 
+group layers sh tests/layers.sh src
+tally "$B/check-layers.log"
 group unit "$B/unit"
 tally "$B/check-unit.log"
 group unit-san "$B/unit-san"

@@ -16,11 +16,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "memfb.h"
-#include "render.h"
+#include "pixels/memfb.h"
+#include "render/render.h"
 #include "test.h"
 #include "testutil.h"
-#include "view.h"
+#include "app/view.h"
 
 /* Longest hold tried: at 10 repeats a second, more than half an hour. */
 #define HOLD_MAX 20000
@@ -187,7 +187,7 @@ static struct hold_result hold(view *v, enum action a, const char *tag)
  * holds the sky pixel its sample names, inside the saved sky. */
 static void check_renders(const view *v, const char *tag)
 {
-	static const opt_renderer engines[] = { OPT_RENDER_FIXED, OPT_RENDER_FLOAT };
+	static const render_engine engines[] = { RENDER_ENGINE_FIXED, RENDER_ENGINE_FLOAT };
 	canvas_format f;
 	char err[256];
 
@@ -231,7 +231,7 @@ static void check_renders(const view *v, const char *tag)
 				 * the fixed engine's must agree exactly. */
 				if (s / v->W >= render_sky(rd)->height || si < 0 || si >= v->W ||
 				    sj < 0 || sj >= render_sky(rd)->height ||
-				    (engines[e] == OPT_RENDER_FIXED &&
+				    (engines[e] == RENDER_ENGINE_FIXED &&
 				     (s % v->W != si || s / v->W != sj)))
 					bad++;
 			}

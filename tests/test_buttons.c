@@ -5,9 +5,9 @@
 #include <errno.h>
 #include <string.h>
 
-#include "actions.h"
-#include "buttons.h"
-#include "buttons_gpiod.h"
+#include "input/actions.h"
+#include "input/buttons.h"
+#include "input/buttons_gpiod.h"
 
 #define MS 1000000LL
 

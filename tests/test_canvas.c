@@ -1,6 +1,6 @@
 /* test_canvas.c - pixel layouts: names, refusals, byte layouts, packing. */
-#include "canvas.h"
-#include "memfb.h"
+#include "pixels/canvas.h"
+#include "pixels/memfb.h"
 #include "test.h"
 
 #include <stdlib.h>

@@ -12,10 +12,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "measure.h"
-#include "memfb.h"
-#include "reference.h"
-#include "render.h"
+#include "render/measure.h"
+#include "pixels/memfb.h"
+#include "render/reference.h"
+#include "render/render.h"
 #include "test.h"
 #include "testutil.h"
 
@@ -74,8 +74,8 @@ static const xcase cases[] = {
 	{ "time-1e9", { "preset=choppy", "time=1e9", NULL }, 160, 120, 1 },
 };
 
-static const opt_renderer engines[] = { OPT_RENDER_FIXED, OPT_RENDER_FLOAT,
-					OPT_RENDER_REFERENCE };
+static const render_engine engines[] = { RENDER_ENGINE_FIXED, RENDER_ENGINE_FLOAT,
+					RENDER_ENGINE_REFERENCE };
 
 /* Renders sc on a W x S coordinate sky with every engine and checks the
  * invariants.  Returns the number of water pixels. */

@@ -3,7 +3,7 @@
  * ways opening a device fails that need no framebuffer (the device cases
  * themselves run on real kernels: board/qemu/tests/fbdev.sh).
  */
-#include "fbdev.h"
+#include "display/fbdev.h"
 #include "test.h"
 
 #include <errno.h>
@@ -18,7 +18,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "memfb.h"
+#include "pixels/memfb.h"
 
 /* A consistent 800x600 screen of the named layout, rows padded by pad
  * bytes, memory for exactly the visible page. */

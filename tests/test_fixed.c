@@ -9,14 +9,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fixed.h"
-#include "measure.h"
-#include "memfb.h"
-#include "reference.h"
-#include "render.h"
-#include "render_fixed.h"
-#include "render_float.h"
-#include "tables.h"
+#include "render/fixed/fx.h"
+#include "render/measure.h"
+#include "pixels/memfb.h"
+#include "render/reference.h"
+#include "render/render.h"
+#include "render/fixed/fixed.h"
+#include "render/float.h"
+#include "render/tables.h"
 #include "test.h"
 #include "testutil.h"
 
@@ -70,7 +70,7 @@ static const acc_case acc_cases[] = {
 	{ "odd", { NULL }, 23, 7 },
 };
 
-static void check_accuracy(opt_renderer engine)
+static void check_accuracy(render_engine engine)
 {
 	for (size_t k = 0; k < ARRAY_LEN(acc_cases); k++) {
 		const acc_case *c = &acc_cases[k];
@@ -97,12 +97,12 @@ static void check_accuracy(opt_renderer engine)
 
 TEST(fixed_accuracy_against_reference)
 {
-	check_accuracy(OPT_RENDER_FIXED);
+	check_accuracy(RENDER_ENGINE_FIXED);
 }
 
 TEST(float_accuracy_against_reference)
 {
-	check_accuracy(OPT_RENDER_FLOAT);
+	check_accuracy(RENDER_ENGINE_FLOAT);
 }
 
 TEST(fixed_cossin_table_matches_libm)
@@ -537,7 +537,7 @@ TEST(fixed_cos_bits_settings_order_the_error)
 		measure_result m;
 		char err[256];
 
-		REQUIRE(measure_compare(OPT_RENDER_FIXED, &sc, 320, 200, -1, bits[k],
+		REQUIRE(measure_compare(RENDER_ENGINE_FIXED, &sc, 320, 200, -1, bits[k],
 					&m, err, sizeof(err)) == 0);
 		CHECKF(m.mean >= prev, "cos%u: mean %.4f after %.4f", bits[k], m.mean,
 		       prev);

@@ -5,7 +5,7 @@
  * The bad PNGs are made here at run time, chunk by chunk with real CRCs, so
  * each one is wrong in exactly the way its name says.
  */
-#include "image.h"
+#include "pixels/image.h"
 #include "test.h"
 
 #include <dirent.h>

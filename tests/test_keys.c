@@ -12,7 +12,7 @@
 #include <termios.h>
 #include <unistd.h>
 
-#include "keys.h"
+#include "input/keys.h"
 
 #define MS 1000000LL
 

@@ -7,14 +7,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "loop.h"
-#include "memdisplay.h"
-#include "memfb.h"
-#include "pool.h"
-#include "render.h"
+#include "app/loop.h"
+#include "display/memdisplay.h"
+#include "pixels/memfb.h"
+#include "render/pool.h"
+#include "render/render.h"
 #include "test.h"
 #include "testutil.h"
-#include "view.h"
+#include "app/view.h"
 
 #define PI 3.14159265358979323846
 
@@ -25,7 +25,7 @@ static const char *const periodic[] = { "waves=none", "wave=0.004,6,80,10",
 					"wave=0.002,1.5,120,70", NULL };
 
 static render *make(const char *const *kv, int W, int S, memfb **screen,
-		    opt_renderer eng)
+		    render_engine eng)
 {
 	canvas_format f;
 	scene sc;
@@ -76,7 +76,7 @@ TEST(loop_time_is_a_phase_over_long_uptimes)
 	int32_t *first = malloc(n * 4), *next0 = malloc(n * 4);
 	int32_t *a = malloc(n * 4), *b = malloc(n * 4);
 	memfb *screen;
-	render *rd = make(periodic, W, S, &screen, OPT_RENDER_FIXED);
+	render *rd = make(periodic, W, S, &screen, RENDER_ENGINE_FIXED);
 
 	REQUIRE(rd && first && next0 && a && b);
 	for (size_t u = 0; u < ARRAY_LEN(uptimes); u++) {
@@ -122,7 +122,7 @@ TEST(loop_threads_give_identical_frames)
 	static const int counts[] = { 1, 2, 3, 7 };
 	const int W = 97, S = 71;
 	memfb *screen, *out[ARRAY_LEN(counts)];
-	render *rd = make(kv, W, S, &screen, OPT_RENDER_FIXED);
+	render *rd = make(kv, W, S, &screen, RENDER_ENGINE_FIXED);
 
 	REQUIRE(rd);
 	for (size_t c = 0; c < ARRAY_LEN(counts); c++) {
@@ -159,7 +159,7 @@ TEST(loop_plan_leaves_out_unused_stages)
 	};
 	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
 		memfb *screen;
-		render *rd = make(cases[k].kv, 64, 48, &screen, OPT_RENDER_FIXED);
+		render *rd = make(cases[k].kv, 64, 48, &screen, RENDER_ENGINE_FIXED);
 		const render_stats *st;
 
 		REQUIRE(rd);
@@ -203,7 +203,7 @@ static int run_loop(const char *const *kv, int64_t frames, int paced,
 	cfg.frames = frames;
 	cfg.threads = 2;
 	cfg.paced = paced;
-	cfg.engine = OPT_RENDER_FIXED;
+	cfg.engine = RENDER_ENGINE_FIXED;
 	rc = loop_run(d, &v, &cfg, &in, &stop, res, err, sizeof(err));
 	display_close(d, 0);
 	return rc;
@@ -275,7 +275,7 @@ TEST(loop_unchanged_rows_are_not_rewritten)
 {
 	static const char *const kv[] = { "preset=breeze", NULL };
 	memfb *screen;
-	render *rd = make(kv, 64, 48, &screen, OPT_RENDER_FIXED);
+	render *rd = make(kv, 64, 48, &screen, RENDER_ENGINE_FIXED);
 	const render_stats *st;
 	scene_time t = { 5, 0 };
 	uint32_t probe;

@@ -1,5 +1,5 @@
 /* test_memfb.c - memfb geometry, refusals, guard and padding detection. */
-#include "memfb.h"
+#include "pixels/memfb.h"
 #include "test.h"
 
 #include <errno.h>

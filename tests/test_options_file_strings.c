@@ -14,7 +14,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include "options.h"
+#include "app/options.h"
 #include "test.h"
 
 /* Overwrites the stack where the loader's buffers were. */

@@ -8,9 +8,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "memfb.h"
-#include "reference.h"
-#include "scene.h"
+#include "pixels/memfb.h"
+#include "render/reference.h"
+#include "scene/scene.h"
 #include "test.h"
 #include "testutil.h"
 

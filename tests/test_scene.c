@@ -5,7 +5,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "scene.h"
+#include "scene/scene.h"
 #include "test.h"
 #include "testutil.h"
 

@@ -1,6 +1,6 @@
 /* test_sdnotify.c - the readiness datagram reaches a socket, by path and in
  * the abstract namespace; nothing happens outside systemd. */
-#include "sdnotify.h"
+#include "app/sdnotify.h"
 #include "test.h"
 
 #include <errno.h>

@@ -11,14 +11,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "canvas.h"
-#include "gather.h"
-#include "memfb.h"
-#include "reference.h"
-#include "render.h"
-#include "render_fixed.h"
-#include "render_float.h"
-#include "tables.h"
+#include "pixels/canvas.h"
+#include "render/gather.h"
+#include "pixels/memfb.h"
+#include "render/reference.h"
+#include "render/render.h"
+#include "render/fixed/fixed.h"
+#include "render/float.h"
+#include "render/tables.h"
 #include "test.h"
 #include "testutil.h"
 
@@ -487,7 +487,7 @@ static unsigned tint_channel_diff(const canvas_format *f, uint32_t a, uint32_t b
  * padding or the guards.
  */
 static void check_frame(const tint_case *c, const tint_fmt *tf, size_t pad,
-			opt_renderer engine)
+			render_engine engine)
 {
 	canvas_format f = tint_format(tf);
 	unsigned tol = f.bpp == 16 ? 1 : 2, worst = 0;
@@ -515,7 +515,7 @@ static void check_frame(const tint_case *c, const tint_fmt *tf, size_t pad,
 	tint_picture(&ref->cv);
 	tint_picture(&pic->cv);
 	ra = render_new(engine, &sc, &g, &scr->cv, err, sizeof(err));
-	rb = render_new(OPT_RENDER_REFERENCE, &sc, &g, &ref->cv, err, sizeof(err));
+	rb = render_new(RENDER_ENGINE_REFERENCE, &sc, &g, &ref->cv, err, sizeof(err));
 	if (!ra || !rb) {
 		test_fail(__FILE__, __LINE__, "%s: %s", c->name, err);
 		goto free_all;
@@ -572,7 +572,7 @@ free_all:
 TEST(tint_frames_match_reference)
 {
 	static const size_t pads[] = { 0, 3 };
-	static const opt_renderer engines[] = { OPT_RENDER_FIXED, OPT_RENDER_FLOAT };
+	static const render_engine engines[] = { RENDER_ENGINE_FIXED, RENDER_ENGINE_FLOAT };
 
 	for (size_t k = 0; k < ARRAY_LEN(frame_cases); k++)
 		for (size_t fi = 0; fi < ARRAY_LEN(tint_fmts); fi++)

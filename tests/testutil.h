@@ -10,9 +10,9 @@
 #ifndef TESTUTIL_H
 #define TESTUTIL_H
 
-#include "canvas.h"
-#include "memfb.h"
-#include "scene.h"
+#include "pixels/canvas.h"
+#include "pixels/memfb.h"
+#include "scene/scene.h"
 
 void tu_coord_fill(canvas *c);
 /* Decodes a native value written by tu_coord_fill. */

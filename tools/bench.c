@@ -18,10 +18,10 @@
 #include <string.h>
 #include <time.h>
 
-#include "measure.h"
-#include "memfb.h"
-#include "render.h"
-#include "scene.h"
+#include "render/measure.h"
+#include "pixels/memfb.h"
+#include "render/render.h"
+#include "scene/scene.h"
 
 typedef struct bscene {
 	const char *name;
@@ -149,7 +149,7 @@ static void stage_table(int quick)
 		if (!screen)
 			continue;
 		fill_sky(&screen->cv);
-		rd = render_new(OPT_RENDER_FIXED, &sc, &g, &screen->cv, err,
+		rd = render_new(RENDER_ENGINE_FIXED, &sc, &g, &screen->cv, err,
 				sizeof(err));
 		if (!rd) {
 			memfb_free(screen);
@@ -212,7 +212,7 @@ static void extreme_table(void)
 			continue;
 		for (int e = 0; e < 2; e++) {
 			measure_result m;
-			opt_renderer eng = e ? OPT_RENDER_FLOAT : OPT_RENDER_FIXED;
+			render_engine eng = e ? RENDER_ENGINE_FLOAT : RENDER_ENGINE_FIXED;
 
 			if (measure_compare(eng, &sc, bs->W, bs->S, -1, 0, &m, err,
 					    sizeof(err)) < 0) {
@@ -234,17 +234,17 @@ static void extreme_table(void)
 
 typedef struct setting {
 	const char *name;
-	opt_renderer engine;
+	render_engine engine;
 	unsigned cos_bits;
 } setting;
 
 static const setting settings[] = {
-	{ "reference", OPT_RENDER_REFERENCE, 0 },
-	{ "fixed", OPT_RENDER_FIXED, 14 },
-	{ "fixed-cos12", OPT_RENDER_FIXED, 12 },
-	{ "fixed-cos10", OPT_RENDER_FIXED, 10 },
-	{ "fixed-cos8", OPT_RENDER_FIXED, 8 },
-	{ "float", OPT_RENDER_FLOAT, 0 },
+	{ "reference", RENDER_ENGINE_REFERENCE, 0 },
+	{ "fixed", RENDER_ENGINE_FIXED, 14 },
+	{ "fixed-cos12", RENDER_ENGINE_FIXED, 12 },
+	{ "fixed-cos10", RENDER_ENGINE_FIXED, 10 },
+	{ "fixed-cos8", RENDER_ENGINE_FIXED, 8 },
+	{ "float", RENDER_ENGINE_FLOAT, 0 },
 };
 
 static double now_s(void)
@@ -404,7 +404,7 @@ int main(int argc, char **argv)
 
 			if (only_setting && strcmp(only_setting, st->name))
 				continue;
-			if (st->engine == OPT_RENDER_FIXED && st->cos_bits < 14 &&
+			if (st->engine == RENDER_ENGINE_FIXED && st->cos_bits < 14 &&
 			    big)
 				continue; /* settings are compared on the small screens */
 			if (measure_compare(st->engine, &sc, W, S, -1, st->cos_bits,
@@ -424,7 +424,7 @@ int main(int argc, char **argv)
 			if (st->cos_bits)
 				render_set_cos_bits(rd, st->cos_bits);
 			TIME_MEDIAN(t_frame, quick ? 0.05 : 0.5,
-				    st->engine == OPT_RENDER_REFERENCE ? 3 : 60, {
+				    st->engine == RENDER_ENGINE_REFERENCE ? 3 : 60, {
 					    sc.time.nsec += 16666667;
 					    if (sc.time.nsec >= 1000000000) {
 						    sc.time.nsec -= 1000000000;
@@ -437,7 +437,7 @@ int main(int argc, char **argv)
 					    render_frame(rd, &copy->cv);
 				    });
 			sc.time = t0;
-			if (st->engine == OPT_RENDER_REFERENCE)
+			if (st->engine == RENDER_ENGINE_REFERENCE)
 				t_ref = t_frame;
 			printf("| %s %dx%d %s | %s | %.4f | %.2f | %.2f | %.3f%% | "
 			       "%.3f%% | %.2f%% | %.2f | %.3f | %.1f | %.1f | %.1f | "
@@ -457,7 +457,7 @@ int main(int argc, char **argv)
 					t_frame / t_gather);
 			fflush(stdout);
 			if (!strncmp(bs->name, "1920x1080", 9) &&
-			    st->engine == OPT_RENDER_FIXED && st->cos_bits == 14 &&
+			    st->engine == RENDER_ENGINE_FIXED && st->cos_bits == 14 &&
 			    nsummary < 8) {
 				snprintf(summary[nsummary++], sizeof(summary[0]),
 					 "- %s, fixed renderer, one core: %.2f ms a frame "

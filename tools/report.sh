@@ -101,7 +101,7 @@ On every scene above the fixed-point renderer's sample is within 1 px of the
 reference's on at least 99.5 % of the water pixels and within 2 px on all
 pixels outside fallbacks and clamps (tests/test_fixed.c and
 tests/test_extreme.c enforce it).  The error comes from the cosine table
-(see src/fixed.h: about 2 F A K 2e-4 px for a wave of steepness A K on a
+(see src/render/fixed/fx.h: about 2 F A K 2e-4 px for a wave of steepness A K on a
 screen of focal length F pixels) and from samples whose exact position lies
 within rounding of a pixel edge.
 EOF2

@@ -21,7 +21,7 @@ for cc in aarch64-linux-gnu-gcc arm-linux-gnueabihf-gcc; do
 	fi
 	b=build/cross-${cc%%-*}
 	objs=""
-	for f in src/*.c; do
+	for f in $(find src -name "*.c"); do
 		n=${f#src/}
 		objs="$objs $b/obj/${n%.c}.o"
 	done

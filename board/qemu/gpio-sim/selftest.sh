@@ -27,7 +27,7 @@ mkdir -p "$out"
 	{ echo "gpio-sim selftest: libgpiod.a missing (apt-get install libgpiod-dev)" >&2; exit 1; }
 ${CC:-cc} -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra \
 	-Werror -Wshadow -static -I"$root/src" "$here/gpioprobe.c" \
-	"$root/src/actions.c" "$root/src/buttons.c" "$root/src/buttons_gpiod.c" "$root/src/keys.c" \
+	"$root"/src/input/*.c "$root"/src/base/*.c \
 	-lgpiod -o "$out/gpioprobe"
 
 python3 "$here/../mkinitramfs.py" -o "$out/initramfs.cpio.gz" --fb vesa32 \

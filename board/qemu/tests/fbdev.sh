@@ -1,5 +1,5 @@
 #!/bin/sh
-# reflect on real kernel framebuffers (the fbdev backend, src/fbdev.c):
+# reflect on real kernel framebuffers (the fbdev backend, src/display/fbdev.c):
 #
 #   sh board/qemu/tests/fbdev.sh REFLECT_STATIC OUTDIR [CONFIG...]
 #

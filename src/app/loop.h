@@ -1,0 +1,65 @@
+/*
+ * loop.h - the frame loop: time, pacing, input, rendering, statistics.
+ *
+ * Pacing is on CLOCK_MONOTONIC with absolute deadlines k / fps after the
+ * start, so frames do not drift; a frame that runs late makes the loop skip
+ * the deadlines already past (dropped, counted) rather than queue them.
+ * The waves' time is the scene's time plus the monotonic time since start
+ * (or, for a bounded run of N frames, frame k at k / fps after it, as for
+ * images), as whole seconds and nanoseconds (scene_time), so the motion is the same
+ * after a year as after a second.  Input (buttons, keys) is read from
+ * poll() while waiting for the next deadline: a press costs nothing between
+ * frames and never blocks a frame.
+ */
+#ifndef LOOP_H
+#define LOOP_H
+
+#include <signal.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "display/display.h"
+#include "app/view.h"
+#include "render/render.h"
+
+struct buttons_gpiod;
+struct keys_tty;
+struct keys_evdev;
+
+typedef struct loop_config {
+	double fps;       /* frames per second (> 0) */
+	int64_t frames;   /* stop after this many; 0: until stopped */
+	int stats;        /* print a line per second to log */
+	int threads;      /* render threads, >= 1 */
+	int paced;        /* 1: real time; 0: as fast as possible, frame k at
+			   * time t0 + k / fps (image output) */
+	render_engine engine;
+	FILE *log;        /* stats and action messages (stderr) */
+} loop_config;
+
+typedef struct loop_inputs {
+	struct buttons_gpiod *buttons;
+	struct keys_tty *tty;
+	struct keys_evdev *evdev;
+} loop_inputs;
+
+/* Counters the loop keeps, for tests and the final --stats line. */
+typedef struct loop_result {
+	int64_t frames;    /* frames presented */
+	int64_t rendered;    /* frames whose water was computed */
+	int64_t dropped;    /* deadlines skipped */
+	int64_t rebuilds;    /* table rebuilds (viewpoint changes) */
+	uint64_t normals; /* pixels whose normal was computed, in all */
+} loop_result;
+
+/*
+ * Runs until cfg->frames are shown, *stop becomes nonzero (a signal), or a
+ * quit action.  Returns 0, or -1 with a message in err (a renderer that
+ * cannot be built, a failed present).
+ */
+int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
+	     volatile sig_atomic_t *stop, loop_result *res, char *err,
+	     size_t errlen);
+
+#endif

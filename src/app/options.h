@@ -1,0 +1,64 @@
+/*
+ * options.h - the command line: program options and scene overrides.
+ *
+ * Scene keys (distance, height, fov, ...) are the same on the command line
+ * (--key value or --key=value) and in a scene file (key = value); the
+ * scene file is read first and the command line overrides it.
+ */
+#ifndef OPTIONS_H
+#define OPTIONS_H
+
+#include <stddef.h>
+
+#include "input/buttons.h"
+#include "pixels/canvas.h"
+#include "scene/scene.h"
+#include "app/view.h"
+#include "render/render.h"
+
+typedef struct options {
+	const char *image;  /* --image: a PNG as the screen */
+	const char *out;    /* --out: the result PNG (or DIR/ for frames) */
+	const char *scene_file;
+	canvas_format format; /* --format, for --image */
+	render_engine renderer;
+	int help, version;
+	/* the device */
+	const char *fb;     /* --fb, default /dev/fb0 */
+	const char *paint;  /* --paint: a PNG put on the device first */
+	int no_vt, keep, single_buffer;
+	/* the frame loop */
+	double fps;         /* --fps; 0: the display's rate, else 30 */
+	int64_t frames;     /* --frames; 0 = until stopped (-1: not given) */
+	int stats;
+	int threads;        /* --threads; 0: online CPUs */
+	/* input */
+	struct buttons_spec buttons[BUTTONS_MAX];
+	int nbuttons;
+	const char *gpio_chip;
+	int buttons_optional;
+	struct buttons_timing timing;
+	const char *keys;   /* --keys tty|none|/dev/input/eventN; NULL: tty
+			     * when standard input is a terminal */
+	view_steps steps;
+	scene sc;
+	/* Copies of the scene file's string values (fb, paint, gpio-chip,
+	 * keys): the file's lines are gone once it is read. */
+	char file_strings[4][1024];
+} options;
+
+/* Exit codes: 0 success, 1 runtime failure, 2 usage error. */
+enum { OPT_EXIT_OK = 0, OPT_EXIT_FAIL = 1, OPT_EXIT_USAGE = 2 };
+
+/*
+ * Parses argv into opts (scene defaults, then the scene file, then the
+ * options).  Returns 0; OPT_EXIT_USAGE with a one-line message naming the
+ * option and value; OPT_EXIT_FAIL when the scene file cannot be used.
+ */
+int options_parse(options *opts, int argc, char **argv, char *err,
+		  size_t errlen);
+
+/* The --help text. */
+const char *options_help(void);
+
+#endif

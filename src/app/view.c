@@ -1,0 +1,160 @@
+/*
+ * view.c - actions on the viewpoint, validated before they are applied.
+ */
+#include "app/view.h"
+
+#include <stdio.h>
+#include <string.h>
+
+void view_steps_default(view_steps *s)
+{
+	s->height = 1.05;
+	s->distance = 1.05;
+	s->fov = 2;
+	s->waves = 1.25;
+}
+
+int view_init(view *v, const scene *sc, const view_steps *steps, int W,
+	      int S, int sky_end, char *err, size_t errlen)
+{
+	memset(v, 0, sizeof(*v));
+	v->base = *sc;
+	v->cur = *sc;
+	v->steps = *steps;
+	v->W = W;
+	v->S = S;
+	v->sky_end = sky_end;
+	v->refused = ACTION_NONE;
+	return scene_geom_init(&v->g, sc, W, S, sky_end, err, errlen);
+}
+
+/* Heights and distances a step may reach: at most what a scene file
+ * accepts (scene_set: 1e7 m), at least a millimetre.  Measured: held
+ * height-down or farther stays a valid geometry down to V = 5e-323 m or up
+ * to H = 1.7e308 m, but the tables cannot be built below V of about 1e-13
+ * m (render_new fails), so the lake would stop following the buttons.  A
+ * start outside the range may still step back into it. */
+#define VIEW_MIN_M 1e-3
+#define VIEW_MAX_M 1e7
+
+static int leaves_range(double next, double cur)
+{
+	return (next < VIEW_MIN_M && next < cur) || (next > VIEW_MAX_M && next > cur);
+}
+
+static void scale_waves(scene *sc, double f)
+{
+	for (int k = 0; k < sc->nwaves; k++)
+		sc->waves[k].amplitude *= f;
+}
+
+/* The steepest wave's slope A K, and the largest amplitude. */
+static double max_slope(const scene *sc, double *max_amp)
+{
+	double m = 0;
+
+	*max_amp = 0;
+	for (int k = 0; k < sc->nwaves; k++) {
+		double ak = sc->waves[k].amplitude * 2 * 3.14159265358979323846 /
+			    sc->waves[k].length;
+
+		if (ak > m)
+			m = ak;
+		if (sc->waves[k].amplitude > *max_amp)
+			*max_amp = sc->waves[k].amplitude;
+	}
+	return m;
+}
+
+/* Waves steeper than this (45 degrees) are no longer water; waves whose
+ * every amplitude is below VIEW_MIN_WAVE_M move no sample on any screen
+ * and would take as many 'rougher' steps to come back. */
+#define VIEW_MAX_SLOPE 1.0
+#define VIEW_MIN_WAVE_M 1e-5
+
+view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
+{
+	scene next = v->cur;
+	scene_geom g;
+	char why[256];
+
+	if (msglen)
+		msg[0] = '\0';
+	switch (a) {
+	case ACTION_HEIGHT_UP:
+		next.V *= v->steps.height;
+		break;
+	case ACTION_HEIGHT_DOWN:
+		next.V /= v->steps.height;
+		break;
+	case ACTION_NEARER:
+		next.H /= v->steps.distance;
+		break;
+	case ACTION_FARTHER:
+		next.H *= v->steps.distance;
+		break;
+	case ACTION_WIDER:
+		next.fov_deg += v->steps.fov;
+		break;
+	case ACTION_NARROWER:
+		next.fov_deg -= v->steps.fov;
+		break;
+	case ACTION_CALMER:
+	case ACTION_ROUGHER:
+		if (!next.nwaves) {
+			/* calm water has nothing to scale: no rebuild */
+			if (v->refused != a)
+				snprintf(msg, msglen, "%s: the water has no waves",
+					 actions_name(a));
+			v->refused = a;
+			return VIEW_REFUSED;
+		}
+		scale_waves(&next, a == ACTION_CALMER ? 1 / v->steps.waves
+						      : v->steps.waves);
+		break;
+	case ACTION_PAUSE:
+		v->paused = !v->paused;
+		snprintf(msg, msglen, "%s", v->paused ? "paused" : "resumed");
+		return VIEW_PAUSE;
+	case ACTION_RESET:
+		next = v->base;
+		next.time = v->cur.time;
+		break;
+	case ACTION_QUIT:
+		return VIEW_QUIT;
+	default:
+		return VIEW_SAME;
+	}
+	why[0] = '\0';
+	if (a == ACTION_ROUGHER || a == ACTION_CALMER) {
+		double amp, slope = max_slope(&next, &amp);
+
+		if (a == ACTION_ROUGHER && (slope > VIEW_MAX_SLOPE || amp > 100))
+			snprintf(why, sizeof(why),
+				 "waves at their limit (slope %.2f)", slope);
+		else if (a == ACTION_CALMER && amp < VIEW_MIN_WAVE_M)
+			snprintf(why, sizeof(why), "waves at their limit (%g m)",
+				 VIEW_MIN_WAVE_M);
+	}
+	if (why[0])
+		; /* refused above */
+	else if (a != ACTION_RESET && leaves_range(next.V, v->cur.V))
+		snprintf(why, sizeof(why), "height at its limit (%g .. %g m)",
+			 VIEW_MIN_M, VIEW_MAX_M);
+	else if (a != ACTION_RESET && leaves_range(next.H, v->cur.H))
+		snprintf(why, sizeof(why), "distance at its limit (%g .. %g m)",
+			 VIEW_MIN_M, VIEW_MAX_M);
+	if (why[0] || scene_geom_init(&g, &next, v->W, v->S, v->sky_end, why,
+				      sizeof(why)) < 0) {
+		if (v->refused != a)
+			snprintf(msg, msglen, "%s refused: %s", actions_name(a), why);
+		v->refused = a;
+		return VIEW_REFUSED;
+	}
+	v->refused = ACTION_NONE;
+	v->cur = next;
+	v->g = g;
+	snprintf(msg, msglen, "%s: height %.3g m, distance %.3g m, fov %.3g deg",
+		 actions_name(a), next.V, next.H, next.fov_deg);
+	return VIEW_CHANGED;
+}

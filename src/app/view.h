@@ -1,0 +1,53 @@
+/*
+ * view.h - the viewpoint as the user moves it: actions applied to a scene.
+ *
+ * The scene from the scene file and command line is the reset target.
+ * Every step is tried on a copy and applied only if the copy is a valid
+ * scene on this screen (scene_geom_init) with the height and distance
+ * within 1 mm .. 1e7 m, so a held button can never push the view into an
+ * impossible one; a refused step is reported once until some other step
+ * succeeds.
+ */
+#ifndef VIEW_H
+#define VIEW_H
+
+#include <stddef.h>
+
+#include "input/actions.h"
+#include "scene/scene.h"
+
+typedef struct view_steps {
+	double height;   /* factor per step, > 1 (default 1.05) */
+	double distance; /* factor per step, > 1 (default 1.05) */
+	double fov;      /* degrees per step (default 2) */
+	double waves;    /* amplitude factor per step, > 1 (default 1.25) */
+} view_steps;
+
+void view_steps_default(view_steps *s);
+
+typedef struct view {
+	scene base;    /* reset target */
+	scene cur;     /* what is shown */
+	scene_geom g;  /* cur on this screen */
+	view_steps steps;
+	int W, S, sky_end;
+	int paused;
+	enum action refused; /* last refused action, reported once */
+} view;
+
+/* 0, or -1 with a message if the base scene is invalid on this screen. */
+int view_init(view *v, const scene *sc, const view_steps *steps, int W,
+	      int S, int sky_end, char *err, size_t errlen);
+
+typedef enum view_result {
+	VIEW_SAME,     /* nothing to redo */
+	VIEW_CHANGED,  /* the scene changed: rebuild the renderer */
+	VIEW_PAUSE,    /* pause toggled (v->paused) */
+	VIEW_REFUSED,  /* refused: msg says why (first time only) */
+	VIEW_QUIT
+} view_result;
+
+/* Applies one action; msg (may be empty) is a line for the log. */
+view_result view_apply(view *v, enum action a, char *msg, size_t msglen);
+
+#endif

@@ -1,0 +1,159 @@
+/*
+ * fbdev.h - a Linux framebuffer device (/dev/fbN) as a display.
+ *
+ * Open: FBIOGET_VSCREENINFO and FBIOGET_FSCREENINFO, checked for
+ * consistency (fbdev_check_info), the whole buffer mapped, the console put
+ * into graphics mode (vt.h, unless no_vt), then the visible page read once
+ * into memory as `pristine` (reads of framebuffer memory are slow on ARM
+ * boards; the sky is never read from the device again).
+ *
+ * Pages: if the buffer can hold two pages and the driver can pan
+ * (yres_virtual >= 2 * yres, or a FBIOPUT_VSCREENINFO that makes it so, and
+ * a test FBIOPAN_DISPLAY that succeeds), frames are drawn into the hidden
+ * page and shown by panning, after FBIO_WAITFORVSYNC where that works.
+ * Otherwise (or with force_single) there is one page, the visible one,
+ * written band by band as the renderer goes.  Before every flip or frame
+ * the file is fsync'ed: deferred-I/O drivers (DRM fbdev emulation, e.g.
+ * bochs, and SPI panels) copy their shadow buffer to the screen then
+ * instead of up to 50 ms later, so the pan never shows a stale page.
+ *
+ * Vsync, bounded (double buffer only: a single page gains nothing from
+ * it): at open, three FBIO_WAITFORVSYNC calls are timed.  An
+ * error (ENOTTY: vesafb and most simple drivers) means no vsync; calls that
+ * return at once (the DRM emulation on a CRTC without vblank interrupts
+ * answers 0 without waiting) mean no vsync either.  Every later call runs
+ * under a one-shot timer (fbdev_bound: SIGRTMIN to the presenting thread,
+ * no SA_RESTART) of vsync_timeout_ms; a
+ * call that fails or takes longer than that switches vsync off for good,
+ * so a driver that never signals vblank costs at most one timeout.  A
+ * driver that waits uninterruptibly and forever cannot be bounded by any
+ * user program; none is known (DRM's wait has a 100 ms timeout).
+ *
+ * Close restores, in this order: the original var screeninfo (virtual
+ * height, pan offset), the console (VT_AUTO, KD_TEXT: the text console
+ * redraws the whole screen at this point), then the pristine screen (or,
+ * with keep, the last frame shown) into the original page, so that what
+ * the screen showed before reflect is what it shows after, byte for byte.
+ * Switched to another console at that moment, it leaves the screen and the
+ * var alone (they are that console's now) and only restores the VT.
+ *
+ * One fbdev display may be open at a time (the emergency restore is
+ * global).  present() and back() must be called from the thread that
+ * opened the display (the vsync timer's signal goes to that thread).  While
+ * open, the display owns SIGUSR1 and SIGUSR2 (console switches, vt.h) and
+ * SIGRTMIN (the vsync bound).  A console switch waits for the next poll():
+ * at most one frame period.
+ *
+ * Exit status convention (main.c): 0 after the end of --frames and after
+ * SIGINT, SIGTERM or SIGHUP once the screen is restored; 128 + signal when
+ * a second signal arrives during cleanup or on a crash (the handler calls
+ * fbdev_emergency_restore(), then re-raises with the default action).
+ */
+#ifndef FBDEV_H
+#define FBDEV_H
+
+#include <linux/fb.h>
+#include <signal.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <time.h>
+
+#include "pixels/canvas.h"
+#include "display/display.h"
+
+typedef struct fbdev_opts {
+	const char *path;     /* NULL: /dev/fb0 */
+	int no_vt;            /* leave the console alone (no VT there) */
+	int force_single;     /* one page even if the driver could pan */
+	int vsync_timeout_ms; /* bound on one vsync wait; <= 0: 100 */
+} fbdev_opts;
+
+/*
+ * Opens the device.  NULL with errno and a one-line message in err naming
+ * the device:
+ *   ENOENT        no such device (is the driver loaded?)
+ *   EACCES/EPERM  permission denied (says which group to join: the
+ *                 device's, usually 'video')
+ *   ENOTTY        not a framebuffer (the screeninfo ioctls are refused)
+ *   ENOTSUP       unsupported pixel layout (says which one was found and
+ *                 which are supported)
+ *   EINVAL        inconsistent geometry, or a buffer too small for it
+ *   (mmap's)      the mapping was refused
+ *   EBUSY         an fbdev display is open already
+ *   (vt_open's)   the console cannot be taken over (see vt.h; --no-vt)
+ * Nothing is left changed on failure.
+ */
+display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen);
+
+/*
+ * Puts img on the screen and makes it the pristine screen (what the sky is
+ * read from and what close restores): top-left aligned, clipped, the rest
+ * black.  img must have the device's format (d->pristine->fmt), any size.
+ * For a kiosk that starts on a blank console: reflect --paint sky.png.
+ * 0, or -1 with errno EINVAL (not an fbdev display, another format) and
+ * err.
+ */
+int fbdev_paint(display *d, const canvas *img, char *err, size_t errlen);
+
+/*
+ * Async-signal-safe (ioctl, memcpy, fsync only): puts back the original
+ * var screeninfo, the console (vt_emergency_restore) and the pristine
+ * screen, for a crash handler or a second signal during cleanup.  Runs at
+ * most once per open; does nothing without an open fbdev display except
+ * the console part.  The screen part is skipped once close has started
+ * unmapping.
+ */
+void fbdev_emergency_restore(void);
+
+/* ---- pure parts, exposed for tests ---------------------------------- */
+
+typedef struct fbdev_layout {
+	canvas_format fmt;
+	size_t stride;  /* line_length (or xres_virtual * bytes when 0) */
+	size_t visible; /* byte offset of the visible page's first pixel */
+} fbdev_layout;
+
+/*
+ * Checks what the driver reports: pixel layout (packed pixels, true or
+ * direct colour, channels canvas_format_check accepts), visible area inside
+ * the virtual one, line_length at least the virtual width, smem_len
+ * covering the visible page at its offset.  0 and *out; or -1 with errno
+ * ENOTSUP (layout) or EINVAL (geometry) and a reason in why.
+ */
+int fbdev_check_info(const struct fb_var_screeninfo *v,
+		     const struct fb_fix_screeninfo *f, fbdev_layout *out,
+		     char *why, size_t whylen);
+
+/*
+ * Whether two pages, at y = 0 and y = yres (x at v->xoffset), fit the
+ * buffer of f with stride bytes a line and the driver advertises panning
+ * in steps that reach y = yres.  1 if so; 0 with a reason in why.  The
+ * virtual height itself is not checked (it may still be enlarged).
+ */
+int fbdev_two_pages_fit(const struct fb_var_screeninfo *v,
+			const struct fb_fix_screeninfo *f, size_t stride,
+			char *why, size_t whylen);
+
+/* Frames per second from pixclock and the margins; 0 when unknown. */
+double fbdev_refresh_hz(const struct fb_var_screeninfo *v);
+
+/*
+ * The bound on a vsync wait: a one-shot CLOCK_MONOTONIC timer whose signal
+ * (SIGRTMIN, handler without SA_RESTART) goes to the thread that called
+ * fbdev_bound_init, so that a blocking call of that thread returns with
+ * EINTR at the timeout.  init: 0, or -1 with errno (then b is unusable).
+ * call: runs fn(arg) with the timer armed for timeout_ms (b NULL: no
+ * timer), returns fn's result with its errno, and its duration in
+ * *took_ns.  fini: the timer deleted, the old SIGRTMIN action back.
+ */
+typedef struct fbdev_bound {
+	timer_t timer;
+	struct sigaction old;
+} fbdev_bound;
+
+int fbdev_bound_init(fbdev_bound *b);
+int fbdev_bound_call(fbdev_bound *b, int (*fn)(void *), void *arg,
+		     int timeout_ms, int64_t *took_ns);
+void fbdev_bound_fini(fbdev_bound *b);
+
+#endif

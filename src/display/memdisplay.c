@@ -1,0 +1,107 @@
+/*
+ * memdisplay.c - PNG frames from an in-memory screen.
+ */
+#include "display/memdisplay.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pixels/image.h"
+
+typedef struct memdisplay {
+	display d;
+	memfb *screen;
+	memfb *pristine;
+	const char *out;
+	int dir;
+	unsigned long frame;
+	char err[512];
+	char desc[128];
+} memdisplay;
+
+static canvas *md_back(display *d)
+{
+	return &((memdisplay *)(void *)d)->screen->cv;
+}
+
+static int md_present(display *d)
+{
+	memdisplay *md = (memdisplay *)(void *)d;
+	char path[4096];
+
+	if (!md->out)
+		return 0;
+	if (md->dir)
+		snprintf(path, sizeof(path), "%sframe-%05lu.png", md->out,
+			 md->frame);
+	else
+		snprintf(path, sizeof(path), "%s", md->out);
+	md->frame++;
+	return image_save_png(&md->screen->cv, path, md->err, sizeof(md->err));
+}
+
+static int md_poll(display *d, int *repaint)
+{
+	(void)d;
+	*repaint = 0;
+	return 1;
+}
+
+static void md_close(display *d, int keep)
+{
+	memdisplay *md = (memdisplay *)(void *)d;
+
+	(void)keep;
+	if (!md)
+		return;
+	memfb_free(md->screen);
+	memfb_free(md->pristine);
+	free(md);
+}
+
+static const char *md_describe(display *d)
+{
+	memdisplay *md = (memdisplay *)(void *)d;
+
+	snprintf(md->desc, sizeof(md->desc), "image %dx%d %s, frames to %s",
+		 md->screen->cv.width, md->screen->cv.height,
+		 canvas_format_name(&md->screen->cv.fmt),
+		 md->out ? md->out : "nowhere");
+	return md->desc;
+}
+
+static const display_ops md_ops = { md_back, md_present, md_poll, md_close,
+				    md_describe };
+
+display *memdisplay_new(memfb *screen, const char *out)
+{
+	memdisplay *md = calloc(1, sizeof(*md));
+	const canvas *c = &screen->cv;
+
+	if (!md)
+		return NULL;
+	md->pristine = memfb_new(c->width, c->height, &c->fmt, 0);
+	if (!md->pristine) {
+		free(md);
+		errno = ENOMEM;
+		return NULL;
+	}
+	for (int j = 0; j < c->height; j++)
+		memcpy(canvas_row(&md->pristine->cv, j), canvas_row(c, j),
+		       (size_t)c->width * canvas_bytes_pp(&c->fmt));
+	md->screen = screen;
+	md->out = out;
+	md->dir = out && *out && out[strlen(out) - 1] == '/';
+	md->d.ops = &md_ops;
+	md->d.pristine = &md->pristine->cv;
+	md->d.pages = 1;
+	md->d.refresh_hz = 0;
+	return &md->d;
+}
+
+const char *memdisplay_error(const display *d)
+{
+	return ((const memdisplay *)(const void *)d)->err;
+}

@@ -1,0 +1,558 @@
+/* keys.c - keyboard actions: terminal byte sequences and evdev key codes. */
+#include "input/keys.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <linux/input.h>
+#include <poll.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/ioctl.h>
+#include <termios.h>
+#include <unistd.h>
+
+/* ---- Terminal bytes ---- */
+
+enum { GROUND, ESCAPE, CSI, CSI_SKIP, SS3 };
+
+/* Longer CSI sequences than this are junk (or a paste), not a key. */
+#define CSI_MAX_BYTES 16
+
+static enum action plain_key(unsigned char c)
+{
+	if (c >= 'A' && c <= 'Z')
+		c = (unsigned char)(c - 'A' + 'a');
+	switch (c) {
+	case 'w': case 'k': return ACTION_HEIGHT_UP;
+	case 's': case 'j': return ACTION_HEIGHT_DOWN;
+	case 'a': case 'h': return ACTION_WIDER;
+	case 'd': case 'l': return ACTION_NARROWER;
+	case '+': case '=': return ACTION_NEARER;
+	case '-': case '_': return ACTION_FARTHER;
+	case '[': return ACTION_CALMER;
+	case ']': return ACTION_ROUGHER;
+	case ' ': case 'p': return ACTION_PAUSE;
+	case 'r': return ACTION_RESET;
+	case 'q': return ACTION_QUIT;
+	default: return ACTION_NONE;
+	}
+}
+
+static enum action cursor_key(unsigned char final)
+{
+	switch (final) {
+	case 'A': return ACTION_HEIGHT_UP;
+	case 'B': return ACTION_HEIGHT_DOWN;
+	case 'C': return ACTION_NARROWER;
+	case 'D': return ACTION_WIDER;
+	default: return ACTION_NONE;
+	}
+}
+
+static enum action csi_key(unsigned char final, int param)
+{
+	if (final == '~')
+		return param == 5 ? ACTION_NEARER : param == 6 ? ACTION_FARTHER : ACTION_NONE;
+	return cursor_key(final);
+}
+
+static enum action ss3_key(unsigned char c)
+{
+	/* The keypad in application mode sends ESC O k / ESC O m for +/-. */
+	if (c == 'k')
+		return ACTION_NEARER;
+	if (c == 'm')
+		return ACTION_FARTHER;
+	return cursor_key(c);
+}
+
+static void queue(struct actions_queue *q, enum action a)
+{
+	if (a != ACTION_NONE)
+		actions_queue_push(q, a);
+}
+
+void keys_parser_init(struct keys_parser *p)
+{
+	memset(p, 0, sizeof(*p));
+}
+
+void keys_parser_feed(struct keys_parser *p, const unsigned char *buf, size_t n,
+		      struct actions_queue *q)
+{
+	for (size_t i = 0; i < n; i++) {
+		unsigned char c = buf[i];
+
+		/* ESC starts a new sequence from any state. */
+		if (c == 0x1b) {
+			p->state = ESCAPE;
+			continue;
+		}
+		switch (p->state) {
+		case ESCAPE:
+			if (c == '[') {
+				p->state = CSI;
+				p->param = 0;
+				p->param_done = 0;
+				p->nbytes = 0;
+			} else if (c == 'O') {
+				p->state = SS3;
+			} else {
+				/* Alt+key arrives as ESC key: take the key. */
+				p->state = GROUND;
+				queue(q, plain_key(c));
+			}
+			break;
+		case CSI:
+		case CSI_SKIP:
+			if (c >= 0x40 && c <= 0x7e) {
+				if (p->state == CSI)
+					queue(q, csi_key(c, p->param));
+				p->state = GROUND;
+			} else if (c >= 0x20 && c <= 0x3f) {
+				if (c >= '0' && c <= '9' && !p->param_done && p->param < 1000)
+					p->param = p->param * 10 + (c - '0');
+				else if (c == ';')
+					p->param_done = 1;
+				if (++p->nbytes > CSI_MAX_BYTES)
+					p->state = CSI_SKIP;
+			} else {
+				/* A control byte cuts the sequence short. */
+				p->state = GROUND;
+				queue(q, plain_key(c));
+			}
+			break;
+		case SS3:
+			p->state = GROUND;
+			if (c >= 0x40 && c <= 0x7e)
+				queue(q, ss3_key(c));
+			else
+				queue(q, plain_key(c));
+			break;
+		default:
+			queue(q, plain_key(c));
+			break;
+		}
+	}
+}
+
+/* ---- The terminal ---- */
+
+struct keys_tty {
+	int fd;
+	int raw;		/* the mode was changed: restore it on close */
+	int old_flags;		/* file status flags before O_NONBLOCK */
+	struct keys_parser parser;
+};
+
+/* The mode to put back, readable from a signal handler: the fd is
+ * published after the termios is complete. */
+static struct termios tty_saved;
+static volatile sig_atomic_t tty_saved_fd = -1;
+
+void keys_tty_restore_signal_safe(void)
+{
+	int e = errno;
+	int fd = tty_saved_fd;
+	sigset_t ttou, old;
+
+	if (fd >= 0) {
+		/* From a background process group tcsetattr() would raise
+		 * SIGTTOU and stop reflect on its way out; blocked, the mode
+		 * is put back regardless. */
+		sigemptyset(&ttou);
+		sigaddset(&ttou, SIGTTOU);
+		pthread_sigmask(SIG_BLOCK, &ttou, &old);
+		tcsetattr(fd, TCSANOW, &tty_saved);
+		pthread_sigmask(SIG_SETMASK, &old, NULL);
+	}
+	errno = e;
+}
+
+static int make_raw(int fd)
+{
+	struct termios saved, raw;
+	pid_t fg;
+
+	if (tty_saved_fd >= 0) {
+		errno = EBUSY;
+		return -1;
+	}
+	/* A background job changing the mode or reading would be stopped
+	 * by SIGTTOU/SIGTTIN.  A terminal that is not ours (a test's pty)
+	 * has no foreground group for us and is fine. */
+	fg = tcgetpgrp(fd);
+	if (fg >= 0 && fg != getpgrp()) {
+		errno = EPERM;
+		return -1;
+	}
+	if (tcgetattr(fd, &saved) < 0)
+		return -1;
+	raw = saved;
+	raw.c_lflag &= ~(tcflag_t)(ICANON | ECHO | ECHONL | IEXTEN);
+	raw.c_iflag &= ~(tcflag_t)(ICRNL | INLCR | IGNCR | IXON);
+	raw.c_cc[VMIN] = 1;
+	raw.c_cc[VTIME] = 0;
+	/* Ctrl-Z would stop reflect with the terminal left raw; Ctrl-C and
+	 * Ctrl-\ stay signals. */
+	raw.c_cc[VSUSP] = _POSIX_VDISABLE;
+	tty_saved = saved;
+	tty_saved_fd = fd;
+	if (tcsetattr(fd, TCSANOW, &raw) < 0) {
+		int e = errno;
+		tty_saved_fd = -1;
+		errno = e;
+		return -1;
+	}
+	return 0;
+}
+
+struct keys_tty *keys_tty_adopt(int fd)
+{
+	struct keys_tty *kt;
+	int e;
+
+	kt = calloc(1, sizeof(*kt));
+	if (!kt)
+		goto close_fd;
+	kt->fd = fd;
+	kt->old_flags = fcntl(fd, F_GETFL);
+	if (kt->old_flags < 0)
+		goto free_kt;
+	if (isatty(fd)) {
+		if (make_raw(fd) < 0)
+			goto free_kt;
+		kt->raw = 1;
+	}
+	if (fcntl(fd, F_SETFL, kt->old_flags | O_NONBLOCK) < 0)
+		goto restore_mode;
+	return kt;
+restore_mode:
+	e = errno;
+	keys_tty_restore_signal_safe();
+	tty_saved_fd = -1;
+	errno = e;
+free_kt:
+	free(kt);
+close_fd:
+	e = errno;
+	close(fd);
+	errno = e;
+	return NULL;
+}
+
+struct keys_tty *keys_tty_open(const char *path)
+{
+	int fd = open(path ? path : "/dev/tty", O_RDWR | O_NOCTTY | O_CLOEXEC);
+
+	if (fd < 0)
+		return NULL;
+	if (!isatty(fd)) {
+		close(fd);
+		errno = ENOTTY;
+		return NULL;
+	}
+	return keys_tty_adopt(fd);
+}
+
+int keys_tty_fd(const struct keys_tty *kt)
+{
+	return kt ? kt->fd : -1;
+}
+
+int keys_tty_handle(struct keys_tty *kt, short revents, struct actions_queue *q)
+{
+	unsigned char buf[256];
+
+	if (!kt || !(revents & (POLLIN | POLLHUP | POLLERR | POLLNVAL)))
+		return 0;
+	/* A few reads at most: a paste must not hold up a frame. */
+	for (int k = 0; k < 4; k++) {
+		ssize_t n = read(kt->fd, buf, sizeof(buf));
+		if (n > 0) {
+			keys_parser_feed(&kt->parser, buf, (size_t)n, q);
+			if ((size_t)n < sizeof(buf))
+				return 0;
+			continue;
+		}
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+			break;
+		errno = EIO;	/* end of file, hang-up or a read error */
+		return -1;
+	}
+	if (revents & (POLLERR | POLLNVAL)) {
+		errno = EIO;
+		return -1;
+	}
+	return 0;
+}
+
+void keys_tty_close(struct keys_tty *kt)
+{
+	if (!kt)
+		return;
+	if (kt->raw) {
+		keys_tty_restore_signal_safe();
+		tty_saved_fd = -1;
+	}
+	fcntl(kt->fd, F_SETFL, kt->old_flags);
+	close(kt->fd);
+	free(kt);
+}
+
+/* ---- evdev ---- */
+
+static const struct {
+	unsigned short code;
+	enum action action;
+} evmap[] = {
+	{ KEY_UP, ACTION_HEIGHT_UP }, { KEY_W, ACTION_HEIGHT_UP }, { KEY_K, ACTION_HEIGHT_UP },
+	{ KEY_DOWN, ACTION_HEIGHT_DOWN }, { KEY_S, ACTION_HEIGHT_DOWN },
+	{ KEY_J, ACTION_HEIGHT_DOWN },
+	{ KEY_LEFT, ACTION_WIDER }, { KEY_A, ACTION_WIDER }, { KEY_H, ACTION_WIDER },
+	{ KEY_RIGHT, ACTION_NARROWER }, { KEY_D, ACTION_NARROWER }, { KEY_L, ACTION_NARROWER },
+	{ KEY_PAGEUP, ACTION_NEARER }, { KEY_EQUAL, ACTION_NEARER },
+	{ KEY_KPPLUS, ACTION_NEARER }, { KEY_ZOOMIN, ACTION_NEARER },
+	{ KEY_PAGEDOWN, ACTION_FARTHER }, { KEY_MINUS, ACTION_FARTHER },
+	{ KEY_KPMINUS, ACTION_FARTHER }, { KEY_ZOOMOUT, ACTION_FARTHER },
+	{ KEY_LEFTBRACE, ACTION_CALMER }, { KEY_VOLUMEDOWN, ACTION_CALMER },
+	{ KEY_RIGHTBRACE, ACTION_ROUGHER }, { KEY_VOLUMEUP, ACTION_ROUGHER },
+	{ KEY_SPACE, ACTION_PAUSE }, { KEY_P, ACTION_PAUSE }, { KEY_PAUSE, ACTION_PAUSE },
+	{ KEY_PLAYPAUSE, ACTION_PAUSE }, { KEY_ENTER, ACTION_PAUSE },
+	{ KEY_KPENTER, ACTION_PAUSE }, { KEY_SELECT, ACTION_PAUSE }, { KEY_OK, ACTION_PAUSE },
+	{ KEY_R, ACTION_RESET }, { KEY_HOME, ACTION_RESET }, { KEY_RESTART, ACTION_RESET },
+	{ KEY_Q, ACTION_QUIT },
+	{ BTN_0, ACTION_HEIGHT_UP }, { BTN_1, ACTION_HEIGHT_DOWN }, { BTN_2, ACTION_NEARER },
+	{ BTN_3, ACTION_FARTHER }, { BTN_4, ACTION_WIDER }, { BTN_5, ACTION_NARROWER },
+	{ BTN_6, ACTION_CALMER }, { BTN_7, ACTION_ROUGHER }, { BTN_8, ACTION_PAUSE },
+	{ BTN_9, ACTION_RESET },
+};
+
+enum action keys_evdev_action(unsigned code)
+{
+	for (size_t i = 0; i < sizeof(evmap) / sizeof(evmap[0]); i++)
+		if (evmap[i].code == code)
+			return evmap[i].action;
+	return ACTION_NONE;
+}
+
+#define KEYBITS_BYTES ((KEY_MAX + 1 + 7) / 8)
+#define EV_BATCH 64
+
+struct keys_evdev {
+	int fd;			/* -1 once the device is gone */
+	int dropping;		/* after SYN_DROPPED, until the next SYN_REPORT */
+	struct buttons sm;	/* one button per action, index action - 1 */
+	unsigned char held[KEYBITS_BYTES];
+	size_t partial;		/* bytes of an incomplete record (pipes) */
+	unsigned char pbuf[sizeof(struct input_event)];
+};
+
+static int bit(const unsigned char *bits, unsigned code)
+{
+	return (bits[code / 8] >> (code % 8)) & 1;
+}
+
+/* 1 if any key mapped to a is held. */
+static int action_held(const struct keys_evdev *ke, enum action a)
+{
+	for (size_t i = 0; i < sizeof(evmap) / sizeof(evmap[0]); i++)
+		if (evmap[i].action == a && bit(ke->held, evmap[i].code))
+			return 1;
+	return 0;
+}
+
+/* Reads the device's key state into held; all up if it cannot be asked
+ * (a pipe). */
+static void query_held(struct keys_evdev *ke)
+{
+	memset(ke->held, 0, sizeof(ke->held));
+	if (ioctl(ke->fd, EVIOCGKEY(sizeof(ke->held)), ke->held) < 0)
+		memset(ke->held, 0, sizeof(ke->held));
+}
+
+static void resync(struct keys_evdev *ke, int64_t now, struct actions_queue *q)
+{
+	query_held(ke);
+	for (int a = ACTION_NONE + 1; a < ACTION_COUNT; a++)
+		buttons_input(&ke->sm, (size_t)(a - 1), action_held(ke, (enum action)a), now, q);
+}
+
+static void key_event(struct keys_evdev *ke, const struct input_event *ev, int64_t now,
+		      struct actions_queue *q)
+{
+	enum action a;
+
+	if (ev->type == EV_SYN) {
+		if (ev->code == SYN_DROPPED) {
+			ke->dropping = 1;
+		} else if (ev->code == SYN_REPORT && ke->dropping) {
+			ke->dropping = 0;
+			resync(ke, now, q);
+		}
+		return;
+	}
+	/* Value 2 is the kernel's autorepeat: buttons.c repeats instead. */
+	if (ke->dropping || ev->type != EV_KEY || ev->code > KEY_MAX || ev->value == 2)
+		return;
+	a = keys_evdev_action(ev->code);
+	if (a == ACTION_NONE)
+		return;
+	if (ev->value)
+		ke->held[ev->code / 8] |= (unsigned char)(1u << (ev->code % 8));
+	else
+		ke->held[ev->code / 8] &= (unsigned char)~(1u << (ev->code % 8));
+	buttons_input(&ke->sm, (size_t)(a - 1), action_held(ke, a), now, q);
+}
+
+struct keys_evdev *keys_evdev_adopt(int fd, const struct buttons_timing *t)
+{
+	struct buttons_timing tm;
+	struct keys_evdev *ke;
+	int fl, e;
+
+	ke = calloc(1, sizeof(*ke));
+	if (!ke)
+		goto close_fd;
+	fl = fcntl(fd, F_GETFL);
+	if (fl < 0 || fcntl(fd, F_SETFL, fl | O_NONBLOCK) < 0)
+		goto free_ke;
+	ke->fd = fd;
+	if (t)
+		tm = *t;
+	else
+		buttons_timing_default(&tm);
+	tm.debounce_ns = 0;
+	buttons_init(&ke->sm, &tm);
+	/* Keys held already count only once pressed again. */
+	query_held(ke);
+	for (int a = ACTION_NONE + 1; a < ACTION_COUNT; a++)
+		buttons_add(&ke->sm, (enum action)a, 0, action_held(ke, (enum action)a), 0);
+	return ke;
+free_ke:
+	free(ke);
+close_fd:
+	e = errno;
+	close(fd);
+	errno = e;
+	return NULL;
+}
+
+struct keys_evdev *keys_evdev_open(const char *path, const struct buttons_timing *t, int grab)
+{
+	int fd, version, e;
+
+	fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+	if (fd < 0)
+		return NULL;
+	if (ioctl(fd, EVIOCGVERSION, &version) < 0) {
+		errno = ENOTTY;
+		goto close_fd;
+	}
+	if (grab && ioctl(fd, EVIOCGRAB, 1) < 0)
+		goto close_fd;
+	return keys_evdev_adopt(fd, t);
+close_fd:
+	e = errno;
+	close(fd);
+	errno = e;
+	return NULL;
+}
+
+int keys_evdev_probe(const char *path)
+{
+	unsigned char bits[KEYBITS_BYTES];
+	int fd, found = 0, e;
+
+	fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+	if (fd < 0)
+		return -1;
+	memset(bits, 0, sizeof(bits));
+	if (ioctl(fd, EVIOCGBIT(EV_KEY, sizeof(bits)), bits) < 0) {
+		e = errno == EINVAL ? ENOTTY : errno;
+		close(fd);
+		errno = e;
+		return -1;
+	}
+	close(fd);
+	for (size_t i = 0; i < sizeof(evmap) / sizeof(evmap[0]) && !found; i++)
+		found = bit(bits, evmap[i].code);
+	return found;
+}
+
+int keys_evdev_fd(const struct keys_evdev *ke)
+{
+	return ke ? ke->fd : -1;
+}
+
+static int lose_device(struct keys_evdev *ke, int64_t now)
+{
+	for (size_t i = 0; i < ke->sm.n; i++)
+		buttons_release(&ke->sm, i, now);
+	memset(ke->held, 0, sizeof(ke->held));
+	close(ke->fd);
+	ke->fd = -1;
+	errno = ENODEV;
+	return -1;
+}
+
+int keys_evdev_handle(struct keys_evdev *ke, short revents, int64_t now,
+		      struct actions_queue *q)
+{
+	const size_t rec = sizeof(struct input_event);
+	unsigned char buf[EV_BATCH * sizeof(struct input_event)];
+
+	if (!ke || ke->fd < 0 || !(revents & (POLLIN | POLLHUP | POLLERR | POLLNVAL)))
+		return 0;
+	for (int k = 0; k < 4; k++) {
+		ssize_t n;
+		size_t total, whole;
+
+		memcpy(buf, ke->pbuf, ke->partial);
+		n = read(ke->fd, buf + ke->partial, sizeof(buf) - ke->partial);
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+			break;
+		if (n <= 0)	/* ENODEV when unplugged; end of file on a pipe */
+			return lose_device(ke, now);
+		total = ke->partial + (size_t)n;
+		whole = total / rec;
+		for (size_t i = 0; i < whole; i++) {
+			struct input_event ev;
+			memcpy(&ev, buf + i * rec, rec);
+			key_event(ke, &ev, now, q);
+		}
+		ke->partial = total - whole * rec;
+		memcpy(ke->pbuf, buf + whole * rec, ke->partial);
+		if (total < sizeof(buf))
+			break;
+	}
+	if (revents & (POLLERR | POLLNVAL))
+		return lose_device(ke, now);
+	return 0;
+}
+
+void keys_evdev_tick(struct keys_evdev *ke, int64_t now, struct actions_queue *q)
+{
+	if (ke)
+		buttons_tick(&ke->sm, now, q);
+}
+
+int64_t keys_evdev_next_deadline(const struct keys_evdev *ke)
+{
+	return ke ? buttons_next_deadline(&ke->sm) : BUTTONS_NO_DEADLINE;
+}
+
+void keys_evdev_close(struct keys_evdev *ke)
+{
+	if (!ke)
+		return;
+	if (ke->fd >= 0)
+		close(ke->fd);
+	free(ke);
+}

@@ -1,0 +1,43 @@
+/*
+ * image.h - PNG files to and from canvases.
+ *
+ * Loading accepts any PNG libpng reads: grey, grey+alpha, palette (with or
+ * without tRNS), RGB, RGBA, 1/2/4/8/16 bits, interlaced or not.  16-bit
+ * samples are scaled (rounded) to 8 bits.  Alpha is composited on black:
+ * out = colour * alpha / 255, rounded, so a transparent pixel loads as black
+ * whatever colour it stores.  No gamma or colour-profile conversion is
+ * done: samples are used as stored (gAMA, cHRM, iCCP, sRGB are ignored), as
+ * a framebuffer shows them.
+ *
+ * Saving writes 8-bit RGB, never interlaced, atomically: the data goes to a
+ * temporary file in the target's directory, is fsync'ed and renamed over the
+ * target, and the temporary file is removed on any failure, so a failed or
+ * interrupted save leaves the old file (or no file) and nothing else.
+ */
+#ifndef IMAGE_H
+#define IMAGE_H
+
+#include "pixels/canvas.h"
+#include "pixels/memfb.h"
+
+#include <stddef.h>
+
+/*
+ * Load the PNG at path into a new memfb of format f (no stride padding).
+ * 0 and *out on success; -1 with a one-line message in err (which names
+ * path), errno set (from the system call that failed, EINVAL for a file
+ * that is not a valid PNG or an unsupported format, EFBIG for an image
+ * wider or taller than MEMFB_MAX_SIDE, ENOMEM), and *out = NULL.
+ * err may be NULL.
+ */
+int image_load_png(const char *path, const canvas_format *f, memfb **out,
+		   char *err, size_t errlen);
+
+/*
+ * Save the canvas as an 8-bit RGB PNG at path (atomically, see above).
+ * 0 on success; -1 with a message in err and errno set.
+ */
+int image_save_png(const canvas *c, const char *path, char *err,
+		   size_t errlen);
+
+#endif

@@ -1,0 +1,30 @@
+/*
+ * render_float.h - the same algorithm as render_fixed.c in single-precision
+ * float, for boards with a good FPU: the same tables, the same integer wave
+ * phases (time stays exact) and, on rectilinear rows, the same integer
+ * slope stage; float arithmetic and a float division per pixel in 8-lane
+ * vectors instead of the integer reciprocal.  docs/accuracy.md compares
+ * both.
+ */
+#ifndef RENDER_FLOAT_H
+#define RENDER_FLOAT_H
+
+#include <stdint.h>
+
+#include "render/fixed/fx.h"
+#include "render/fixed/fixed.h"
+#include "render/tables.h"
+
+typedef struct rfloat_frame {
+	turn32_t time[SCENE_MAX_WAVES];
+	unsigned flags; /* RFIXED_TIME_STAGES, RFIXED_PORTABLE; 0 after init */
+} rfloat_frame;
+
+void rfloat_frame_init(rfloat_frame *fr, const tables *t, scene_time time);
+
+/* As rfixed_row. */
+void rfloat_row(const tables *t, const rfloat_frame *fr,
+		const tables_row *row, uint32_t *idx, uint16_t *refl,
+		rfixed_stats *st);
+
+#endif

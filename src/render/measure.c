@@ -1,0 +1,115 @@
+/*
+ * measure.c - the error figures of docs/accuracy.md and the tests.
+ */
+#include "render/measure.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pixels/memfb.h"
+#include "render/reference.h"
+#include "render/render.h"
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return x < y ? -1 : x > y;
+}
+
+/* A pixel is excluded where SCENE.md's fallbacks or clamps decided it. */
+static int excluded(const reference *ref, const scene_geom *g,
+		    const reference_sample *s)
+{
+	double fi, fj;
+
+	if (s->kind != REF_WATER)
+		return 1;
+	fi = floor(s->su + g->W / 2.0);
+	fj = floor(g->S / 2.0 - s->sw);
+	return fi < 0 || fi > g->W - 1 || fj < 0 ||
+	       fj > reference_first_water_row(ref, s->si) - 1;
+}
+
+int measure_compare(render_engine engine, const scene *sc, int W, int S,
+		    int sky_end, unsigned cos_bits, measure_result *out,
+		    char *err, size_t errlen)
+{
+	canvas_format fmt;
+	scene_geom g;
+	memfb *screen = NULL;
+	render *rd = NULL;
+	reference *ref = NULL;
+	int32_t *map = NULL;
+	double *errs = NULL, *cond = NULL;
+	size_t n = 0, k = 0;
+	int rc = -1;
+
+	memset(out, 0, sizeof(*out));
+	if (scene_geom_init(&g, sc, W, S, sky_end, err, errlen) < 0)
+		return -1;
+	canvas_format_by_name("xrgb8888", &fmt);
+	screen = memfb_new(W, S, &fmt, 0);
+	ref = reference_new(sc, &g);
+	map = malloc((size_t)W * (size_t)S * sizeof(*map));
+	errs = malloc((size_t)W * (size_t)S * sizeof(*errs));
+	cond = malloc((size_t)W * (size_t)S * sizeof(*cond));
+	if (!screen || !ref || !map || !errs || !cond) {
+		snprintf(err, errlen, "out of memory");
+		goto free_all;
+	}
+	rd = render_new(engine, sc, &g, &screen->cv, err, errlen);
+	if (!rd)
+		goto free_all;
+	if (cos_bits)
+		render_set_cos_bits(rd, cos_bits);
+	render_samples(rd, map);
+	for (int j = 0; j < S; j++)
+		for (int i = 0; i < W; i++) {
+			reference_sample s;
+			int32_t m = map[(size_t)j * W + i];
+			double e;
+
+			if (reference_sample_at(ref, i, j, &s) == REF_SKY)
+				continue;
+			out->water++;
+			if (m < 0) {
+				e = INFINITY; /* the renderer missed a water pixel */
+			} else {
+				double di = m % W - s.si, dj = m / W - s.sj;
+
+				e = sqrt(di * di + dj * dj);
+			}
+			out->differ += e > 0;
+			out->within1 += e <= 1;
+			if (e > out->max_all)
+				out->max_all = e;
+			if (excluded(ref, &g, &s)) {
+				out->excluded++;
+				continue;
+			}
+			cond[n] = reference_conditioning(ref, i, j);
+			errs[n++] = e;
+		}
+	qsort(errs, n, sizeof(*errs), cmp_double);
+	for (k = 0; k < n; k++)
+		out->mean += errs[k];
+	if (n) {
+		out->mean /= (double)n;
+		out->p99 = errs[(size_t)((double)(n - 1) * 0.99)];
+		out->max = errs[n - 1];
+		qsort(cond, n, sizeof(*cond), cmp_double);
+		out->cond_p99 = cond[(size_t)((double)(n - 1) * 0.99)];
+	}
+	rc = 0;
+free_all:
+	render_free(rd);
+	reference_free(ref);
+	memfb_free(screen);
+	free(map);
+	free(errs);
+	free(cond);
+	return rc;
+}

@@ -1,0 +1,63 @@
+/*
+ * reference.h - the double-precision reference renderer.
+ *
+ * SCENE.md step by step, one pixel at a time, with libm: the ground truth
+ * that every fast path is measured against.  Slow by design; used by tests,
+ * by the accuracy report and by `--renderer reference`.
+ */
+#ifndef REFERENCE_H
+#define REFERENCE_H
+
+#include "pixels/canvas.h"
+#include "scene/scene.h"
+
+/* What happened to a pixel, as SCENE.md names the cases. */
+typedef enum reference_kind {
+	REF_SKY = 0,   /* not water: never written */
+	REF_WATER,     /* the ordinary case */
+	REF_FALLBACK,  /* s_y <= 0: took the flat-water sample (step 4) */
+	REF_DIVE,      /* a_z < 0: clamped to the shore line (step 5) */
+	REF_ABOVE      /* rectilinear, v.f <= 0: top row of its column */
+} reference_kind;
+
+typedef struct reference_sample {
+	reference_kind kind;
+	int si, sj;         /* the saved sky pixel sampled */
+	double su, sw;      /* its unclamped screen position (u', w') */
+	double reflectance; /* R of the colour blend (1 without a tint) */
+	double n[3];        /* the unit normal used */
+} reference_sample;
+
+typedef struct reference reference;
+
+/* NULL with errno ENOMEM.  The geometry must come from scene_geom_init. */
+reference *reference_new(const scene *sc, const scene_geom *g);
+void reference_free(reference *ref);
+void reference_set_time(reference *ref, scene_time t);
+
+/* R(i), the first water row of column i, and the largest of them: rows
+ * 0 .. reference_sky_rows()-1 are all a renderer may sample. */
+int reference_first_water_row(const reference *ref, int i);
+int reference_sky_rows(const reference *ref);
+
+/* One pixel, (i, j) of the screen. */
+reference_kind reference_sample_at(const reference *ref, int i, int j,
+				   reference_sample *out);
+
+/*
+ * Conditioning of pixel (i, j): how many pixels its sample position moves
+ * when a slope changes by 1e-3 (the larger of d/dh_x and d/dh_y, by finite
+ * differences).  0 for sky and for pixels whose perturbed rays leave the
+ * ordinary case.
+ */
+double reference_conditioning(const reference *ref, int i, int j);
+
+/*
+ * Writes every water pixel of `out` from `sky`, a copy of the screen taken
+ * before anything was written (same size and format; only its rows
+ * 0 .. reference_sky_rows()-1 are read).  Sky pixels of `out` are not
+ * touched.
+ */
+void reference_render(const reference *ref, const canvas *sky, canvas *out);
+
+#endif

@@ -1,0 +1,423 @@
+/*
+ * render.c - the saved sky and the dispatch to an engine.
+ *
+ * The fixed and float engines share the per-viewpoint tables; a calm scene
+ * (no waves) is one precomputed gather; a scene without tint never
+ * unpacks a pixel (gather.c).
+ */
+#include "render/render.h"
+#include "base/clock.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "render/gather.h"
+#include "pixels/memfb.h"
+#include "render/reference.h"
+#include "render/fixed/fixed.h"
+#include "render/float.h"
+#include "render/tables.h"
+
+/* Per-thread working memory for one band of rows. */
+struct render_scratch {
+	uint32_t *idx;  /* one row of gather indices */
+	uint16_t *refl; /* one row of Fresnel reflectances, Q8 */
+	rfixed_stats st;
+	uint64_t blended;
+	uint64_t rows_skipped;
+	uint64_t ns_gather; /* with stage timing */
+};
+
+#define ROW_STREAK 8
+#define ROW_RETRY 32
+
+struct render {
+	render_engine engine;
+	scene sc;
+	scene_geom g;
+	memfb *sky;
+	reference *ref; /* reference engine */
+	tables *tab;    /* fixed and float engines */
+	rfixed_frame fr;
+	rfloat_frame ffr;
+	unsigned cos_bits;
+	render_scratch *main; /* the calling thread's scratch */
+	unsigned engine_flags; /* RFIXED_TIME_STAGES ... for the engines */
+	render_stats stats;
+	/* Rows not rewritten when unchanged: per page (the canvas memory a
+	 * frame goes to), a hash of each row's gather indices as last
+	 * written; 0 = unknown.  8 bytes per row and page. */
+	const void *page[2];
+	uint64_t *row_hash[2];
+	int cur_page;
+	/* Rows that changed in each of the last ROW_STREAK frames are
+	 * written without hashing (the hash would only cost), and tried
+	 * again every ROW_RETRY frames. */
+	uint8_t *streak;
+	unsigned frame_no;
+};
+
+render_scratch *render_scratch_new(const render *rd)
+{
+	render_scratch *sc = calloc(1, sizeof(*sc));
+
+	if (!sc)
+		return NULL;
+	sc->idx = malloc((size_t)rd->g.W * sizeof(*sc->idx));
+	sc->refl = malloc((size_t)rd->g.W * sizeof(*sc->refl));
+	if (!sc->idx || !sc->refl) {
+		render_scratch_free(sc);
+		return NULL;
+	}
+	return sc;
+}
+
+void render_scratch_free(render_scratch *sc)
+{
+	if (!sc)
+		return;
+	free(sc->idx);
+	free(sc->refl);
+	free(sc);
+}
+
+const char *render_engine_name(render_engine engine)
+{
+	switch (engine) {
+	case RENDER_ENGINE_FIXED:
+		return "fixed";
+	case RENDER_ENGINE_FLOAT:
+		return "float";
+	case RENDER_ENGINE_REFERENCE:
+		return "reference";
+	}
+	return "?";
+}
+
+render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
+		   const canvas *screen, char *err, size_t errlen)
+{
+	render *rd;
+	int rows;
+
+	if (screen->width != g->W || screen->height != g->S) {
+		snprintf(err, errlen, "screen %dx%d does not match the scene's %dx%d",
+			 screen->width, screen->height, g->W, g->S);
+		return NULL;
+	}
+	rd = calloc(1, sizeof(*rd));
+	if (!rd)
+		goto fail_alloc;
+	rd->engine = engine;
+	rd->sc = *sc;
+	rd->g = *g;
+	rd->cos_bits = FX_COS_BITS;
+	if (engine == RENDER_ENGINE_REFERENCE) {
+		rd->ref = reference_new(sc, g);
+		if (!rd->ref)
+			goto free_rd;
+		rows = reference_sky_rows(rd->ref);
+	} else {
+		rd->tab = tables_build(sc, g);
+		if (!rd->tab)
+			goto free_rd;
+		if (sc->nwaves == 0 && rfixed_build_calm(rd->tab) < 0)
+			goto free_engine;
+		rows = rd->tab->sky_rows;
+	}
+	rd->main = render_scratch_new(rd);
+	if (!rd->main)
+		goto free_engine;
+	if (rows < 1)
+		rows = 1;
+	rd->sky = memfb_new(g->W, rows, &screen->fmt, 0);
+	if (!rd->sky)
+		goto free_engine;
+	for (int j = 0; j < rows; j++)
+		memcpy(canvas_row(&rd->sky->cv, j), canvas_row(screen, j),
+		       (size_t)g->W * canvas_bytes_pp(&screen->fmt));
+	render_set_time(rd, sc->time);
+	return rd;
+
+free_engine:
+	render_scratch_free(rd->main);
+	tables_free(rd->tab);
+	reference_free(rd->ref);
+free_rd:
+	free(rd);
+fail_alloc:
+	snprintf(err, errlen, "cannot set up the renderer: %s",
+		 strerror(errno ? errno : ENOMEM));
+	return NULL;
+}
+
+void render_free(render *rd)
+{
+	if (!rd)
+		return;
+	memfb_free(rd->sky);
+	reference_free(rd->ref);
+	tables_free(rd->tab);
+	render_scratch_free(rd->main);
+	free(rd->row_hash[0]);
+	free(rd->row_hash[1]);
+	free(rd->streak);
+	free(rd);
+}
+
+void render_begin_frame(render *rd, const canvas *out)
+{
+	int slot = -1;
+
+	for (int k = 0; k < 2; k++)
+		if (rd->page[k] == out->pixels && rd->row_hash[k])
+			slot = k;
+	for (int k = 0; slot < 0 && k < 2; k++)
+		if (!rd->page[k]) {
+			rd->row_hash[k] = calloc((size_t)render_rows(rd) + 1,
+						 sizeof(uint64_t));
+			if (rd->row_hash[k]) {
+				rd->page[k] = out->pixels;
+				slot = k;
+			}
+		}
+	if (!rd->streak)
+		rd->streak = calloc((size_t)render_rows(rd) + 1, 1);
+	if (!rd->streak)
+		slot = -1;
+	rd->cur_page = slot; /* -1: a third page, or no memory: no skipping */
+	rd->frame_no++;
+}
+
+void render_invalidate(render *rd)
+{
+	for (int k = 0; k < 2; k++)
+		if (rd->row_hash[k])
+			memset(rd->row_hash[k], 0,
+			       ((size_t)render_rows(rd) + 1) * sizeof(uint64_t));
+}
+
+/*
+ * A 64-bit hash of a row's indices (and reflectances), in four independent
+ * lanes so that the multiplies overlap (a one-lane hash is a chain of
+ * multiply latencies, ~1 ns a pixel); a changed row keeps its old hash with
+ * probability ~2^-64.
+ */
+static uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)
+{
+	const uint64_t m = 0x9e3779b97f4a7c15ull;
+	uint64_t h[4] = { 1, 2, 3, 4 }, r;
+	int x = 0;
+
+	for (; x + 4 <= n; x += 4)
+		for (int l = 0; l < 4; l++)
+			h[l] = (h[l] ^ idx[x + l]) * m;
+	for (; x < n; x++)
+		h[0] = (h[0] ^ idx[x]) * m;
+	if (refl)
+		for (x = 0; x < n; x++)
+			h[x & 3] = (h[x & 3] ^ ((uint64_t)refl[x] << 32)) * m;
+	r = h[0] ^ (h[1] << 1 | h[1] >> 63) ^ (h[2] << 2 | h[2] >> 62) ^
+	    (h[3] << 3 | h[3] >> 61);
+	r ^= r >> 33;
+	r *= 0xff51afd7ed558ccdull;
+	r ^= r >> 33;
+	return r ? r : 1;
+}
+
+void render_set_stage_timing(render *rd, int on)
+{
+	if (on)
+		rd->engine_flags |= RFIXED_TIME_STAGES;
+	else
+		rd->engine_flags &= ~RFIXED_TIME_STAGES;
+	render_set_time(rd, rd->sc.time);
+}
+
+void render_set_cos_bits(render *rd, unsigned bits)
+{
+	rd->cos_bits = bits;
+	render_set_time(rd, rd->sc.time);
+}
+
+void render_set_time(render *rd, scene_time t)
+{
+	rd->sc.time = t;
+	if (rd->ref)
+		reference_set_time(rd->ref, t);
+	if (rd->tab) {
+		rfixed_frame_init(&rd->fr, rd->tab, t, rd->cos_bits);
+		rfloat_frame_init(&rd->ffr, rd->tab, t);
+		rd->fr.flags = rd->engine_flags;
+		rd->ffr.flags = rd->engine_flags & ~RFIXED_EXACT;
+	}
+}
+
+/* One row's gather indices (and reflectances) from the table engines. */
+static void engine_row(const render *rd, const tables_row *row,
+		       render_scratch *sc, uint16_t *refl)
+{
+	if (rd->engine == RENDER_ENGINE_FIXED)
+		rfixed_row(rd->tab, &rd->fr, row, sc->idx, refl, &sc->st);
+	else
+		rfloat_row(rd->tab, &rd->ffr, row, sc->idx, refl, &sc->st);
+}
+
+static unsigned const_r_q8(const render *rd)
+{
+	return (unsigned)lround(rd->sc.reflectance * 256);
+}
+
+int render_rows(const render *rd)
+{
+	return rd->tab ? rd->tab->nrows : rd->g.S;
+}
+
+void render_band(const render *rd, canvas *out, int r0, int r1,
+		 render_scratch *sc)
+{
+	const tables *t = rd->tab;
+	const canvas *sky = &rd->sky->cv;
+	scene_refl_mode mode = rd->sc.refl;
+
+	memset(&sc->st, 0, sizeof(sc->st));
+	sc->blended = 0;
+	sc->rows_skipped = 0;
+	sc->ns_gather = 0;
+	if (rd->ref) {
+		/* the reference renders whole frames only */
+		if (r0 == 0)
+			reference_render(rd->ref, sky, out);
+		return;
+	}
+	for (int r = r0; r < r1; r++) {
+		const tables_row *row = &t->rows[r];
+		int n = row->last - row->first;
+		const uint32_t *idx = sc->idx;
+		uint16_t *refl = mode == SCENE_REFL_FRESNEL ? sc->refl : NULL;
+
+		if (n <= 0)
+			continue;
+		if (t->calm && mode != SCENE_REFL_FRESNEL)
+			idx = t->calm + t->calm_off[r];
+		else
+			engine_row(rd, row, sc, refl);
+		if (rd->cur_page >= 0) {
+			/* the same indices as this page shows: nothing to write
+			 * (calm rows never change: no need to hash them) */
+			uint64_t *slot = &rd->row_hash[rd->cur_page][r];
+			uint8_t *st = &rd->streak[r];
+
+			if (*st >= ROW_STREAK && rd->frame_no % ROW_RETRY) {
+				*slot = 0; /* written unhashed: unknown */
+			} else {
+				uint64_t h = idx != sc->idx ? 1
+							    : row_hash(idx, refl, n);
+
+				if (*slot == h) {
+					sc->rows_skipped++;
+					*st = 0;
+					continue;
+				}
+				*slot = h;
+				if (*st < ROW_STREAK)
+					(*st)++;
+			}
+		}
+		if (rd->engine_flags & RFIXED_TIME_STAGES) {
+			uint64_t t0 = (uint64_t)clock_mono_ns();
+
+			if (mode == SCENE_REFL_NONE)
+				gather_row(sky, out, row->j, row->first, n, idx);
+			else
+				gather_row_blend(sky, out, row->j, row->first, n,
+						 idx, refl, const_r_q8(rd),
+						 rd->sc.water_colour);
+			sc->blended += mode == SCENE_REFL_NONE ? 0 : (uint64_t)n;
+			sc->ns_gather += (uint64_t)clock_mono_ns() - t0;
+		} else if (mode == SCENE_REFL_NONE)
+			gather_row(sky, out, row->j, row->first, n, idx);
+		else {
+			gather_row_blend(sky, out, row->j, row->first, n, idx,
+					 refl, const_r_q8(rd),
+					 rd->sc.water_colour);
+			sc->blended += (uint64_t)n;
+		}
+	}
+}
+
+void render_add_stats(render *rd, const render_scratch *sc, int first)
+{
+	if (first)
+		memset(&rd->stats, 0, sizeof(rd->stats));
+	rd->stats.water += sc->st.water;
+	rd->stats.fallback += sc->st.fallback;
+	rd->stats.dive += sc->st.dive;
+	rd->stats.above += sc->st.above;
+	rd->stats.clamped += sc->st.clamped;
+	rd->stats.normals += sc->st.normals;
+	rd->stats.blended += sc->blended;
+	rd->stats.rows_skipped += sc->rows_skipped;
+	rd->stats.fast += sc->st.fast;
+	rd->stats.skipped_waves += sc->st.skipped;
+	rd->stats.ns_slopes += sc->st.ns_slopes;
+	rd->stats.ns_geometry += sc->st.ns_geometry;
+	rd->stats.ns_fresnel += sc->st.ns_fresnel;
+	rd->stats.ns_gather += sc->ns_gather;
+}
+
+void render_frame(render *rd, canvas *out)
+{
+	render_begin_frame(rd, out);
+	render_band(rd, out, 0, render_rows(rd), rd->main);
+	render_add_stats(rd, rd->main, 1);
+}
+
+int render_samples(render *rd, int32_t *map)
+{
+	const int W = rd->g.W, S = rd->g.S;
+
+	for (size_t k = 0; k < (size_t)W * (size_t)S; k++)
+		map[k] = -1;
+	if (rd->ref) {
+		for (int j = 0; j < S; j++)
+			for (int i = 0; i < W; i++) {
+				reference_sample s;
+
+				if (reference_sample_at(rd->ref, i, j, &s) != REF_SKY)
+					map[(size_t)j * W + i] = s.sj * W + s.si;
+			}
+		return 0;
+	}
+	for (int r = 0; r < rd->tab->nrows; r++) {
+		const tables_row *row = &rd->tab->rows[r];
+
+		if (row->last <= row->first)
+			continue;
+		engine_row(rd, row, rd->main, NULL);
+		for (int x = 0; x < row->last - row->first; x++)
+			if (rd->main->idx[x] != GATHER_SKIP)
+				map[(size_t)row->j * W + row->first + x] =
+					(int32_t)rd->main->idx[x];
+	}
+	return 0;
+}
+
+const render_stats *render_get_stats(const render *rd)
+{
+	return &rd->stats;
+}
+
+size_t render_table_bytes(const render *rd)
+{
+	return rd->tab ? rd->tab->bytes : 0;
+}
+
+const canvas *render_sky(const render *rd)
+{
+	return &rd->sky->cv;
+}

@@ -1,0 +1,95 @@
+/*
+ * render.h - one interface over the renderers (reference, fixed, float).
+ *
+ * A render object is built for one scene on one screen: it saves the sky
+ * (rows 0 .. sky_rows-1 of the screen as it is now: saved once, before
+ * anything is written, so no renderer ever reads its own output) and
+ * builds whatever tables its engine needs.  render_frame() then writes the
+ * water pixels of any canvas of the same size and format, for the time set
+ * last.  A new viewpoint is a new render object.
+ */
+#ifndef RENDER_H
+#define RENDER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pixels/canvas.h"
+#include "scene/scene.h"
+
+/* The renderers, chosen per run (--renderer). */
+typedef enum render_engine {
+	RENDER_ENGINE_FIXED,
+	RENDER_ENGINE_FLOAT,
+	RENDER_ENGINE_REFERENCE
+} render_engine;
+
+typedef struct render render;
+
+/* NULL with a message in err (ENOMEM, a scene the engine cannot do). */
+render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
+		   const canvas *screen, char *err, size_t errlen);
+void render_free(render *rd);
+
+void render_set_time(render *rd, scene_time t);
+void render_frame(render *rd, canvas *out);
+
+/*
+ * Threads: a frame is render_rows() rows (water rows of the tables); each
+ * thread renders a band [r0, r1) with its own scratch, then the caller adds
+ * the scratches' counts (render_add_stats, first = 1 for the first).  The
+ * result is byte-identical for any split.  The reference engine renders
+ * whole frames only (band 0 does all).
+ */
+typedef struct render_scratch render_scratch;
+/*
+ * Before the bands of a frame: which page `out` is.  A row whose gather
+ * indices are those this page already shows is not rewritten (writes to
+ * framebuffer memory are the dear part on small boards); render_frame does
+ * this itself.  render_invalidate() forgets what the pages show (call it
+ * after writing them from elsewhere, e.g. restoring the pristine screen).
+ */
+void render_begin_frame(render *rd, const canvas *out);
+void render_invalidate(render *rd);
+render_scratch *render_scratch_new(const render *rd);
+void render_scratch_free(render_scratch *sc);
+int render_rows(const render *rd);
+void render_band(const render *rd, canvas *out, int r0, int r1,
+		 render_scratch *sc);
+void render_add_stats(render *rd, const render_scratch *sc, int first);
+
+/* Counts from the last frame (table engines). */
+typedef struct render_stats {
+	uint64_t water, fallback, dive, above, clamped, normals;
+	uint64_t blended; /* pixels that went through the colour blend */
+	uint64_t rows_skipped; /* rows left as they were: nothing changed */
+	uint64_t fast;          /* pixels on the fixed renderer's fast path */
+	uint64_t skipped_waves; /* pixels whose row's waves cannot move a
+				 * sample by half a pixel: no normals */
+	/* With render_set_stage_timing(): nanoseconds per stage, all bands. */
+	uint64_t ns_slopes, ns_geometry, ns_fresnel, ns_gather;
+} render_stats;
+
+/* Times each stage of the table engines (slopes, geometry, Fresnel,
+ * gather) into render_stats; costs ~20 ns a stage per row chunk. */
+void render_set_stage_timing(render *rd, int on);
+const render_stats *render_get_stats(const render *rd);
+
+/*
+ * The sample map of the current time: map[j W + i] = j' W + i' for every
+ * water pixel, -1 for sky (W * S entries).  For tests and the accuracy
+ * report: the same computation as render_frame without the pixels.
+ */
+int render_samples(render *rd, int32_t *map);
+
+/* Accuracy knob of the table engines (report): 2^bits cosine entries. */
+void render_set_cos_bits(render *rd, unsigned bits);
+/* Memory of the per-viewpoint tables, bytes. */
+size_t render_table_bytes(const render *rd);
+
+/* The saved sky (height = the number of rows any sample may come from). */
+const canvas *render_sky(const render *rd);
+
+const char *render_engine_name(render_engine engine);
+
+#endif

@@ -1,0 +1,147 @@
+/*
+ * tables.h - everything the fixed-point and float renderers need that
+ * depends on the viewpoint, the projection and the screen, but not on time.
+ *
+ * Built once per viewpoint by tables_build() (double precision, libm
+ * allowed), read by the frame loop (integers only).  The design note at the
+ * top of tables.c derives every coefficient; render_fixed.c explains the
+ * per-pixel arithmetic that consumes them.
+ *
+ * Memory, all tables together, for a W x S screen with N water pixels:
+ *   rectilinear: sizeof(tables_row) per water row (~0.5 KB) plus the slope
+ *     rotations, 128 bytes per wave per row, + 2 bytes per column: 0.5 MB
+ *     for four waves at 1920x1080, 0.5 bytes per water pixel.
+ *   sphere: the same plus 8 bytes per water pixel (its line of sight, which
+ *     is not linear along a row): 8.6 bytes per water pixel.
+ *   calm water (either projection) adds the 4-byte gather index of every
+ *     water pixel: the frame is one precomputed gather.
+ * The fixed cosine, arctangent and reciprocal tables (fixed.h) are shared
+ * and constant: 32 KB + 4 KB + 16 KB + 8 KB.
+ */
+#ifndef TABLES_H
+#define TABLES_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "render/fixed/fx.h"
+#include "scene/scene.h"
+
+/*
+ * The rectilinear fast path of render_fixed.c for one row: coefficients
+ * normalised by the row's flat-water Dn (tables.c derives them and the
+ * bounds that admit the row), so that d = Dn / Dn0 is within `delta` of 1
+ * for every slope the scene can make.  newton = 0: the row takes the
+ * exact path.
+ */
+typedef struct tables_fast {
+	int newton;       /* Newton steps after x0 = 2 - d: 1 or 2; 0 = exact */
+	int kd;           /* d = (al1 sy + al2 sz) >> kd, Q30 */
+	int32_t al1, al2; /* A1 / Dm and -A2 / Dm, Q(kd + 1) */
+	int32_t be1, be2; /* F B1 / Dm, F B2 / Dm, pixels, Q15 */
+	int32_t ga2;      /* F L G2 / Dm, pixels, Q15 */
+	int64_t g0, dg;   /* G(i) = (g0 + i dg) >> 16: F L G1 T(i) / Dm, Q15 */
+	float delta;      /* bound on |d - 1| */
+	int fallback;     /* 1 if s_y <= 0 can happen on the row */
+	int dive;         /* 1 if s_z < 0 can happen on the row */
+} tables_fast;
+
+/* Pixels per slope rotation block (the slope stage's unit). */
+#define TABLES_BLOCK 16
+
+/* A row whose wave_reach is below this many pixels skips the waves. */
+#define TABLES_SKIP_PX 0.5f
+
+/*
+ * One water row.  Units: the line of sight t = q / V = d / -d_z (so
+ * t_z = -1) is stored scaled by the row's sigma = max(|t_x|, |t_y|, 1) over
+ * the row: t' = t / sigma, |t'| <= 1.  Coefficients are the design note's
+ * quotients by the row's lambda (m^2) and lambda_u (m), all in [-1, 1].
+ */
+typedef struct tables_row {
+	int j;            /* screen row */
+	int first, last;  /* pixels [first, last) may be water */
+	size_t pix;       /* sphere: index of pixel `first` in tables.pix */
+	q30_t ty;         /* rectilinear: t'_y, the same for the whole row */
+	int64_t tx0, dtx; /* rectilinear: t'_x(i) = (tx0 + i dtx) >> 16 */
+	q30_t inv_sigma;  /* 1 / sigma */
+	q28_t a1, b1;     /* (H D + V^2) / lambda, V Y / lambda */
+	q28_t a2_0, a2_1; /* V dY / lambda = a2_0 - a2_1 t'_y */
+	q28_t b2_0, b2_1; /* H dY / lambda = b2_0 - b2_1 t'_y */
+	q28_t g1;         /* V sigma / lambda_u */
+	q28_t g2_0, g2_1; /* dY / lambda_u = g2_0 - g2_1 t'_y */
+	q8w_t fu;         /* rectilinear: u' = fu * Nu / Dn, F L lambda_u / lambda */
+	int64_t kappa;    /* sphere: x = kappa Nu / Dn, L lambda_u / lambda, Q16 */
+	/* Waves: the spatial part of each wave's phase, in turns.
+	 * rectilinear: phase(i) = ph0 + i dph; sphere: phase = ph0 +
+	 * ((phx t'_x + phy t'_y) >> 30), products modulo 2^64. */
+	turn32_t ph0[SCENE_MAX_WAVES];
+	turn32_t dph[SCENE_MAX_WAVES];
+	uint64_t phx[SCENE_MAX_WAVES], phy[SCENE_MAX_WAVES];
+	/* Largest sample displacement, in pixels, that waves of the scene
+	 * can cause anywhere in this row (an upper bound; see tables.c);
+	 * INFINITY where no bound was derived. */
+	float wave_reach;
+	/* 1 if wave_reach is below half a pixel: the row takes the flat
+	 * sample unless the frame asks for the exact path. */
+	int skip_waves;
+	/* Rectilinear: the slope stage's rotations for this row (see
+	 * tables.c), nwaves * 2 * TABLES_BLOCK pairs of int16. */
+	const int16_t *rot;
+	tables_fast fast;
+} tables_row;
+
+/* Sphere: one water pixel's line of sight; tx = TABLES_NOT_WATER marks a
+ * sky pixel inside [first, last). */
+typedef struct tables_pix {
+	q30_t tx, ty;
+} tables_pix;
+#define TABLES_NOT_WATER INT32_MIN
+
+typedef struct tables {
+	int W, S;
+	scene_projection projection;
+	int shore_row;       /* R of the centre column */
+	int sky_rows;        /* rows 0 .. sky_rows-1 may be sampled */
+	int16_t *first_row;  /* R(i) per column, clamped to >= 1 */
+	q8w_t f_q8;          /* F, Q8: w' = F Nw / Dn (rectilinear) */
+	q8w_t fturn_q8;      /* sphere: F * 2 pi, pixels per turn, Q8 */
+	int nrows;
+	tables_row *rows;
+	tables_pix *pix;     /* sphere only */
+	size_t npix;
+	/* Waves: slope coefficients A K cos a and A K sin a, Q24, saturated
+	 * to +-FX_SLOPE_MAX; the time part of the phase comes per frame. */
+	int nwaves;
+	q24_t akc[SCENE_MAX_WAVES], aks[SCENE_MAX_WAVES];
+	scene_wave_k wk[SCENE_MAX_WAVES];
+	double amp[SCENE_MAX_WAVES]; /* A_k, m */
+	double max_slope;    /* sum of A K: no slope exceeds it */
+	/* Rectilinear slope stage: raw slopes are sums of int16 products in
+	 * Q(slope_q); rot holds every row's rotations (tables.c). */
+	int slope_q;
+	int16_t *rot;
+	/* Rectilinear: R(i) is the same for every column (rows are then
+	 * clamped to [0, first_const - 1] without a lookup); 0 if not. */
+	int first_const;
+	/* Calm water: the gather index (j' W + i') of every water pixel, in
+	 * row order, and nothing else is needed per frame. */
+	uint32_t *calm;
+	size_t *calm_off; /* where each row's indices start in calm */
+	size_t ncalm;
+	size_t nwater;
+	/* How many pixels the flat-water sample puts on a clamp. */
+	size_t bytes; /* memory of everything above */
+} tables;
+
+/* The accuracy knobs of the report: cos table entries (2^cos_bits, at most
+ * FX_COS_BITS). */
+typedef struct tables_opts {
+	unsigned cos_bits;
+} tables_opts;
+
+/* NULL with errno (ENOMEM). */
+tables *tables_build(const scene *sc, const scene_geom *g);
+void tables_free(tables *t);
+
+#endif

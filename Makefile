@@ -139,5 +139,5 @@ sky:
 .PHONY: tables
 tables:
 	mkdir -p $(B)
-	$(CC) $(STD) -O2 tools/gen_tables.c -o $(B)/gen_tables -lm
+	$(CC) $(STD) -Isrc -O2 tools/gen_tables.c -o $(B)/gen_tables -lm
 	$(B)/gen_tables > src/render/fixed/fxtables.c

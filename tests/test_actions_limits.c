@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "pixels/memfb.h"
+#include "base/pi.h"
 #include "render/render.h"
 #include "test.h"
 #include "testutil.h"
@@ -367,7 +368,7 @@ TEST(actions_limits_documented_bounds)
 
 			for (int k = 0; k < v.cur.nwaves; k++) {
 				double ak = v.cur.waves[k].amplitude * 2 *
-					    3.14159265358979323846 /
+					    PI /
 					    v.cur.waves[k].length;
 
 				m = ak > m ? ak : m;

@@ -20,7 +20,7 @@
 #include "test.h"
 #include "testutil.h"
 
-#define PI 3.14159265358979323846
+#include "base/pi.h"
 
 TEST(fixed_tables_match_libm)
 {

@@ -16,7 +16,7 @@
 #include "testutil.h"
 #include "app/view.h"
 
-#define PI 3.14159265358979323846
+#include "base/pi.h"
 
 /* Two waves whose periods divide 2 s: omega = pi and 2 pi; their
  * wavelengths l = 2 pi g / omega^2 are set in full precision below, since

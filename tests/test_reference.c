@@ -14,7 +14,7 @@
 #include "test.h"
 #include "testutil.h"
 
-#define PI 3.14159265358979323846
+#include "base/pi.h"
 
 static int setup(scene *sc, scene_geom *g, const char *const *kv, int W,
 		 int S)

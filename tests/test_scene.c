@@ -9,7 +9,7 @@
 #include "test.h"
 #include "testutil.h"
 
-#define PI 3.14159265358979323846
+#include "base/pi.h"
 
 TEST(scene_set_rejects_bad_values)
 {

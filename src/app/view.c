@@ -2,6 +2,7 @@
  * view.c - actions on the viewpoint, validated before they are applied.
  */
 #include "app/view.h"
+#include "base/pi.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -55,7 +56,7 @@ static double max_slope(const scene *sc, double *max_amp)
 
 	*max_amp = 0;
 	for (int k = 0; k < sc->nwaves; k++) {
-		double ak = sc->waves[k].amplitude * 2 * 3.14159265358979323846 /
+		double ak = sc->waves[k].amplitude * 2 * PI /
 			    sc->waves[k].length;
 
 		if (ak > m)

@@ -11,7 +11,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#define PI 3.14159265358979323846
+#include "base/pi.h"
 
 struct reference {
 	scene_geom g;

@@ -68,7 +68,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define PI 3.14159265358979323846
+#include "base/pi.h"
 
 int64_t fx_from_double(double x, int frac, int64_t lo, int64_t hi)
 {

@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define PI 3.14159265358979323846
+#include "base/pi.h"
 
 /*
  * Wave presets: a few directions and wavelengths so that the pattern does

@@ -752,3 +752,81 @@ TEST(image_bundled_sky_shape)
 	CHECK((top & 0xff) > (top >> 16 & 0xff));
 	memfb_free(fb);
 }
+
+/* ------------------------------------------------------ hostile inputs */
+
+/* Writes a PNG whose IHDR says w x h (8-bit RGB), then one chunk of type
+ * `type` whose header declares `declared` bytes but holds only `held`. */
+static int write_lying(const char *path, uint32_t w, uint32_t h,
+		       const char *type, uint32_t declared, size_t held)
+{
+	static const uint8_t filler[64];
+	struct buf b = {{0}, 0};
+
+	ihdr(&b, w, h, 0);
+	put32(&b, declared);
+	put(&b, type, 4);
+	put(&b, filler, held < sizeof filler ? held : sizeof filler);
+	return write_bytes(path, b.d, b.n);
+}
+
+/* A few bytes cost a few bytes: chunks that declare 2 GB, an image too
+ * big to come out of its file, one over the pixel limit, and a FIFO with
+ * no writer are all refused without their memory (the process's peak
+ * resident size grows by less than 64 MB) and without blocking. */
+TEST(image_load_hostile_costs_little)
+{
+	static const struct {
+		const char *what, *type;
+		uint32_t w, h, declared;
+		int fifo;
+		const char *says;
+		int err;
+	} cases[] = {
+		{"2 GB tEXt", "tEXt", 10, 10, 0x7fffffffu, 0, "truncated PNG", EINVAL},
+		{"2 GB zTXt", "zTXt", 10, 10, 0x7fffffffu, 0, "truncated PNG", EINVAL},
+		{"2 GB iTXt", "iTXt", 10, 10, 0x7fffffffu, 0, "truncated PNG", EINVAL},
+		{"2 GB sPLT", "sPLT", 10, 10, 0x7fffffffu, 0, "truncated PNG", EINVAL},
+		{"2 GB iCCP", "iCCP", 10, 10, 0x7fffffffu, 0, "truncated PNG", EINVAL},
+		{"2 GB unknown", "zzZz", 10, 10, 0x7fffffffu, 0, "truncated PNG", EINVAL},
+		{"16000x4000 in 60 bytes", "IDAT", 16000, 4000, 1, 0,
+		 "16000x4000 pixels cannot be stored in", EINVAL},
+		{"over the pixel limit", "IDAT", 16384, 8192, 1, 0,
+		 "too large (at most 67108864 pixels)", EFBIG},
+		{"FIFO", NULL, 0, 0, 0, 1, "not a regular file", EINVAL},
+	};
+	char *dir = tdir_new();
+	canvas_format f;
+	REQUIRE(dir);
+	REQUIRE(canvas_format_by_name("xrgb8888", &f) == 0);
+
+	for (size_t i = 0; i < ARRAY_LEN(cases); i++) {
+		char path[512], err[256] = "";
+		memfb *fb = NULL;
+		struct rusage before, after;
+
+		snprintf(path, sizeof path, "%s/h%zu.png", dir, i);
+		if (cases[i].fifo)
+			REQUIRE(mkfifo(path, 0600) == 0);
+		else
+			REQUIRE(write_lying(path, cases[i].w, cases[i].h,
+					    cases[i].type, cases[i].declared,
+					    8) == 0);
+		REQUIRE(getrusage(RUSAGE_SELF, &before) == 0);
+		errno = 0;
+		int rc = image_load_png(path, &f, &fb, err, sizeof err);
+		int e = errno;
+		REQUIRE(getrusage(RUSAGE_SELF, &after) == 0);
+		CHECKF(rc == -1 && !fb, "%s: loaded", cases[i].what);
+		CHECKF(strstr(err, cases[i].says) != NULL,
+		       "%s: \"%s\" does not say \"%s\"", cases[i].what, err,
+		       cases[i].says);
+		CHECKF(e == cases[i].err, "%s: errno %d, want %d", cases[i].what,
+		       e, cases[i].err);
+		CHECKF(after.ru_maxrss - before.ru_maxrss < 64 * 1024,
+		       "%s: peak resident size grew by %ld KB", cases[i].what,
+		       after.ru_maxrss - before.ru_maxrss);
+		unlink(path);
+	}
+	tdir_rm(dir);
+}

@@ -25,6 +25,33 @@
 
 #define PNG_SIG_LEN 8
 
+/*
+ * Limits on what a PNG may cost before it is refused (README.md, "Limits").
+ * Pixels: at most IMAGE_MAX_PIXELS, and no more than the file could hold,
+ * since deflate never expands data by more than DEFLATE_MAX_RATIO: a few
+ * bytes that declare a huge image are refused before the canvas exists.
+ * Ancillary chunks: see skip_ancillary.
+ */
+#define DEFLATE_MAX_RATIO 1032u
+
+/*
+ * libpng keeps text, profiles, suggested palettes and the like in memory,
+ * allocating what the chunk's header declares (2 GB for a 50-byte file)
+ * and only warning when that is over its limit.  The loader uses none of
+ * them (samples are taken as stored), so they are skipped unread, without
+ * an allocation; only IHDR, PLTE, tRNS, IDAT and IEND are decoded.
+ */
+static void skip_ancillary(png_structp png)
+{
+	static const png_byte unused[] = "bKGD\0cHRM\0eXIf\0gAMA\0hIST\0iCCP\0"
+					 "iTXt\0oFFs\0pCAL\0pHYs\0sBIT\0sCAL\0"
+					 "sPLT\0sRGB\0tEXt\0tIME\0zTXt";
+
+	png_set_keep_unknown_chunks(png, PNG_HANDLE_CHUNK_NEVER, NULL, 0);
+	png_set_keep_unknown_chunks(png, PNG_HANDLE_CHUNK_NEVER, unused,
+				    (int)(sizeof unused / 5));
+}
+
 /* Error state shared by the libpng callbacks of one load or save. */
 struct png_msgs {
 	const char *path;
@@ -96,6 +123,7 @@ struct load {
 	uint8_t *buf;	 /* decoded 8-bit RGB or RGBA: one row or all rows */
 	png_bytep *rows; /* row pointers into buf, interlaced images only */
 	memfb *fb;
+	uint64_t file_size;
 };
 
 static void load_read(png_structp png, png_bytep data, size_t len)
@@ -131,6 +159,35 @@ static void load_row(struct load *L, const uint8_t *src, int channels, int y)
 	}
 }
 
+/*
+ * Refuses an image of more than IMAGE_MAX_PIXELS, or one whose filtered rows
+ * (one filter byte a row, and a row per Adam7 pass at most twice the rows)
+ * could not come out of a file this small.  Called after png_read_info,
+ * before any transform, so the row size is the file's own.
+ */
+static int check_size(struct load *L, png_uint_32 w, png_uint_32 h)
+{
+	uint64_t raw = (uint64_t)h * (png_get_rowbytes(L->png, L->info) + 2);
+
+	if ((uint64_t)w * h > IMAGE_MAX_PIXELS) {
+		set_msg(&L->m, EFBIG,
+			"%s: image is %lux%lu pixels, too large (at most %lu "
+			"pixels)",
+			L->m.path, (unsigned long)w, (unsigned long)h,
+			(unsigned long)IMAGE_MAX_PIXELS);
+		return -1;
+	}
+	if (raw > L->file_size * DEFLATE_MAX_RATIO) {
+		set_msg(&L->m, EINVAL,
+			"%s: truncated PNG: %lux%lu pixels cannot be stored in "
+			"%llu bytes",
+			L->m.path, (unsigned long)w, (unsigned long)h,
+			(unsigned long long)L->file_size);
+		return -1;
+	}
+	return 0;
+}
+
 static int load_inner(struct load *L)
 {
 	png_uint_32 w, h;
@@ -152,6 +209,8 @@ static int load_inner(struct load *L)
 			MEMFB_MAX_SIDE, MEMFB_MAX_SIDE);
 		return -1;
 	}
+	if (check_size(L, w, h) != 0)
+		return -1;
 
 	/* Everything becomes 8-bit RGB, plus alpha if the file has any. */
 	if (ctype == PNG_COLOR_TYPE_PALETTE)
@@ -221,7 +280,7 @@ int image_load_png(const char *path, const canvas_format *f, memfb **out,
 	size_t got;
 	struct stat st;
 	char why[200];
-	int rc = -1;
+	int fd, rc = -1;
 
 	memset(&L, 0, sizeof L);
 	L.m.path = path;
@@ -236,16 +295,36 @@ int image_load_png(const char *path, const canvas_format *f, memfb **out,
 		set_msg(&L.m, EINVAL, "%s: %s", path, why);
 		goto fail;
 	}
-	L.fp = fopen(path, "rb");
-	if (!L.fp) {
+	/* Non-blocking, so that a FIFO with no writer cannot hang the open;
+	 * then only a regular file is read. */
+	fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+	if (fd < 0) {
 		set_msg(&L.m, errno, "%s: %s", path, strerror(errno));
 		goto fail;
 	}
-	/* fopen and even fread of a directory can look fine until later. */
-	if (fstat(fileno(L.fp), &st) == 0 && S_ISDIR(st.st_mode)) {
-		set_msg(&L.m, EISDIR, "%s: is a directory, not a PNG file",
-			path);
-		goto close_file;
+	if (fstat(fd, &st) != 0) {
+		set_msg(&L.m, errno, "%s: %s", path, strerror(errno));
+		close(fd);
+		goto fail;
+	}
+	if (!S_ISREG(st.st_mode)) {
+		if (S_ISDIR(st.st_mode))
+			set_msg(&L.m, EISDIR,
+				"%s: is a directory, not a PNG file", path);
+		else
+			set_msg(&L.m, EINVAL,
+				"%s: not a regular file (a FIFO, device or "
+				"socket), not a PNG file",
+				path);
+		close(fd);
+		goto fail;
+	}
+	L.file_size = (uint64_t)st.st_size;
+	L.fp = fdopen(fd, "rb");
+	if (!L.fp) {
+		set_msg(&L.m, errno, "%s: %s", path, strerror(errno));
+		close(fd);
+		goto fail;
 	}
 	got = fread(sig, 1, sizeof sig, L.fp);
 	if (got < sizeof sig && ferror(L.fp)) {
@@ -280,6 +359,7 @@ int image_load_png(const char *path, const canvas_format *f, memfb **out,
 		set_msg(&L.m, ENOMEM, "%s: out of memory", path);
 		goto destroy_png;
 	}
+	skip_ancillary(L.png);
 	if (load_inner(&L) != 0)
 		goto destroy_png;
 	*out = L.fb;

@@ -22,12 +22,20 @@
 
 #include <stddef.h>
 
+/* The most pixels a loaded image may have: a 16384x4096 or 8192x8192. */
+#define IMAGE_MAX_PIXELS (8192ul * 8192ul)
+
 /*
  * Load the PNG at path into a new memfb of format f (no stride padding).
+ * Only a regular file is read (opened without blocking, so a FIFO or a
+ * device is refused at once); the limits of image.c (chunk sizes, pixel
+ * count, the pixels a file of its size can hold) refuse a hostile file
+ * before it costs memory or time.
  * 0 and *out on success; -1 with a one-line message in err (which names
  * path), errno set (from the system call that failed, EINVAL for a file
- * that is not a valid PNG or an unsupported format, EFBIG for an image
- * wider or taller than MEMFB_MAX_SIDE, ENOMEM), and *out = NULL.
+ * that is not a valid PNG, not a regular file or an unsupported format,
+ * EFBIG for an image wider or taller than MEMFB_MAX_SIDE or of more than
+ * IMAGE_MAX_PIXELS, ENOMEM), and *out = NULL.
  * err may be NULL.
  */
 int image_load_png(const char *path, const canvas_format *f, memfb **out,

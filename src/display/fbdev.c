@@ -1,6 +1,6 @@
 /*
- * fbdev.c - /dev/fbN: checks, mapping, pages by panning, bounded vsync,
- * restore on every way out.
+ * fbdev.c - /dev/fbN: open, mapping, pages by panning, restore on every
+ * way out (the checks: fbdev_check.c; the bounded vsync: fbdev_wait.c).
  *
  * What the drivers in the qemu board do (Debian 6.1, board/qemu):
  * vesafb cannot pan unless booted with video=vesafb:ypan and a VBE BIOS
@@ -13,13 +13,11 @@
  * CRTC has no vblank interrupt (bochs).
  */
 #include "display/fbdev.h"
-#include "base/clock.h"
 #include "base/err.h"
 
 #include <errno.h>
 #include <fcntl.h>
 #include <signal.h>
-#include <stdarg.h>
 #include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -28,24 +26,14 @@
 #include <sys/ioctl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
-#include <sys/syscall.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "pixels/memfb.h"
+#include "display/fbdev_wait.h"
 #include "display/vt.h"
-
-#ifndef FBIO_WAITFORVSYNC
-#define FBIO_WAITFORVSYNC _IOW('F', 0x20, __u32)
-#endif
 
 #define DEFAULT_PATH "/dev/fb0"
 #define DEFAULT_VSYNC_TIMEOUT_MS 100
-/* Two calls returning closer together than this did not wait for a
- * vblank: no display refreshes at 2 kHz. */
-#define VSYNC_NOWAIT_NS 500000
-
-enum vsync_state { VSYNC_UNTRIED, VSYNC_ON, VSYNC_OFF };
 
 typedef struct fbdev {
 	display base; /* first: display * and fbdev * convert */
@@ -63,12 +51,9 @@ typedef struct fbdev {
 	int panned;    /* the pan offset may differ: FBIOPAN it back */
 	canvas page[2];
 	int front;     /* the page shown, when pages == 2 */
-	enum vsync_state vsync;
 	int vsync_timeout_ms;
-	fbdev_bound bound;
-	int have_bound;
+	fbdev_vsync vsync;    /* double buffer only */
 	char single_why[128]; /* why there is one page */
-	char vsync_why[96];   /* why there is no vsync */
 	char desc[320];
 } fbdev;
 
@@ -141,197 +126,6 @@ void fbdev_emergency_restore(void)
 		memcpy(em.dst + (size_t)j * em.dst_stride,
 		       em.src + (size_t)j * em.src_stride, em.row_bytes);
 	fsync(em.fd);
-}
-
-/* ---- pure checks ----------------------------------------------------- */
-
-static const char *visual_name(unsigned visual)
-{
-	switch (visual) {
-	case FB_VISUAL_MONO01:
-	case FB_VISUAL_MONO10:
-		return "monochrome";
-	case FB_VISUAL_PSEUDOCOLOR:
-	case FB_VISUAL_STATIC_PSEUDOCOLOR:
-		return "palette (pseudocolour)";
-	case FB_VISUAL_FOURCC:
-		return "fourcc";
-	default:
-		return "unknown";
-	}
-}
-
-int fbdev_check_info(const struct fb_var_screeninfo *v,
-		     const struct fb_fix_screeninfo *f, fbdev_layout *out,
-		     char *why, size_t whylen)
-{
-	char reason[200];
-	canvas_format fmt;
-	uint64_t bpp, stride, need;
-
-	memset(&fmt, 0, sizeof(fmt));
-	fmt.bpp = v->bits_per_pixel;
-	fmt.red.offset = v->red.offset;
-	fmt.red.length = v->red.length;
-	fmt.green.offset = v->green.offset;
-	fmt.green.length = v->green.length;
-	fmt.blue.offset = v->blue.offset;
-	fmt.blue.length = v->blue.length;
-
-	if (f->type != FB_TYPE_PACKED_PIXELS) {
-		err_set(why, whylen,
-		    "unsupported memory layout (type %u, not packed pixels); "
-		    "supported: packed pixels as %s",
-		    f->type, canvas_format_names());
-		goto unsupported;
-	}
-	if (v->grayscale == 1) {
-		err_set(why, whylen,
-		    "unsupported pixel layout: greyscale %u bpp; supported: %s",
-		    v->bits_per_pixel, canvas_format_names());
-		goto unsupported;
-	}
-	if (v->grayscale > 1 || f->visual == FB_VISUAL_FOURCC) {
-		err_set(why, whylen,
-		    "unsupported pixel layout: fourcc 0x%08x; supported: %s",
-		    v->grayscale, canvas_format_names());
-		goto unsupported;
-	}
-	if (v->nonstd) {
-		err_set(why, whylen,
-		    "unsupported pixel layout: non-standard format %u; "
-		    "supported: %s",
-		    v->nonstd, canvas_format_names());
-		goto unsupported;
-	}
-	if (canvas_format_check(&fmt, reason, sizeof(reason)) < 0) {
-		/* reason ends with the supported layouts */
-		err_set(why, whylen,
-		    "unsupported pixel layout (found %u bpp, red %u/%u, "
-		    "green %u/%u, blue %u/%u as offset/length): %s",
-		    v->bits_per_pixel, v->red.offset, v->red.length,
-		    v->green.offset, v->green.length, v->blue.offset,
-		    v->blue.length, reason);
-		goto unsupported;
-	}
-	if (v->red.msb_right || v->green.msb_right || v->blue.msb_right) {
-		err_set(why, whylen,
-		    "unsupported pixel layout: %s with bit-reversed channels "
-		    "(msb_right); supported: %s",
-		    canvas_format_name(&fmt), canvas_format_names());
-		goto unsupported;
-	}
-	if (f->visual != FB_VISUAL_TRUECOLOR &&
-	    f->visual != FB_VISUAL_DIRECTCOLOR) {
-		err_set(why, whylen,
-		    "unsupported pixel layout: %s visual (%u) at %u bpp; "
-		    "supported: true colour %s",
-		    visual_name(f->visual), f->visual, v->bits_per_pixel,
-		    canvas_format_names());
-		goto unsupported;
-	}
-
-	bpp = fmt.bpp / 8;
-	if (v->xres < 1 || v->yres < 1 || v->xres > MEMFB_MAX_SIDE ||
-	    v->yres > MEMFB_MAX_SIDE) {
-		err_set(why, whylen, "visible size %ux%u is out of range (1..%d)",
-		    v->xres, v->yres, MEMFB_MAX_SIDE);
-		goto inconsistent;
-	}
-	if (v->xres_virtual < v->xres || v->yres_virtual < v->yres ||
-	    v->xoffset > v->xres_virtual - v->xres ||
-	    v->yoffset > v->yres_virtual - v->yres) {
-		err_set(why, whylen,
-		    "the visible %ux%u area at offset (%u, %u) lies outside "
-		    "the virtual %ux%u screen",
-		    v->xres, v->yres, v->xoffset, v->yoffset, v->xres_virtual,
-		    v->yres_virtual);
-		goto inconsistent;
-	}
-	stride = f->line_length ? f->line_length : v->xres_virtual * bpp;
-	if (stride < v->xres_virtual * bpp) {
-		err_set(why, whylen,
-		    "line_length %u is shorter than the virtual width, %u "
-		    "pixels of %u bytes",
-		    f->line_length, v->xres_virtual, (unsigned)bpp);
-		goto inconsistent;
-	}
-	need = ((uint64_t)v->yoffset + v->yres - 1) * stride +
-	       ((uint64_t)v->xoffset + v->xres) * bpp;
-	if (need > f->smem_len) {
-		err_set(why, whylen,
-		    "the buffer is too small for its own geometry: smem_len "
-		    "%u bytes, but the visible %ux%u page at offset (%u, %u) "
-		    "with line_length %llu needs %llu",
-		    f->smem_len, v->xres, v->yres, v->xoffset, v->yoffset,
-		    (unsigned long long)stride, (unsigned long long)need);
-		goto inconsistent;
-	}
-	if (out) {
-		out->fmt = fmt;
-		out->stride = (size_t)stride;
-		out->visible = (size_t)(v->yoffset * stride + v->xoffset * bpp);
-	}
-	return 0;
-
-unsupported:
-	errno = ENOTSUP;
-	return -1;
-inconsistent:
-	errno = EINVAL;
-	return -1;
-}
-
-int fbdev_two_pages_fit(const struct fb_var_screeninfo *v,
-			const struct fb_fix_screeninfo *f, size_t stride,
-			char *why, size_t whylen)
-{
-	uint64_t bpp = v->bits_per_pixel / 8;
-	uint64_t need = (2 * (uint64_t)v->yres - 1) * stride +
-			((uint64_t)v->xoffset + v->xres) * bpp;
-	unsigned step = f->ypanstep;
-
-	if (need > f->smem_len) {
-		err_set(why, whylen,
-		    "the buffer holds one page only: %u bytes, two need %llu",
-		    f->smem_len, (unsigned long long)need);
-		return 0;
-	}
-	if ((v->vmode & FB_VMODE_YWRAP) && f->ywrapstep)
-		step = f->ywrapstep;
-	if (!step) {
-		err_set(why, whylen, "the driver cannot pan: ypanstep is 0");
-		return 0;
-	}
-	if (v->yres % step) {
-		err_set(why, whylen,
-		    "the pan step %u does not divide the height %u", step,
-		    v->yres);
-		return 0;
-	}
-	return 1;
-}
-
-double fbdev_refresh_hz(const struct fb_var_screeninfo *v)
-{
-	double htotal, vtotal, hz;
-
-	if (!v->pixclock)
-		return 0;
-	htotal = (double)v->left_margin + v->xres + v->right_margin +
-		 v->hsync_len;
-	vtotal = (double)v->upper_margin + v->yres + v->lower_margin +
-		 v->vsync_len;
-	/* Without any margins these are not timings: a driver that fills in
-	 * a pixclock alone knows nothing about the refresh. */
-	if (htotal == v->xres || vtotal == v->yres)
-		return 0;
-	if (v->vmode & FB_VMODE_INTERLACED)
-		vtotal /= 2;
-	if (v->vmode & FB_VMODE_DOUBLE)
-		vtotal *= 2;
-	hz = 1e12 / ((double)v->pixclock * htotal * vtotal);
-	return hz;
 }
 
 /* ---- helpers over an open device ------------------------------------- */
@@ -470,132 +264,6 @@ static int setup_double(fbdev *fb)
 	return 0;
 }
 
-static void on_bound_timer(int sig)
-{
-	(void)sig;
-}
-
-int fbdev_bound_init(fbdev_bound *b)
-{
-	struct sigevent sev;
-	struct sigaction sa;
-
-	memset(b, 0, sizeof(*b));
-	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_bound_timer;
-	sigemptyset(&sa.sa_mask);
-	sa.sa_flags = 0; /* no SA_RESTART: the call must see EINTR */
-	if (sigaction(SIGRTMIN, &sa, &b->old) < 0)
-		return -1;
-	/* To this thread, not to the process: another thread (a renderer)
-	 * could otherwise take the signal and the call would go on. */
-	memset(&sev, 0, sizeof(sev));
-	sev.sigev_notify = SIGEV_THREAD_ID;
-	sev.sigev_signo = SIGRTMIN;
-#ifdef sigev_notify_thread_id
-	sev.sigev_notify_thread_id = (pid_t)syscall(SYS_gettid);
-#else
-	sev._sigev_un._tid = (pid_t)syscall(SYS_gettid);
-#endif
-	if (timer_create(CLOCK_MONOTONIC, &sev, &b->timer) < 0) {
-		int e = errno;
-
-		sigaction(SIGRTMIN, &b->old, NULL);
-		errno = e;
-		return -1;
-	}
-	return 0;
-}
-
-static void bound_arm(fbdev_bound *b, int64_t ns)
-{
-	struct itimerspec it;
-
-	memset(&it, 0, sizeof(it));
-	it.it_value.tv_sec = (time_t)(ns / 1000000000);
-	it.it_value.tv_nsec = (long)(ns % 1000000000);
-	timer_settime(b->timer, 0, &it, NULL);
-}
-
-int fbdev_bound_call(fbdev_bound *b, int (*fn)(void *), void *arg,
-		     int timeout_ms, int64_t *took_ns)
-{
-	int64_t t0 = clock_mono_ns();
-	int r, e;
-
-	if (b)
-		bound_arm(b, (int64_t)timeout_ms * 1000000);
-	r = fn(arg);
-	e = errno;
-	if (b)
-		bound_arm(b, 0);
-	*took_ns = clock_mono_ns() - t0;
-	errno = e;
-	return r;
-}
-
-void fbdev_bound_fini(fbdev_bound *b)
-{
-	timer_delete(b->timer);
-	sigaction(SIGRTMIN, &b->old, NULL);
-}
-
-static int wait_for_vsync(void *fbp)
-{
-	const fbdev *fb = fbp;
-	__u32 crtc = 0;
-
-	return ioctl(fb->fd, FBIO_WAITFORVSYNC, &crtc);
-}
-
-/* One bounded wait.  Returns its duration, or -1 (and vsync off) when it
- * failed or ran past the bound. */
-static int64_t vsync_wait(fbdev *fb)
-{
-	int64_t bound = (int64_t)fb->vsync_timeout_ms * 1000000, dt;
-	int r, e;
-
-	r = fbdev_bound_call(fb->have_bound ? &fb->bound : NULL,
-			     wait_for_vsync, fb, fb->vsync_timeout_ms, &dt);
-	e = errno;
-	if (dt >= bound) {
-		snprintf(fb->vsync_why, sizeof(fb->vsync_why),
-			 "a wait took %lld ms, over the %d ms bound",
-			 (long long)(dt / 1000000), fb->vsync_timeout_ms);
-		fb->vsync = VSYNC_OFF;
-		return -1;
-	}
-	/* EINTR before the bound: another signal (a console switch, a
-	 * stop request); this frame just goes out without the wait. */
-	if (r < 0 && e != EINTR) {
-		snprintf(fb->vsync_why, sizeof(fb->vsync_why),
-			 "FBIO_WAITFORVSYNC: %s", strerror(e));
-		fb->vsync = VSYNC_OFF;
-		return -1;
-	}
-	return dt;
-}
-
-static void vsync_probe(fbdev *fb)
-{
-	int64_t a, b;
-
-	fb->vsync = VSYNC_ON;
-	if (vsync_wait(fb) < 0)
-		return;
-	a = vsync_wait(fb);
-	if (a < 0)
-		return;
-	b = vsync_wait(fb);
-	if (b < 0)
-		return;
-	if (a < VSYNC_NOWAIT_NS && b < VSYNC_NOWAIT_NS) {
-		snprintf(fb->vsync_why, sizeof(fb->vsync_why),
-			 "the driver returns without waiting");
-		fb->vsync = VSYNC_OFF;
-	}
-}
-
 /* ---- display ops ----------------------------------------------------- */
 
 static canvas *fb_back(display *d)
@@ -615,8 +283,7 @@ static int fb_present(display *d)
 	if (d->pages != 2)
 		return 0;
 	next = !fb->front;
-	if (fb->vsync == VSYNC_ON)
-		vsync_wait(fb);
+	fbdev_vsync_wait(&fb->vsync);
 	if (pan_to(fb, next) < 0)
 		return -1;
 	fb->front = next;
@@ -703,12 +370,12 @@ static const char *fb_describe(display *d)
 			 vt_number(fb->vt));
 	else
 		snprintf(console, sizeof(console), "console untouched (--no-vt)");
-	if (d->pages == 2 && fb->vsync == VSYNC_ON)
+	if (d->pages == 2 && fb->vsync.state == FBDEV_VSYNC_ON)
 		snprintf(buffers, sizeof(buffers),
 			 "double buffer (pan) + vsync");
 	else if (d->pages == 2)
 		snprintf(buffers, sizeof(buffers),
-			 "double buffer (pan), no vsync (%s)", fb->vsync_why);
+			 "double buffer (pan), no vsync (%s)", fb->vsync.why);
 	else
 		snprintf(buffers, sizeof(buffers), "single buffer (%s)",
 			 fb->single_why);
@@ -755,8 +422,7 @@ static void fb_close(display *d, int keep)
 	vt_close(fb->vt);
 	em_disarm();
 	em_open = 0;
-	if (fb->have_bound)
-		fbdev_bound_fini(&fb->bound);
+	fbdev_vsync_stop(&fb->vsync);
 	if (fb->map)
 		munmap(fb->map, fb->map_len);
 	if (fb->fd >= 0)
@@ -813,54 +479,122 @@ static void say_open_error(const char *path, int e, char *err, size_t errlen)
 
 	switch (e) {
 	case ENOENT:
-		snprintf(err, errlen,
-			 "%s: no such device (is a framebuffer driver loaded? "
-			 "see ls /dev/fb*)",
-			 path);
+		err_set(err, errlen,
+			"%s: no such device (is a framebuffer driver loaded? "
+			"see ls /dev/fb*)",
+			path);
 		break;
 	case EACCES:
 	case EPERM:
 		if (stat(path, &st) == 0 && !(st.st_mode & S_IWGRP)) {
-			snprintf(err, errlen,
-				 "%s: permission denied (mode %04o: only its "
-				 "owner may write it; run as root or give the "
-				 "group write access)",
-				 path, (unsigned)(st.st_mode & 07777));
+			err_set(err, errlen,
+				"%s: permission denied (mode %04o: only its "
+				"owner may write it; run as root or give the "
+				"group write access)",
+				path, (unsigned)(st.st_mode & 07777));
 		} else if (stat(path, &st) == 0) {
 			group_name(st.st_gid, group, sizeof(group));
 			if (group[0])
-				snprintf(err, errlen,
-					 "%s: permission denied (join the "
-					 "'%s' group, the device's group, or "
-					 "run as root)",
-					 path, group);
+				err_set(err, errlen,
+					"%s: permission denied (join the "
+					"'%s' group, the device's group, or "
+					"run as root)",
+					path, group);
 			else
-				snprintf(err, errlen,
-					 "%s: permission denied (join the "
-					 "group with gid %u, the device's "
-					 "group, usually 'video', or run as "
-					 "root)",
-					 path, (unsigned)st.st_gid);
+				err_set(err, errlen,
+					"%s: permission denied (join the "
+					"group with gid %u, the device's "
+					"group, usually 'video', or run as "
+					"root)",
+					path, (unsigned)st.st_gid);
 		} else {
-			snprintf(err, errlen,
-				 "%s: permission denied (join the 'video' "
-				 "group, or run as root)",
-				 path);
+			err_set(err, errlen,
+				"%s: permission denied (join the 'video' "
+				"group, or run as root)",
+				path);
 		}
 		break;
 	case ENXIO:
 	case ENODEV:
-		snprintf(err, errlen,
-			 "%s: no framebuffer behind this device node (%s)",
-			 path, strerror(e));
+		err_set(err, errlen,
+			"%s: no framebuffer behind this device node (%s)",
+			path, strerror(e));
 		break;
 	case EISDIR:
-		snprintf(err, errlen, "%s: a directory, not a framebuffer",
-			 path);
+		err_set(err, errlen, "%s: a directory, not a framebuffer",
+			path);
 		break;
 	default:
-		snprintf(err, errlen, "%s: cannot open: %s", path, strerror(e));
+		err_set(err, errlen, "%s: cannot open: %s", path, strerror(e));
 		break;
+	}
+}
+
+/* The screeninfo, checked: 0, or -1 with errno and err. */
+static int read_screen_info(fbdev *fb, char *err, size_t errlen)
+{
+	char why[400];
+	int e;
+
+	if (ioctl(fb->fd, FBIOGET_VSCREENINFO, &fb->orig) < 0 ||
+	    ioctl(fb->fd, FBIOGET_FSCREENINFO, &fb->fix) < 0) {
+		e = errno;
+		if (e == ENOTTY || e == EINVAL) {
+			err_set(err, errlen,
+				"%s: not a framebuffer device "
+				"(FBIOGET_VSCREENINFO: %s)",
+				fb->path, strerror(e));
+			e = ENOTTY;
+		} else {
+			err_set(err, errlen, "%s: cannot read the screen "
+				"geometry: %s", fb->path, strerror(e));
+		}
+		errno = e;
+		return -1;
+	}
+	if (fbdev_check_info(&fb->orig, &fb->fix, &fb->lay, why,
+			     sizeof(why)) < 0) {
+		e = errno;
+		err_set(err, errlen, "%s: %s", fb->path, why);
+		errno = e;
+		return -1;
+	}
+	fb->cur = fb->orig;
+	return 0;
+}
+
+/* The whole buffer mapped: 0, or -1 with errno and err. */
+static int map_buffer(fbdev *fb, char *err, size_t errlen)
+{
+	int e;
+
+	fb->map_len = fb->fix.smem_len;
+	fb->map = mmap(NULL, fb->map_len, PROT_READ | PROT_WRITE, MAP_SHARED,
+		       fb->fd, 0);
+	if (fb->map == MAP_FAILED) {
+		e = errno;
+		fb->map = NULL;
+		err_set(err, errlen,
+			"%s: cannot map its %zu-byte buffer (mmap: %s)",
+			fb->path, fb->map_len, strerror(e));
+		errno = e;
+		return -1;
+	}
+	return 0;
+}
+
+/* Two pages and a vsync if the driver can, else the one page where it
+ * was found. */
+static void setup_pages(fbdev *fb, const fbdev_opts *o)
+{
+	if (o && o->force_single) {
+		go_single(fb, "--single-buffer");
+	} else if (setup_double(fb) == 0) {
+		fbdev_vsync_start(&fb->vsync, fb->fd, fb->vsync_timeout_ms);
+	} else {
+		/* A refused or undone mode change may have cleared it. */
+		pristine_to(fb, &fb->page[0]);
+		fsync(fb->fd);
 	}
 }
 
@@ -872,13 +606,13 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 	int e;
 
 	if (em_open) {
-		snprintf(err, errlen, "%s: a framebuffer is open already", path);
+		err_set(err, errlen, "%s: a framebuffer is open already", path);
 		errno = EBUSY;
 		return NULL;
 	}
 	fb = calloc(1, sizeof(*fb));
 	if (!fb) {
-		snprintf(err, errlen, "out of memory");
+		err_set(err, errlen, "out of memory");
 		errno = ENOMEM;
 		return NULL;
 	}
@@ -893,37 +627,9 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 		say_open_error(path, e, err, errlen);
 		goto free_fb;
 	}
-	if (ioctl(fb->fd, FBIOGET_VSCREENINFO, &fb->orig) < 0 ||
-	    ioctl(fb->fd, FBIOGET_FSCREENINFO, &fb->fix) < 0) {
+	if (read_screen_info(fb, err, errlen) < 0 ||
+	    map_buffer(fb, err, errlen) < 0) {
 		e = errno;
-		if (e == ENOTTY || e == EINVAL) {
-			snprintf(err, errlen,
-				 "%s: not a framebuffer device "
-				 "(FBIOGET_VSCREENINFO: %s)",
-				 path, strerror(e));
-			e = ENOTTY;
-		} else {
-			snprintf(err, errlen, "%s: cannot read the screen "
-				 "geometry: %s", path, strerror(e));
-		}
-		goto close_fd;
-	}
-	if (fbdev_check_info(&fb->orig, &fb->fix, &fb->lay, why,
-			     sizeof(why)) < 0) {
-		e = errno;
-		snprintf(err, errlen, "%s: %s", path, why);
-		goto close_fd;
-	}
-	fb->cur = fb->orig;
-	fb->map_len = fb->fix.smem_len;
-	fb->map = mmap(NULL, fb->map_len, PROT_READ | PROT_WRITE, MAP_SHARED,
-		       fb->fd, 0);
-	if (fb->map == MAP_FAILED) {
-		e = errno;
-		fb->map = NULL;
-		snprintf(err, errlen,
-			 "%s: cannot map its %zu-byte buffer (mmap: %s)",
-			 path, fb->map_len, strerror(e));
 		goto close_fd;
 	}
 	/* Graphics mode before the screen is read: a blinking text cursor
@@ -932,7 +638,7 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 		fb->vt = vt_open(why, sizeof(why));
 		if (!fb->vt) {
 			e = errno;
-			snprintf(err, errlen, "%s", why);
+			err_set(err, errlen, "%s", why);
 			goto unmap;
 		}
 	}
@@ -940,7 +646,7 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 				 &fb->lay.fmt, 0);
 	if (!fb->pristine) {
 		e = errno;
-		snprintf(err, errlen, "out of memory for a copy of the screen");
+		err_set(err, errlen, "out of memory for a copy of the screen");
 		goto close_vt;
 	}
 	copy_rows(fb->pristine->cv.pixels, fb->pristine->cv.stride,
@@ -951,19 +657,7 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 	/* From here a crash or a second signal can put the screen back;
 	 * armed again below once the page setup is known. */
 	em_arm(fb);
-
-	fb->vsync_why[0] = '\0';
-	if (o && o->force_single) {
-		go_single(fb, "--single-buffer");
-	} else if (setup_double(fb) == 0) {
-		/* Without a timer only the slow-call rule bounds the waits. */
-		fb->have_bound = fbdev_bound_init(&fb->bound) == 0;
-		vsync_probe(fb);
-	} else {
-		/* A refused or undone mode change may have cleared it. */
-		pristine_to(fb, &fb->page[0]);
-		fsync(fb->fd);
-	}
+	setup_pages(fb, o);
 	em_arm(fb);
 	em_open = 1;
 	return &fb->base;
@@ -988,16 +682,16 @@ int fbdev_paint(display *d, const canvas *img, char *err, size_t errlen)
 	int rows;
 
 	if (!d || d->ops != &fbdev_ops) {
-		snprintf(err, errlen, "not a framebuffer display");
+		err_set(err, errlen, "not a framebuffer display");
 		errno = EINVAL;
 		return -1;
 	}
 	p = &fb->pristine->cv;
 	if (memcmp(&img->fmt, &p->fmt, sizeof(p->fmt))) {
-		snprintf(err, errlen,
-			 "the image is in format %s, the device in %s",
-			 canvas_format_name(&img->fmt),
-			 canvas_format_name(&p->fmt));
+		err_set(err, errlen,
+			"the image is in format %s, the device in %s",
+			canvas_format_name(&img->fmt),
+			canvas_format_name(&p->fmt));
 		errno = EINVAL;
 		return -1;
 	}

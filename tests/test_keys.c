@@ -5,10 +5,17 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <linux/filter.h>
 #include <linux/input.h>
+#include <linux/seccomp.h>
 #include <poll.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/ioctl.h>
+#include <sys/prctl.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -341,24 +348,31 @@ TEST(keys_evdev_dropped_events_resync)
 
 TEST(keys_evdev_split_records_and_unplug)
 {
+	/* The record is 24 bytes on 64-bit kernels, 16 on 32-bit ARM: the
+	 * cuts are placed by its size, the records built field by field. */
+	const size_t rec = sizeof(struct input_event);
+	struct input_event ev;
+	unsigned char b[2 * sizeof(struct input_event)];
 	struct evpipe p;
-	struct input_event ev[2];
-	const unsigned char *b = (const unsigned char *)ev;
 
 	REQUIRE(ev_open(&p) == 0);
-	memset(ev, 0, sizeof(ev));
-	ev[0].type = EV_KEY;
-	ev[0].code = KEY_R;
-	ev[0].value = 1;
-	ev[1].type = EV_SYN;
+	memset(&ev, 0, sizeof(ev));
+	ev.type = EV_KEY;
+	ev.code = KEY_R;
+	ev.value = 1;
+	memcpy(b, &ev, rec);
+	memset(&ev, 0, sizeof(ev));
+	ev.type = EV_SYN;
+	ev.code = SYN_REPORT;
+	memcpy(b + rec, &ev, rec);
 	/* Odd pieces across reads (a pipe may do that; a device never). */
-	size_t cuts[] = { 7, 23, sizeof(ev[0]) + 1, sizeof(ev) };
+	size_t cuts[] = { 7, rec - 1, rec + 1, 2 * rec };
 	size_t at = 0;
 	for (size_t i = 0; i < ARRAY_LEN(cuts); i++) {
 		CHECK(write(p.fd[1], b + at, cuts[i] - at) == (ssize_t)(cuts[i] - at));
 		at = cuts[i];
 		ev_step(&p, (double)i);
-		CHECKF(!strcmp(p.got, i >= 2 ? (i == 2 ? "reset" : "") : ""), "piece %zu: '%s'",
+		CHECKF(!strcmp(p.got, i == 2 ? "reset" : ""), "piece %zu: '%s'",
 		       i, p.got);
 	}
 	/* Held reset: no repeat.  Then the device goes away. */
@@ -386,4 +400,46 @@ TEST(keys_evdev_open_faults)
 	keys_evdev_close(NULL);
 	CHECK(keys_evdev_fd(NULL) == -1);
 	CHECK(keys_evdev_next_deadline(NULL) == BUTTONS_NO_DEADLINE);
+}
+
+/* A kernel or an emulator (qemu-user) without the ioctl answers ENOSYS:
+ * still "not an input device".  The fault is injected in a child whose
+ * every ioctl a seccomp filter answers with ENOSYS; where filters cannot
+ * be installed (an old kernel, a sandbox), nothing is checked. */
+TEST(keys_evdev_enosys_is_not_an_input_device)
+{
+	struct sock_filter f[] = {
+		BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(struct seccomp_data, nr)),
+		BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, __NR_ioctl, 0, 1),
+		BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ERRNO | ENOSYS),
+		BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ALLOW),
+	};
+	struct sock_fprog prog = { (unsigned short)ARRAY_LEN(f), f };
+	int status = 0, n;
+	pid_t pid;
+
+	fflush(NULL);
+	pid = fork();
+	REQUIRE(pid >= 0);
+	if (pid == 0) {
+		int bad = 0;
+
+		if (prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) < 0 ||
+		    prctl(PR_SET_SECCOMP, SECCOMP_MODE_FILTER, &prog) < 0)
+			_exit(77);
+		if (ioctl(0, FIONREAD, &n) == 0 || errno != ENOSYS)
+			_exit(78);
+		errno = 0;
+		if (keys_evdev_probe("/dev/null") != -1 || errno != ENOTTY)
+			bad |= 1;
+		errno = 0;
+		if (keys_evdev_open("/dev/null", NULL, 0) != NULL || errno != ENOTTY)
+			bad |= 2;
+		_exit(bad);
+	}
+	REQUIRE(waitpid(pid, &status, 0) == pid);
+	REQUIRE(WIFEXITED(status));
+	CHECKF(WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 77,
+	       "child: %d (1: probe, 2: open, 78: filter not applied)",
+	       WEXITSTATUS(status));
 }

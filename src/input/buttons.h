@@ -4,7 +4,7 @@
  * Nothing here does I/O or reads a clock: every input carries its own
  * timestamp (ns on CLOCK_MONOTONIC, like the kernel's GPIO edge events), so
  * the tests drive it with a fake clock.  buttons_gpiod.c feeds it from
- * libgpiod; keys.c reuses it (debounce 0) for evdev key repeat.
+ * libgpiod; keys_evdev.c reuses it (debounce 0) for evdev key repeat.
  *
  * Debounce: a level counts once it has been stable for debounce_ns; any
  * edges within that time (contact bounce) restart the wait, so a bouncing

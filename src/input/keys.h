@@ -31,6 +31,8 @@
  * Do not read the same keyboard both ways: on the framebuffer console the
  * terminal path sees the keyboard already, and each press would count
  * twice.  evdev is for gpio-keys boards and runs without a terminal.
+ *
+ * keys_tty.c reads the terminal, keys_evdev.c the input devices.
  */
 #ifndef KEYS_H
 #define KEYS_H
@@ -111,8 +113,8 @@ struct keys_evdev *keys_evdev_open(const char *path, const struct buttons_timing
  * (tests feed a pipe with struct input_event records). */
 struct keys_evdev *keys_evdev_adopt(int fd, const struct buttons_timing *t);
 /* 1 if the device at path has at least one mapped key, 0 if not, -1 with
- * errno if it cannot be opened or asked: to pick devices among
- * /dev/input/event*. */
+ * errno if it cannot be opened or asked (ENOTTY: not an input device): to
+ * pick devices among /dev/input/event*. */
 int keys_evdev_probe(const char *path);
 int keys_evdev_fd(const struct keys_evdev *ke);
 /* Reads pending events (bounded per call).  Returns 0, or -1 with errno

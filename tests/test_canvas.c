@@ -301,3 +301,33 @@ TEST(canvas_unchecked_layouts_are_defined)
 	CHECK(canvas_unpack(&odd[3], 0x0f00) == 0xff0000);
 	CHECK(canvas_unpack(&odd[3], 0x0800) == 0x880000);
 }
+
+/* A row copy between strides writes the rows' bytes and nothing else:
+ * neither the destination's padding nor its guard zones. */
+TEST(canvas_copy_rows_between_strides)
+{
+	canvas_format f;
+
+	REQUIRE(canvas_format_by_name("rgb888", &f) == 0);
+	memfb *src = memfb_new(9, 4, &f, 5);
+	memfb *dst = memfb_new(9, 4, &f, 17);
+	REQUIRE(src && dst);
+	for (size_t i = 0; i < src->body; i++)
+		src->cv.pixels[i] = (uint8_t)(i * 31u + 7u);
+	memfb_poison(dst, 0x5a);
+	canvas_copy_rows(dst->cv.pixels, dst->cv.stride, src->cv.pixels,
+			 src->cv.stride, 9 * 3, 3);
+	for (int y = 0; y < 4; y++)
+		for (int x = 0; x < 9; x++)
+			CHECKF(canvas_get_native(&dst->cv, x, y) ==
+				       (y < 3 ? canvas_get_native(&src->cv, x, y)
+					      : 0x5a5a5au),
+			       "(%d,%d)", x, y);
+	CHECK(memfb_padding_ok(dst, 0x5a));
+	CHECK(memfb_guard_ok(dst));
+	canvas_copy_rows(dst->cv.pixels, dst->cv.stride, src->cv.pixels,
+			 src->cv.stride, 9 * 3, 0);
+	CHECK(memfb_guard_ok(dst));
+	memfb_free(src);
+	memfb_free(dst);
+}

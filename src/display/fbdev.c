@@ -122,9 +122,8 @@ void fbdev_emergency_restore(void)
 	/* KD_TEXT makes the text console redraw the screen: the pristine
 	 * screen goes on top of it, afterwards. */
 	vt_emergency_restore();
-	for (int j = 0; j < em.rows; j++)
-		memcpy(em.dst + (size_t)j * em.dst_stride,
-		       em.src + (size_t)j * em.src_stride, em.row_bytes);
+	canvas_copy_rows(em.dst, em.dst_stride, em.src, em.src_stride,
+			 em.row_bytes, em.rows);
 	fsync(em.fd);
 }
 
@@ -133,14 +132,6 @@ void fbdev_emergency_restore(void)
 static size_t row_bytes(const fbdev *fb)
 {
 	return (size_t)fb->pristine->cv.width * canvas_bytes_pp(&fb->lay.fmt);
-}
-
-static void copy_rows(uint8_t *dst, size_t dst_stride, const uint8_t *src,
-		      size_t src_stride, size_t bytes, int rows)
-{
-	for (int j = 0; j < rows; j++)
-		memcpy(dst + (size_t)j * dst_stride,
-		       src + (size_t)j * src_stride, bytes);
 }
 
 static void page_init(fbdev *fb, canvas *c, size_t offset)
@@ -154,8 +145,8 @@ static void page_init(fbdev *fb, canvas *c, size_t offset)
 
 static void pristine_to(const fbdev *fb, canvas *c)
 {
-	copy_rows(c->pixels, c->stride, fb->pristine->cv.pixels,
-		  fb->pristine->cv.stride, row_bytes(fb), c->height);
+	canvas_copy_rows(c->pixels, c->stride, fb->pristine->cv.pixels,
+			 fb->pristine->cv.stride, row_bytes(fb), c->height);
 }
 
 /* Offset of page p (double buffering) in the mapping. */
@@ -407,16 +398,18 @@ static void fb_close(display *d, int keep)
 			last = memfb_new(shown->width, shown->height,
 					 &shown->fmt, 0);
 			if (last)
-				copy_rows(last->cv.pixels, last->cv.stride,
-					  shown->pixels, shown->stride,
-					  row_bytes(fb), shown->height);
+				canvas_copy_rows(last->cv.pixels,
+						 last->cv.stride, shown->pixels,
+						 shown->stride, row_bytes(fb),
+						 shown->height);
 		}
 		put_orig(fb);
 		vt_close(fb->vt);
 		fb->vt = NULL;
 		put = last ? &last->cv : &fb->pristine->cv;
-		copy_rows(fb->map + fb->lay.visible, fb->lay.stride,
-			  put->pixels, put->stride, row_bytes(fb), put->height);
+		canvas_copy_rows(fb->map + fb->lay.visible, fb->lay.stride,
+				 put->pixels, put->stride, row_bytes(fb),
+				 put->height);
 		fsync(fb->fd);
 	}
 	vt_close(fb->vt);
@@ -649,9 +642,9 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 		err_set(err, errlen, "out of memory for a copy of the screen");
 		goto close_vt;
 	}
-	copy_rows(fb->pristine->cv.pixels, fb->pristine->cv.stride,
-		  fb->map + fb->lay.visible, fb->lay.stride, row_bytes(fb),
-		  fb->pristine->cv.height);
+	canvas_copy_rows(fb->pristine->cv.pixels, fb->pristine->cv.stride,
+			 fb->map + fb->lay.visible, fb->lay.stride,
+			 row_bytes(fb), fb->pristine->cv.height);
 	fb->base.pristine = &fb->pristine->cv;
 	fb->base.refresh_hz = fbdev_refresh_hz(&fb->orig);
 	/* From here a crash or a second signal can put the screen back;

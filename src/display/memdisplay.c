@@ -88,9 +88,9 @@ display *memdisplay_new(memfb *screen, const char *out)
 		errno = ENOMEM;
 		return NULL;
 	}
-	for (int j = 0; j < c->height; j++)
-		memcpy(canvas_row(&md->pristine->cv, j), canvas_row(c, j),
-		       (size_t)c->width * canvas_bytes_pp(&c->fmt));
+	canvas_copy_rows(md->pristine->cv.pixels, md->pristine->cv.stride,
+			 c->pixels, c->stride,
+			 (size_t)c->width * canvas_bytes_pp(&c->fmt), c->height);
 	md->screen = screen;
 	md->out = out;
 	md->dir = out && *out && out[strlen(out) - 1] == '/';

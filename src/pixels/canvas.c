@@ -1,5 +1,6 @@
 /*
- * canvas.c - pixel layouts: checking, naming, packing and raw access.
+ * canvas.c - pixel layouts: checking, naming, packing and raw access;
+ * row copies.
  *
  * Packing and unpacking are written for any (offset, length) field so that
  * they stay defined (no out-of-range shifts) even for a layout nobody has
@@ -220,4 +221,12 @@ void canvas_put_native(canvas *c, int x, int y, uint32_t v)
 
 	for (unsigned i = 0; i < n && i < 4; i++)
 		p[i] = (uint8_t)(v >> (8 * i));
+}
+
+void canvas_copy_rows(uint8_t *dst, size_t dst_stride, const uint8_t *src,
+		      size_t src_stride, size_t row_bytes, int rows)
+{
+	for (int j = 0; j < rows; j++)
+		memcpy(dst + (size_t)j * dst_stride,
+		       src + (size_t)j * src_stride, row_bytes);
 }

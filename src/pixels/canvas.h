@@ -81,4 +81,12 @@ static inline uint8_t *canvas_row(const canvas *c, int y)
 	return c->pixels + (size_t)y * c->stride;
 }
 
+/*
+ * Copies rows rows of row_bytes bytes from src to dst, each with its own
+ * stride (a page of the mapping, a canvas in memory).  Only memcpy: safe
+ * in a signal handler (the fbdev emergency restore uses it).
+ */
+void canvas_copy_rows(uint8_t *dst, size_t dst_stride, const uint8_t *src,
+		      size_t src_stride, size_t row_bytes, int rows);
+
 #endif

@@ -8,6 +8,7 @@
  */
 #include "app/loop.h"
 #include "base/clock.h"
+#include "base/err.h"
 
 #include <errno.h>
 #include <poll.h>
@@ -22,7 +23,7 @@
 #include "render/render.h"
 #include "app/sdnotify.h"
 
-#define NS 1000000000LL
+#define NS CLOCK_NS_PER_S
 #define MAX_FDS (BUTTONS_MAX + 2)
 
 static int64_t cpu_ns(void)
@@ -77,6 +78,10 @@ typedef struct state {
 	int64_t paused_at, paused_total;
 	int notified;          /* READY=1 sent to systemd */
 	int64_t wd_period, wd_last; /* systemd watchdog: ping each period */
+	scene_time t0;         /* the scene's time at the start */
+	int64_t start, period; /* deadline k is start + k * period */
+	int64_t k;
+	window w;
 	char err[512];
 } state;
 
@@ -133,87 +138,113 @@ static void apply(state *s, enum action a, int64_t now)
 	log_line(s, msg);
 }
 
-/* Reads whatever input is ready, then waits until deadline (paced). */
-static void wait_input(state *s, int64_t deadline, volatile sig_atomic_t *stop)
+/* The pollfds of the inputs that are open, and where each sits. */
+typedef struct input_fds {
+	struct pollfd fds[MAX_FDS];
+	size_t nb, n; /* buttons' fds first, then the keyboards' */
+	int tty_at, ev_at;
+} input_fds;
+
+/* Fills f; returns the time to wake at: deadline, or a repeat due
+ * earlier. */
+static int64_t input_fds_fill(const state *s, input_fds *f, int64_t deadline)
+{
+	loop_inputs *in = s->in;
+	int64_t next = deadline;
+
+	f->nb = f->n = 0;
+	f->tty_at = f->ev_at = -1;
+	if (in->buttons) {
+		f->nb = buttons_gpiod_fds(in->buttons, f->fds, BUTTONS_MAX);
+		f->n = f->nb;
+		if (buttons_gpiod_next_deadline(in->buttons) < next)
+			next = buttons_gpiod_next_deadline(in->buttons);
+	}
+	if (in->tty) {
+		f->tty_at = (int)f->n;
+		f->fds[f->n].fd = keys_tty_fd(in->tty);
+		f->fds[f->n++].events = POLLIN;
+	}
+	if (in->evdev) {
+		f->ev_at = (int)f->n;
+		f->fds[f->n].fd = keys_evdev_fd(in->evdev);
+		f->fds[f->n++].events = POLLIN;
+		if (keys_evdev_next_deadline(in->evdev) < next)
+			next = keys_evdev_next_deadline(in->evdev);
+	}
+	return next;
+}
+
+/* Reads what poll() found ready into q; an input that is gone is closed
+ * (the buttons say so once) and the loop carries on without it. */
+static void input_read(state *s, const input_fds *f, int64_t now,
+		       struct actions_queue *q)
 {
 	loop_inputs *in = s->in;
 
+	if (in->buttons) {
+		if (buttons_gpiod_handle(in->buttons, f->fds, f->nb, now, q) < 0 &&
+		    !s->buttons_lost) {
+			err_set(s->err, sizeof(s->err),
+				"buttons lost (%s): carrying on without them",
+				strerror(errno));
+			log_line(s, s->err);
+			s->buttons_lost = 1;
+		}
+		buttons_gpiod_tick(in->buttons, now, q);
+	}
+	if (f->tty_at >= 0 && f->fds[f->tty_at].revents &&
+	    keys_tty_handle(in->tty, f->fds[f->tty_at].revents, q) < 0) {
+		keys_tty_close(in->tty);
+		in->tty = NULL;
+	}
+	if (f->ev_at >= 0) {
+		if (f->fds[f->ev_at].revents &&
+		    keys_evdev_handle(in->evdev, f->fds[f->ev_at].revents, now,
+				      q) < 0) {
+			log_line(s, "keyboard lost: carrying on without it");
+			keys_evdev_close(in->evdev);
+			in->evdev = NULL;
+		} else {
+			keys_evdev_tick(in->evdev, now, q);
+		}
+	}
+}
+
+static void sleep_until(int64_t t)
+{
+	struct timespec ts = { (time_t)(t / NS), (long)(t % NS) };
+
+	clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+}
+
+/* Reads whatever input is ready, then waits until deadline (paced). */
+static void wait_input(state *s, int64_t deadline, volatile sig_atomic_t *stop)
+{
 	for (;;) {
-		struct pollfd fds[MAX_FDS];
-		size_t nb = 0, n = 0;
-		int tty_at = -1, ev_at = -1, timeout = 0;
-		int64_t now = clock_mono_ns(), next = deadline;
+		input_fds f;
+		int timeout = 0;
+		int64_t now = clock_mono_ns();
+		int64_t next = input_fds_fill(s, &f, deadline);
 		struct actions_queue q;
 
-		if (in->buttons) {
-			nb = buttons_gpiod_fds(in->buttons, fds, BUTTONS_MAX);
-			n = nb;
-			if (buttons_gpiod_next_deadline(in->buttons) < next)
-				next = buttons_gpiod_next_deadline(in->buttons);
-		}
-		if (in->tty) {
-			tty_at = (int)n;
-			fds[n].fd = keys_tty_fd(in->tty);
-			fds[n++].events = POLLIN;
-		}
-		if (in->evdev) {
-			ev_at = (int)n;
-			fds[n].fd = keys_evdev_fd(in->evdev);
-			fds[n++].events = POLLIN;
-			if (keys_evdev_next_deadline(in->evdev) < next)
-				next = keys_evdev_next_deadline(in->evdev);
-		}
 		if (s->cfg->paced && next > now)
 			/* rounded up: waking early would spin until the
 			 * deadline */
 			timeout = (int)((next - now + 999999) / 1000000);
-		if (n)
-			poll(fds, (nfds_t)n, timeout);
-		else if (s->cfg->paced && next > now) {
-			struct timespec ts = { (time_t)(next / NS),
-					       (long)(next % NS) };
-
-			clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
-		}
+		if (f.n)
+			poll(f.fds, (nfds_t)f.n, timeout);
+		else if (s->cfg->paced && next > now)
+			sleep_until(next);
 		now = clock_mono_ns();
 		actions_queue_init(&q);
-		if (in->buttons) {
-			if (buttons_gpiod_handle(in->buttons, fds, nb, now, &q) < 0 &&
-			    !s->buttons_lost) {
-				snprintf(s->err, sizeof(s->err),
-					 "buttons lost (%s): carrying on without "
-					 "them",
-					 strerror(errno));
-				log_line(s, s->err);
-				s->buttons_lost = 1;
-			}
-			buttons_gpiod_tick(in->buttons, now, &q);
-		}
-		if (tty_at >= 0 && fds[tty_at].revents &&
-		    keys_tty_handle(in->tty, fds[tty_at].revents, &q) < 0) {
-			keys_tty_close(in->tty);
-			in->tty = NULL;
-		}
-		if (ev_at >= 0) {
-			if (fds[ev_at].revents &&
-			    keys_evdev_handle(in->evdev, fds[ev_at].revents, now,
-					      &q) < 0) {
-				log_line(s, "keyboard lost: carrying on without it");
-				keys_evdev_close(in->evdev);
-				in->evdev = NULL;
-			} else {
-				keys_evdev_tick(in->evdev, now, &q);
-			}
-		}
+		input_read(s, &f, now, &q);
 		for (enum action a; (a = actions_queue_pop(&q)) != ACTION_NONE;)
 			apply(s, a, now);
 		if (!s->cfg->paced || *stop || s->quit || now >= deadline)
 			return;
-		if (deadline - now < 1000000 && !n) {
-			struct timespec ts = { (time_t)(deadline / NS),
-					       (long)(deadline % NS) };
-
-			clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+		if (deadline - now < 1000000 && !f.n) {
+			sleep_until(deadline);
 			return;
 		}
 	}
@@ -232,15 +263,9 @@ static int page_slot(state *s, const canvas *c)
 	return 0;
 }
 
-static void restore_page(const canvas *pristine, canvas *c)
+static void print_stats(state *s, int64_t now)
 {
-	for (int j = 0; j < c->height; j++)
-		memcpy(canvas_row(c, j), canvas_row(pristine, j),
-		       (size_t)c->width * canvas_bytes_pp(&c->fmt));
-}
-
-static void print_stats(state *s, window *w, int64_t now)
-{
+	window *w = &s->w;
 	double wall = (double)(now - w->start_wall) / 1e9;
 	double cpu = (double)(cpu_ns() - w->start_cpu) / 1e9;
 	const render_stats *rs = render_get_stats(s->rd);
@@ -265,15 +290,136 @@ static void print_stats(state *s, window *w, int64_t now)
 	w->dropped = 0;
 }
 
+/* The render threads, the tables and the clocks: 0, or -1 with s->err
+ * (the threads: with err). */
+static int loop_start(state *s, char *err, size_t errlen)
+{
+	s->pl = pool_new(s->cfg->threads);
+	if (!s->pl)
+		return err_set(err, errlen, "cannot start render threads: %s",
+			       strerror(errno));
+	if (rebuild(s) < 0)
+		return err_set(err, errlen, "%s", s->err);
+	s->dirty[0] = s->dirty[1] = 0; /* the pages hold the pristine screen */
+	s->res->rebuilds = 0;
+	s->t0 = s->v->cur.time;
+	s->period = (int64_t)((double)NS / s->cfg->fps);
+	if (s->period < 1)
+		s->period = 1;
+	s->start = clock_mono_ns();
+	s->wd_period = (int64_t)sdnotify_watchdog_usec() * 1000 / 2;
+	s->wd_last = s->start;
+	s->w.start_wall = s->start;
+	s->w.start_cpu = cpu_ns();
+	return 0;
+}
+
+/* Draws the water for scene time t into the back page and shows it:
+ * 0, or -1 with s->err. */
+static int draw(state *s, scene_time t)
+{
+	canvas *back = display_back(s->d);
+	int slot = page_slot(s, back);
+
+	if (s->dirty[slot]) {
+		canvas_copy_rows(back->pixels, back->stride,
+				 s->d->pristine->pixels, s->d->pristine->stride,
+				 (size_t)back->width * canvas_bytes_pp(&back->fmt),
+				 back->height);
+		render_invalidate(s->rd);
+		s->dirty[slot] = 0;
+	}
+	render_set_time(s->rd, t);
+	if (pool_frame(s->pl, s->rd, back) < 0)
+		return err_set(s->err, sizeof(s->err), "out of memory");
+	if (display_present(s->d) < 0)
+		return err_set(s->err, sizeof(s->err),
+			       "cannot show the frame: %s", strerror(errno));
+	if (!s->notified) {
+		/* the first frame is up: ready (a no-op outside a
+		 * Type=notify service) */
+		sdnotify_send("READY=1");
+		s->notified = 1;
+	}
+	s->res->normals += render_get_stats(s->rd)->normals;
+	s->res->rendered++;
+	s->w.rendered++;
+	s->fresh++;
+	return 0;
+}
+
+/* Frame k: drawn if its picture can differ from what the pages show,
+ * counted either way, while the console is ours.  0, or -1 with s->err. */
+static int frame(state *s)
+{
+	const loop_config *cfg = s->cfg;
+	view *v = s->v;
+	int repaint = 0, active = display_poll(s->d, &repaint);
+	int64_t now = clock_mono_ns(), elapsed, t1;
+	int animated = v->cur.nwaves > 0 && !v->paused;
+
+	if (repaint) {
+		s->dirty[0] = s->dirty[1] = 1;
+		s->fresh = 0;
+	}
+	/* An endless run shows real time; a bounded one (--frames N) shows
+	 * frame k at t0 + k / fps, as --image does, so the two can be
+	 * compared pixel for pixel. */
+	if (cfg->paced && !cfg->frames)
+		elapsed = (v->paused ? s->paused_at : now) - s->start -
+			  s->paused_total;
+	else
+		elapsed = s->k * s->period;
+	if (!active)
+		return 0;
+	t1 = clock_mono_ns();
+	/* an image run writes every frame, changed or not */
+	if ((animated || s->fresh < s->d->pages || !cfg->paced) &&
+	    draw(s, add_ns(s->t0, elapsed)) < 0)
+		return -1;
+	if (s->w.n < (int)(sizeof(s->w.times) / sizeof(s->w.times[0])))
+		s->w.times[s->w.n++] = clock_mono_ns() - t1;
+	s->res->frames++;
+	return 0;
+}
+
+/* The next deadline; one already past is skipped (dropped, counted)
+ * rather than queued.  *now: the time it was decided at. */
+static int64_t pace(state *s, int64_t *now)
+{
+	int64_t deadline;
+
+	s->k++;
+	deadline = s->start + s->k * s->period;
+	*now = clock_mono_ns();
+	if (s->cfg->paced && *now > deadline) {
+		int64_t missed = (*now - deadline) / s->period;
+
+		s->k += missed;
+		s->res->dropped += missed;
+		s->w.dropped += missed;
+		deadline = s->start + s->k * s->period;
+	}
+	return deadline;
+}
+
+/* Once a second the --stats line; once a watchdog period the ping. */
+static void report(state *s, int64_t now)
+{
+	if (s->cfg->stats && now - s->w.start_wall >= NS)
+		print_stats(s, now);
+	if (s->wd_period && now - s->wd_last >= s->wd_period) {
+		/* the loop is alive, whether or not it drew */
+		sdnotify_send("WATCHDOG=1");
+		s->wd_last = now;
+	}
+}
+
 int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 	     volatile sig_atomic_t *stop, loop_result *res, char *err,
 	     size_t errlen)
 {
 	state s;
-	window w;
-	int64_t start, period;
-	scene_time t0 = v->cur.time;
-	int64_t k = 0;
 	int rc = -1;
 
 	memset(&s, 0, sizeof(s));
@@ -283,113 +429,25 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 	s.cfg = cfg;
 	s.in = in;
 	s.res = res;
-	s.pl = pool_new(cfg->threads);
-	if (!s.pl) {
-		snprintf(err, errlen, "cannot start render threads: %s",
-			 strerror(errno));
-		return -1;
-	}
-	if (rebuild(&s) < 0)
-		goto fail;
-	s.dirty[0] = s.dirty[1] = 0; /* the pages hold the pristine screen */
-	res->rebuilds = 0;
-	period = (int64_t)((double)NS / cfg->fps);
-	if (period < 1)
-		period = 1;
-	start = clock_mono_ns();
-	s.wd_period = (int64_t)sdnotify_watchdog_usec() * 1000 / 2;
-	s.wd_last = start;
-	memset(&w, 0, sizeof(w));
-	w.start_wall = start;
-	w.start_cpu = cpu_ns();
-
+	if (loop_start(&s, err, errlen) < 0)
+		goto free_render;
 	while (!*stop && !s.quit && (cfg->frames == 0 || res->frames < cfg->frames)) {
-		int repaint = 0, active = display_poll(d, &repaint);
-		int64_t now = clock_mono_ns(), elapsed, deadline;
-		int animated = v->cur.nwaves > 0 && !v->paused;
+		int64_t now, deadline;
 
-		if (repaint) {
-			s.dirty[0] = s.dirty[1] = 1;
-			s.fresh = 0;
+		if (frame(&s) < 0) {
+			err_set(err, errlen, "%s", s.err);
+			goto free_render;
 		}
-		/* An endless run shows real time; a bounded one (--frames N)
-		 * shows frame k at t0 + k / fps, as --image does, so the two
-		 * can be compared pixel for pixel. */
-		if (cfg->paced && !cfg->frames)
-			elapsed = (v->paused ? s.paused_at : now) - start -
-				  s.paused_total;
-		else
-			elapsed = k * period;
-		if (active) {
-			int64_t t1 = clock_mono_ns();
-
-			/* an image run writes every frame, changed or not */
-			if (animated || s.fresh < d->pages || !cfg->paced) {
-				canvas *back = display_back(d);
-				int slot = page_slot(&s, back);
-
-				if (s.dirty[slot]) {
-					restore_page(d->pristine, back);
-					render_invalidate(s.rd);
-					s.dirty[slot] = 0;
-				}
-				render_set_time(s.rd, add_ns(t0, elapsed));
-				if (pool_frame(s.pl, s.rd, back) < 0) {
-					snprintf(s.err, sizeof(s.err), "out of memory");
-					goto fail_msg;
-				}
-				if (display_present(d) < 0) {
-					snprintf(s.err, sizeof(s.err),
-						 "cannot show the frame: %s",
-						 strerror(errno));
-					goto fail_msg;
-				}
-				if (!s.notified) {
-					/* the first frame is up: ready (a no-op
-					 * outside a Type=notify service) */
-					sdnotify_send("READY=1");
-					s.notified = 1;
-				}
-				res->normals += render_get_stats(s.rd)->normals;
-				res->rendered++;
-				w.rendered++;
-				s.fresh++;
-			}
-			if (w.n < (int)(sizeof(w.times) / sizeof(w.times[0])))
-				w.times[w.n++] = clock_mono_ns() - t1;
-			res->frames++;
-		}
-		k++;
-		deadline = start + k * period;
-		now = clock_mono_ns();
-		if (cfg->paced && now > deadline) {
-			int64_t missed = (now - deadline) / period;
-
-			/* late: skip the deadlines already past */
-			k += missed;
-			res->dropped += missed;
-			w.dropped += missed;
-			deadline = start + k * period;
-		}
-		if (cfg->stats && now - w.start_wall >= NS)
-			print_stats(&s, &w, now);
-		if (s.wd_period && now - s.wd_last >= s.wd_period) {
-			/* the loop is alive, whether or not it drew */
-			sdnotify_send("WATCHDOG=1");
-			s.wd_last = now;
-		}
+		deadline = pace(&s, &now);
+		report(&s, now);
 		if (cfg->frames && res->frames >= cfg->frames)
 			break;
 		wait_input(&s, deadline, stop);
 	}
-	if (cfg->stats && w.n)
-		print_stats(&s, &w, clock_mono_ns());
+	if (cfg->stats && s.w.n)
+		print_stats(&s, clock_mono_ns());
 	rc = 0;
-	goto done;
-fail_msg:
-fail:
-	snprintf(err, errlen, "%s", s.err);
-done:
+free_render:
 	render_free(s.rd);
 	pool_free(s.pl);
 	return rc;

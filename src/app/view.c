@@ -73,6 +73,32 @@ static double max_slope(const scene *sc, double *max_amp)
 #define VIEW_MAX_SLOPE 1.0
 #define VIEW_MIN_WAVE_M 1e-5
 
+/* Why next, one step a from v->cur, goes past a limit; "" if it does not.
+ * A reset may land anywhere a start may. */
+static void at_limit(const view *v, const scene *next, enum action a,
+		     char *why, size_t whylen)
+{
+	why[0] = '\0';
+	if (a == ACTION_ROUGHER || a == ACTION_CALMER) {
+		double amp, slope = max_slope(next, &amp);
+
+		if (a == ACTION_ROUGHER && (slope > VIEW_MAX_SLOPE || amp > 100))
+			snprintf(why, whylen,
+				 "waves at their limit (slope %.2f)", slope);
+		else if (a == ACTION_CALMER && amp < VIEW_MIN_WAVE_M)
+			snprintf(why, whylen, "waves at their limit (%g m)",
+				 VIEW_MIN_WAVE_M);
+	}
+	if (why[0] || a == ACTION_RESET)
+		return;
+	if (leaves_range(next->V, v->cur.V))
+		snprintf(why, whylen, "height at its limit (%g .. %g m)",
+			 VIEW_MIN_M, VIEW_MAX_M);
+	else if (leaves_range(next->H, v->cur.H))
+		snprintf(why, whylen, "distance at its limit (%g .. %g m)",
+			 VIEW_MIN_M, VIEW_MAX_M);
+}
+
 view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
 {
 	scene next = v->cur;
@@ -126,25 +152,7 @@ view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
 	default:
 		return VIEW_SAME;
 	}
-	why[0] = '\0';
-	if (a == ACTION_ROUGHER || a == ACTION_CALMER) {
-		double amp, slope = max_slope(&next, &amp);
-
-		if (a == ACTION_ROUGHER && (slope > VIEW_MAX_SLOPE || amp > 100))
-			snprintf(why, sizeof(why),
-				 "waves at their limit (slope %.2f)", slope);
-		else if (a == ACTION_CALMER && amp < VIEW_MIN_WAVE_M)
-			snprintf(why, sizeof(why), "waves at their limit (%g m)",
-				 VIEW_MIN_WAVE_M);
-	}
-	if (why[0])
-		; /* refused above */
-	else if (a != ACTION_RESET && leaves_range(next.V, v->cur.V))
-		snprintf(why, sizeof(why), "height at its limit (%g .. %g m)",
-			 VIEW_MIN_M, VIEW_MAX_M);
-	else if (a != ACTION_RESET && leaves_range(next.H, v->cur.H))
-		snprintf(why, sizeof(why), "distance at its limit (%g .. %g m)",
-			 VIEW_MIN_M, VIEW_MAX_M);
+	at_limit(v, &next, a, why, sizeof(why));
 	if (why[0] || scene_geom_init(&g, &next, v->W, v->S, v->sky_end, why,
 				      sizeof(why)) < 0) {
 		if (v->refused != a)

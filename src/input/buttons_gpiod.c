@@ -5,7 +5,6 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <gpiod.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -209,7 +208,7 @@ struct buttons_gpiod *buttons_gpiod_open(const char *chip, const struct buttons_
 		if (specs[i].offset >= 0)
 			chip = DEFAULT_CHIP;
 	if (chip && !(bg->chip = open_chip(chip, err, errlen)))
-		goto fail;
+		goto close_bg;
 
 	for (size_t i = 0; i < n; i++) {
 		const struct buttons_spec *s = &specs[i];
@@ -220,7 +219,7 @@ struct buttons_gpiod *buttons_gpiod_open(const char *chip, const struct buttons_
 		snprintf(what, sizeof(what), "line %s (%s)", s->line, actions_name(s->action));
 		bl->line = find_line(bg, s, &bl->own_chip, err, errlen);
 		if (!bl->line)
-			goto fail;
+			goto close_bg;
 		for (size_t k = 0; k < bg->n; k++)
 			if (same_line(bg->l[k].line, bl->line)) {
 				err_set(err, errlen, "%s: the same line as for %s", what,
@@ -228,7 +227,7 @@ struct buttons_gpiod *buttons_gpiod_open(const char *chip, const struct buttons_
 				if (bl->own_chip)
 					gpiod_chip_close(bl->own_chip);
 				errno = EINVAL;
-				goto fail;
+				goto close_bg;
 			}
 		level = request_line(bl->line, s, what, err, errlen);
 		if (level < 0) {
@@ -236,7 +235,7 @@ struct buttons_gpiod *buttons_gpiod_open(const char *chip, const struct buttons_
 			if (bl->own_chip)
 				gpiod_chip_close(bl->own_chip);
 			errno = e;
-			goto fail;
+			goto close_bg;
 		}
 		bl->fd = gpiod_line_event_get_fd(bl->line);
 		bl->level = level;
@@ -245,7 +244,7 @@ struct buttons_gpiod *buttons_gpiod_open(const char *chip, const struct buttons_
 		bg->n++;
 	}
 	return bg;
-fail:
+close_bg:
 	e = errno;
 	buttons_gpiod_close(bg);
 	errno = e;

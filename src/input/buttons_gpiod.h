@@ -15,7 +15,7 @@
  *		k = buttons_gpiod_fds(bg, fds + used, max - used);
  *		poll(fds, nfds, min(frame, buttons_timeout_ms(
  *			buttons_gpiod_next_deadline(bg), now)));
- *		now = clock_gettime(CLOCK_MONOTONIC) in ns;
+  *		now = clock_mono_ns();
  *		if (buttons_gpiod_handle(bg, fds + used, k, now, &q) < 0)
  *			warn once: buttons gone (strerror(errno)), carry on;
  *		buttons_gpiod_tick(bg, now, &q);	// after handle

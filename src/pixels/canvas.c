@@ -7,6 +7,7 @@
  * checked; only canvas_format_check() decides what the program accepts.
  */
 #include "pixels/canvas.h"
+#include "base/err.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -59,14 +60,6 @@ const char *canvas_format_name(const canvas_format *f)
 			return formats[i].name;
 	}
 	return "custom";
-}
-
-/* snprintf into a buffer that may be absent. */
-static void say(char *why, size_t whylen, const char *what)
-{
-	if (why && whylen)
-		snprintf(why, whylen, "%s; supported: %s", what,
-			 canvas_format_names());
 }
 
 int canvas_format_check(const canvas_format *f, char *why, size_t whylen)
@@ -128,8 +121,8 @@ int canvas_format_check(const canvas_format *f, char *why, size_t whylen)
 	}
 	return 0;
 refuse:
-	say(why, whylen, what);
-	return -1;
+	return err_set(why, whylen, "%s; supported: %s", what,
+		       canvas_format_names());
 }
 
 /* Only fields inside a 32-bit value can be addressed; others read as 0. */

@@ -79,12 +79,6 @@ static void set_io_msg(struct png_msgs *m, const char *doing)
 	set_msg(m, e, "%s: %s error: %s", m->path, doing, strerror(e));
 }
 
-static void put_err(char *err, size_t errlen, const char *msg)
-{
-	if (err && errlen)
-		snprintf(err, errlen, "%s", msg);
-}
-
 /* ------------------------------------------------------------------ load */
 
 struct load {
@@ -294,7 +288,7 @@ close_file:
 	fclose(L.fp);
 fail:
 	if (rc != 0) {
-		put_err(err, errlen, L.m.msg);
+		err_set(err, errlen, "%s", L.m.msg);
 		errno = L.m.err_no ? L.m.err_no : EINVAL;
 	}
 	return rc;
@@ -494,7 +488,7 @@ free_row:
 	free(S.row);
 fail:
 	if (rc != 0) {
-		put_err(err, errlen, S.m.msg);
+		err_set(err, errlen, "%s", S.m.msg);
 		errno = S.m.err_no ? S.m.err_no : EIO;
 	}
 	return rc;

@@ -497,6 +497,7 @@ TEST(fbdev_bound_interrupts_a_blocked_call)
 	r = fbdev_bound_call(NULL, answer, NULL, 50, &took);
 	CHECK(r == 42);
 	fbdev_bound_fini(&b);
+	fbdev_bound_fini(NULL);
 	close(p[0]);
 	close(p[1]);
 }

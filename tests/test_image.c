@@ -165,123 +165,138 @@ fail:
 	return -1;
 }
 
+/* One image of every colour type and depth libpng writes, and the colours
+ * it must load as. */
+static const uint8_t g1[] = {0xa0, 0x60};
+static const uint8_t g2[] = {0x18, 0xf0};
+static const uint8_t g4[] = {0x17, 0xf0, 0x08, 0x30};
+static const uint8_t g8[] = {0x00, 0x80, 0xff, 0x12, 0x34, 0x56};
+static const uint8_t g16[] = {0x00, 0x00, 0x80, 0x80, 0xff, 0xff,
+			      0x12, 0x52, 0x34, 0x34, 0x56, 0x56};
+static const uint8_t ga8[] = {0xff, 0x80, 0x80, 0xff, 0xff, 0x00,
+			      0x40, 0x40, 0xc8, 0xff, 0x10, 0x00};
+static const uint8_t rgb8[] = {1, 2,   3,   250, 251, 252, 0x80, 0, 0x7f,
+			       9, 8,   7,   0,   0,   0,   255,  255, 255};
+static const uint8_t rgb16[] = {
+	0x12, 0x34, 0xab, 0x00, 0xff, 0xff, 0x00, 0x00, 0x7f, 0x7f,
+	0x01, 0x01, 0x56, 0x78, 0x00, 0x10, 0xfe, 0xf0, 0xff, 0xff,
+	0x00, 0x00, 0x80, 0x80, 0x20, 0x20, 0x30, 0x30, 0x40, 0x40,
+	0x50, 0x50, 0x60, 0x60, 0x70, 0x70};
+static const uint8_t rgba8[] = {
+	0xff, 0x80, 0x40, 0x80, 0x12, 0x34, 0x56, 0xff, 0xff, 0xff,
+	0xff, 0x00, 0x00, 0x00, 0x00, 0x00, 0x10, 0x20, 0x30, 0xff,
+	0xff, 0xff, 0xff, 0x01};
+static const uint8_t rgba16[] = {0xff, 0xff, 0x00, 0x00, 0x80, 0x80,
+				 0xff, 0xff, 0xff, 0xff, 0xff, 0xff,
+				 0xff, 0xff, 0x00, 0x00};
+static const png_color pal4[] = {
+	{0x10, 0x20, 0x30}, {0xff, 0xff, 0xff}, {0xff, 0, 0}, {0, 0xff, 0}};
+static const uint8_t p8[] = {0, 1, 2, 3, 2, 1};
+static const uint8_t p2[] = {0x18, 0xd0}; /* 0 1 2 / 3 1 0 */
+static const uint8_t alphas[] = {0x00, 0x80};
+static const png_color_16 grey_key = {0, 0, 0, 0, 0x80};
+static const png_color_16 rgb_key = {0, 250, 251, 252, 0};
+static const struct colour_case {
+	const char *what;
+	struct rawpng r;
+	canvas_rgb want[6];
+} colour_cases[] = {
+	{"grey 1-bit",
+	 {3, 2, 1, PNG_COLOR_TYPE_GRAY, 0, g1, NULL, 0, NULL, 0, NULL},
+	 {0xffffff, 0, 0xffffff, 0, 0xffffff, 0xffffff}},
+	{"grey 2-bit",
+	 {3, 2, 2, PNG_COLOR_TYPE_GRAY, 0, g2, NULL, 0, NULL, 0, NULL},
+	 {0, 0x555555, 0xaaaaaa, 0xffffff, 0xffffff, 0}},
+	{"grey 4-bit",
+	 {3, 2, 4, PNG_COLOR_TYPE_GRAY, 0, g4, NULL, 0, NULL, 0, NULL},
+	 {0x111111, 0x777777, 0xffffff, 0, 0x888888, 0x333333}},
+	{"grey 8-bit",
+	 {3, 2, 8, PNG_COLOR_TYPE_GRAY, 0, g8, NULL, 0, NULL, 0, NULL},
+	 {0, 0x808080, 0xffffff, 0x121212, 0x343434, 0x565656}},
+	{"grey 8-bit, tRNS key",
+	 {3, 2, 8, PNG_COLOR_TYPE_GRAY, 0, g8, NULL, 0, NULL, 0,
+	  &grey_key},
+	 {0, 0, 0xffffff, 0x121212, 0x343434, 0x565656}},
+	/* 16 -> 8 bits rounds: 0x1252 = 18.25 * 257 -> 0x12 */
+	{"grey 16-bit",
+	 {3, 2, 16, PNG_COLOR_TYPE_GRAY, 0, g16, NULL, 0, NULL, 0, NULL},
+	 {0, 0x808080, 0xffffff, 0x121212, 0x343434, 0x565656}},
+	/* composited on black: 0xff * 0x80 / 255 = 0x80,
+	 * 0x40 * 0x40 / 255 = 16.06 -> 0x10 */
+	{"grey+alpha 8-bit",
+	 {3, 2, 8, PNG_COLOR_TYPE_GA, 0, ga8, NULL, 0, NULL, 0, NULL},
+	 {0x808080, 0x808080, 0, 0x101010, 0xc8c8c8, 0}},
+	{"rgb 8-bit",
+	 {3, 2, 8, PNG_COLOR_TYPE_RGB, 0, rgb8, NULL, 0, NULL, 0, NULL},
+	 {0x010203, 0xfafbfc, 0x80007f, 0x090807, 0, 0xffffff}},
+	{"rgb 8-bit, tRNS key",
+	 {3, 2, 8, PNG_COLOR_TYPE_RGB, 0, rgb8, NULL, 0, NULL, 0,
+	  &rgb_key},
+	 {0x010203, 0, 0x80007f, 0x090807, 0, 0xffffff}},
+	/* 0x1234 = 18*257+34 -> 0x12, 0xab00 = 170*257+86 -> 0xaa,
+	 * 0x5678 = 86*257+26 -> 0x56, 0xfef0 = 254*257-30 -> 0xfe */
+	{"rgb 16-bit",
+	 {3, 2, 16, PNG_COLOR_TYPE_RGB, 0, rgb16, NULL, 0, NULL, 0, NULL},
+	 {0x12aaff, 0x007f01, 0x5600fe, 0xff0080, 0x203040, 0x506070}},
+	/* 0x80 * 0x80 / 255 = 64.25 -> 0x40, 0x40 * 0x80 / 255 = 32.1 */
+	{"rgba 8-bit",
+	 {3, 2, 8, PNG_COLOR_TYPE_RGBA, 0, rgba8, NULL, 0, NULL, 0, NULL},
+	 {0x804020, 0x123456, 0, 0, 0x102030, 0x010101}},
+	{"rgba 16-bit",
+	 {2, 1, 16, PNG_COLOR_TYPE_RGBA, 0, rgba16, NULL, 0, NULL, 0, NULL},
+	 {0xff0080, 0}},
+	{"palette 8-bit",
+	 {3, 2, 8, PNG_COLOR_TYPE_PALETTE, 0, p8, pal4, 4, NULL, 0, NULL},
+	 {0x102030, 0xffffff, 0xff0000, 0x00ff00, 0xff0000, 0xffffff}},
+	{"palette 2-bit, tRNS",
+	 {3, 2, 2, PNG_COLOR_TYPE_PALETTE, 0, p2, pal4, 4, alphas, 2, NULL},
+	 {0, 0x808080, 0xff0000, 0x00ff00, 0x808080, 0}},
+};
+
+/* Loads c's image, plain and interlaced, through path: 0, or -1 when it
+ * could not even be written. */
+static int check_colour_case(const struct colour_case *c, const char *path)
+{
+	char err[256];
+
+	for (int lace = 0; lace < 2; lace++) {
+		struct rawpng r = c->r;
+		canvas_format f;
+		memfb *fb = NULL;
+
+		r.interlace = lace ? PNG_INTERLACE_ADAM7 : PNG_INTERLACE_NONE;
+		if (write_raw(path, &r) != 0 ||
+		    canvas_format_by_name("xrgb8888", &f) != 0)
+			return -1;
+		err[0] = 0;
+		CHECKF(image_load_png(path, &f, &fb, err, sizeof err) == 0,
+		       "%s: %s", c->what, err);
+		if (!fb)
+			continue;
+		CHECK(fb->cv.width == r.w && fb->cv.height == r.h);
+		for (int p = 0; p < r.w * r.h; p++) {
+			canvas_rgb got = canvas_get(&fb->cv, p % r.w, p / r.w);
+			CHECKF(got == c->want[p],
+			       "%s%s pixel %d: %06x, want %06x",
+			       c->what, lace ? " interlaced" : "", p,
+			       (unsigned)got, (unsigned)c->want[p]);
+		}
+		CHECK(memfb_guard_ok(fb));
+		memfb_free(fb);
+	}
+	return 0;
+}
+
 TEST(image_load_every_colour_type)
 {
-	static const uint8_t g1[] = {0xa0, 0x60};
-	static const uint8_t g2[] = {0x18, 0xf0};
-	static const uint8_t g4[] = {0x17, 0xf0, 0x08, 0x30};
-	static const uint8_t g8[] = {0x00, 0x80, 0xff, 0x12, 0x34, 0x56};
-	static const uint8_t g16[] = {0x00, 0x00, 0x80, 0x80, 0xff, 0xff,
-				      0x12, 0x52, 0x34, 0x34, 0x56, 0x56};
-	static const uint8_t ga8[] = {0xff, 0x80, 0x80, 0xff, 0xff, 0x00,
-				      0x40, 0x40, 0xc8, 0xff, 0x10, 0x00};
-	static const uint8_t rgb8[] = {1, 2,   3,   250, 251, 252, 0x80, 0, 0x7f,
-				       9, 8,   7,   0,   0,   0,   255,  255, 255};
-	static const uint8_t rgb16[] = {
-		0x12, 0x34, 0xab, 0x00, 0xff, 0xff, 0x00, 0x00, 0x7f, 0x7f,
-		0x01, 0x01, 0x56, 0x78, 0x00, 0x10, 0xfe, 0xf0, 0xff, 0xff,
-		0x00, 0x00, 0x80, 0x80, 0x20, 0x20, 0x30, 0x30, 0x40, 0x40,
-		0x50, 0x50, 0x60, 0x60, 0x70, 0x70};
-	static const uint8_t rgba8[] = {
-		0xff, 0x80, 0x40, 0x80, 0x12, 0x34, 0x56, 0xff, 0xff, 0xff,
-		0xff, 0x00, 0x00, 0x00, 0x00, 0x00, 0x10, 0x20, 0x30, 0xff,
-		0xff, 0xff, 0xff, 0x01};
-	static const uint8_t rgba16[] = {0xff, 0xff, 0x00, 0x00, 0x80, 0x80,
-					 0xff, 0xff, 0xff, 0xff, 0xff, 0xff,
-					 0xff, 0xff, 0x00, 0x00};
-	static const png_color pal[] = {
-		{0x10, 0x20, 0x30}, {0xff, 0xff, 0xff}, {0xff, 0, 0}, {0, 0xff, 0}};
-	static const uint8_t p8[] = {0, 1, 2, 3, 2, 1};
-	static const uint8_t p2[] = {0x18, 0xd0}; /* 0 1 2 / 3 1 0 */
-	static const uint8_t alphas[] = {0x00, 0x80};
-	static const png_color_16 grey_key = {0, 0, 0, 0, 0x80};
-	static const png_color_16 rgb_key = {0, 250, 251, 252, 0};
-	static const struct {
-		const char *what;
-		struct rawpng r;
-		canvas_rgb want[6];
-	} cases[] = {
-		{"grey 1-bit",
-		 {3, 2, 1, PNG_COLOR_TYPE_GRAY, 0, g1, NULL, 0, NULL, 0, NULL},
-		 {0xffffff, 0, 0xffffff, 0, 0xffffff, 0xffffff}},
-		{"grey 2-bit",
-		 {3, 2, 2, PNG_COLOR_TYPE_GRAY, 0, g2, NULL, 0, NULL, 0, NULL},
-		 {0, 0x555555, 0xaaaaaa, 0xffffff, 0xffffff, 0}},
-		{"grey 4-bit",
-		 {3, 2, 4, PNG_COLOR_TYPE_GRAY, 0, g4, NULL, 0, NULL, 0, NULL},
-		 {0x111111, 0x777777, 0xffffff, 0, 0x888888, 0x333333}},
-		{"grey 8-bit",
-		 {3, 2, 8, PNG_COLOR_TYPE_GRAY, 0, g8, NULL, 0, NULL, 0, NULL},
-		 {0, 0x808080, 0xffffff, 0x121212, 0x343434, 0x565656}},
-		{"grey 8-bit, tRNS key",
-		 {3, 2, 8, PNG_COLOR_TYPE_GRAY, 0, g8, NULL, 0, NULL, 0,
-		  &grey_key},
-		 {0, 0, 0xffffff, 0x121212, 0x343434, 0x565656}},
-		/* 16 -> 8 bits rounds: 0x1252 = 18.25 * 257 -> 0x12 */
-		{"grey 16-bit",
-		 {3, 2, 16, PNG_COLOR_TYPE_GRAY, 0, g16, NULL, 0, NULL, 0, NULL},
-		 {0, 0x808080, 0xffffff, 0x121212, 0x343434, 0x565656}},
-		/* composited on black: 0xff * 0x80 / 255 = 0x80,
-		 * 0x40 * 0x40 / 255 = 16.06 -> 0x10 */
-		{"grey+alpha 8-bit",
-		 {3, 2, 8, PNG_COLOR_TYPE_GA, 0, ga8, NULL, 0, NULL, 0, NULL},
-		 {0x808080, 0x808080, 0, 0x101010, 0xc8c8c8, 0}},
-		{"rgb 8-bit",
-		 {3, 2, 8, PNG_COLOR_TYPE_RGB, 0, rgb8, NULL, 0, NULL, 0, NULL},
-		 {0x010203, 0xfafbfc, 0x80007f, 0x090807, 0, 0xffffff}},
-		{"rgb 8-bit, tRNS key",
-		 {3, 2, 8, PNG_COLOR_TYPE_RGB, 0, rgb8, NULL, 0, NULL, 0,
-		  &rgb_key},
-		 {0x010203, 0, 0x80007f, 0x090807, 0, 0xffffff}},
-		/* 0x1234 = 18*257+34 -> 0x12, 0xab00 = 170*257+86 -> 0xaa,
-		 * 0x5678 = 86*257+26 -> 0x56, 0xfef0 = 254*257-30 -> 0xfe */
-		{"rgb 16-bit",
-		 {3, 2, 16, PNG_COLOR_TYPE_RGB, 0, rgb16, NULL, 0, NULL, 0, NULL},
-		 {0x12aaff, 0x007f01, 0x5600fe, 0xff0080, 0x203040, 0x506070}},
-		/* 0x80 * 0x80 / 255 = 64.25 -> 0x40, 0x40 * 0x80 / 255 = 32.1 */
-		{"rgba 8-bit",
-		 {3, 2, 8, PNG_COLOR_TYPE_RGBA, 0, rgba8, NULL, 0, NULL, 0, NULL},
-		 {0x804020, 0x123456, 0, 0, 0x102030, 0x010101}},
-		{"rgba 16-bit",
-		 {2, 1, 16, PNG_COLOR_TYPE_RGBA, 0, rgba16, NULL, 0, NULL, 0, NULL},
-		 {0xff0080, 0}},
-		{"palette 8-bit",
-		 {3, 2, 8, PNG_COLOR_TYPE_PALETTE, 0, p8, pal, 4, NULL, 0, NULL},
-		 {0x102030, 0xffffff, 0xff0000, 0x00ff00, 0xff0000, 0xffffff}},
-		{"palette 2-bit, tRNS",
-		 {3, 2, 2, PNG_COLOR_TYPE_PALETTE, 0, p2, pal, 4, alphas, 2, NULL},
-		 {0, 0x808080, 0xff0000, 0x00ff00, 0x808080, 0}},
-	};
 	char *dir = tdir_new();
-	char path[512], err[256];
+	char path[512];
+
 	REQUIRE(dir);
 	snprintf(path, sizeof path, "%s/v.png", dir);
-	for (size_t i = 0; i < ARRAY_LEN(cases); i++) {
-		for (int lace = 0; lace < 2; lace++) {
-			struct rawpng r = cases[i].r;
-			canvas_format f;
-			memfb *fb = NULL;
-
-			r.interlace = lace ? PNG_INTERLACE_ADAM7 : PNG_INTERLACE_NONE;
-			REQUIRE(write_raw(path, &r) == 0);
-			REQUIRE(canvas_format_by_name("xrgb8888", &f) == 0);
-			err[0] = 0;
-			CHECKF(image_load_png(path, &f, &fb, err, sizeof err) == 0,
-			       "%s: %s", cases[i].what, err);
-			if (!fb)
-				continue;
-			CHECK(fb->cv.width == r.w && fb->cv.height == r.h);
-			for (int p = 0; p < r.w * r.h; p++) {
-				canvas_rgb got = canvas_get(&fb->cv, p % r.w, p / r.w);
-				CHECKF(got == cases[i].want[p],
-				       "%s%s pixel %d: %06x, want %06x",
-				       cases[i].what, lace ? " interlaced" : "", p,
-				       (unsigned)got, (unsigned)cases[i].want[p]);
-			}
-			CHECK(memfb_guard_ok(fb));
-			memfb_free(fb);
-		}
-	}
+	for (size_t i = 0; i < ARRAY_LEN(colour_cases); i++)
+		CHECKF(check_colour_case(&colour_cases[i], path) == 0,
+		       "%s: cannot write it", colour_cases[i].what);
 	tdir_rm(dir);
 }
 

@@ -144,7 +144,8 @@ double fbdev_refresh_hz(const struct fb_var_screeninfo *v);
  * EINTR at the timeout.  init: 0, or -1 with errno (then b is unusable).
  * call: runs fn(arg) with the timer armed for timeout_ms (b NULL: no
  * timer), returns fn's result with its errno, and its duration in
- * *took_ns.  fini: the timer deleted, the old SIGRTMIN action back.
+ * *took_ns.  fini: the timer deleted, the old SIGRTMIN action back (NULL
+ * is fine).
  */
 typedef struct fbdev_bound {
 	timer_t timer;

@@ -88,6 +88,8 @@ int fbdev_bound_call(fbdev_bound *b, int (*fn)(void *), void *arg,
 
 void fbdev_bound_fini(fbdev_bound *b)
 {
+	if (!b)
+		return;
 	timer_delete(b->timer);
 	sigaction(SIGRTMIN, &b->old, NULL);
 }
@@ -158,7 +160,8 @@ int64_t fbdev_vsync_wait(fbdev_vsync *vs)
 
 void fbdev_vsync_stop(fbdev_vsync *vs)
 {
-	if (vs->have_bound)
-		fbdev_bound_fini(&vs->bound);
+	if (!vs || !vs->have_bound)
+		return;
+	fbdev_bound_fini(&vs->bound);
 	vs->have_bound = 0;
 }

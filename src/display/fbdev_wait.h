@@ -23,10 +23,10 @@ typedef struct fbdev_vsync {
 /* Sets up the bound and times three waits on fd: state ON if they wait,
  * OFF with why if not. */
 void fbdev_vsync_start(fbdev_vsync *vs, int fd, int timeout_ms);
-/* One bounded wait (nothing unless ON): its duration, or -1 when it
- * failed or ran past the bound (then OFF for good, with why). */
+/* One bounded wait, if ON: its duration; -1 when there was no wait, or
+ * when it failed or ran past the bound (then OFF for good, with why). */
 int64_t fbdev_vsync_wait(fbdev_vsync *vs);
-/* The timer deleted; a vsync never started is fine. */
+/* The timer deleted; a vsync never started, or NULL, is fine. */
 void fbdev_vsync_stop(fbdev_vsync *vs);
 
 #endif

@@ -194,6 +194,18 @@ static void go_single(fbdev *fb, const char *why)
 	snprintf(fb->single_why, sizeof(fb->single_why), "%s", why);
 }
 
+/* Whether the device, as v and fix say now (after a mode change, or
+ * another console's), still has the size, pixel layout and line length
+ * the pages were set up with; its layout in *lay. */
+static int same_layout(const fbdev *fb, const struct fb_var_screeninfo *v,
+		       const struct fb_fix_screeninfo *fix, fbdev_layout *lay)
+{
+	return v->xres == fb->orig.xres && v->yres == fb->orig.yres &&
+	       fbdev_check_info(v, fix, lay, NULL, 0) == 0 &&
+	       lay->stride == fb->lay.stride &&
+	       !memcmp(&lay->fmt, &fb->lay.fmt, sizeof(lay->fmt));
+}
+
 /*
  * Two pages at y = 0 and y = yres: enlarge the virtual height if needed
  * (read back: some drivers answer with their var unchanged), copy the
@@ -227,11 +239,9 @@ static int setup_double(fbdev *fb)
 		fb->did_put = 1;
 		if (ioctl(fb->fd, FBIOGET_VSCREENINFO, &v) < 0 ||
 		    ioctl(fb->fd, FBIOGET_FSCREENINFO, &fix) < 0 ||
-		    v.yres_virtual < 2 * v.yres || v.xres != fb->orig.xres ||
-		    v.yres != fb->orig.yres ||
-		    fbdev_check_info(&v, &fix, &lay, NULL, 0) < 0 ||
-		    memcmp(&lay.fmt, &fb->lay.fmt, sizeof(lay.fmt)) ||
-		    lay.stride != fb->lay.stride || fix.smem_len != fb->fix.smem_len ||
+		    v.yres_virtual < 2 * v.yres ||
+		    !same_layout(fb, &v, &fix, &lay) ||
+		    fix.smem_len != fb->fix.smem_len ||
 		    !fbdev_two_pages_fit(&v, &fix, lay.stride, NULL, 0)) {
 			go_single(fb, "the driver kept a one-page virtual height");
 			return -1;
@@ -322,11 +332,8 @@ static void reinstate(fbdev *fb)
 		struct fb_fix_screeninfo fix;
 
 		if (ioctl(fb->fd, FBIOGET_FSCREENINFO, &fix) == 0 &&
-		    v.xres == fb->cur.xres && v.yres == fb->cur.yres &&
 		    fix.smem_len <= fb->map_len &&
-		    fbdev_check_info(&v, &fix, &lay, NULL, 0) == 0 &&
-		    lay.stride == fb->lay.stride &&
-		    !memcmp(&lay.fmt, &fb->lay.fmt, sizeof(lay.fmt))) {
+		    same_layout(fb, &v, &fix, &lay)) {
 			fb->cur = v;
 			page_init(fb, &fb->page[0], lay.visible);
 		}

@@ -1,11 +1,13 @@
 /*
- * canvas.c - pixel layouts: checking, naming, packing and raw access.
+ * canvas.c - pixel layouts: checking, naming, packing and raw access;
+ * row copies.
  *
  * Packing and unpacking are written for any (offset, length) field so that
  * they stay defined (no out-of-range shifts) even for a layout nobody has
  * checked; only canvas_format_check() decides what the program accepts.
  */
 #include "pixels/canvas.h"
+#include "base/err.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -58,14 +60,6 @@ const char *canvas_format_name(const canvas_format *f)
 			return formats[i].name;
 	}
 	return "custom";
-}
-
-/* snprintf into a buffer that may be absent. */
-static void say(char *why, size_t whylen, const char *what)
-{
-	if (why && whylen)
-		snprintf(why, whylen, "%s; supported: %s", what,
-			 canvas_format_names());
 }
 
 int canvas_format_check(const canvas_format *f, char *why, size_t whylen)
@@ -127,8 +121,8 @@ int canvas_format_check(const canvas_format *f, char *why, size_t whylen)
 	}
 	return 0;
 refuse:
-	say(why, whylen, what);
-	return -1;
+	return err_set(why, whylen, "%s; supported: %s", what,
+		       canvas_format_names());
 }
 
 /* Only fields inside a 32-bit value can be addressed; others read as 0. */
@@ -220,4 +214,12 @@ void canvas_put_native(canvas *c, int x, int y, uint32_t v)
 
 	for (unsigned i = 0; i < n && i < 4; i++)
 		p[i] = (uint8_t)(v >> (8 * i));
+}
+
+void canvas_copy_rows(uint8_t *dst, size_t dst_stride, const uint8_t *src,
+		      size_t src_stride, size_t row_bytes, int rows)
+{
+	for (int j = 0; j < rows; j++)
+		memcpy(dst + (size_t)j * dst_stride,
+		       src + (size_t)j * src_stride, row_bytes);
 }

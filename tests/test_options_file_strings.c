@@ -2,11 +2,12 @@
  * test_options_file_strings.c - string values from a scene file outlive
  * the file's reading.
  *
- * The scene loader hands each value over in its line buffer; options kept
- * the pointer, so `gpio-chip = gpiochip0` in a scene file came out as ""
- * ("reflect: buttons: : no such GPIO chip", found with
- * board/raspberrypi/reflect.scene).  Every string-valued key is checked
- * after options_parse() returned, and after the stack has been reused.
+ * A scene file's values once lived in the reader's line buffer, and
+ * options kept the pointer, so `gpio-chip = gpiochip0` in a scene file came
+ * out as "" ("reflect: buttons: : no such GPIO chip", found with
+ * board/raspberrypi/reflect.scene); now the file's text is kept in the
+ * options.  Every string-valued key is checked after options_parse()
+ * returned, and after the stack has been reused.
  */
 #include <stdio.h>
 #include <stdlib.h>

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "scene/scene.h"
+#include "scene/scenefile.h"
 #include "test.h"
 #include "testutil.h"
 
@@ -16,27 +17,30 @@ TEST(scene_set_rejects_bad_values)
 	static const struct {
 		const char *key, *value, *msg;
 	} cases[] = {
-		{ "height", "0", "bad height" },
-		{ "height", "-1", "bad height" },
-		{ "height", "abc", "bad height" },
-		{ "height", "1.5x", "bad height" },
-		{ "height", "nan", "bad height" },
-		{ "distance", "inf", "bad distance" },
-		{ "fov", "0.5", "bad fov" },
-		{ "fov", "171", "bad fov" },
-		{ "projection", "fisheye", "bad projection" },
-		{ "shore", "-3", "bad shore" },
-		{ "shore", "top", "bad shore" },
-		{ "wave", "0.1,0,90", "wavelength must be > 0" },
+		{ "height", "0", "height: bad value '0' (metres, > 0" },
+		{ "height", "-1", "height: bad value '-1'" },
+		{ "height", "abc", "height: bad value 'abc'" },
+		{ "height", "1.5x", "height: bad value '1.5x'" },
+		{ "height", "nan", "height: bad value 'nan'" },
+		{ "distance", "inf", "distance: bad value 'inf'" },
+		{ "fov", "0.5", "fov: bad value '0.5' (1 .. 170)" },
+		{ "fov", "171", "fov: bad value '171' (1 .. 170)" },
+		{ "projection", "fisheye", "(rectilinear or sphere)" },
+		{ "shore", "-3", "shore: bad value '-3' (a row number or auto)" },
+		{ "shore", "top", "shore: bad value 'top'" },
+		{ "sky-distance", "2e9", "sky-distance: bad value '2e9'" },
+		{ "wave", "0.1,0,90", "wave: bad value '0.1,0,90' (wavelength must be > 0" },
 		{ "wave", "0.1,-2,90", "wavelength must be > 0" },
-		{ "wave", "0.1,2", "want AMPLITUDE" },
-		{ "wave", "0.1,2,3,4,5", "want AMPLITUDE" },
-		{ "wave", "-0.1,2,3", "amplitude" },
-		{ "waves", "some", "only 'none'" },
-		{ "time", "soon", "bad time" },
-		{ "reflectance", "1.5", "bad reflectance" },
-		{ "water-colour", "blue", "bad water-colour" },
-		{ "water-colour", "12345", "bad water-colour" },
+		{ "wave", "0.1,2", "(AMPLITUDE,LENGTH,DIRECTION[,PHASE]" },
+		{ "wave", "0.1,2,3,4,5", "(AMPLITUDE,LENGTH" },
+		{ "wave", "-0.1,2,3", "(amplitude must be 0 .. 100 m)" },
+		{ "waves", "some", "waves: bad value 'some' (only 'none'" },
+		{ "preset", "stormy", "(calm, breeze or choppy)" },
+		{ "time", "soon", "time: bad value 'soon'" },
+		{ "reflectance", "1.5", "reflectance: bad value '1.5'" },
+		{ "water-colour", "blue", "water-colour: bad value 'blue' (RRGGBB" },
+		{ "water-colour", "12345", "water-colour: bad value" },
+		{ "water-color", "12345", "water-color: bad value" },
 	};
 	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
 		scene sc;
@@ -64,6 +68,12 @@ TEST(scene_set_accepts_good_values)
 	CHECK(sc.nwaves == 0);
 	CHECK(scene_set(&sc, "wave", "0.01, 2, 90, 45", err, sizeof(err)) == 0);
 	CHECK(sc.nwaves == 1 && sc.waves[0].phase == 45);
+	CHECK(scene_set(&sc, "wave", "0.01,3,90", err, sizeof(err)) == 0);
+	CHECK(sc.nwaves == 2); /* scene_set adds */
+	CHECK(scene_set(&sc, "preset", "choppy", err, sizeof(err)) == 0);
+	CHECK(sc.nwaves == 4 && sc.waves[0].amplitude == 0.012);
+	CHECK(scene_set(&sc, "projection", "sphere", err, sizeof(err)) == 0);
+	CHECK(sc.projection == SCENE_SPHERE);
 	CHECK(scene_set(&sc, "shore", "100", err, sizeof(err)) == 0);
 	CHECK(sc.shore_mode == SCENE_SHORE_ROW && sc.shore_row == 100);
 	CHECK(scene_set(&sc, "water-colour", "#102030", err, sizeof(err)) == 0);
@@ -77,50 +87,138 @@ TEST(scene_set_accepts_good_values)
 	CHECK(scene_set(&sc, "bogus", "1", err, sizeof(err)) == 1);
 }
 
-TEST(scene_file_loads_and_reports_lines)
+/* Reflectance and water colour give the same scene in either order. */
+TEST(scene_reflectance_and_colour_in_any_order)
 {
-	char path[] = "/tmp/reflect-scene-XXXXXX", err[512];
-	scene sc;
-	FILE *fp;
-	int fd = mkstemp(path);
+	static const char *const refl[] = { "none", "fresnel", "0.5", "0" };
 
-	REQUIRE(fd >= 0);
-	fp = fdopen(fd, "w");
-	REQUIRE(fp);
-	fputs("# a test scene\n\nheight = 3   # metres\nfov=45\n"
-	      "waves = none\nwave = 0.02,1.5,90\nprojection = sphere\n",
-	      fp);
-	fclose(fp);
+	for (size_t k = 0; k < ARRAY_LEN(refl); k++) {
+		scene a, b;
+		char err[256];
+
+		scene_defaults(&a);
+		scene_defaults(&b);
+		REQUIRE(scene_set(&a, "reflectance", refl[k], err, sizeof(err)) == 0);
+		REQUIRE(scene_set(&a, "water-colour", "203040", err, sizeof(err)) == 0);
+		REQUIRE(scene_set(&b, "water-colour", "203040", err, sizeof(err)) == 0);
+		REQUIRE(scene_set(&b, "reflectance", refl[k], err, sizeof(err)) == 0);
+		CHECKF(a.refl == b.refl && a.reflectance == b.reflectance &&
+		       a.water_colour == b.water_colour,
+		       "reflectance %s: %d/%g vs %d/%g", refl[k], (int)a.refl,
+		       a.reflectance, (int)b.refl, b.reflectance);
+	}
+	{
+		scene sc;
+		char err[256];
+
+		/* alone, each keeps the default of the other */
+		scene_defaults(&sc);
+		REQUIRE(scene_set(&sc, "reflectance", "0.5", err, sizeof(err)) == 0);
+		CHECK(sc.refl == SCENE_REFL_CONST && sc.water_colour == 0x10303a);
+		scene_defaults(&sc);
+		REQUIRE(scene_set(&sc, "water-color", "203040", err, sizeof(err)) == 0);
+		CHECK(sc.refl == SCENE_REFL_FRESNEL && sc.water_colour == 0x203040);
+	}
+}
+
+static int scene_line(void *ctx, const char *key, const char *value, char *err,
+		      size_t errlen)
+{
+	int rc = scene_set(ctx, key, value, err, errlen);
+
+	if (rc == 1)
+		snprintf(err, errlen, "unknown key '%s'", key);
+	return rc ? -1 : 0;
+}
+
+static int read_text(scene *sc, const char *text, char *buf, size_t size,
+		     char *err, size_t errlen)
+{
+	char path[] = "/tmp/reflect-scene-XXXXXX";
+	int fd = mkstemp(path), rc;
+
+	if (fd < 0 || write(fd, text, strlen(text)) != (ssize_t)strlen(text))
+		abort();
+	close(fd);
+	rc = scenefile_read(path, buf, size, scene_line, sc, err, errlen);
+	unlink(path);
+	return rc;
+}
+
+TEST(scene_file_reads_and_reports_lines)
+{
+	char buf[256], err[512];
+	scene sc;
+
 	scene_defaults(&sc);
-	CHECK(scene_load_file(&sc, path, NULL, NULL, err, sizeof(err)) == 0);
+	CHECK(read_text(&sc, "# a test scene\n\nheight = 3   # metres\nfov=45\n"
+			"waves = none\nwave = 0.02,1.5,90\nprojection = sphere",
+			buf, sizeof(buf), err, sizeof(err)) == 0);
 	CHECK(sc.V == 3 && sc.fov_deg == 45 && sc.nwaves == 1 &&
 	      sc.projection == SCENE_SPHERE);
 
-	fp = fopen(path, "w");
-	REQUIRE(fp);
-	fputs("height = 3\nfov = 500\n", fp);
-	fclose(fp);
-	CHECK(scene_load_file(&sc, path, NULL, NULL, err, sizeof(err)) == -1);
-	CHECKF(strstr(err, ":2: bad fov") != NULL, "got '%s'", err);
-
-	fp = fopen(path, "w");
-	REQUIRE(fp);
-	fputs("colour blue\n", fp);
-	fclose(fp);
-	CHECK(scene_load_file(&sc, path, NULL, NULL, err, sizeof(err)) == -1);
+	CHECK(read_text(&sc, "height = 3\nfov = 500\n", buf, sizeof(buf), err,
+			sizeof(err)) == -1);
+	CHECKF(strstr(err, ":2: fov: bad value '500' (1 .. 170)") != NULL,
+	       "got '%s'", err);
+	CHECK(read_text(&sc, "colour blue\n", buf, sizeof(buf), err,
+			sizeof(err)) == -1);
 	CHECKF(strstr(err, ":1: want 'key = value'") != NULL, "got '%s'", err);
-
-	fp = fopen(path, "w");
-	REQUIRE(fp);
-	fputs("speed = 3\n", fp);
-	fclose(fp);
-	CHECK(scene_load_file(&sc, path, NULL, NULL, err, sizeof(err)) == -1);
-	CHECKF(strstr(err, "unknown key 'speed'") != NULL, "got '%s'", err);
-	unlink(path);
-
-	CHECK(scene_load_file(&sc, "/nonexistent/scene", NULL, NULL, err,
-			      sizeof(err)) == -1);
+	CHECK(read_text(&sc, "\n\nspeed = 3\n", buf, sizeof(buf), err,
+			sizeof(err)) == -1);
+	CHECKF(strstr(err, ":3: unknown key 'speed'") != NULL, "got '%s'", err);
+	/* a file larger than the buffer is refused, not cut */
+	CHECK(read_text(&sc, "height = 3\nfov = 45\n", buf, 12, err,
+			sizeof(err)) == -1);
+	CHECKF(strstr(err, "too long (at most 11 bytes)") != NULL, "got '%s'",
+	       err);
+	CHECK(scenefile_read("/nonexistent/scene", buf, sizeof(buf), scene_line,
+			     &sc, err, sizeof(err)) == -1);
 	CHECKF(strstr(err, "No such file") != NULL, "got '%s'", err);
+}
+
+/* A repeatable key's first value from a source replaces the earlier ones;
+ * later ones from the same source add up. */
+TEST(setting_source_replaces_then_adds)
+{
+	const setting *wave = setting_find(scene_settings, scene_nsettings, "wave");
+	setting_source src = { { NULL }, 0 };
+	char err[256];
+	scene sc;
+
+	REQUIRE(wave);
+	scene_defaults(&sc);
+	REQUIRE(sc.nwaves == 4);
+	CHECK(setting_apply(wave, &sc, "0.01,2,90", &src, err, sizeof(err)) == 0);
+	CHECK(sc.nwaves == 1);
+	CHECK(setting_apply(wave, &sc, "0.01,3,90", &src, err, sizeof(err)) == 0);
+	CHECK(sc.nwaves == 2);
+	/* a new source starts over */
+	src.n = 0;
+	CHECK(setting_apply(wave, &sc, "0.01,4,90", &src, err, sizeof(err)) == 0);
+	CHECK(sc.nwaves == 1 && sc.waves[0].length == 4);
+}
+
+TEST(setting_help_columns)
+{
+	static const setting rows[] = {
+		{ "fov", SETTING_NUMBER, 1, 170, NULL, NULL, NULL, NULL, 0, 0,
+		  "DEG", "one\ntwo" },
+		{ "a-rather-longer-name", SETTING_FLAG, 0, 0, NULL, NULL, NULL,
+		  NULL, 0, 0, NULL, "text" },
+	};
+	char buf[512] = "";
+	FILE *fp = fmemopen(buf, sizeof(buf), "w");
+
+	REQUIRE(fp);
+	setting_help(&rows[0], fp);
+	setting_help(&rows[1], fp);
+	fclose(fp);
+	CHECKF(!strcmp(buf, "  --fov DEG             one\n"
+			    "                        two\n"
+			    "  --a-rather-longer-name\n"
+			    "                        text\n"),
+	       "got '%s'", buf);
 }
 
 TEST(scene_geom_rejects_impossible_views)

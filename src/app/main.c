@@ -87,12 +87,18 @@ static int online_cpus(void)
 	return n < 1 ? 1 : n > 64 ? 64 : (int)n;
 }
 
-/* Inputs: GPIO buttons and the keyboard.  1 (exit code) on a fatal fault. */
+/*
+ * Inputs: GPIO buttons and the keyboard.  1 (exit code) on a fatal fault.
+ * An unpaced run (--image) has no viewer to press anything: it opens
+ * neither, so a kiosk's scene file with its buttons renders anywhere.
+ */
 static int open_inputs(const options *o, loop_inputs *in, int paced)
 {
 	char err[512];
 
 	memset(in, 0, sizeof(*in));
+	if (!paced)
+		return 0;
 	if (o->nbuttons) {
 		int64_t now = clock_mono_ns();
 
@@ -111,7 +117,7 @@ static int open_inputs(const options *o, loop_inputs *in, int paced)
 				err);
 		}
 	}
-	if (!paced || (o->keys && !strcmp(o->keys, "none")))
+	if (o->keys && !strcmp(o->keys, "none"))
 		return 0;
 	if (o->keys && strcmp(o->keys, "tty")) {
 		in->evdev = keys_evdev_open(o->keys, &o->timing, 0);
@@ -208,7 +214,11 @@ int main(int argc, char **argv)
 		return rc;
 	}
 	if (o.help) {
-		fputs(options_help(), stdout);
+		options_help(stdout);
+		return 0;
+	}
+	if (o.list_options) {
+		options_list(stdout);
 		return 0;
 	}
 	if (o.version) {

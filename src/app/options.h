@@ -1,14 +1,17 @@
 /*
  * options.h - the command line: program options and scene overrides.
  *
- * Scene keys (distance, height, fov, ...) are the same on the command line
- * (--key value or --key=value) and in a scene file (key = value); the
- * scene file is read first and the command line overrides it.
+ * Every key is one row of a table (scene/setting.h): the program's own
+ * here, the scene's in scene/scene.c.  Keys are the same on the command
+ * line (--key value or --key=value) and in a scene file (key = value),
+ * except those that belong to one run (image, out, scene, help, version);
+ * the scene file is read first and the command line overrides it.
  */
 #ifndef OPTIONS_H
 #define OPTIONS_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "input/buttons.h"
 #include "pixels/canvas.h"
@@ -23,6 +26,7 @@ typedef struct options {
 	canvas_format format; /* --format, for --image */
 	render_engine renderer;
 	int help, version;
+	int list_options;   /* --list-options (hidden): every key, for tests */
 	/* the device */
 	const char *fb;     /* --fb, default /dev/fb0 */
 	const char *paint;  /* --paint: a PNG put on the device first */
@@ -42,9 +46,9 @@ typedef struct options {
 			     * when standard input is a terminal */
 	view_steps steps;
 	scene sc;
-	/* Copies of the scene file's string values (fb, paint, gpio-chip,
-	 * keys): the file's lines are gone once it is read. */
-	char file_strings[4][1024];
+	/* The scene file's text: its string values (fb, paint, gpio-chip,
+	 * keys) point into it. */
+	char file_text[32768];
 } options;
 
 /* Exit codes: 0 success, 1 runtime failure, 2 usage error. */
@@ -58,7 +62,11 @@ enum { OPT_EXIT_OK = 0, OPT_EXIT_FAIL = 1, OPT_EXIT_USAGE = 2 };
 int options_parse(options *opts, int argc, char **argv, char *err,
 		  size_t errlen);
 
-/* The --help text. */
-const char *options_help(void);
+/* Writes the --help text. */
+void options_help(FILE *fp);
+
+/* Writes every key, one a line: "NAME flag|value file|cli" (may a scene
+ * file set it), hidden ones too. */
+void options_list(FILE *fp);
 
 #endif

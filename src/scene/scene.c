@@ -10,57 +10,12 @@
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "base/pi.h"
-
-/*
- * Wave presets: a few directions and wavelengths so that the pattern does
- * not look ruled, with slopes (A K) that grow by about 3x from one preset to
- * the next.  On a calm day the far shore's mirror image stays whole and
- * only trembles; in a breeze it breaks up near the shore; choppy water
- * scatters the sky.
- */
-typedef struct preset {
-	const char *name;
-	int n;
-	scene_wave w[4];
-} preset;
-
-static const preset presets[] = {
-	{ "calm", 4,
-	  { { 0.0008, 1.90, 82, 0 },
-	    { 0.0004, 0.85, 118, 40 },
-	    { 0.00015, 0.37, 58, 200 },
-	    { 0.00006, 0.15, 100, 90 } } },
-	{ "breeze", 4,
-	  { { 0.0030, 2.10, 80, 0 },
-	    { 0.0016, 1.10, 112, 40 },
-	    { 0.0006, 0.50, 60, 200 },
-	    { 0.00025, 0.21, 95, 120 } } },
-	{ "choppy", 4,
-	  { { 0.012, 3.00, 75, 0 },
-	    { 0.006, 1.40, 105, 40 },
-	    { 0.0025, 0.60, 55, 200 },
-	    { 0.0010, 0.25, 90, 120 } } },
-};
-
-static const preset *find_preset(const char *name)
-{
-	for (size_t k = 0; k < sizeof(presets) / sizeof(presets[0]); k++)
-		if (!strcmp(presets[k].name, name))
-			return &presets[k];
-	return NULL;
-}
-
-static void apply_preset(scene *sc, const preset *p)
-{
-	sc->nwaves = p->n;
-	memcpy(sc->waves, p->w, (size_t)p->n * sizeof(p->w[0]));
-}
+#include "scene/presets.h"
 
 void scene_defaults(scene *sc)
 {
@@ -72,30 +27,10 @@ void scene_defaults(scene *sc)
 	sc->fov_deg = 60.0;
 	sc->projection = SCENE_RECTILINEAR;
 	sc->shore_mode = SCENE_SHORE_DEFAULT;
-	apply_preset(sc, &presets[0]);
+	scene_preset_apply(sc, 0);
 	sc->refl = SCENE_REFL_NONE;
 	sc->reflectance = 1.0;
 	sc->water_colour = 0x10303a;
-}
-
-/* A finite number and nothing after it. */
-static int parse_double(const char *s, double *out)
-{
-	char *end;
-	double v;
-
-	while (isspace((unsigned char)*s))
-		s++;
-	if (!*s)
-		return -1;
-	errno = 0;
-	v = strtod(s, &end);
-	while (isspace((unsigned char)*end))
-		end++;
-	if (*end || errno == ERANGE || !isfinite(v))
-		return -1;
-	*out = v;
-	return 0;
 }
 
 static int parse_int(const char *s, int *out)
@@ -117,11 +52,12 @@ static int parse_int(const char *s, int *out)
 	return 0;
 }
 
-int scene_parse_time(const char *s, scene_time *t)
+/* Decimal seconds (e.g. "1e9", "12.5") as whole seconds and nanoseconds. */
+static int parse_time(const char *s, scene_time *t)
 {
 	double v, whole;
 
-	if (parse_double(s, &v) < 0 || fabs(v) > 9.0e15)
+	if (setting_parse_double(s, &v) < 0 || fabs(v) > 9.0e15)
 		return -1;
 	whole = floor(v);
 	t->sec = (int64_t)whole;
@@ -133,13 +69,11 @@ int scene_parse_time(const char *s, scene_time *t)
 	return 0;
 }
 
-double scene_time_seconds(scene_time t)
-{
-	return (double)t.sec + (double)t.nsec * 1e-9;
-}
+#define WAVE_WANT "AMPLITUDE,LENGTH,DIRECTION[,PHASE]: m, m, degrees, degrees"
 
-static int parse_wave(const char *value, scene_wave *w, char *err,
-		      size_t errlen)
+/* Reads A,L,DIR[,PH]: 0, or -1 with the reason in why. */
+static int parse_wave(const char *value, scene_wave *w, char *why,
+		      size_t whylen)
 {
 	double v[4] = { 0, 0, 0, 0 };
 	char buf[256];
@@ -147,37 +81,26 @@ static int parse_wave(const char *value, scene_wave *w, char *err,
 	int n = 0;
 
 	if (strlen(value) >= sizeof(buf))
-		return err_set(err, errlen, "wave '%s' is too long", value);
+		return err_set(why, whylen, "too long");
 	strcpy(buf, value);
 	for (tok = strtok_r(buf, ",", &save); tok;
 	     tok = strtok_r(NULL, ",", &save)) {
-		if (n == 4 || parse_double(tok, &v[n]) < 0)
-			return err_set(err, errlen,
-				    "bad wave '%s': want AMPLITUDE,LENGTH,"
-				    "DIRECTION[,PHASE] (m, m, degrees, degrees)",
-				    value);
+		if (n == 4 || setting_parse_double(tok, &v[n]) < 0)
+			return -1;
 		n++;
 	}
 	if (n < 3)
-		return err_set(err, errlen,
-			    "bad wave '%s': want AMPLITUDE,LENGTH,DIRECTION"
-			    "[,PHASE] (m, m, degrees, degrees)",
-			    value);
+		return -1;
 	if (v[0] < 0 || v[0] > 100)
-		return err_set(err, errlen,
-			    "bad wave '%s': amplitude must be 0 .. 100 m",
-			    value);
+		return err_set(why, whylen, "amplitude must be 0 .. 100 m");
 	if (v[1] <= 0 || v[1] > 1e6)
-		return err_set(err, errlen,
-			    "bad wave '%s': wavelength must be > 0 and at most "
-			    "1e6 m",
-			    value);
+		return err_set(why, whylen,
+			       "wavelength must be > 0 and at most 1e6 m");
 	if (v[1] < 1e-5)
-		return err_set(err, errlen,
-			    "bad wave '%s': wavelength must be > 0 and at least "
-			    "1e-5 m (ripples shorter than that are not water "
-			    "waves)",
-			    value);
+		return err_set(why, whylen,
+			       "wavelength must be > 0 and at least 1e-5 m "
+			       "(ripples shorter than that are not water "
+			       "waves)");
 	w->amplitude = v[0];
 	w->length = v[1];
 	w->direction = v[2];
@@ -202,201 +125,216 @@ static int parse_colour(const char *s, canvas_rgb *out)
 	return 0;
 }
 
+/* ---- the scene's settings: one setter per key, then the table ---- */
+
+static int set_distance(void *obj, const setting_value *v, char *why,
+			size_t whylen)
+{
+	(void)why, (void)whylen;
+	if (!(v->num > 0))
+		return -1;
+	((scene *)obj)->H = v->num;
+	return 0;
+}
+
+static int set_height(void *obj, const setting_value *v, char *why,
+		      size_t whylen)
+{
+	(void)why, (void)whylen;
+	if (!(v->num > 0))
+		return -1;
+	((scene *)obj)->V = v->num;
+	return 0;
+}
+
+static int set_fov(void *obj, const setting_value *v, char *why,
+		   size_t whylen)
+{
+	(void)why, (void)whylen;
+	((scene *)obj)->fov_deg = v->num;
+	return 0;
+}
+
+static const char *const projections[] = { "rectilinear", "sphere", NULL };
+
+static int set_projection(void *obj, const setting_value *v, char *why,
+			  size_t whylen)
+{
+	(void)why, (void)whylen;
+	((scene *)obj)->projection =
+		v->word ? SCENE_SPHERE : SCENE_RECTILINEAR;
+	return 0;
+}
+
+static int set_shore(void *obj, const setting_value *v, char *why,
+		     size_t whylen)
+{
+	scene *sc = obj;
+	int r;
+
+	(void)why, (void)whylen;
+	if (!strcmp(v->text, "auto")) {
+		sc->shore_mode = SCENE_SHORE_AUTO;
+		return 0;
+	}
+	if (parse_int(v->text, &r) < 0 || r < 0)
+		return -1;
+	sc->shore_mode = SCENE_SHORE_ROW;
+	sc->shore_row = r;
+	return 0;
+}
+
+static int set_sky_distance(void *obj, const setting_value *v, char *why,
+			    size_t whylen)
+{
+	scene *sc = obj;
+
+	(void)why, (void)whylen;
+	sc->shore_mode = SCENE_SHORE_DISTANCE;
+	sc->sky_distance = v->num;
+	return 0;
+}
+
+static int set_wave(void *obj, const setting_value *v, char *why,
+		    size_t whylen)
+{
+	scene *sc = obj;
+	scene_wave w;
+
+	if (parse_wave(v->text, &w, why, whylen) < 0)
+		return -1;
+	if (sc->nwaves == SCENE_MAX_WAVES)
+		return err_set(why, whylen, "at most %d waves",
+			       SCENE_MAX_WAVES);
+	sc->waves[sc->nwaves++] = w;
+	return 0;
+}
+
+static void clear_waves(void *obj)
+{
+	((scene *)obj)->nwaves = 0;
+}
+
+static const char *const no_waves[] = { "none", NULL };
+
+static int set_waves(void *obj, const setting_value *v, char *why,
+		     size_t whylen)
+{
+	(void)v, (void)why, (void)whylen;
+	clear_waves(obj);
+	return 0;
+}
+
+static int set_preset(void *obj, const setting_value *v, char *why,
+		      size_t whylen)
+{
+	(void)why, (void)whylen;
+	scene_preset_apply(obj, v->word);
+	return 0;
+}
+
+static int set_time(void *obj, const setting_value *v, char *why,
+		    size_t whylen)
+{
+	(void)why, (void)whylen;
+	return parse_time(v->text, &((scene *)obj)->time);
+}
+
+static int set_reflectance(void *obj, const setting_value *v, char *why,
+			   size_t whylen)
+{
+	scene *sc = obj;
+	double r;
+
+	(void)why, (void)whylen;
+	if (!strcmp(v->text, "fresnel")) {
+		sc->refl = SCENE_REFL_FRESNEL;
+	} else if (!strcmp(v->text, "none")) {
+		sc->refl = SCENE_REFL_NONE;
+	} else {
+		if (setting_parse_double(v->text, &r) < 0 || r < 0 || r > 1)
+			return -1;
+		sc->refl = SCENE_REFL_CONST;
+		sc->reflectance = r;
+	}
+	sc->refl_given = 1;
+	return 0;
+}
+
+static int set_water_colour(void *obj, const setting_value *v, char *why,
+			    size_t whylen)
+{
+	scene *sc = obj;
+
+	(void)why, (void)whylen;
+	if (parse_colour(v->text, &sc->water_colour) < 0)
+		return -1;
+	/* A colour alone asks for a tint: the physical one.  Whether an
+	 * explicit reflectance came before or comes after, it wins. */
+	if (!sc->refl_given)
+		sc->refl = SCENE_REFL_FRESNEL;
+	return 0;
+}
+
+#define WATER_COLOUR(name, hidden)                                          \
+	{ name, SETTING_PARSED, 0, 0, NULL, "RRGGBB, hex", set_water_colour, \
+	  NULL, hidden, 0, "RRGGBB",                                         \
+	  "the water's own colour, blended by (1 - R)\n"                     \
+	  "(default 10303a)" }
+
+const setting scene_settings[] = {
+	{ "distance", SETTING_NUMBER, 0, 1e7, NULL,
+	  "metres, > 0 and at most 1e7", set_distance, NULL, 0, 0, "H",
+	  "horizontal distance of the eye from the point\n"
+	  "it looks at, m (default 30)" },
+	{ "height", SETTING_NUMBER, 0, 1e7, NULL,
+	  "metres, > 0 and at most 1e7", set_height, NULL, 0, 0, "V",
+	  "eye height above the water, m (default 1.6)" },
+	{ "fov", SETTING_NUMBER, 1, 170, NULL, NULL, set_fov, NULL, 0, 0,
+	  "DEG", "horizontal field of view, 1 .. 170 (default 60)" },
+	{ "projection", SETTING_WORD, 0, 0, projections,
+	  "rectilinear or sphere", set_projection, NULL, 0, 0, "P",
+	  "rectilinear (default, a photograph) or sphere" },
+	{ "shore", SETTING_PARSED, 0, 0, NULL, "a row number or auto",
+	  set_shore, NULL, 0, 0, "ROW|auto",
+	  "first water row of the centre column; auto\n"
+	  "finds where a blank area at the bottom starts\n"
+	  "(default: auto if the bottom rows are blank,\n"
+	  "else the centre row)" },
+	{ "sky-distance", SETTING_NUMBER, -1e9, 1e9, NULL,
+	  "metres, -1e9 .. 1e9", set_sky_distance, NULL, 0, 0, "Y",
+	  "the sky plane y = Y, m (instead of --shore)" },
+	{ "wave", SETTING_PARSED, 0, 0, NULL, WAVE_WANT, set_wave,
+	  clear_waves, 0, 0, "A,L,DIR[,PH]",
+	  "a wave: amplitude m, wavelength m, direction\n"
+	  "and phase in degrees (repeat for more; the\n"
+	  "first replaces the default waves)" },
+	{ "waves", SETTING_WORD, 0, 0, no_waves, "only 'none': calm water",
+	  set_waves, NULL, 0, 0, "none", "calm water (no waves at all)" },
+	{ "preset", SETTING_WORD, 0, 0, scene_preset_names,
+	  "calm, breeze or choppy", set_preset, NULL, 0, 0, "NAME",
+	  "calm (default), breeze or choppy waves" },
+	{ "time", SETTING_PARSED, 0, 0, NULL, "seconds, |t| < 9e15",
+	  set_time, NULL, 0, 0, "T", "the moment to render, s (default 0)" },
+	{ "reflectance", SETTING_PARSED, 0, 0, NULL,
+	  "0 .. 1, fresnel or none", set_reflectance, NULL, 0, 0, "R",
+	  "0 .. 1, fresnel, or none (default none: the\n"
+	  "water shows the sky's own colour; fresnel\n"
+	  "when only --water-colour is given)" },
+	WATER_COLOUR("water-colour", 0),
+	WATER_COLOUR("water-color", SETTING_HIDDEN),
+};
+
+const size_t scene_nsettings = sizeof(scene_settings) / sizeof(scene_settings[0]);
+
 int scene_set(scene *sc, const char *key, const char *value, char *err,
 	      size_t errlen)
 {
-	double v;
+	const setting *s = setting_find(scene_settings, scene_nsettings, key);
 
-	if (!strcmp(key, "distance") || !strcmp(key, "height")) {
-		if (parse_double(value, &v) < 0 || v <= 0 || v > 1e7)
-			return err_set(err, errlen,
-				    "bad %s '%s': want a number of metres > 0 "
-				    "and at most 1e7",
-				    key, value);
-		if (key[0] == 'd')
-			sc->H = v;
-		else
-			sc->V = v;
-		return 0;
-	}
-	if (!strcmp(key, "fov")) {
-		if (parse_double(value, &v) < 0 || v < 1 || v > 170)
-			return err_set(err, errlen,
-				    "bad fov '%s': want degrees from 1 to 170",
-				    value);
-		sc->fov_deg = v;
-		return 0;
-	}
-	if (!strcmp(key, "projection")) {
-		if (!strcmp(value, "rectilinear"))
-			sc->projection = SCENE_RECTILINEAR;
-		else if (!strcmp(value, "sphere"))
-			sc->projection = SCENE_SPHERE;
-		else
-			return err_set(err, errlen,
-				    "bad projection '%s': want rectilinear or "
-				    "sphere",
-				    value);
-		return 0;
-	}
-	if (!strcmp(key, "shore")) {
-		int r;
-
-		if (!strcmp(value, "auto")) {
-			sc->shore_mode = SCENE_SHORE_AUTO;
-			return 0;
-		}
-		if (parse_int(value, &r) < 0 || r < 0)
-			return err_set(err, errlen,
-				    "bad shore '%s': want a row number or auto",
-				    value);
-		sc->shore_mode = SCENE_SHORE_ROW;
-		sc->shore_row = r;
-		return 0;
-	}
-	if (!strcmp(key, "sky-distance")) {
-		if (parse_double(value, &v) < 0 || fabs(v) > 1e9)
-			return err_set(err, errlen,
-				    "bad sky-distance '%s': want metres",
-				    value);
-		sc->shore_mode = SCENE_SHORE_DISTANCE;
-		sc->sky_distance = v;
-		return 0;
-	}
-	if (!strcmp(key, "wave")) {
-		scene_wave w;
-
-		if (parse_wave(value, &w, err, errlen) < 0)
-			return -1;
-		if (sc->nwaves == SCENE_MAX_WAVES)
-			return err_set(err, errlen, "too many waves (at most %d)",
-				    SCENE_MAX_WAVES);
-		sc->waves[sc->nwaves++] = w;
-		return 0;
-	}
-	if (!strcmp(key, "preset")) {
-		const preset *p = find_preset(value);
-
-		if (!p)
-			return err_set(err, errlen,
-				    "bad preset '%s': want calm, breeze or choppy",
-				    value);
-		apply_preset(sc, p);
-		return 0;
-	}
-	if (!strcmp(key, "waves")) {
-		if (strcmp(value, "none"))
-			return err_set(err, errlen,
-				    "bad waves '%s': only 'none' (calm water)",
-				    value);
-		sc->nwaves = 0;
-		return 0;
-	}
-	if (!strcmp(key, "time")) {
-		if (scene_parse_time(value, &sc->time) < 0)
-			return err_set(err, errlen,
-				    "bad time '%s': want seconds, |t| < 9e15",
-				    value);
-		return 0;
-	}
-	if (!strcmp(key, "reflectance")) {
-		if (!strcmp(value, "fresnel")) {
-			sc->refl = SCENE_REFL_FRESNEL;
-			return 0;
-		}
-		if (!strcmp(value, "none")) {
-			sc->refl = SCENE_REFL_NONE;
-			return 0;
-		}
-		if (parse_double(value, &v) < 0 || v < 0 || v > 1)
-			return err_set(err, errlen,
-				    "bad reflectance '%s': want 0 .. 1, fresnel "
-				    "or none",
-				    value);
-		sc->refl = SCENE_REFL_CONST;
-		sc->reflectance = v;
-		return 0;
-	}
-	if (!strcmp(key, "water-colour") || !strcmp(key, "water-color")) {
-		if (parse_colour(value, &sc->water_colour) < 0)
-			return err_set(err, errlen,
-				    "bad water-colour '%s': want RRGGBB (hex)",
-				    value);
-		/* A colour alone asks for a tint: the physical one. */
-		if (sc->refl == SCENE_REFL_NONE)
-			sc->refl = SCENE_REFL_FRESNEL;
-		return 0;
-	}
-	return 1;
-}
-
-static char *trim(char *s)
-{
-	char *e;
-
-	while (isspace((unsigned char)*s))
-		s++;
-	e = s + strlen(s);
-	while (e > s && isspace((unsigned char)e[-1]))
-		*--e = '\0';
-	return s;
-}
-
-int scene_load_file(scene *sc, const char *path, scene_other_key other,
-		    void *ctx, char *err, size_t errlen)
-{
-	char line[1024], msg[512];
-	FILE *fp;
-	int lineno = 0, rc = -1, file_waves = 0;
-
-	fp = fopen(path, "r");
-	if (!fp)
-		return err_set(err, errlen, "%s: %s", path, strerror(errno));
-	while (fgets(line, sizeof(line), fp)) {
-		char *key, *value, *eq, *hash;
-		int r;
-
-		lineno++;
-		if (!strchr(line, '\n') && !feof(fp)) {
-			err_set(err, errlen, "%s:%d: line too long", path, lineno);
-			goto close_file;
-		}
-		hash = strchr(line, '#');
-		if (hash)
-			*hash = '\0';
-		key = trim(line);
-		if (!*key)
-			continue;
-		eq = strchr(key, '=');
-		if (!eq) {
-			err_set(err, errlen, "%s:%d: want 'key = value'", path,
-			     lineno);
-			goto close_file;
-		}
-		*eq = '\0';
-		value = trim(eq + 1);
-		key = trim(key);
-		/* the file's waves replace the defaults, as on the command line */
-		if (!strcmp(key, "wave") && !file_waves++)
-			sc->nwaves = 0;
-		r = scene_set(sc, key, value, msg, sizeof(msg));
-		if (r == 1 && other)
-			r = other(ctx, key, value, msg, sizeof(msg));
-		if (r == 1)
-			snprintf(msg, sizeof(msg), "unknown key '%s'", key);
-		if (r != 0) {
-			err_set(err, errlen, "%s:%d: %s", path, lineno, msg);
-			goto close_file;
-		}
-	}
-	if (ferror(fp)) {
-		err_set(err, errlen, "%s: read error", path);
-		goto close_file;
-	}
-	rc = 0;
-close_file:
-	fclose(fp);
-	return rc;
+	if (!s)
+		return 1;
+	return setting_apply(s, sc, value, NULL, err, errlen);
 }
 
 static double dot3(const double a[3], const double b[3])
@@ -520,15 +458,9 @@ static double shore_theta(const scene_geom *g, int R)
 	return g->projection == SCENE_RECTILINEAR ? atan(ws / g->F) : ws / g->F;
 }
 
-int scene_geom_init(scene_geom *g, const scene *sc, int W, int S,
-		    int sky_end, char *err, size_t errlen)
+/* The scene's own conditions, before any screen: 0, or -1 with a message. */
+static int check_scene(const scene *sc, char *err, size_t errlen)
 {
-	double half;
-
-	memset(g, 0, sizeof(*g));
-	if (W < 1 || S < 2)
-		return err_set(err, errlen,
-			    "screen %dx%d is too small (at least 1x2)", W, S);
 	if (!(sc->H > 0) || !isfinite(sc->H))
 		return err_set(err, errlen, "distance H must be > 0 (got %g)",
 			    sc->H);
@@ -549,6 +481,13 @@ int scene_geom_init(scene_geom *g, const scene *sc, int W, int S,
 	if (sc->refl == SCENE_REFL_CONST &&
 	    !(sc->reflectance >= 0 && sc->reflectance <= 1))
 		return err_set(err, errlen, "reflectance must be 0 .. 1");
+	return 0;
+}
+
+/* The camera: the frame f, up and the focal length F. */
+static void set_camera(scene_geom *g, const scene *sc, int W, int S)
+{
+	double half;
 
 	g->W = W;
 	g->S = S;
@@ -566,71 +505,102 @@ int scene_geom_init(scene_geom *g, const scene *sc, int W, int S,
 	g->up[0] = 0;
 	g->up[1] = sc->V / g->L;
 	g->up[2] = sc->H / g->L;
+}
 
-	if (sc->shore_mode == SCENE_SHORE_DISTANCE) {
-		if (!(sc->sky_distance > -sc->H))
-			return err_set(err, errlen,
-				    "sky distance Y = %g m must be > -H = %g m "
-				    "(the sky must be in front of the eye)",
-				    sc->sky_distance, -sc->H);
-		g->Y = sc->sky_distance;
-		g->shore_row = scene_first_water_row(g, W / 2);
-		if (g->shore_row == 0)
-			return err_set(err, errlen,
-				    "sky distance Y = %g m puts the shore above "
-				    "the top of the screen: no sky to reflect",
-				    g->Y);
-		if (g->shore_row >= S)
-			return err_set(err, errlen,
-				    "sky distance Y = %g m puts the shore below "
-				    "the bottom of the screen: no water",
-				    g->Y);
-	} else {
-		int R;
-		double ts, pitch = atan(sc->V / sc->H), beta;
-
-		if (sc->shore_mode == SCENE_SHORE_ROW) {
-			R = sc->shore_row;
-		} else if (sky_end >= 1) {
-			R = sky_end;
-		} else if (sc->shore_mode == SCENE_SHORE_AUTO) {
-			return err_set(err, errlen,
-				    "shore auto: the screen has no blank area "
-				    "at the bottom (give --shore ROW)");
-		} else {
-			R = S / 2;
-		}
-		if (R < 1 || R > S - 1)
-			return err_set(err, errlen,
-				    "shore row %d is outside the screen (rows "
-				    "1 .. %d of %d leave sky above and water "
-				    "below)",
-				    R, S - 1, S);
-		ts = shore_theta(g, R);
-		beta = pitch - ts; /* the shore's angle below the horizon */
-		if (!(beta > 0))
-			return err_set(err, errlen,
-				    "shore row %d is at or above the vanishing "
-				    "line of the water (row %.1f for this view):"
-				    " no finite sky distance",
-				    R,
-				    S / 2.0 - (g->projection == SCENE_RECTILINEAR
-						       ? g->F * tan(pitch)
-						       : g->F * pitch));
-		if (!(beta < PI / 2))
-			return err_set(err, errlen,
-				    "shore row %d is below the point straight "
-				    "under the eye",
-				    R);
-		g->Y = sc->V / tan(beta) - sc->H;
-		if (!isfinite(g->Y) || g->Y > 1e12)
-			return err_set(err, errlen,
-				    "shore row %d is too close to the vanishing "
-				    "line: the sky would be %g m away",
-				    R, g->Y);
-		g->shore_row = R;
-	}
+/* Y given: the shore row follows, and must leave sky and water. */
+static int shore_from_distance(scene_geom *g, const scene *sc, char *err,
+			       size_t errlen)
+{
+	if (!(sc->sky_distance > -sc->H))
+		return err_set(err, errlen,
+			    "sky distance Y = %g m must be > -H = %g m "
+			    "(the sky must be in front of the eye)",
+			    sc->sky_distance, -sc->H);
+	g->Y = sc->sky_distance;
+	g->shore_row = scene_first_water_row(g, g->W / 2);
+	if (g->shore_row == 0)
+		return err_set(err, errlen,
+			    "sky distance Y = %g m puts the shore above "
+			    "the top of the screen: no sky to reflect",
+			    g->Y);
+	if (g->shore_row >= g->S)
+		return err_set(err, errlen,
+			    "sky distance Y = %g m puts the shore below "
+			    "the bottom of the screen: no water",
+			    g->Y);
 	return 0;
+}
+
+/* The shore row: given, found on the screen, or the centre row. */
+static int pick_shore_row(const scene *sc, int S, int sky_end, int *R,
+			  char *err, size_t errlen)
+{
+	if (sc->shore_mode == SCENE_SHORE_ROW)
+		*R = sc->shore_row;
+	else if (sky_end >= 1)
+		*R = sky_end;
+	else if (sc->shore_mode == SCENE_SHORE_AUTO)
+		return err_set(err, errlen,
+			    "shore auto: the screen has no blank area "
+			    "at the bottom (give --shore ROW)");
+	else
+		*R = S / 2;
+	if (*R < 1 || *R > S - 1)
+		return err_set(err, errlen,
+			    "shore row %d is outside the screen (rows "
+			    "1 .. %d of %d leave sky above and water "
+			    "below)",
+			    *R, S - 1, S);
+	return 0;
+}
+
+/* A shore row: Y follows, if the row is below the water's vanishing line. */
+static int shore_from_row(scene_geom *g, const scene *sc, int sky_end,
+			  char *err, size_t errlen)
+{
+	double pitch = atan(sc->V / sc->H), beta;
+	int R = 0, S = g->S;
+
+	if (pick_shore_row(sc, S, sky_end, &R, err, errlen) < 0)
+		return -1;
+	beta = pitch - shore_theta(g, R); /* the shore's angle below the horizon */
+	if (!(beta > 0))
+		return err_set(err, errlen,
+			    "shore row %d is at or above the vanishing "
+			    "line of the water (row %.1f for this view):"
+			    " no finite sky distance",
+			    R,
+			    S / 2.0 - (g->projection == SCENE_RECTILINEAR
+					       ? g->F * tan(pitch)
+					       : g->F * pitch));
+	if (!(beta < PI / 2))
+		return err_set(err, errlen,
+			    "shore row %d is below the point straight "
+			    "under the eye",
+			    R);
+	g->Y = sc->V / tan(beta) - sc->H;
+	if (!isfinite(g->Y) || g->Y > 1e12)
+		return err_set(err, errlen,
+			    "shore row %d is too close to the vanishing "
+			    "line: the sky would be %g m away",
+			    R, g->Y);
+	g->shore_row = R;
+	return 0;
+}
+
+int scene_geom_init(scene_geom *g, const scene *sc, int W, int S,
+		    int sky_end, char *err, size_t errlen)
+{
+	memset(g, 0, sizeof(*g));
+	if (W < 1 || S < 2)
+		return err_set(err, errlen,
+			    "screen %dx%d is too small (at least 1x2)", W, S);
+	if (check_scene(sc, err, errlen) < 0)
+		return -1;
+	set_camera(g, sc, W, S);
+	if (sc->shore_mode == SCENE_SHORE_DISTANCE)
+		return shore_from_distance(g, sc, err, errlen);
+	return shore_from_row(g, sc, sky_end, err, errlen);
 }
 
 void scene_wave_derive(const scene_wave *w, scene_wave_k *k)

@@ -19,6 +19,7 @@
 #include <stdint.h>
 
 #include "pixels/canvas.h"
+#include "scene/setting.h"
 
 #define SCENE_MAX_WAVES 8
 #define SCENE_G 9.81 /* m/s^2, for the deep-water dispersion */
@@ -70,36 +71,33 @@ typedef struct scene {
 	double reflectance;      /* with SCENE_REFL_CONST, 0 .. 1 */
 	canvas_rgb water_colour; /* c, with any reflectance */
 	scene_time time;         /* the frame to render */
+	int refl_given;          /* reflectance was set: a water colour no
+				  * longer picks one (scene_settings) */
 } scene;
 
 /* The defaults: a person standing on a bank, looking over a lake. */
 void scene_defaults(scene *sc);
 
 /*
+ * The scene's keys, one row each (setting.h): distance, height, fov,
+ * projection, shore, sky-distance, wave, waves, preset, time, reflectance,
+ * water-colour (and water-color).  The setters take a scene *.
+ *
+ * Reflectance and water colour, in any order and from any source: both
+ * given, both as given; a water colour alone implies reflectance fresnel;
+ * a reflectance alone tints with the default colour 10303a.
+ */
+extern const setting scene_settings[];
+extern const size_t scene_nsettings;
+
+/*
  * Sets one key, as named in a scene file or a long option without its
- * dashes: distance, height, fov, projection, shore, sky-distance, wave,
- * waves (= none, clears them), time, reflectance, water-colour.
- * Returns 0; 1 if the key is not a scene key (the caller may know it);
- * -1 for a bad value, with a one-line message in err.
+ * dashes; a wave is added to the scene's waves.  Returns 0; 1 if the key
+ * is not a scene key (the caller may know it); -1 for a bad value, with
+ * "KEY: bad value 'VALUE' (REASON)" in err.
  */
 int scene_set(scene *sc, const char *key, const char *value, char *err,
 	      size_t errlen);
-
-/*
- * Reads a scene file: `key = value` lines, `#` comments, blank lines.
- * Keys that scene_set does not know are passed to `other` (if not NULL),
- * which returns as scene_set does; unknown keys are errors.  -1 with
- * "FILE:LINE: message" in err on failure.
- */
-typedef int (*scene_other_key)(void *ctx, const char *key, const char *value,
-			       char *err, size_t errlen);
-int scene_load_file(scene *sc, const char *path, scene_other_key other,
-		    void *ctx, char *err, size_t errlen);
-
-/* Parses a decimal number of seconds (e.g. "1e9", "12.5") exactly enough
- * for scene_time; -1 on bad input. */
-int scene_parse_time(const char *s, scene_time *t);
-double scene_time_seconds(scene_time t);
 
 /*
  * The scene on one W x S screen.  Everything a renderer needs that does not

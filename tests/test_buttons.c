@@ -13,7 +13,7 @@
 
 TEST(actions_names_round_trip)
 {
-	for (int i = ACTION_NONE + 1; i < ACTION_COUNT; i++) {
+	for (int i = ACTION_NONE + 1; i < ACTION_QUIT; i++) { /* quit: no button's */
 		enum action a = ACTION_NONE;
 		CHECKF(actions_parse(actions_name((enum action)i), &a) == 0 && a == (enum action)i,
 		       "action %d (%s)", i, actions_name((enum action)i));
@@ -25,7 +25,7 @@ TEST(actions_names_round_trip)
 		{ "calmer", 1, ACTION_CALMER }, { "rougher", 1, ACTION_ROUGHER },
 		{ "pause", 1, ACTION_PAUSE }, { "reset", 1, ACTION_RESET },
 		{ "none", 0, ACTION_NONE }, { "", 0, ACTION_NONE }, { "height", 0, ACTION_NONE },
-		{ "height-upp", 0, ACTION_NONE }, { "pause ", 0, ACTION_NONE },
+		{ "height-upp", 0, ACTION_NONE }, { "pause ", 0, ACTION_NONE }, { "quit", 0, ACTION_NONE },
 	};
 	for (size_t i = 0; i < ARRAY_LEN(cases); i++) {
 		enum action a = ACTION_NONE;
@@ -97,7 +97,7 @@ TEST(buttons_spec_good)
 		{ "narrower=9,pull-down", ACTION_NARROWER, "9", 9, 1, BUTTONS_BIAS_PULL_DOWN },
 		{ "calmer=9,pull-up,active-high", ACTION_CALMER, "9", 9, 0, BUTTONS_BIAS_PULL_UP },
 		{ "ROUGHER=65535", ACTION_ROUGHER, "65535", 65535, 1, BUTTONS_BIAS_PULL_UP },
-		{ "quit=a=b", ACTION_QUIT, "a=b", -1, 1, BUTTONS_BIAS_PULL_UP },
+		{ "reset=a=b", ACTION_RESET, "a=b", -1, 1, BUTTONS_BIAS_PULL_UP },
 		{ "pause=1,active-low,active-low", ACTION_PAUSE, "1", 1, 1, BUTTONS_BIAS_PULL_UP },
 		{ "pause=a123456789012345678901234567890", ACTION_PAUSE,
 		  "a123456789012345678901234567890", -1, 1, BUTTONS_BIAS_PULL_UP },

@@ -34,11 +34,17 @@ static int same_name(const char *a, const char *b)
 	}
 }
 
+/* What a button can do: everything but quit (actions.h). */
+static int for_buttons(int i)
+{
+	return i > ACTION_NONE && i < ACTION_COUNT && i != ACTION_QUIT;
+}
+
 int actions_parse(const char *name, enum action *out)
 {
 	if (name)
 		for (int i = ACTION_NONE + 1; i < ACTION_COUNT; i++)
-			if (same_name(name, names[i])) {
+			if (for_buttons(i) && same_name(name, names[i])) {
 				*out = (enum action)i;
 				return 0;
 			}
@@ -61,7 +67,10 @@ char *actions_list(char *buf, size_t size, const char *sep)
 		return buf;
 	buf[0] = '\0';
 	for (int i = ACTION_NONE + 1; i < ACTION_COUNT; i++) {
-		const char *parts[2] = { i > ACTION_NONE + 1 ? sep : "", names[i] };
+		const char *parts[2] = { len ? sep : "", names[i] };
+
+		if (!for_buttons(i))
+			continue;
 		for (int k = 0; k < 2; k++) {
 			size_t n = strlen(parts[k]);
 			if (len + n >= size)

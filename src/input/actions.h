@@ -23,19 +23,25 @@ enum action {
 	ACTION_ROUGHER,		/* "rougher" */
 	ACTION_PAUSE,		/* "pause": toggles the animation */
 	ACTION_RESET,		/* "reset": back to the start-up viewpoint */
-	ACTION_QUIT,		/* "quit": leave reflect (keyboard q) */
+	ACTION_QUIT,		/* leave reflect: the keyboard's q only */
 	ACTION_COUNT
 };
 
-/* Parses a command-line name ("height-up", ...); also accepts '_' for '-'
- * and any letter case.  Returns 0, or -1 with errno = EINVAL. */
+/*
+ * Parses a button's action ("height-up", ...); also accepts '_' for '-'
+ * and any letter case.  Returns 0, or -1 with errno = EINVAL.  There is no
+ * quit button: a kiosk's visitors press the buttons, and a lake that one
+ * of them ended (exit 0) would not come back, since the service restarts
+ * reflect only after a failure.  Quitting is for whoever has the keyboard (q) or
+ * the service (SIGTERM).
+ */
 int actions_parse(const char *name, enum action *out);
 
 /* The command-line name, or "none" / "?" for ACTION_NONE / out of range. */
 const char *actions_name(enum action a);
 
-/* Writes every valid name separated by sep into buf (for usage and error
- * messages); returns buf. */
+/* Writes every name actions_parse takes, separated by sep, into buf (for
+ * usage and error messages); returns buf. */
 char *actions_list(char *buf, size_t size, const char *sep);
 
 /* 1 if holding the input should repeat the action: a toggle (pause), a

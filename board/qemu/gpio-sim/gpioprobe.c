@@ -293,7 +293,7 @@ static int cmd_buttons(const char *chipdev, const char *config_dir)
 	      strstr(err, "has 8 lines"), "out of range: errno %d, '%s'", errno, err);
 	CHECK(open_specs("gpiochip99", range, 1, &other, err, sizeof(err)) < 0 &&
 	      errno == ENOENT, "missing chip: errno %d, '%s'", errno, err);
-	static const char *const twice[] = { "reset=1", "quit=1" };
+	static const char *const twice[] = { "reset=1", "pause=1" };
 	CHECK(open_specs(chipdev, twice, 2, &other, err, sizeof(err)) < 0 && errno == EINVAL,
 	      "same line twice: errno %d, '%s'", errno, err);
 	static const char *const named[] = { "reset=no-such-line" };

@@ -31,9 +31,46 @@ sky=$root/data/sky.png
 example=$root/data/example.scene
 sky_rows=264 # data/sky.png: picture in rows 0..263, flat black below
 
-# Every option --help must list; add a new option here with its cases.
-options="image out format renderer scene distance height fov projection
-shore sky-distance wave waves preset time reflectance water-colour help version"
+# A value every option refuses ('' for EMPTY); the options themselves come
+# from the program's table (--list-options), and one without a row here
+# fails.  Flags need none: any value is refused on the command line, and
+# anything but yes/no in a scene file.
+bad_values="
+image EMPTY
+out EMPTY
+format rgb332
+renderer gpu
+fb EMPTY
+paint EMPTY
+fps 0
+frames 1.5
+threads 0
+button quit=17
+gpio-chip EMPTY
+debounce 10001
+repeat-delay -1
+repeat-rate 1001
+keys EMPTY
+input EMPTY
+step-height 1
+step-distance 11
+step-fov 91
+step-waves 0.5
+scene EMPTY
+distance 0
+height -1
+fov 171
+projection fisheye
+shore top
+sky-distance abc
+wave 0.1,0,90
+waves some
+preset stormy
+time soon
+reflectance 2
+water-colour blue
+water-color 12345
+"
 formats="xrgb8888 xbgr8888 rgbx8888 bgrx8888 rgb888 bgr888 rgb565 bgr565"
 
 W=$(mktemp -d "${TMPDIR:-/tmp}/reflect-cli.XXXXXX") || exit 1
@@ -179,16 +216,44 @@ printf '# ok\nfov = 60\n\nthis is not a setting\n' >"$W/badline.scene"
 printf 'height = 2\nfov = 500\n' >"$W/badvalue.scene"
 printf 'image = data/sky.png\n' >"$W/badkey.scene"
 printf 'keep me\n' >"$box/out/keep.png"
+# reflectance and water colour, in both orders (the rule: both as given)
+printf 'reflectance = none\nwater-colour = 203040\n' >"$W/none-cw.scene"
+printf 'water-colour = 203040\nreflectance = none\n' >"$W/none-wc.scene"
+printf 'reflectance = 0.5\nwater-colour = 203040\n' >"$W/half-cw.scene"
+printf 'water-colour = 203040\nreflectance = 0.5\n' >"$W/half-wc.scene"
+# the kiosk's own file, its buttons on a chip this machine lacks and
+# without buttons-optional: a render to a PNG opens no buttons
+grep -v '^buttons-optional' "$root/board/raspberrypi/reflect.scene" >"$W/kiosk.scene"
+echo 'gpio-chip = no-such-chip' >>"$W/kiosk.scene"
 
 # ------------------------------------------------------- help, version
+
+run --list-options
+[ "$rc" -eq 0 ] || because "exit $rc"
+[ -s "$log/stderr" ] && because "stderr: $(first_err)"
+mv "$log/stdout" "$log/options"
+grep -Eqvx '[a-z][a-z-]* (flag|value) (cli|file)( hidden)?' "$log/options" &&
+	because "a line is not 'NAME flag|value cli|file[ hidden]'"
+[ "$(wc -l <"$log/options")" -ge 40 ] || because "too few options"
+verdict "--list-options lists the table"
 
 run --help
 [ "$rc" -eq 0 ] || because "exit $rc"
 [ -s "$log/stderr" ] && because "stderr: $(first_err)"
-for o in $options; do
+while read -r o kind where hidden <&3; do
+	[ -n "$hidden" ] && continue
 	grep -Eq -e "^ +--$o( |\$)" "$log/stdout" || because "no --$o"
-done
+done 3<"$log/options"
 verdict "--help lists every option"
+
+# README.md's options block is exactly what --help prints.
+awk '/^From `reflect --help`:/ { f = 1; next }
+     f == 1 && /^```/ { f = 2; next }
+     f == 2 && /^```/ { exit }
+     f == 2' "$root/README.md" >"$log/readme-help"
+cmp -s "$log/readme-help" "$log/stdout" ||
+	because "README.md's block differs: $(diff "$log/readme-help" "$log/stdout" | head -n 3 | tr '\n' ' ')"
+verdict "README.md shows --help verbatim"
 
 run --version
 [ "$rc" -eq 0 ] || because "exit $rc"
@@ -203,28 +268,53 @@ verdict "--version"
 
 rejects "unknown option"          2 "--bogus"                 --bogus
 rejects "stray argument"          2 "'sky.png'"               sky.png
-rejects "flag given a value"      2 "--help"                  --help=yes
 rejects "option missing its value" 2 "--distance"             +sky --distance
 rejects "--image without --out"   2 "--out"                   --image "$sky"
-rejects "--distance 0"            2 "--distance&'0'"          +sky --distance 0
-rejects "--height -1"             2 "--height&'-1'"           +sky --height -1
-rejects "--fov 0"                 2 "--fov&'0'"               +sky --fov 0
-rejects "--fov 171"               2 "--fov&'171'"             +sky --fov 171
-rejects "--fov abc"               2 "--fov&'abc'"             +sky --fov abc
-rejects "--projection fisheye"    2 "--projection&'fisheye'"  +sky --projection fisheye
-rejects "--shore -1"              2 "--shore&'-1'"            +sky --shore -1
-rejects "--shore top"             2 "--shore&'top'"           +sky --shore top
-rejects "--sky-distance abc"      2 "--sky-distance&'abc'"    +sky --sky-distance abc
-rejects "--wave 0.1,0,90"         2 "--wave&'0.1,0,90'"       +sky --wave 0.1,0,90
-rejects "--wave 0.1"              2 "--wave&'0.1'"            +sky --wave 0.1
-rejects "--waves some"            2 "--waves&'some'"          +sky --waves some
-rejects "--preset stormy"        2 "--preset&'stormy'"      +sky --preset stormy
-rejects "--image --frames 0"      2 "--frames 0&--image"     +sky --frames 0
-rejects "--time soon"             2 "--time&'soon'"           +sky --time soon
-rejects "--reflectance 2"         2 "--reflectance&'2'"       +sky --reflectance 2
-rejects "--water-colour blue"     2 "--water-colour&'blue'"   +sky --water-colour blue
-rejects "--format rgb332"         2 "--format&'rgb332'"       +sky --format rgb332
-rejects "--renderer gpu"          2 "--renderer&'gpu'"        +sky --renderer gpu
+rejects "--image --frames 0"      2 "--frames 0&--image"      +sky --frames 0
+rejects "--fov abc"               2 "fov: bad value 'abc' (1 .. 170)" +sky --fov abc
+rejects "--fov 0"                 2 "fov: bad value '0' (1 .. 170)" +sky --fov 0
+rejects "--shore -1"              2 "shore: bad value '-1'"   +sky --shore -1
+rejects "--wave 0.1"              2 "wave: bad value '0.1' (AMPLITUDE" +sky --wave 0.1
+rejects "--button quit (no quit button)" 2 "button: bad value 'quit=17' (unknown action" \
+	+sky --button quit=17
+
+# Every option of the table refuses a bad value, with the same message on
+# the command line (exit 2) and from a scene file (exit 1, after FILE:1:);
+# an option that belongs to one run is refused in a scene file.
+while read -r o kind where hidden <&3; do
+	bad=""
+	if [ "$kind" = flag ]; then
+		rejects "--$o=yes" 2 "reflect: option '--$o' takes no value" --$o=yes
+		bad=maybe
+		reason="$o: bad value 'maybe' (yes or no)"
+	else
+		bad=$(echo "$bad_values" | awk -v o="$o" '$1 == o { print $2 }')
+		if [ -z "$bad" ]; then
+			because "no bad value for --$o in tests/cli.sh's bad_values"
+			verdict "--$o has a reject case"
+			continue
+		fi
+		[ "$bad" = EMPTY ] && bad=""
+		rejects "--$o '$bad'" 2 "reflect: $o: bad value '$bad' (" +sky --$o "$bad"
+		reason=$(sed 's/^reflect: //' "$log/stderr")
+	fi
+	f=$W/bad-$o.scene
+	printf '%s = %s\n' "$o" "$bad" >"$f"
+	if [ "$where" = cli ]; then
+		rejects "scene file: $o = $bad" 1 "reflect: $f:1: $o: only on the command line" \
+			+sky --scene "$f"
+	else
+		rejects "scene file: $o = $bad" 1 "reflect: $f:1: $reason" +sky --scene "$f"
+		msg=$(cat "$log/stderr")
+		[ "$msg" = "reflect: $f:1: $reason" ] ||
+			because "'$msg' is not the command line's '$reason'"
+		verdict "scene file: $o = $bad: the command line's message"
+	fi
+done 3<"$log/options"
+for o in $(echo "$bad_values" | awk '{ print $1 }'); do
+	grep -q "^$o " "$log/options" || because "--$o is not an option"
+done
+verdict "every bad_values row is an option's"
 
 # ------------------------------------------------------ runtime errors: 1
 
@@ -272,6 +362,18 @@ renders wave-cli        exact --wave 0.01,1.7,80
 renders wave-override   exact --scene "$W/waves.scene" --wave 0.01,1.7,80
 renders wave-file       exact --scene "$W/onewave.scene"
 renders eight-waves     exact --scene "$W/eightwaves.scene"
+renders half-cw         exact --reflectance 0.5 --water-colour 203040
+renders half-wc         exact --water-colour 203040 --reflectance 0.5
+renders none-cw         exact --reflectance none --water-colour 203040
+renders none-wc         exact --water-colour 203040 --reflectance none
+renders colour-only     exact --water-colour 203040
+renders fresnel-colour  exact --reflectance fresnel --water-colour 203040
+renders half-cw-file    exact --scene "$W/half-cw.scene"
+renders half-wc-file    exact --scene "$W/half-wc.scene"
+renders none-cw-file    exact --scene "$W/none-cw.scene"
+renders none-wc-file    exact --scene "$W/none-wc.scene"
+renders none-file-cli   exact --scene "$W/none-cw.scene" --water-colour 203040
+renders kiosk           exact --scene "$W/kiosk.scene"
 
 identical "default render is deterministic"          default fmt-xrgb8888
 identical "scene file waves=none == --waves none"     calm-file calm-cli
@@ -285,6 +387,17 @@ differs   "--preset breeze differs from calm"         preset-breeze default
 differs   "--preset choppy differs from breeze"       preset-choppy preset-breeze
 differs   "--time moves the waves"                    time default
 differs   "--projection sphere differs"               sphere default
+identical "reflectance 0.5, colour: either order"      half-cw half-wc
+identical "reflectance none, colour: either order"     none-cw none-wc
+identical "... and none means untinted"                none-cw default
+identical "a colour alone implies fresnel"             colour-only fresnel-colour
+differs   "... which tints"                            colour-only default
+differs   "reflectance 0.5 differs from fresnel"       half-cw colour-only
+identical "a file's reflectance 0.5, colour: either order" half-cw-file half-wc-file
+identical "... the same as on the command line"        half-cw-file half-cw
+identical "a file's reflectance none, colour: either order" none-cw-file none-wc-file
+identical "... the same as on the command line"        none-cw-file none-cw
+identical "a file's none stays with a --water-colour"  none-file-cli none-cw
 
 # The README shows data/example.scene: keep them the same.
 if [ -f "$root/README.md" ] && [ -f "$example" ]; then

@@ -401,9 +401,10 @@ void options_help(FILE *fp)
 static void list_rows(const setting *rows, size_t n, FILE *fp)
 {
 	for (size_t k = 0; k < n; k++)
-		fprintf(fp, "%s %s %s\n", rows[k].name,
+		fprintf(fp, "%s %s %s%s\n", rows[k].name,
 			rows[k].kind == SETTING_FLAG ? "flag" : "value",
-			rows[k].flags & SETTING_CLI_ONLY ? "cli" : "file");
+			rows[k].flags & SETTING_CLI_ONLY ? "cli" : "file",
+			rows[k].flags & SETTING_HIDDEN ? " hidden" : "");
 }
 
 void options_list(FILE *fp)

@@ -65,8 +65,8 @@ int options_parse(options *opts, int argc, char **argv, char *err,
 /* Writes the --help text. */
 void options_help(FILE *fp);
 
-/* Writes every key, one a line: "NAME flag|value file|cli" (may a scene
- * file set it), hidden ones too. */
+/* Writes every key, one a line: "NAME flag|value file|cli[ hidden]" (may
+ * a scene file set it; is it left out of --help). */
 void options_list(FILE *fp);
 
 #endif

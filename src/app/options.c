@@ -42,21 +42,18 @@ static const char help_tail[] =
 #define OPTS(obj) ((options *)(obj))
 #define UNUSED_WHY (void)why, (void)whylen
 
-static int set_image(void *obj, const setting_value *v, char *why,
-		     size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->image = v->text;
-	return 0;
-}
+/* A setter that stores the value, read by the row's kind, into a field. */
+#define SETTER(fn, field, expr)                                          \
+	static int fn(void *obj, const setting_value *v, char *why,      \
+		      size_t whylen)                                     \
+	{                                                                \
+		UNUSED_WHY;                                              \
+		OPTS(obj)->field = (expr);                               \
+		return 0;                                                \
+	}
 
-static int set_out(void *obj, const setting_value *v, char *why,
-		   size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->out = v->text;
-	return 0;
-}
+SETTER(set_image, image, v->text)
+SETTER(set_out, out, v->text)
 
 static int set_format(void *obj, const setting_value *v, char *why,
 		      size_t whylen)
@@ -82,76 +79,15 @@ static int set_renderer(void *obj, const setting_value *v, char *why,
 	return 0;
 }
 
-static int set_fb(void *obj, const setting_value *v, char *why, size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->fb = v->text;
-	return 0;
-}
-
-static int set_paint(void *obj, const setting_value *v, char *why,
-		     size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->paint = v->text;
-	return 0;
-}
-
-static int set_no_vt(void *obj, const setting_value *v, char *why,
-		     size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->no_vt = (int)v->num;
-	return 0;
-}
-
-static int set_keep(void *obj, const setting_value *v, char *why,
-		    size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->keep = (int)v->num;
-	return 0;
-}
-
-static int set_single_buffer(void *obj, const setting_value *v, char *why,
-			     size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->single_buffer = (int)v->num;
-	return 0;
-}
-
-static int set_fps(void *obj, const setting_value *v, char *why,
-		   size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->fps = v->num;
-	return 0;
-}
-
-static int set_frames(void *obj, const setting_value *v, char *why,
-		      size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->frames = (int64_t)v->num;
-	return 0;
-}
-
-static int set_threads(void *obj, const setting_value *v, char *why,
-		       size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->threads = (int)v->num;
-	return 0;
-}
-
-static int set_stats(void *obj, const setting_value *v, char *why,
-		     size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->stats = (int)v->num;
-	return 0;
-}
+SETTER(set_fb, fb, v->text)
+SETTER(set_paint, paint, v->text)
+SETTER(set_no_vt, no_vt, (int)v->num)
+SETTER(set_keep, keep, (int)v->num)
+SETTER(set_single_buffer, single_buffer, (int)v->num)
+SETTER(set_fps, fps, v->num)
+SETTER(set_frames, frames, (int64_t)v->num)
+SETTER(set_threads, threads, (int)v->num)
+SETTER(set_stats, stats, (int)v->num)
 
 static int set_button(void *obj, const setting_value *v, char *why,
 		      size_t whylen)
@@ -174,21 +110,8 @@ static void clear_buttons(void *obj)
 	OPTS(obj)->nbuttons = 0;
 }
 
-static int set_gpio_chip(void *obj, const setting_value *v, char *why,
-			 size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->gpio_chip = v->text;
-	return 0;
-}
-
-static int set_buttons_optional(void *obj, const setting_value *v, char *why,
-				size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->buttons_optional = (int)v->num;
-	return 0;
-}
+SETTER(set_gpio_chip, gpio_chip, v->text)
+SETTER(set_buttons_optional, buttons_optional, (int)v->num)
 
 static int set_debounce(void *obj, const setting_value *v, char *why,
 			size_t whylen)
@@ -212,77 +135,15 @@ static int set_repeat_rate(void *obj, const setting_value *v, char *why,
 				  &OPTS(obj)->timing.repeat_interval_ns);
 }
 
-static int set_keys(void *obj, const setting_value *v, char *why,
-		    size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->keys = v->text;
-	return 0;
-}
-
-static int set_step_height(void *obj, const setting_value *v, char *why,
-			   size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->steps.height = v->num;
-	return 0;
-}
-
-static int set_step_distance(void *obj, const setting_value *v, char *why,
-			     size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->steps.distance = v->num;
-	return 0;
-}
-
-static int set_step_fov(void *obj, const setting_value *v, char *why,
-			size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->steps.fov = v->num;
-	return 0;
-}
-
-static int set_step_waves(void *obj, const setting_value *v, char *why,
-			  size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->steps.waves = v->num;
-	return 0;
-}
-
-static int set_scene_file(void *obj, const setting_value *v, char *why,
-			  size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->scene_file = v->text;
-	return 0;
-}
-
-static int set_help(void *obj, const setting_value *v, char *why,
-		    size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->help = (int)v->num;
-	return 0;
-}
-
-static int set_version(void *obj, const setting_value *v, char *why,
-		       size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->version = (int)v->num;
-	return 0;
-}
-
-static int set_list_options(void *obj, const setting_value *v, char *why,
-			    size_t whylen)
-{
-	UNUSED_WHY;
-	OPTS(obj)->list_options = (int)v->num;
-	return 0;
-}
+SETTER(set_keys, keys, v->text)
+SETTER(set_step_height, steps.height, v->num)
+SETTER(set_step_distance, steps.distance, v->num)
+SETTER(set_step_fov, steps.fov, v->num)
+SETTER(set_step_waves, steps.waves, v->num)
+SETTER(set_scene_file, scene_file, v->text)
+SETTER(set_help, help, (int)v->num)
+SETTER(set_version, version, (int)v->num)
+SETTER(set_list_options, list_options, (int)v->num)
 
 /* ---- the table: the program's keys, in the order of --help ---- */
 

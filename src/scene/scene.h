@@ -85,7 +85,8 @@ void scene_defaults(scene *sc);
  *
  * Reflectance and water colour, in any order and from any source: both
  * given, both as given; a water colour alone implies reflectance fresnel;
- * a reflectance alone tints with the default colour 10303a.
+ * a reflectance alone (0 .. 1, fresnel) blends in the default colour
+ * 10303a.
  */
 extern const setting scene_settings[];
 extern const size_t scene_nsettings;

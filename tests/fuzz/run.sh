@@ -1,0 +1,152 @@
+#!/bin/sh
+# The fuzz harnesses of tests/fuzz (README.md there): replay their corpora
+# under gcc's sanitizers, or fuzz them with libFuzzer.
+#
+#   sh tests/fuzz/run.sh replay BUILD_DIR           (make check)
+#   sh tests/fuzz/run.sh fuzz BUILD_DIR [SECONDS]   (clang, 60 s a harness)
+#   sh tests/fuzz/run.sh merge BUILD_DIR            (new inputs -> corpus)
+#
+# replay links each harness with tests/fuzz/replay.c and
+# BUILD_DIR/libreflect-san.a (made first if it is missing or stale) and runs
+# it over tests/fuzz/corpus/NAME and tests/fuzz/crashes/NAME: one
+# "ok NAME: N inputs" or "FAILED NAME" line each, then "N passed, N failed".
+# fuzz compiles src/ with clang's libFuzzer instrumentation into
+# BUILD_DIR/fuzz, runs each harness on a writable copy of its corpus
+# (BUILD_DIR/fuzz/corpus-NAME, kept between runs) and reports executions
+# and coverage; a crashing input is left as BUILD_DIR/fuzz/crash-NAME-*.
+# merge adds to tests/fuzz/corpus/NAME only those inputs of the writable
+# copy that reach code the corpus does not.
+#
+# CC (gcc), CLANG (clang), MAKE and FUZZ_CFLAGS (the language and warning
+# flags; make passes its own) may be set in the environment.
+set -u
+mode=${1:-}
+B=${2:-build}
+secs=${3:-60}
+here=tests/fuzz
+names="png render scene"
+FUZZ_CFLAGS=${FUZZ_CFLAGS:-"-std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE \
+-fno-math-errno -Wall -Wextra -Werror -Wshadow -Wundef -Wwrite-strings \
+-Wmissing-declarations -Wmissing-prototypes -Wstrict-prototypes \
+-Wdouble-promotion -Wcast-qual -Wvla -Wformat=2"}
+SAN="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all \
+-fno-omit-frame-pointer"
+LIBS="-lpng -lz -lgpiod -lm -lpthread"
+out=$B/fuzz
+
+# Extra sources a harness needs besides src/.
+extra() {
+	case $1 in
+	render) echo tests/testutil.c ;;
+	esac
+}
+
+# Inputs longer than this are not tried (small inputs keep the corpus small).
+max_len() {
+	case $1 in
+	png) echo 8192 ;;
+	render) echo 128 ;;
+	scene) echo 2048 ;;
+	esac
+}
+
+replay() {
+	passed=0
+	failed=0
+	${MAKE:-make} -s --no-print-directory B="$B" "$B/libreflect-san.a" || exit 1
+	mkdir -p "$out"
+	export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
+	for n in $names; do
+		bin=$out/replay-$n
+		log=$out/replay-$n.log
+		# shellcheck disable=SC2046,SC2086
+		if ! ${CC:-gcc} $FUZZ_CFLAGS -O1 -g $SAN -Isrc -Itests -I$here \
+			"$here/fuzz_$n.c" "$here/replay.c" $(extra $n) \
+			"$B/libreflect-san.a" -o "$bin" $LIBS; then
+			echo "FAILED $n: does not build"
+			failed=$((failed + 1))
+			continue
+		fi
+		set -- "$here/corpus/$n"
+		[ -d "$here/crashes/$n" ] && set -- "$@" "$here/crashes/$n"
+		if "$bin" "$@" >"$log.out" 2>"$log"; then
+			echo "ok $n: $(cat "$log.out")"
+			passed=$((passed + 1))
+		else
+			echo "FAILED $n: the last input named below"
+			tail -n 40 "$log"
+			failed=$((failed + 1))
+		fi
+	done
+	echo "$passed passed, $failed failed"
+	[ $failed -eq 0 ]
+}
+
+build_fuzzers() {
+	cflags="$FUZZ_CFLAGS -Wno-error -O1 -g -fno-omit-frame-pointer \
+-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all"
+	mkdir -p "$out/obj"
+	objs=
+	for f in $(find src -name '*.c' ! -name main.c | sort) tests/testutil.c; do
+		o=$out/obj/$(echo "$f" | tr / _).o
+		# shellcheck disable=SC2086
+		${CLANG:-clang} $cflags -fsanitize=fuzzer-no-link -Isrc -c "$f" \
+			-o "$o" || exit 1
+		objs="$objs $o"
+	done
+	for n in $names; do
+		# shellcheck disable=SC2086
+		${CLANG:-clang} $cflags -fsanitize=fuzzer -Isrc -Itests -I$here \
+			"$here/fuzz_$n.c" $objs -o "$out/fuzz-$n" $LIBS || exit 1
+	done
+}
+
+fuzz() {
+	status=0
+	build_fuzzers
+	[ -d /dev/shm ] && [ -w /dev/shm ] && export TMPDIR=/dev/shm
+	for n in $names; do
+		work=$out/corpus-$n
+		log=$out/fuzz-$n.log
+		mkdir -p "$work"
+		cp "$here/corpus/$n/"* "$work/"
+		"$out/fuzz-$n" -max_total_time="$secs" -rss_limit_mb=2048 \
+			-max_len="$(max_len $n)" -print_final_stats=1 \
+			-artifact_prefix="$out/crash-$n-" "$work" >"$log" 2>&1
+		rc=$?
+		execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
+		last=$(grep -E '^#[0-9]+' "$log" | tail -n 1)
+		cov=$(echo "$last" | sed -n 's/.* cov: \([0-9]*\).*/\1/p')
+		ft=$(echo "$last" | sed -n 's/.* ft: \([0-9]*\).*/\1/p')
+		corp=$(echo "$last" | sed -n 's/.* corp: \([0-9]*\/[0-9a-zA-Z]*\).*/\1/p')
+		echo "$n: ${execs:-?} executions in $secs s, cov ${cov:-?}," \
+			"ft ${ft:-?}, corpus ${corp:-?}"
+		if [ $rc -ne 0 ]; then
+			status=1
+			echo "$n: CRASH (exit $rc), see $log:"
+			grep -E 'ERROR|runtime error|SUMMARY|Test unit written' "$log"
+		fi
+	done
+	return $status
+}
+
+merge() {
+	for n in $names; do
+		[ -x "$out/fuzz-$n" ] && [ -d "$out/corpus-$n" ] || continue
+		before=$(ls "$here/corpus/$n" | wc -l)
+		"$out/fuzz-$n" -merge=1 -max_len="$(max_len $n)" \
+			"$here/corpus/$n" "$out/corpus-$n" >"$out/merge-$n.log" 2>&1 ||
+			{ echo "merge $n failed, see $out/merge-$n.log"; exit 1; }
+		echo "$n: $before -> $(ls "$here/corpus/$n" | wc -l) inputs"
+	done
+}
+
+case $mode in
+replay) replay ;;
+fuzz) fuzz ;;
+merge) merge ;;
+*)
+	echo "usage: sh tests/fuzz/run.sh replay|fuzz|merge BUILD_DIR [SECONDS]" >&2
+	exit 2
+	;;
+esac

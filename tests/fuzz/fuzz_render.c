@@ -4,12 +4,14 @@
  * The bytes choose a screen (2 .. 64 pixels a side, a format, a stride
  * padding) and a scene, set through scene_set as a scene file would set
  * it; a scene that scene_set or scene_geom_init refuses is skipped.  The
- * screen holds a coordinate sky (tests/testutil.h) with the water of each
- * column (rows from scene_first_water_row down) poisoned.  After a frame:
- * the guards and the padding are intact, no sky pixel changed, every water
- * pixel was written (it no longer holds the poison: a second render over a
- * different poison gives the same pixels), and, without a tint, each water
- * pixel is a pixel of the saved sky and the one render_samples names.
+ * screen holds a coordinate sky (tests/testutil.h) with its water pixels
+ * (scene_water_point at the pixel centre) poisoned; scene_first_water_row
+ * must name the first of them in each column.  After a frame: the guards
+ * and the padding are intact, no sky pixel changed, every water pixel was
+ * written (it no longer holds the poison: a second render over a different
+ * poison gives the same pixels), and, without a tint, each water pixel
+ * shows a sky pixel above the first water row of its column, the one
+ * render_samples names.
  */
 #include "fuzz.h"
 
@@ -151,11 +153,35 @@ static uint32_t poison_value(const canvas *c, unsigned k)
 	return c->fmt.bpp == 32 ? v : v & ((1u << c->fmt.bpp) - 1);
 }
 
-static void poison_water(canvas *c, const int *first, uint32_t v)
+static void poison_water(canvas *c, const uint8_t *water, uint32_t v)
 {
-	for (int i = 0; i < c->width; i++)
-		for (int j = first[i]; j < c->height; j++)
-			canvas_put_native(c, i, j, v);
+	for (int j = 0; j < c->height; j++)
+		for (int i = 0; i < c->width; i++)
+			if (water[(size_t)j * c->width + i])
+				canvas_put_native(c, i, j, v);
+}
+
+/* The water pixels, and the first water row of each column, which
+ * scene_first_water_row must find. */
+static void find_water(const scene_geom *g, uint8_t *water, int *first)
+{
+	for (int i = 0; i < g->W; i++) {
+		first[i] = g->S;
+		for (int j = g->S - 1; j >= 0; j--) {
+			double u = i + 0.5 - g->W / 2.0, w = g->S / 2.0 - (j + 0.5);
+
+			water[(size_t)j * g->W + i] = (uint8_t)scene_water_point(g, u, w,
+										NULL);
+			if (water[(size_t)j * g->W + i])
+				first[i] = j;
+		}
+		if (scene_first_water_row(g, i) != first[i]) {
+			fprintf(stderr, "fuzz_render: column %d: first water row %d, "
+				"scene_first_water_row says %d\n", i, first[i],
+				scene_first_water_row(g, i));
+			abort();
+		}
+	}
 }
 
 typedef struct screen {
@@ -163,6 +189,7 @@ typedef struct screen {
 	const scene_geom *g;
 	canvas_format fmt;
 	size_t pad;
+	uint8_t *water;    /* 1 for a water pixel, W x S */
 	int *first;        /* scene_first_water_row of each column */
 	uint32_t *written; /* the first render's water pixels */
 	int32_t *map;      /* render_samples */
@@ -170,12 +197,14 @@ typedef struct screen {
 
 /* Guards, padding and sky after a frame; the water pixels into
  * s->written (first pass) or compared with it. */
-static void check_frame(const screen *s, const memfb *fb, int pass)
+static void check_frame(const screen *s, const memfb *fb, render_engine e,
+			int pass)
 {
 	const canvas *c = &fb->cv;
 
 	if (!memfb_guard_ok(fb) || !memfb_padding_ok(fb, PAD_BYTE)) {
-		fprintf(stderr, "fuzz_render: wrote outside the pixels\n");
+		fprintf(stderr, "fuzz_render: %s, pass %d: wrote outside the "
+			"pixels\n", render_engine_name(e), pass);
 		abort();
 	}
 	for (int i = 0; i < c->width; i++)
@@ -184,10 +213,11 @@ static void check_frame(const screen *s, const memfb *fb, int pass)
 			int si, sj;
 
 			tu_coord_decode(c, v, &si, &sj);
-			if (j < s->first[i]) {
+			if (!s->water[(size_t)j * c->width + i]) {
 				if (si != i || sj != j) {
-					fprintf(stderr, "fuzz_render: sky pixel (%d, %d) "
-						"written\n", i, j);
+					fprintf(stderr, "fuzz_render: %s, pass %d: sky "
+						"pixel (%d, %d) written\n",
+						render_engine_name(e), pass, i, j);
 					abort();
 				}
 				continue;
@@ -195,17 +225,19 @@ static void check_frame(const screen *s, const memfb *fb, int pass)
 			if (pass == 0)
 				s->written[(size_t)j * c->width + i] = v;
 			else if (s->written[(size_t)j * c->width + i] != v) {
-				fprintf(stderr, "fuzz_render: water pixel (%d, %d) "
-					"not written, or written from poison\n", i, j);
+				fprintf(stderr, "fuzz_render: %s, pass %d: water "
+					"pixel (%d, %d) not written, or from poison\n",
+					render_engine_name(e), pass, i, j);
 				abort();
 			}
 			if (s->sc->refl != SCENE_REFL_NONE)
 				continue;
 			if (si >= c->width || sj >= s->first[si] ||
 			    s->map[(size_t)j * c->width + i] != sj * c->width + si) {
-				fprintf(stderr, "fuzz_render: water pixel (%d, %d) shows "
-					"(%d, %d), not a sky pixel or not its sample "
-					"%d\n", i, j, si, sj,
+				fprintf(stderr, "fuzz_render: %s, pass %d: water "
+					"pixel (%d, %d) shows (%d, %d), not a sky pixel "
+					"or not its sample %d\n",
+					render_engine_name(e), pass, i, j, si, sj,
 					(int)s->map[(size_t)j * c->width + i]);
 				abort();
 			}
@@ -227,7 +259,7 @@ static void run_engine(const screen *s, render_engine e)
 		int k = pass == 2 ? 1 : pass;
 
 		tu_coord_fill(&fb->cv);
-		poison_water(&fb->cv, s->first, poison_value(&fb->cv, pass & 1));
+		poison_water(&fb->cv, s->water, poison_value(&fb->cv, pass & 1));
 		if (pass < 2) {
 			rd[k] = render_new(e, s->sc, s->g, &fb->cv, err, sizeof(err));
 			if (!rd[k]) {
@@ -241,7 +273,7 @@ static void run_engine(const screen *s, render_engine e)
 		if (pass == 0 && render_samples(rd[0], s->map) < 0)
 			abort();
 		render_frame(rd[k], &fb->cv);
-		check_frame(s, fb, pass);
+		check_frame(s, fb, e, pass);
 	}
 	render_free(rd[0]);
 	render_free(rd[1]);
@@ -261,7 +293,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	int sky_end;
 	scene sc;
 	scene_geom g;
-	screen s = { &sc, &g, { 0 }, layout >> 2 & 15, NULL, NULL, NULL };
+	screen s = { &sc, &g, { 0 }, layout >> 2 & 15, NULL, NULL, NULL, NULL };
 	char err[256];
 
 	if (canvas_format_by_name(formats[layout & 3], &s.fmt) < 0)
@@ -269,15 +301,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	if (take_scene(&sc, &b, S, &sky_end) < 0 ||
 	    scene_geom_init(&g, &sc, W, S, sky_end, err, sizeof(err)) < 0)
 		return 0;
+	s.water = malloc((size_t)W * S);
 	s.first = malloc((size_t)W * sizeof(*s.first));
 	s.written = malloc((size_t)W * S * sizeof(*s.written));
 	s.map = malloc((size_t)W * S * sizeof(*s.map));
-	if (!s.first || !s.written || !s.map)
+	if (!s.water || !s.first || !s.written || !s.map)
 		abort();
-	for (int i = 0; i < W; i++)
-		s.first[i] = scene_first_water_row(&g, i);
+	find_water(&g, s.water, s.first);
 	for (size_t e = 0; e < sizeof(engines) / sizeof(engines[0]); e++)
 		run_engine(&s, engines[e]);
+	free(s.water);
 	free(s.first);
 	free(s.written);
 	free(s.map);

@@ -110,16 +110,18 @@ fuzz() {
 		log=$out/fuzz-$n.log
 		mkdir -p "$work"
 		cp "$here/corpus/$n/"* "$work/"
+		t0=$(date +%s)
 		"$out/fuzz-$n" -max_total_time="$secs" -rss_limit_mb=2048 \
 			-max_len="$(max_len $n)" -print_final_stats=1 \
 			-artifact_prefix="$out/crash-$n-" "$work" >"$log" 2>&1
 		rc=$?
+		t=$(($(date +%s) - t0))
 		execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
 		last=$(grep -E '^#[0-9]+' "$log" | tail -n 1)
 		cov=$(echo "$last" | sed -n 's/.* cov: \([0-9]*\).*/\1/p')
 		ft=$(echo "$last" | sed -n 's/.* ft: \([0-9]*\).*/\1/p')
 		corp=$(echo "$last" | sed -n 's/.* corp: \([0-9]*\/[0-9a-zA-Z]*\).*/\1/p')
-		echo "$n: ${execs:-?} executions in $secs s, cov ${cov:-?}," \
+		echo "$n: ${execs:-?} executions in $t s, cov ${cov:-?}," \
 			"ft ${ft:-?}, corpus ${corp:-?}"
 		if [ $rc -ne 0 ]; then
 			status=1

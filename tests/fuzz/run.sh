@@ -82,25 +82,45 @@ replay() {
 	[ $failed -eq 0 ]
 }
 
+# clang's warnings differ from gcc's (which make check enforces): they go
+# to BUILD_DIR/fuzz/build.log, shown only if the build fails.
 build_fuzzers() {
 	cflags="$FUZZ_CFLAGS -Wno-error -O1 -g -fno-omit-frame-pointer \
 -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all"
 	mkdir -p "$out/obj"
+	: >"$out/build.log"
 	objs=
 	for f in $(find src -name '*.c' ! -name main.c | sort) tests/testutil.c; do
 		o=$out/obj/$(echo "$f" | tr / _).o
 		# shellcheck disable=SC2086
 		${CLANG:-clang} $cflags -fsanitize=fuzzer-no-link -Isrc -c "$f" \
-			-o "$o" || exit 1
+			-o "$o" >>"$out/build.log" 2>&1 ||
+			{ cat "$out/build.log"; exit 1; }
 		objs="$objs $o"
 	done
 	for n in $names; do
 		# shellcheck disable=SC2086
 		${CLANG:-clang} $cflags -fsanitize=fuzzer -Isrc -Itests -I$here \
-			"$here/fuzz_$n.c" $objs -o "$out/fuzz-$n" $LIBS || exit 1
+			"$here/fuzz_$n.c" $objs -o "$out/fuzz-$n" $LIBS \
+			>>"$out/build.log" 2>&1 || { cat "$out/build.log"; exit 1; }
 	done
 }
 
+# The new crashes of harness $1 ($2, one a line) by kind: each one's first
+# line of complaint, its numbers as N, with a count and one example.
+crash_kinds() {
+	for f in $2; do
+		msg=$("$out/fuzz-$1" "$f" 2>&1 | grep -m 1 -E \
+			'^fuzz_|runtime error|ERROR: (Address|Leak)Sanitizer|deadly' |
+			sed 's/^[^ ]*: runtime error/runtime error/; s/[0-9][0-9]*/N/g')
+		echo "${msg:-no message}	$f"
+	done | sort | awk -F '\t' '$1 != k { if (k != "") print "  " c "x " k " (e.g. " e ")";
+		k = $1; c = 0; e = $2 } { c++ } END { print "  " c "x " k " (e.g. " e ")" }'
+}
+
+# One job at a time (-fork=1) that goes on after a crash (-ignore_crashes),
+# so that a known failure does not end the run; libFuzzer's last status line
+# gives the executions and the coverage.
 fuzz() {
 	status=0
 	build_fuzzers
@@ -110,24 +130,22 @@ fuzz() {
 		log=$out/fuzz-$n.log
 		mkdir -p "$work"
 		cp "$here/corpus/$n/"* "$work/"
+		: >"$out/.start-$n"
 		t0=$(date +%s)
-		"$out/fuzz-$n" -max_total_time="$secs" -rss_limit_mb=2048 \
-			-max_len="$(max_len $n)" -print_final_stats=1 \
+		"$out/fuzz-$n" -fork=1 -ignore_crashes=1 -max_total_time="$secs" \
+			-rss_limit_mb=2048 -max_len="$(max_len $n)" \
 			-artifact_prefix="$out/crash-$n-" "$work" >"$log" 2>&1
-		rc=$?
 		t=$(($(date +%s) - t0))
-		execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
-		last=$(grep -E '^#[0-9]+' "$log" | tail -n 1)
+		last=$(grep -E '^#[0-9]+: cov:' "$log" | tail -n 1)
+		execs=$(echo "$last" | sed -n 's/^#\([0-9]*\):.*/\1/p')
 		cov=$(echo "$last" | sed -n 's/.* cov: \([0-9]*\).*/\1/p')
 		ft=$(echo "$last" | sed -n 's/.* ft: \([0-9]*\).*/\1/p')
-		corp=$(echo "$last" | sed -n 's/.* corp: \([0-9]*\/[0-9a-zA-Z]*\).*/\1/p')
+		new=$(find "$out" -maxdepth 1 -name "crash-$n-*" \
+			-newer "$out/.start-$n" | sort)
 		echo "$n: ${execs:-?} executions in $t s, cov ${cov:-?}," \
-			"ft ${ft:-?}, corpus ${corp:-?}"
-		if [ $rc -ne 0 ]; then
-			status=1
-			echo "$n: CRASH (exit $rc), see $log:"
-			grep -E 'ERROR|runtime error|SUMMARY|Test unit written' "$log"
-		fi
+			"ft ${ft:-?}, corpus $(ls "$work" | wc -l) inputs," \
+			"$(echo "$new" | grep -c .) new crashes"
+		[ -z "$new" ] || { status=1; crash_kinds "$n" "$new"; }
 	done
 	return $status
 }

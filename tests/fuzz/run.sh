@@ -12,10 +12,11 @@
 # "ok NAME: N inputs" or "FAILED NAME" line each, then "N passed, N failed".
 # fuzz compiles src/ with clang's libFuzzer instrumentation into
 # BUILD_DIR/fuzz, runs each harness on a writable copy of its corpus
-# (BUILD_DIR/fuzz/corpus-NAME, kept between runs) and reports executions
-# and coverage; a crashing input is left as BUILD_DIR/fuzz/crash-NAME-*.
-# merge adds to tests/fuzz/corpus/NAME only those inputs of the writable
-# copy that reach code the corpus does not.
+# (BUILD_DIR/fuzz/corpus-NAME, kept between runs) and reports executions,
+# coverage and the new crashes by kind; a crashing input is left as
+# BUILD_DIR/fuzz/crash-NAME-*, and the exit status is 1.  merge adds to
+# tests/fuzz/corpus/NAME only those inputs of the writable copy that reach
+# edges the corpus does not (hit counts aside, to keep it small).
 #
 # CC (gcc), CLANG (clang), MAKE and FUZZ_CFLAGS (the language and warning
 # flags; make passes its own) may be set in the environment.
@@ -61,7 +62,7 @@ replay() {
 		log=$out/replay-$n.log
 		# shellcheck disable=SC2046,SC2086
 		if ! ${CC:-gcc} $FUZZ_CFLAGS -O1 -g $SAN -Isrc -Itests -I$here \
-			"$here/fuzz_$n.c" "$here/replay.c" $(extra $n) \
+			"$here/fuzz_$n.c" "$here/replay.c" $(extra "$n") \
 			"$B/libreflect-san.a" -o "$bin" $LIBS; then
 			echo "FAILED $n: does not build"
 			failed=$((failed + 1))
@@ -114,8 +115,11 @@ crash_kinds() {
 			'^fuzz_|runtime error|ERROR: (Address|Leak)Sanitizer|deadly' |
 			sed 's/^[^ ]*: runtime error/runtime error/; s/[0-9][0-9]*/N/g')
 		echo "${msg:-no message}	$f"
-	done | sort | awk -F '\t' '$1 != k { if (k != "") print "  " c "x " k " (e.g. " e ")";
-		k = $1; c = 0; e = $2 } { c++ } END { print "  " c "x " k " (e.g. " e ")" }'
+	done | sort | awk -F '\t' '
+		function show() { print "  " c " x " k " (e.g. " e ")" }
+		$1 != k { if (c) show(); k = $1; c = 0; e = $2 }
+		{ c++ }
+		END { if (c) show() }'
 }
 
 # One job at a time (-fork=1) that goes on after a crash (-ignore_crashes),
@@ -133,7 +137,7 @@ fuzz() {
 		: >"$out/.start-$n"
 		t0=$(date +%s)
 		"$out/fuzz-$n" -fork=1 -ignore_crashes=1 -max_total_time="$secs" \
-			-rss_limit_mb=2048 -max_len="$(max_len $n)" \
+			-rss_limit_mb=2048 -max_len="$(max_len "$n")" \
 			-artifact_prefix="$out/crash-$n-" "$work" >"$log" 2>&1
 		t=$(($(date +%s) - t0))
 		last=$(grep -E '^#[0-9]+: cov:' "$log" | tail -n 1)
@@ -154,7 +158,7 @@ merge() {
 	for n in $names; do
 		[ -x "$out/fuzz-$n" ] && [ -d "$out/corpus-$n" ] || continue
 		before=$(ls "$here/corpus/$n" | wc -l)
-		"$out/fuzz-$n" -merge=1 -max_len="$(max_len $n)" \
+		"$out/fuzz-$n" -merge=1 -use_counters=0 -max_len="$(max_len "$n")" \
 			"$here/corpus/$n" "$out/corpus-$n" >"$out/merge-$n.log" 2>&1 ||
 			{ echo "merge $n failed, see $out/merge-$n.log"; exit 1; }
 		echo "$n: $before -> $(ls "$here/corpus/$n" | wc -l) inputs"

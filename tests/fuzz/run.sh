@@ -110,8 +110,10 @@ build_fuzzers() {
 # The new crashes of harness $1 ($2, one a line) by kind: each one's first
 # line of complaint, its numbers as N, with a count and one example.
 crash_kinds() {
+	mkdir -p "$out/rerun"
 	for f in $2; do
-		msg=$("$out/fuzz-$1" "$f" 2>&1 | grep -m 1 -E \
+		msg=$("$out/fuzz-$1" -artifact_prefix="$out/rerun/" "$f" 2>&1 |
+			grep -m 1 -E \
 			'^fuzz_|runtime error|ERROR: (Address|Leak)Sanitizer|deadly' |
 			sed 's/^[^ ]*: runtime error/runtime error/; s/[0-9][0-9]*/N/g')
 		echo "${msg:-no message}	$f"
@@ -120,6 +122,7 @@ crash_kinds() {
 		$1 != k { if (c) show(); k = $1; c = 0; e = $2 }
 		{ c++ }
 		END { if (c) show() }'
+	rm -rf "$out/rerun"
 }
 
 # One job at a time (-fork=1) that goes on after a crash (-ignore_crashes),

@@ -106,14 +106,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 			abort();
 		if (image_load_png(in_path, &f, &img, err, sizeof(err)) < 0) {
 			/* The failure is the same in every format. */
-			if (img || !err[0] || k > 0)
+			if (img || !err[0] || k > 0) {
+				fprintf(stderr, "fuzz_png: %s: failed as %s only, or "
+					"without a message or with an image\n", err,
+					formats[k]);
 				abort();
+			}
 			return 0;
 		}
 		if (!img || !memfb_guard_ok(img) || img->cv.width < 1 ||
 		    img->cv.height < 1 ||
-		    (k > 0 && (img->cv.width != width || img->cv.height != height)))
+		    (k > 0 && (img->cv.width != width || img->cv.height != height))) {
+			fprintf(stderr, "fuzz_png: as %s: no image, a bad size or "
+				"broken guards\n", formats[k]);
 			abort();
+		}
 		width = img->cv.width;
 		height = img->cv.height;
 		if (k == 0 && (size_t)width * (size_t)height <= SMALL_PIXELS)

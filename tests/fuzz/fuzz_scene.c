@@ -1,12 +1,13 @@
 /*
- * fuzz_scene.c - the scene-file reader on arbitrary bytes.
+ * fuzz_scene.c - the scene-file reader and the option table on arbitrary
+ * bytes.
  *
- * The input is written to a file and read by scene_load_file; keys the
- * scene does not know go to a callback that takes those starting with
- * "x-" (as the program's own options do), so both paths run.  A file that
- * loads must give a scene that scene_geom_init either fits to a small
- * screen or refuses with a message; a fitted scene's waves derive their
- * constants and time phases.
+ * The input is written to a file and parsed as `reflect --scene FILE`
+ * would parse it, so the `key = value` syntax, every scene key and every
+ * program key a file may set run.  A refused file must say so in one line
+ * that starts with the file's name; a file that parses must give a scene
+ * that scene_geom_init either fits to a small screen or refuses with a
+ * message; a fitted scene's waves derive their constants and time phases.
  */
 #include "fuzz.h"
 
@@ -16,6 +17,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "app/options.h"
 #include "scene/scene.h"
 
 static char dir[256], path[300];
@@ -40,18 +42,9 @@ static void make_dir(void)
 	atexit(remove_dir);
 }
 
-static int other_key(void *ctx, const char *key, const char *value,
-		     char *err, size_t errlen)
-{
-	(void)ctx;
-	(void)value;
-	(void)err;
-	(void)errlen;
-	return strncmp(key, "x-", 2) ? 1 : 0;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
+	static options o; /* large: a copy of the file's text */
 	int fd;
 	scene sc;
 	scene_geom g;
@@ -65,12 +58,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		perror("fuzz_scene: writing the input");
 		abort();
 	}
-	scene_defaults(&sc);
-	if (scene_load_file(&sc, path, other_key, NULL, err, sizeof(err)) < 0) {
-		if (!err[0] || strncmp(err, path, strlen(path)))
-			abort(); /* a failure names the file */
+	char arg0[] = "reflect", arg1[] = "--scene";
+	char *argv[] = {arg0, arg1, path, NULL};
+	int rc = options_parse(&o, 3, argv, err, sizeof(err));
+	if (rc != 0) {
+		if (!err[0] || strncmp(err, path, strlen(path)) ||
+		    strchr(err, '\n'))
+			abort(); /* a failure names the file, in one line */
 		return 0;
 	}
+	sc = o.sc;
 	if (sc.nwaves < 0 || sc.nwaves > SCENE_MAX_WAVES)
 		abort();
 	err[0] = '\0';

@@ -1,0 +1,428 @@
+/*
+ * exact.c - the fixed renderer's exact path: SCENE.md per pixel in 64-bit
+ * integers, for the rectilinear rows that the fast path does not admit,
+ * for every sphere row, and everywhere under RFIXED_EXACT (fixed.c's
+ * design note).
+ */
+#include "render/fixed/kernels.h"
+#include "base/clock.h"
+
+enum { K_WATER, K_DIVE, K_ABOVE, K_FALLBACK };
+
+
+/* The ray's coefficients for one pixel (per row in rectilinear). */
+typedef struct coefs {
+	int64_t a1, b1, a2, b2, g1, g2;
+} coefs;
+
+static inline void pixel_coefs(const tables_row *row, q30_t ty, coefs *c)
+{
+	c->a1 = row->a1;
+	c->b1 = row->b1;
+	c->g1 = row->g1;
+	c->a2 = row->a2_0 - (((int64_t)row->a2_1 * ty) >> 30);
+	c->b2 = row->b2_0 - (((int64_t)row->b2_1 * ty) >> 30);
+	c->g2 = row->g2_0 - (((int64_t)row->g2_1 * ty) >> 30);
+}
+
+static inline int64_t sat_slope(int64_t h)
+{
+	return fx_clamp64(h, -FX_SLOPE_MAX * FX_ONE24, FX_SLOPE_MAX * FX_ONE24);
+}
+
+/* x << l, or +-2^31 when that would leave |x| < 2^31 (l < 64). */
+static inline int64_t shl_sat(int64_t x, int l)
+{
+	int64_t lim = (int64_t)1 << (31 - (l > 31 ? 31 : l));
+
+	if (l > 31 || x >= lim || x <= -lim)
+		return x > 0 ? ((int64_t)1 << 31) : x < 0 ? -((int64_t)1 << 31)
+							 : 0;
+	return x * ((int64_t)1 << l);
+}
+
+/*
+ * 2^47 / x for x in [2^23, 2^24), without a division: the table's
+ * reciprocal of the interval's midpoint (relative error below 2^-12), and
+ * one Newton step r (1 + e) with e = 1 - x r (error e^2 < 2^-24, plus the
+ * floors, below 2^-23 in all).  The result is in (2^23, 2^24].
+ */
+static inline int64_t recip47(int64_t x)
+{
+	int64_t r = fx_recip_table[(x >> (23 - FX_RECIP_BITS)) &
+				   (FX_RECIP_SIZE - 1)]; /* ~2^55 / x, Q32 */
+	int64_t e = ((int64_t)1 << 55) - x * r;        /* |e| < 2^44 */
+
+	r += (r * (e >> 23)) >> 32;
+	return r >> 8;
+}
+
+/* The shift that brings x > 0 to [2^23, 2^24) (right if positive). */
+static inline int norm24(uint64_t x)
+{
+	return 63 - __builtin_clzll(x) - 23;
+}
+
+/*
+ * Nu / Dn and Nw / Dn in Q24 for Dn > 0, saturated to +-2^32 (256).
+ * Returns 1 if either saturated.
+ */
+static inline __attribute__((always_inline)) int
+ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw)
+{
+	const int64_t lim = (int64_t)1 << 31;
+	int e = norm24((uint64_t)dn), sat = 0;
+	int64_t inv;
+
+	if (e >= 0) {
+		dn >>= e;
+		nu >>= e;
+		nw >>= e;
+	} else {
+		dn <<= -e;
+		nu = shl_sat(nu, -e);
+		nw = shl_sat(nw, -e);
+	}
+	if (nu >= lim || nu <= -lim) {
+		nu = nu > 0 ? lim : -lim;
+		sat = 1;
+	}
+	if (nw >= lim || nw <= -lim) {
+		nw = nw > 0 ? lim : -lim;
+		sat = 1;
+	}
+	/* dn in [2^23, 2^24): inv in (2^23, 2^24], products below 2^56 */
+	inv = recip47(dn);
+	*ru = (nu * inv) >> 23;
+	*rw = (nw * inv) >> 23;
+	return sat;
+}
+
+/* n / d in Q24 for 0 <= n <= d, d > 0, by the reciprocal. */
+static inline int64_t ratio_q24(uint64_t n, uint64_t d)
+{
+	int e = norm24(d);
+
+	if (e >= 0) {
+		d >>= e;
+		n >>= e;
+	} else {
+		d <<= -e;
+		n <<= -e;
+	}
+	/* n <= d < 2^24 and 2^47 / d <= 2^24: the product is below 2^48 */
+	return (int64_t)(n * (uint64_t)recip47((int64_t)d)) >> 23;
+}
+
+static inline turn32_t atan_ratio(uint64_t n, uint64_t d)
+{
+	/* 0 <= n <= d, d > 0: atan(n / d) in turns, interpolated */
+	int64_t tq, frac;
+	uint32_t idx;
+
+	if (!d)
+		return 0;
+	tq = ratio_q24(n, d); /* Q24, <= 2^24 (plus rounding) */
+	idx = (uint32_t)(tq >> (24 - FX_ATAN_BITS));
+	frac = tq & ((1 << (24 - FX_ATAN_BITS)) - 1);
+	if (idx >= FX_ATAN_SIZE)
+		return fx_atan_table[FX_ATAN_SIZE];
+	return fx_atan_table[idx] +
+	       (turn32_t)(((int64_t)(fx_atan_table[idx + 1] -
+				     fx_atan_table[idx]) *
+			   frac) >>
+			  (24 - FX_ATAN_BITS));
+}
+
+/* atan2(y, x) in turns for y >= 0: [0, 1/2]. */
+static turn32_t fx_atan2(uint64_t y, int64_t x)
+{
+	uint64_t ax = x < 0 ? (uint64_t)-x : (uint64_t)x;
+	turn32_t a;
+
+	if (!y && !ax)
+		return 0;
+	if (y <= ax)
+		a = atan_ratio(y, ax);
+	else
+		a = ((turn32_t)1 << 30) - atan_ratio(ax, y);
+	return x < 0 ? ((turn32_t)1 << 31) - a : a;
+}
+
+static uint64_t fx_isqrt64(uint64_t x)
+{
+	uint64_t r = 0, b = (uint64_t)1 << 62;
+
+	while (b > x)
+		b >>= 2;
+	while (b) {
+		if (x >= r + b) {
+			x -= r + b;
+			r = (r >> 1) + b;
+		} else {
+			r >>= 1;
+		}
+		b >>= 2;
+	}
+	return r;
+}
+
+static inline int64_t iabs64(int64_t x)
+{
+	return x < 0 ? -x : x;
+}
+
+/* How far x (>= 0) must shift right to be below 2^bits. */
+static inline int bits_over(int64_t x, int bits)
+{
+	int n = x ? 64 - __builtin_clzll((unsigned long long)x) : 0;
+
+	return n > bits ? n - bits : 0;
+}
+
+/*
+ * The sphere's angles for the homogeneous direction (kappa Nu, Dn, Nw),
+ * any Dn: theta = atan2(e, Dn), e = |(kappa Nu, Nw)|, rho = F theta.  The
+ * slow path: an integer square root and reciprocals.
+ */
+static void sphere_slow(const tables *t, int64_t kappa, int64_t dn,
+			int64_t nu, int64_t nw, int64_t *u, int64_t *w)
+{
+	int64_t vr, rho, cu, cw;
+	uint64_t e;
+	turn32_t th;
+	int sh;
+
+	/* Common shifts keep the direction: first below 2^31 so that kappa
+	 * (< 2^30, Q16) can multiply Nu, then all three below 2^30 so that
+	 * the squares add without overflow. */
+	sh = bits_over(iabs64(dn) | iabs64(nu) | iabs64(nw), 31);
+	dn >>= sh;
+	nu >>= sh;
+	nw >>= sh;
+	vr = (nu * kappa) >> 16;
+	sh = bits_over(iabs64(dn) | iabs64(vr) | iabs64(nw), 30);
+	dn >>= sh;
+	vr >>= sh;
+	nw >>= sh;
+	e = fx_isqrt64((uint64_t)(vr * vr) + (uint64_t)(nw * nw));
+	if (!e) {
+		*u = *w = 0;
+		return;
+	}
+	th = fx_atan2(e, dn);
+	rho = (int64_t)(((uint64_t)th * (uint64_t)t->fturn_q8) >> 32); /* Q8 */
+	/* the direction (vr, nw) / e, Q24: |vr|, |nw| <= e up to the
+	 * square root's floor, so clamp to 1 */
+	cu = ratio_q24(vr < 0 ? (uint64_t)-vr : (uint64_t)vr, e);
+	cw = ratio_q24(nw < 0 ? (uint64_t)-nw : (uint64_t)nw, e);
+	cu = cu > FX_ONE24 ? FX_ONE24 : cu;
+	cw = cw > FX_ONE24 ? FX_ONE24 : cw;
+	*u = (rho * (vr < 0 ? -cu : cu)) >> 24;
+	*w = (rho * (nw < 0 ? -cw : cw)) >> 24;
+}
+
+/* The sphere's fast path: the rectilinear coordinates (x, y) = (kappa Nu,
+ * Nw) / Dn and rho = F atan(r) = F r fx_atanr(r^2). */
+static inline int sphere_fast(const tables *t, int64_t kappa, int64_t ru,
+			      int64_t rw, int64_t *u, int64_t *w)
+{
+	const int64_t lim = (int64_t)8 << 24;
+	int64_t x = (ru * kappa) >> 16, s2, g, frac;
+	uint32_t idx;
+
+	if (x >= lim || x <= -lim || rw >= lim || rw <= -lim)
+		return -1;
+	s2 = (x * x + rw * rw) >> 24; /* Q24, < 128 */
+	if (s2 >= (int64_t)FX_ATANR_RANGE << 24)
+		return -1;
+	/* index = s2 / (64 / 4096) = s2_q24 >> 18 */
+	idx = (uint32_t)(s2 >> 18);
+	frac = s2 & ((1 << 18) - 1);
+	g = fx_atanr_table[idx] +
+	    (((int64_t)(fx_atanr_table[idx + 1] - fx_atanr_table[idx]) * frac) >>
+	     18);
+	/* F_sphere = fturn / 2 pi; fturn_q8 carries it: u = F x g */
+	*u = (((x * g) >> 30) * (t->f_q8)) >> 24;
+	*w = (((rw * g) >> 30) * (t->f_q8)) >> 24;
+	return 0;
+}
+
+/* Counts of one exact-path pixel. */
+typedef struct kinds {
+	int kind;
+	int clamped;
+} kinds;
+
+/*
+ * Steps 5-7 for the scaled ray s' from a pixel with line of sight t' (in
+ * column i): the gather index, and the kind.
+ */
+static inline __attribute__((always_inline)) uint32_t
+project(const tables *t, const tables_row *row, const coefs *c, int i,
+	q30_t tx, int64_t sx, int64_t sy, int64_t sz, kinds *kd,
+	rfixed_stats *st)
+{
+	int64_t dn, nu, nw, ru, rw, u, w, ii, jj, top;
+
+	kd->kind = K_WATER;
+	if (sz < 0) {
+		sz = 0;
+		kd->kind = K_DIVE;
+	}
+	dn = sy * c->a1 - sz * c->a2;
+	nw = sy * c->b1 + sz * c->b2;
+	nu = ((sy * tx) >> 30) * c->g1 + sx * c->g2;
+	if (t->projection == SCENE_RECTILINEAR) {
+		if (dn <= 0) {
+			kd->kind = K_ABOVE;
+			return (uint32_t)i; /* row 0, own column */
+		}
+		ratios(dn, nu, nw, &ru, &rw);
+		u = (ru * row->fu) >> 24;
+		w = (rw * t->f_q8) >> 24;
+	} else if (dn <= 0 || ratios(dn, nu, nw, &ru, &rw) ||
+		   sphere_fast(t, row->kappa, ru, rw, &u, &w) < 0) {
+		st->slow++;
+		sphere_slow(t, row->kappa, dn, nu, nw, &u, &w);
+	}
+	ii = (u + (int64_t)t->W * 128) >> 8;
+	jj = ((int64_t)t->S * 128 - w) >> 8;
+	if (ii < 0 || ii > t->W - 1) {
+		kd->clamped = 1;
+		ii = fx_clamp64(ii, 0, t->W - 1);
+	}
+	top = t->first_row[ii];
+	if (jj < 0 || jj >= top) {
+		kd->clamped = 1;
+		jj = fx_clamp64(jj, 0, top - 1);
+	}
+	return (uint32_t)(jj * t->W + ii);
+}
+
+/* Steps 3-7 for slopes (hx, hy), Q24; the flat-water fallback for
+ * s_y <= 0. */
+static inline __attribute__((always_inline)) uint32_t
+pixel(const tables *t, const tables_row *row, const coefs *c, int i,
+      q30_t tx, q30_t ty, int64_t hx, int64_t hy, kinds *kd,
+      rfixed_stats *st)
+{
+	int64_t is24 = row->inv_sigma >> 6;
+	int64_t h2 = (hx * hx + hy * hy) >> 24;
+	int64_t P = ((int64_t)tx * hx + (int64_t)ty * hy) >> 30;
+	int64_t B = P + is24, M2 = FX_ONE24 + h2;
+	int64_t sx = ((M2 * tx) >> 30) - 2 * ((B * hx) >> 24);
+	int64_t sy = ((M2 * ty) >> 30) - 2 * ((B * hy) >> 24);
+	int64_t sz = (((FX_ONE24 - h2) * row->inv_sigma) >> 30) + 2 * P;
+	uint32_t idx;
+
+	kd->clamped = 0;
+	if (sy > 0)
+		return project(t, row, c, i, tx, sx, sy, sz, kd, st);
+	if (ty <= 0) {
+		/* flat water reflects away from the sky too: top row */
+		kd->kind = K_FALLBACK;
+		return (uint32_t)i;
+	}
+	idx = project(t, row, c, i, tx, (int64_t)tx >> 6, (int64_t)ty >> 6,
+		      is24, kd, st);
+	kd->kind = K_FALLBACK;
+	return idx;
+}
+
+static inline void count(rfixed_stats *st, const kinds *kd)
+{
+	st->dive += kd->kind == K_DIVE;
+	st->above += kd->kind == K_ABOVE;
+	st->fallback += kd->kind == K_FALLBACK;
+	st->clamped += (uint64_t)kd->clamped;
+}
+
+/* Slopes of all waves at phases ph, one lookup per wave (sphere rows),
+ * Q24. */
+static inline void slopes(const tables *t, const turn32_t *ph, unsigned bits,
+			  int64_t *hx, int64_t *hy)
+{
+	int64_t ax = 0, ay = 0;
+
+	for (int k = 0; k < t->nwaves; k++) {
+		int64_t cv = fx_cos_table[fx_cos_index(ph[k], bits)];
+
+		ax += t->akc[k] * cv;
+		ay += t->aks[k] * cv;
+	}
+	*hx = sat_slope(ax >> 14);
+	*hy = sat_slope(ay >> 14);
+}
+
+/* A raw slope of the slope stage, Q(slope_q), as Q24 saturated to
+ * +-FX_SLOPE_MAX. */
+static inline int64_t raw_to_q24(int32_t raw, int slope_q)
+{
+	if (slope_q >= 24)
+		return sat_slope((int64_t)raw >> (slope_q - 24));
+	return sat_slope((int64_t)raw) * ((int64_t)1 << (24 - slope_q));
+}
+
+/* The exact path for pixels [x0, x0 + n) of a rectilinear row. */
+void rfixed_exact_chunk(const tables *t, const tables_row *row, int x0, int n,
+			const int32_t *hx, const int32_t *hy, int waves,
+			uint32_t *idx, rfixed_stats *st)
+{
+	int64_t tx = row->tx0 + (int64_t)(row->first + x0) * row->dtx;
+	coefs c;
+
+	pixel_coefs(row, row->ty, &c);
+	for (int x = 0; x < n; x++, tx += row->dtx) {
+		int64_t sx = waves ? raw_to_q24(hx[x], t->slope_q) : 0;
+		int64_t sy = waves ? raw_to_q24(hy[x], t->slope_q) : 0;
+		kinds kd;
+
+		idx[x] = pixel(t, row, &c, row->first + x0 + x, (q30_t)(tx >> 16),
+			       row->ty, sx, sy, &kd, st);
+		count(st, &kd);
+	}
+}
+
+void rfixed_sphere_row(const tables *t, const rfixed_frame *fr,
+		       const tables_row *row, uint32_t *idx, uint16_t *refl,
+		       rfixed_stats *st)
+{
+	turn32_t ph[SCENE_MAX_WAVES];
+	unsigned bits = fr->cos_bits;
+	int n = row->last - row->first;
+	int timing = (fr->flags & RFIXED_TIME_STAGES) != 0;
+	uint64_t t0 = timing ? (uint64_t)clock_mono_ns() : 0;
+	coefs c;
+
+	for (int x = 0; x < n; x++) {
+		const tables_pix *px = &t->pix[row->pix + (size_t)x];
+		int64_t hx = 0, hy = 0;
+		kinds kd;
+
+		if (px->tx == TABLES_NOT_WATER) {
+			idx[x] = RFIXED_SKY;
+			continue;
+		}
+		pixel_coefs(row, px->ty, &c);
+		if (t->nwaves) {
+			for (int k = 0; k < t->nwaves; k++)
+				ph[k] = row->ph0[k] - fr->time[k] +
+					(turn32_t)((row->phx[k] *
+							    (uint64_t)(int64_t)px->tx +
+						    row->phy[k] *
+							    (uint64_t)(int64_t)px->ty) >>
+						   30);
+			slopes(t, ph, bits, &hx, &hy);
+			st->normals++;
+		}
+		idx[x] = pixel(t, row, &c, row->first + x, px->tx, px->ty, hx, hy,
+			       &kd, st);
+		count(st, &kd);
+		if (refl)
+			refl[x] = fresnel_px(px->tx, px->ty, row->inv_sigma, hx, hy);
+		st->water++;
+	}
+	if (timing)
+		st->ns_geometry += (uint64_t)clock_mono_ns() - t0; /* one stage: all of it */
+}

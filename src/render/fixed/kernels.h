@@ -1,0 +1,213 @@
+/*
+ * kernels.h - inside the fixed-point renderer: its stages and its kernels.
+ *
+ * Private to render/fixed/.  fixed.c runs a row in chunks through the
+ * stages: the slopes, the geometry (the fast path of the kernels below, or
+ * the exact path of exact.c) and the reflectance (fresnel.c).  A kernel is
+ * the inner loop of a stage over a chunk; kernels_c.c holds the portable C
+ * ones, which define the arithmetic, and kernels_sse2.c, kernels_avx2.c,
+ * kernels_avx512.c and kernels_neon.c reproduce them bit for bit in SIMD
+ * lanes (tests/test_fixed.c and tests/test_tint.c compare every kernel set
+ * the machine has with C).  A SIMD kernel does the leading pixels of a
+ * chunk, a multiple of its width, and returns how many; the C kernel
+ * finishes the tail.
+ */
+#ifndef RENDER_FIXED_KERNELS_H
+#define RENDER_FIXED_KERNELS_H
+
+#include <stdint.h>
+#include <string.h>
+
+#include "render/fixed/fixed.h"
+
+#if defined(__x86_64__) || defined(__i386__)
+#define RF_X86 1
+#define RF_NEON 0
+#elif defined(__aarch64__) && defined(__ARM_NEON)
+#define RF_X86 0
+#define RF_NEON 1
+#else
+#define RF_X86 0
+#define RF_NEON 0
+#endif
+
+/* Pixels per pass; a multiple of TABLES_BLOCK.  Two int32 arrays of it
+ * live on the stack (4 KB). */
+#define RF_CHUNK 512
+
+enum { KERN_C, KERN_SSE2, KERN_AVX2, KERN_NEON, KERN_AVX512 };
+
+/* ------------------------------------------------------------------ */
+/* The slope stage.                                                    */
+
+/* A raw slope shifted by hs (right; left if negative): to Q30 for the fast
+ * path, where |h| <= 1/2 keeps it in range. */
+static inline int32_t hq30(int32_t raw, int hs)
+{
+	return hs >= 0 ? raw >> hs : raw * (int32_t)(1 << -hs);
+}
+
+/* The block-start lookup: the (C, S) pair of phase p, nearest of 2^bits
+ * entries, as fx_cossin_table packs it. */
+static inline uint32_t cos_sin(turn32_t p, unsigned bits)
+{
+	return fx_cossin_table[fx_cos_index(p, bits)];
+}
+
+/* The pair's bits as an int32, for a SIMD broadcast. */
+static inline int32_t cs_bits(uint32_t v)
+{
+	int32_t x;
+
+	memcpy(&x, &v, sizeof(x));
+	return x;
+}
+
+/* Raw slopes of nb blocks: hx[16 b + j], hy[16 b + j] (Q(slope_q), then
+ * shifted right by hs, left if negative) from the block-start phases
+ * ph[k], which advance by one block each. */
+void rfixed_slopes_c(const tables *t, const tables_row *row, turn32_t *ph,
+		     unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy);
+void rfixed_slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
+			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy);
+void rfixed_slopes_avx2(const tables *t, const tables_row *row, turn32_t *ph,
+			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy);
+void rfixed_slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,
+			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy);
+
+/* ------------------------------------------------------------------ */
+/* The geometry's fast path.                                           */
+
+/* What a fast pass needs, per row. */
+typedef struct fastrow {
+	int64_t tx, dtx;   /* T(x) = (tx + x dtx) >> 16 for chunk pixel x */
+	int64_t g, dg;     /* G(x) = (g + x dg) >> 16 */
+	int32_t U, I, U29, I29;
+	int32_t al1, al2, be1, be2, ga2;
+	int kd, newton;
+	int fallback, dive; /* whether the row can have them (tables_fast) */
+	int32_t W, S, R, i0; /* i0: column of chunk pixel 0 */
+} fastrow;
+
+typedef struct fastcount {
+	uint64_t fallback, dive, clamped;
+} fastcount;
+
+/* One specialisation per Newton count and per possible case. */
+#define RF_SPECIALISE(fn, f, ...)                                           \
+	((f)->newton == 1                                                   \
+		 ? ((f)->fallback                                           \
+			    ? ((f)->dive ? fn(__VA_ARGS__, 1, 1, 1)         \
+					 : fn(__VA_ARGS__, 1, 1, 0))        \
+			    : ((f)->dive ? fn(__VA_ARGS__, 1, 0, 1)         \
+					 : fn(__VA_ARGS__, 1, 0, 0)))       \
+		 : ((f)->fallback                                           \
+			    ? ((f)->dive ? fn(__VA_ARGS__, 2, 1, 1)         \
+					 : fn(__VA_ARGS__, 2, 1, 0))        \
+			    : ((f)->dive ? fn(__VA_ARGS__, 2, 0, 1)         \
+					 : fn(__VA_ARGS__, 2, 0, 0))))
+
+/* Pixels [x0, n) of a chunk (kernels_c.c). */
+void rfixed_fast_c(const fastrow *f, int x0, int n, const int32_t *hx,
+		   const int32_t *hy, uint32_t *idx, fastcount *cnt);
+/* The leading pixels of [0, n); returns how many. */
+int rfixed_fast_avx2(const fastrow *f, int n, const int32_t *hx,
+		     const int32_t *hy, uint32_t *idx, fastcount *cnt);
+int rfixed_fast_avx512(const fastrow *f, int n, const int32_t *hx,
+		       const int32_t *hy, uint32_t *idx, fastcount *cnt);
+int rfixed_fast_neon(const fastrow *f, int n, const int32_t *hx,
+		     const int32_t *hy, uint32_t *idx, fastcount *cnt);
+
+/* ------------------------------------------------------------------ */
+/* The exact path (exact.c).                                           */
+
+/* Pixels [x0, x0 + n) of a rectilinear row from the slope stage's raw
+ * slopes (Q(slope_q); unused if !waves). */
+void rfixed_exact_chunk(const tables *t, const tables_row *row, int x0, int n,
+			const int32_t *hx, const int32_t *hy, int waves,
+			uint32_t *idx, rfixed_stats *st);
+/* A whole sphere row, pixel by pixel, with its reflectances if refl. */
+void rfixed_sphere_row(const tables *t, const rfixed_frame *fr,
+		       const tables_row *row, uint32_t *idx, uint16_t *refl,
+		       rfixed_stats *st);
+
+/* ------------------------------------------------------------------ */
+/* Fresnel reflectance.                                                */
+
+/*
+ * Schlick's reflectance in Q8 for the angle between -q and n, from the
+ * line of sight a = (t'_x, t'_y, 1/sigma) (-q up to the sign of z and a
+ * positive factor, Q30, |a| components <= 1) and the slopes h (Q24,
+ * saturated to +-FX_SLOPE_MAX): with m = (h_x, h_y, 1) (n up to the sign
+ * of x, y and a factor), cos = B / (|a| |m|), B = t'_x h_x + t'_y h_y +
+ * 1/sigma.
+ *
+ * No division, no square root, no libm:
+ *   B   exact, Q54, |B| < 2^58
+ *   aa  |a|^2, Q30 (floor, then | 1 so that den >= 2^24), < 3 2^30
+ *   mm  |m|^2, Q24 (floor), < 33 2^24
+ *   den aa mm, Q54, in [2^24, 2^62)
+ *   den is brought to [2^60, 2^62) by an even left shift 2k (k = z / 2);
+ *   its top bits index fx_rsqrt_table, y = 2^16 / sqrt(den 2^(2k) / 2^60)
+ *   (fixed.h: relative error 2^-10, so 0.1/256 of R), and
+ *   cos = B 2^k y 2^-60 in Q30 = ((8 B) >> (30 - k)) y >> 16,
+ *   clamped to 1; its top 12 bits index fx_schlick_table (0.65/256).
+ * The floors lose under 2^-24 of den; since B^2 <= |a|^2 |m|^2 and aa >= 1
+ * the shifted B is below 2^31.5 (so 32-bit lanes can multiply it) and the
+ * cosine below 1.42.  A normal facing away from the eye (B <= 0) has cos
+ * 0, R = 1, as in the reference: B is clamped at 0 and the table's entry 0
+ * is 256.  Within 0.75/256 of Schlick's R for these inputs; the SIMD
+ * kernels compute exactly this.
+ */
+static inline __attribute__((always_inline)) uint16_t
+fresnel_px(q30_t tx, q30_t ty, q30_t inv_sigma, int64_t hx, int64_t hy)
+{
+	int64_t B = (int64_t)tx * hx + (int64_t)ty * hy +
+		    (int64_t)inv_sigma * FX_ONE24;
+	uint64_t aa = (((uint64_t)((int64_t)tx * tx) +
+			(uint64_t)((int64_t)ty * ty +
+				   (int64_t)inv_sigma * inv_sigma)) >> 30) | 1;
+	uint64_t mm = ((uint64_t)(hx * hx + hy * hy) >> 24) + FX_ONE24;
+	uint64_t den = aa * mm;
+	int z = (__builtin_clzll(den) & ~1) - 2;
+	uint64_t y = fx_rsqrt_table[((den << z) >> (60 - FX_RSQRT_BITS)) -
+				    (1u << FX_RSQRT_BITS)]; /* Q16 */
+	uint64_t c = ((((uint64_t)(B > 0 ? B : 0) * 8) >> (30 - z / 2)) * y) >> 16;
+
+	return fx_schlick_table[(c < FX_ONE30 ? c : FX_ONE30) >>
+				(30 - FX_SCHLICK_BITS)];
+}
+
+/*
+ * A rectilinear chunk for the Fresnel kernels: t'_x of pixel x is
+ * (tx46 + x dtx) >> 16, the geometry's ramp; the slopes come raw from the
+ * slope stage, Q(q), and are taken to Q24 saturated at +-FX_SLOPE_MAX as
+ * h = clamp(clamp(raw, +-pre) >> rs << ls, +-FX_SLOPE_MAX), which is exact
+ * for q >= 24 (rs = q - 24) and for q < 24 (pre = FX_SLOPE_MAX 2^q,
+ * ls = 24 - q).
+ */
+typedef struct fzrow {
+	int64_t tx46, dtx;
+	q30_t ty, is;
+	int64_t kk; /* t'_y^2 + (1/sigma)^2, Q60 */
+	int32_t pre;
+	int rs, ls;
+} fzrow;
+
+#define FZ_LIM (FX_SLOPE_MAX * (1 << 24))
+
+/* Reflectances of pixels [0, n) of a rectilinear chunk from x0, from the
+ * raw slopes of the slope stage (Q(q); zeros for calm rows) (fresnel.c). */
+void rfixed_fresnel_chunk(int kern, const tables_row *row, int x0, int n,
+			  int q, const int32_t *hx, const int32_t *hy,
+			  uint16_t *refl);
+/* Pixels [x, n) (kernels_c.c). */
+void rfixed_fresnel_c(const fzrow *f, int x, int n, const int32_t *hx,
+		      const int32_t *hy, uint16_t *refl);
+/* The leading pixels of [0, n); returns how many. */
+int rfixed_fresnel_avx2(const fzrow *f, int n, const int32_t *hx,
+			const int32_t *hy, uint16_t *refl);
+int rfixed_fresnel_avx512(const fzrow *f, int n, const int32_t *hx,
+			  const int32_t *hy, uint16_t *refl);
+
+#endif

@@ -1,0 +1,129 @@
+/*
+ * kernels_c.c - the fixed renderer's portable kernels: the definition of
+ * its arithmetic, which every SIMD kernel reproduces bit for bit (fixed.c's
+ * design note derives it).
+ */
+#include "render/fixed/kernels.h"
+
+/*
+ * Raw slopes of nb blocks: hx[16 b + j], hy[16 b + j] (Q(slope_q)) from the
+ * block-start phases ph[k], which advance by one block each.
+ */
+void rfixed_slopes_c(const tables *t, const tables_row *row, turn32_t *ph,
+		     unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
+{
+	for (int b = 0; b < nb; b++, hx += TABLES_BLOCK, hy += TABLES_BLOCK) {
+		for (int j = 0; j < TABLES_BLOCK; j++)
+			hx[j] = hy[j] = 0;
+		for (int k = 0; k < t->nwaves; k++) {
+			const int16_t *rx = row->rot + k * 4 * TABLES_BLOCK;
+			const int16_t *ry = rx + 2 * TABLES_BLOCK;
+			uint32_t v = cos_sin(ph[k], bits);
+			int32_t c = fx_cossin_c(v), s = fx_cossin_s(v);
+
+			for (int j = 0; j < TABLES_BLOCK; j++) {
+				hx[j] += c * rx[2 * j] + s * rx[2 * j + 1];
+				hy[j] += c * ry[2 * j] + s * ry[2 * j + 1];
+			}
+			ph[k] += row->dph[k] * TABLES_BLOCK;
+		}
+		for (int j = 0; j < TABLES_BLOCK; j++) {
+			hx[j] = hq30(hx[j], hs);
+			hy[j] = hq30(hy[j], hs);
+		}
+	}
+}
+
+/* One pixel by the fast path: the normative arithmetic that the SIMD
+ * kernels reproduce bit for bit.  hx, hy are Q30 already (the slope stage
+ * shifted them, hq30). */
+static inline __attribute__((always_inline)) uint32_t
+fast_pixel(const fastrow *f, int x, int32_t hx, int32_t hy, int newton,
+	   fastcount *n)
+{
+	int32_t T = (int32_t)((f->tx + x * f->dtx) >> 16);
+	int32_t G = (int32_t)((f->g + x * f->dg) >> 16);
+	int32_t P2 = (int32_t)(((int64_t)T * hx + (int64_t)f->U * hy) >> 30);
+	int32_t h2 = (int32_t)(((int64_t)hx * hx + (int64_t)hy * hy) >> 31);
+	int32_t M = (1 << 29) + h2, Bn = -f->I - P2;
+	int32_t sx = (int32_t)(((int64_t)M * T + (int64_t)Bn * hx) >> 30);
+	int32_t sy = (int32_t)(((int64_t)M * f->U + (int64_t)Bn * hy) >> 30);
+	int32_t sz = (int32_t)(((int64_t)((1 << 30) - M) * f->I) >> 30) + P2;
+	int32_t d, nu, nw, xr, u, w, ii, jj, ic, jc;
+
+	if (sy <= 0) {
+		sx = T >> 1;
+		sy = f->U29;
+		sz = f->I29;
+		n->fallback++;
+	}
+	if (sz < 0) {
+		sz = 0;
+		n->dive++;
+	}
+	d = (int32_t)(((int64_t)f->al1 * sy + (int64_t)f->al2 * sz) >> f->kd);
+	nw = (int32_t)(((int64_t)f->be1 * sy + (int64_t)f->be2 * sz) >> 32);
+	nu = (int32_t)(((int64_t)G * sy + (int64_t)f->ga2 * sx) >> 32);
+	xr = (int32_t)(((int64_t)1 << 31) - d);
+	for (int k = 0; k < newton; k++) {
+		int32_t y = (int32_t)(((int64_t)d * xr) >> 30);
+
+		xr = (int32_t)(((int64_t)xr * (((int64_t)1 << 31) - y)) >> 30);
+	}
+	u = (int32_t)(((int64_t)nu * xr) >> 30);
+	w = (int32_t)(((int64_t)nw * xr) >> 30);
+	ii = (u + (f->W << 11)) >> 12;
+	jj = ((f->S << 11) - w) >> 12;
+	ic = ii < 0 ? 0 : ii > f->W - 1 ? f->W - 1 : ii;
+	jc = jj < 0 ? 0 : jj > f->R - 1 ? f->R - 1 : jj;
+	n->clamped += (uint64_t)(ic != ii || jc != jj);
+	return (uint32_t)jc * (uint32_t)f->W + (uint32_t)ic;
+}
+
+void rfixed_fast_c(const fastrow *f, int x0, int n, const int32_t *hx,
+		   const int32_t *hy, uint32_t *idx, fastcount *cnt)
+{
+	if (f->newton == 1)
+		for (int x = x0; x < n; x++)
+			idx[x] = fast_pixel(f, x, hx[x], hy[x], 1, cnt);
+	else
+		for (int x = x0; x < n; x++)
+			idx[x] = fast_pixel(f, x, hx[x], hy[x], 2, cnt);
+}
+
+/* fzrow's conversion in two cases, each equal to its formula: for
+ * q >= 24 the first clamp changes at most INT32_MIN, which the second
+ * clamp maps to -FZ_LIM either way; for q < 24 the second is a no-op. */
+static inline int32_t fz_slope(const fzrow *f, int32_t raw, const int low_q)
+{
+	int32_t v;
+
+	if (low_q) {
+		v = raw < -f->pre ? -f->pre : raw > f->pre ? f->pre : raw;
+		return v * (1 << f->ls);
+	}
+	v = raw >> f->rs;
+	return v < -FZ_LIM ? -FZ_LIM : v > FZ_LIM ? FZ_LIM : v;
+}
+
+static inline __attribute__((always_inline)) void
+fresnel_c_n(const fzrow *f, int x, int n, const int32_t *hx, const int32_t *hy,
+	    uint16_t *refl, const int low_q)
+{
+	int64_t tx = f->tx46 + (int64_t)x * f->dtx;
+
+	for (; x < n; x++, tx += f->dtx)
+		refl[x] = fresnel_px((q30_t)(tx >> 16), f->ty, f->is,
+				  fz_slope(f, hx[x], low_q),
+				  fz_slope(f, hy[x], low_q));
+}
+
+/* Pixels [x, n) of the chunk, the plain C definition. */
+void rfixed_fresnel_c(const fzrow *f, int x, int n, const int32_t *hx,
+		      const int32_t *hy, uint16_t *refl)
+{
+	if (f->ls)
+		fresnel_c_n(f, x, n, hx, hy, refl, 1);
+	else
+		fresnel_c_n(f, x, n, hx, hy, refl, 0);
+}

@@ -1,0 +1,161 @@
+/*
+ * kernels_neon.c - the fixed renderer's NEON kernels (aarch64): slopes and
+ * the fast geometry, four pixels a vector; the reflectance stays in C.
+ */
+#include "render/fixed/kernels.h"
+
+#if RF_NEON
+#include <arm_neon.h>
+
+void rfixed_slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,
+			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
+{
+	const int32x4_t r = vdupq_n_s32(hs > 0 ? -hs : 0),
+			l = vdupq_n_s32(hs < 0 ? -hs : 0);
+
+	for (int b = 0; b < nb; b++, hx += TABLES_BLOCK, hy += TABLES_BLOCK) {
+		int32x4_t ax[TABLES_BLOCK / 4], ay[TABLES_BLOCK / 4];
+
+		for (int q = 0; q < TABLES_BLOCK / 4; q++)
+			ax[q] = ay[q] = vdupq_n_s32(0);
+		for (int k = 0; k < t->nwaves; k++) {
+			const int16_t *rx = row->rot + k * 4 * TABLES_BLOCK;
+			int16x8_t cs =
+				vreinterpretq_s16_u32(vdupq_n_u32(cos_sin(ph[k], bits)));
+
+			for (int q = 0; q < TABLES_BLOCK / 4; q++) {
+				int16x8_t px = vld1q_s16(rx + 8 * q);
+				int16x8_t py = vld1q_s16(rx + 2 * TABLES_BLOCK + 8 * q);
+				int32x4_t lo, hi;
+
+				lo = vmull_s16(vget_low_s16(px), vget_low_s16(cs));
+				hi = vmull_high_s16(px, cs);
+				ax[q] = vaddq_s32(ax[q], vpaddq_s32(lo, hi));
+				lo = vmull_s16(vget_low_s16(py), vget_low_s16(cs));
+				hi = vmull_high_s16(py, cs);
+				ay[q] = vaddq_s32(ay[q], vpaddq_s32(lo, hi));
+			}
+			ph[k] += row->dph[k] * TABLES_BLOCK;
+		}
+		for (int q = 0; q < TABLES_BLOCK / 4; q++) {
+			vst1q_s32(hx + 4 * q, vshlq_s32(vshlq_s32(ax[q], r), l));
+			vst1q_s32(hy + 4 * q, vshlq_s32(vshlq_s32(ay[q], r), l));
+		}
+	}
+}
+
+/* NEON: four int32 lanes; products widen to two int64x2 halves (smull,
+ * smlal) and narrow back by the shift (shrn for constant shifts). */
+static inline int32x4_t nv_mac2(int32x4_t a, int32x4_t b, int32x4_t c,
+				int32x4_t d, int64x2_t negsh)
+{
+	int64x2_t lo = vmlal_s32(vmull_s32(vget_low_s32(a), vget_low_s32(b)),
+				 vget_low_s32(c), vget_low_s32(d));
+	int64x2_t hi = vmlal_high_s32(vmull_high_s32(a, b), c, d);
+
+	return vcombine_s32(vmovn_s64(vshlq_s64(lo, negsh)),
+			    vmovn_s64(vshlq_s64(hi, negsh)));
+}
+
+#define NV_MULS(a, b, k)                                                     \
+	vcombine_s32(vshrn_n_s64(vmull_s32(vget_low_s32(a), vget_low_s32(b)), \
+				 (k)),                                       \
+		     vshrn_n_s64(vmull_high_s32((a), (b)), (k)))
+
+static inline __attribute__((always_inline)) int
+fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
+	    uint32_t *idx, fastcount *cnt, const int newton, const int fbp,
+	    const int dvp)
+{
+	const int64x2_t n30 = vdupq_n_s64(-30), n31 = vdupq_n_s64(-31),
+			n32 = vdupq_n_s64(-32), nkd = vdupq_n_s64(-f->kd);
+	const int32x4_t U = vdupq_n_s32(f->U), I = vdupq_n_s32(f->I),
+			nI = vdupq_n_s32(-f->I);
+	const int32x4_t U29 = vdupq_n_s32(f->U29), I29 = vdupq_n_s32(f->I29);
+	const int32x4_t al1 = vdupq_n_s32(f->al1), al2 = vdupq_n_s32(f->al2);
+	const int32x4_t be1 = vdupq_n_s32(f->be1), be2 = vdupq_n_s32(f->be2);
+	const int32x4_t ga2 = vdupq_n_s32(f->ga2);
+	const int32x4_t one29 = vdupq_n_s32(1 << 29), one30 = vdupq_n_s32(1 << 30);
+	const uint32x4_t two30 = vdupq_n_u32(0x80000000u); /* 2^31, wrapping */
+	const int32x4_t zero = vdupq_n_s32(0);
+	const int32x4_t offw = vdupq_n_s32(f->W << 11),
+			offs = vdupq_n_s32(f->S << 11);
+	const int32x4_t wmax = vdupq_n_s32(f->W - 1), rmax = vdupq_n_s32(f->R - 1);
+	/* ramps: lanes hold tx + l dtx, l = 0 .. 3 (64-bit adds are exact) */
+	const int64_t tl[4] = { f->tx, f->tx + f->dtx, f->tx + 2 * f->dtx,
+				f->tx + 3 * f->dtx };
+	const int64_t gl[4] = { f->g, f->g + f->dg, f->g + 2 * f->dg,
+				f->g + 3 * f->dg };
+	int64x2_t t01 = vld1q_s64(tl), t23 = vld1q_s64(tl + 2);
+	int64x2_t g01 = vld1q_s64(gl), g23 = vld1q_s64(gl + 2);
+	const int64x2_t dt4 = vdupq_n_s64(4 * f->dtx), dg4 = vdupq_n_s64(4 * f->dg);
+	uint32x4_t cfb = vdupq_n_u32(0), cdv = cfb, cok = cfb;
+	int x;
+
+	for (x = 0; x + 4 <= n; x += 4) {
+		int32x4_t T = vcombine_s32(vshrn_n_s64(t01, 16), vshrn_n_s64(t23, 16));
+		int32x4_t G = vcombine_s32(vshrn_n_s64(g01, 16), vshrn_n_s64(g23, 16));
+		int32x4_t Hx = vld1q_s32(hx + x), Hy = vld1q_s32(hy + x);
+		int32x4_t P2 = nv_mac2(T, Hx, U, Hy, n30);
+		int32x4_t h2 = nv_mac2(Hx, Hx, Hy, Hy, n31);
+		int32x4_t M = vaddq_s32(one29, h2);
+		int32x4_t Bn = vsubq_s32(nI, P2);
+		int32x4_t sx = nv_mac2(M, T, Bn, Hx, n30);
+		int32x4_t sy = nv_mac2(M, U, Bn, Hy, n30);
+		int32x4_t sz = vaddq_s32(NV_MULS(vsubq_s32(one30, M), I, 30), P2);
+		uint32x4_t fb, dv, ok;
+		int32x4_t d, nu, nw, xr, u, w, ii, jj, ic, jc;
+		uint32x4_t id;
+
+		if (fbp) {
+			fb = vcleq_s32(sy, zero);
+			sx = vbslq_s32(fb, vshrq_n_s32(T, 1), sx);
+			sy = vbslq_s32(fb, U29, sy);
+			sz = vbslq_s32(fb, I29, sz);
+			cfb = vsubq_u32(cfb, fb);
+		}
+		if (dvp) {
+			dv = vcltq_s32(sz, zero);
+			sz = vmaxq_s32(sz, zero);
+			cdv = vsubq_u32(cdv, dv);
+		}
+		d = nv_mac2(al1, sy, al2, sz, nkd);
+		nw = nv_mac2(be1, sy, be2, sz, n32);
+		nu = nv_mac2(G, sy, ga2, sx, n32);
+		xr = vreinterpretq_s32_u32(vsubq_u32(two30, vreinterpretq_u32_s32(d)));
+		for (int k = 0; k < newton; k++) {
+			int32x4_t y = NV_MULS(d, xr, 30);
+
+			y = vreinterpretq_s32_u32(
+				vsubq_u32(two30, vreinterpretq_u32_s32(y)));
+			xr = NV_MULS(xr, y, 30);
+		}
+		u = NV_MULS(nu, xr, 30);
+		w = NV_MULS(nw, xr, 30);
+		ii = vshrq_n_s32(vaddq_s32(u, offw), 12);
+		jj = vshrq_n_s32(vsubq_s32(offs, w), 12);
+		ic = vminq_s32(vmaxq_s32(ii, zero), wmax);
+		jc = vminq_s32(vmaxq_s32(jj, zero), rmax);
+		ok = vandq_u32(vceqq_s32(ic, ii), vceqq_s32(jc, jj));
+		id = vmlaq_n_u32(vreinterpretq_u32_s32(ic),
+				 vreinterpretq_u32_s32(jc), (uint32_t)f->W);
+		vst1q_u32(idx + x, id);
+		cok = vsubq_u32(cok, ok);
+		t01 = vaddq_s64(t01, dt4);
+		t23 = vaddq_s64(t23, dt4);
+		g01 = vaddq_s64(g01, dg4);
+		g23 = vaddq_s64(g23, dg4);
+	}
+	cnt->fallback += vaddvq_u32(cfb);
+	cnt->dive += vaddvq_u32(cdv);
+	cnt->clamped += (uint64_t)x - vaddvq_u32(cok);
+	return x;
+}
+
+int rfixed_fast_neon(const fastrow *f, int n, const int32_t *hx,
+		     const int32_t *hy, uint32_t *idx, fastcount *cnt)
+{
+	return RF_SPECIALISE(fast_neon_n, f, f, n, hx, hy, idx, cnt);
+}
+#undef NV_MULS
+#endif

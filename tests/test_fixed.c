@@ -4,6 +4,7 @@
  * stiff and extreme cases (no overflow, no sample outside the saved sky, no
  * write outside the water).
  */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +15,7 @@
 #include "pixels/memfb.h"
 #include "render/reference.h"
 #include "render/render.h"
+#include "render/simd.h"
 #include "render/fixed/fixed.h"
 #include "render/float.h"
 #include "render/tables.h"
@@ -207,9 +209,10 @@ typedef struct rowrun {
 #define ROW_GUARD 5
 #define POISON 0xdeadbeefu
 
-/* Every row of tables t at time `sec` with the given flags; 0 on success,
- * -1 if a guard entry after a row was written. */
-static int run_rows(const tables *t, double sec, unsigned flags, rowrun *out)
+/* Every row of tables t at time `sec` with the given flags and kernel
+ * set; 0 on success, -1 if a guard entry after a row was written. */
+static int run_rows_k(const tables *t, double sec, unsigned flags,
+		      simd_set simd, rowrun *out)
 {
 	size_t stride = (size_t)t->W + ROW_GUARD;
 	rfixed_frame fr;
@@ -217,6 +220,7 @@ static int run_rows(const tables *t, double sec, unsigned flags, rowrun *out)
 
 	rfixed_frame_init(&fr, t, tm, 0);
 	fr.flags = flags;
+	fr.simd = simd;
 	memset(&out->st, 0, sizeof(out->st));
 	out->idx = malloc((size_t)t->nrows * stride * sizeof(*out->idx));
 	if (!out->idx)
@@ -235,6 +239,26 @@ static int run_rows(const tables *t, double sec, unsigned flags, rowrun *out)
 	return 0;
 }
 
+/* The same with the machine's best kernels. */
+static int run_rows(const tables *t, double sec, unsigned flags, rowrun *out)
+{
+	return run_rows_k(t, sec, flags, simd_best(), out);
+}
+
+/* The float engine's indices of every row (its slope stage with kernel
+ * set simd), rows W apart. */
+static void float_rows(const tables *t, simd_set simd, uint32_t *idx)
+{
+	rfloat_frame fr;
+	rfixed_stats st = { 0 };
+
+	rfloat_frame_init(&fr, t, (scene_time){ 4, 250000000 });
+	fr.simd = simd;
+	for (int r = 0; r < t->nrows; r++)
+		rfloat_row(t, &fr, &t->rows[r], idx + (size_t)r * (size_t)t->W, NULL,
+			   &st);
+}
+
 static tables *row_tables(const row_case *c, scene_geom *g)
 {
 	scene sc;
@@ -248,43 +272,60 @@ static tables *row_tables(const row_case *c, scene_geom *g)
 	return tables_build(&sc, g);
 }
 
-/* The SIMD kernels (whichever this machine has) against the portable C
- * ones: the same indices and counts, bit for bit, and no write past a
- * row. */
+/* Kernel set s against C on every row of t at time sec. */
+static void check_set(const tables *t, const char *name, double sec,
+		      simd_set s)
+{
+	size_t stride = (size_t)t->W + ROW_GUARD, diff = 0;
+	rowrun a, b;
+
+	CHECKF(run_rows_k(t, sec, 0, s, &a) == 0, "%s: guard (%s)", name,
+	       simd_name(s));
+	CHECKF(run_rows_k(t, sec, 0, SIMD_C, &b) == 0, "%s: guard (c)", name);
+	for (size_t q = 0; q < (size_t)t->nrows * stride; q++)
+		diff += a.idx && b.idx && a.idx[q] != b.idx[q];
+	CHECKF(diff == 0, "%s t=%g: %zu indices differ (%s vs c)", name, sec,
+	       diff, simd_name(s));
+	CHECKF(!memcmp(&a.st, &b.st, sizeof(a.st)),
+	       "%s %s: counts differ (fallback %llu/%llu dive %llu/%llu "
+	       "clamped %llu/%llu)",
+	       name, simd_name(s), (unsigned long long)a.st.fallback,
+	       (unsigned long long)b.st.fallback, (unsigned long long)a.st.dive,
+	       (unsigned long long)b.st.dive, (unsigned long long)a.st.clamped,
+	       (unsigned long long)b.st.clamped);
+	free(a.idx);
+	free(b.idx);
+}
+
+/* Every SIMD kernel set this machine runs against the portable C one:
+ * the same indices and counts, bit for bit, and no write past a row; and
+ * the float engine's rows, whose slope stage is the same kernels'. */
 TEST(fixed_kernels_agree_bit_for_bit)
 {
 	for (size_t k = 0; k < ARRAY_LEN(row_cases); k++) {
 		const row_case *c = &row_cases[k];
 		scene_geom g;
 		tables *t = row_tables(c, &g);
-		size_t stride;
+		size_t n;
+		uint32_t *fa, *fb;
 
 		REQUIRE(t);
-		stride = (size_t)t->W + ROW_GUARD;
-		for (double sec = 0; sec < 30; sec += 7.3) {
-			rowrun a, b;
-			size_t diff = 0;
-
-			CHECKF(run_rows(t, sec, 0, &a) == 0, "%s: guard (%s)", c->name,
-			       rfixed_kernel_name());
-			CHECKF(run_rows(t, sec, RFIXED_PORTABLE, &b) == 0,
-			       "%s: guard (c)", c->name);
-			for (size_t q = 0; q < (size_t)t->nrows * stride; q++)
-				diff += a.idx && b.idx && a.idx[q] != b.idx[q];
-			CHECKF(diff == 0, "%s t=%g: %zu indices differ (%s vs c)",
-			       c->name, sec, diff, rfixed_kernel_name());
-			CHECKF(!memcmp(&a.st, &b.st, sizeof(a.st)),
-			       "%s: counts differ (fallback %llu/%llu dive %llu/%llu "
-			       "clamped %llu/%llu)",
-			       c->name, (unsigned long long)a.st.fallback,
-			       (unsigned long long)b.st.fallback,
-			       (unsigned long long)a.st.dive,
-			       (unsigned long long)b.st.dive,
-			       (unsigned long long)a.st.clamped,
-			       (unsigned long long)b.st.clamped);
-			free(a.idx);
-			free(b.idx);
+		n = (size_t)t->nrows * (size_t)t->W;
+		fa = calloc(n + 1, sizeof(*fa));
+		fb = calloc(n + 1, sizeof(*fb));
+		REQUIRE(fa && fb);
+		float_rows(t, SIMD_C, fb);
+		for (simd_set s = SIMD_C + 1; s < SIMD_NSETS; s++) {
+			if (!simd_available(s))
+				continue;
+			float_rows(t, s, fa);
+			CHECKF(!memcmp(fa, fb, n * sizeof(*fa)),
+			       "%s: float rows differ (%s vs c)", c->name, simd_name(s));
+			for (double sec = 0; sec < 30; sec += 7.3)
+				check_set(t, c->name, sec, s);
 		}
+		free(fa);
+		free(fb);
 		tables_free(t);
 	}
 }
@@ -491,6 +532,85 @@ TEST(fixed_skipped_rows_stay_within_the_reach)
 }
 
 /* RFIXED_TIME_STAGES fills the stage timers; without it they stay 0. */
+/* A renderer of `engine` for scene kv on a small screen, or NULL with
+ * errno and the message in err. */
+static render *small_render(render_engine engine, const char *const *kv,
+			    memfb **screen, char *err, size_t errlen)
+{
+	canvas_format fmt;
+	scene sc;
+	scene_geom g;
+
+	tu_scene(&sc, kv);
+	canvas_format_by_name("xrgb8888", &fmt);
+	*screen = memfb_new(64, 40, &fmt, 0);
+	if (!*screen || scene_geom_init(&g, &sc, 64, 40, -1, err, errlen) < 0)
+		return NULL;
+	return render_new(engine, &sc, &g, &(*screen)->cv, err, errlen);
+}
+
+/* REFLECT_KERNEL picks the kernel set, render_describe names it, and a
+ * set this machine cannot run (or no set) is an EINVAL naming the
+ * variable; calm water says that it bypasses the engine. */
+TEST(fixed_kernel_set_by_environment)
+{
+	static const char *const breeze[] = { "preset=breeze", NULL };
+	static const char *const calm[] = { "waves=none", NULL };
+	static const char *const bad[] = { "sse3", "AVX2", "neon", "avx512" };
+	const char *was = getenv("REFLECT_KERNEL");
+	char saved[32] = "", err[256], want[64];
+	memfb *screen;
+	render *rd;
+
+	if (was)
+		snprintf(saved, sizeof(saved), "%s", was);
+	for (simd_set s = SIMD_C; s < SIMD_NSETS; s++) {
+		if (!simd_available(s))
+			continue;
+		setenv("REFLECT_KERNEL", simd_name(s), 1);
+		rd = small_render(RENDER_ENGINE_FIXED, breeze, &screen, err, sizeof(err));
+		snprintf(want, sizeof(want), "fixed, %s kernels", simd_name(s));
+		CHECKF(rd && !strcmp(render_describe(rd), want), "%s: %s",
+		       simd_name(s), rd ? render_describe(rd) : err);
+		render_free(rd);
+		memfb_free(screen);
+		rd = small_render(RENDER_ENGINE_FLOAT, breeze, &screen, err, sizeof(err));
+		snprintf(want, sizeof(want), "float, %s slope kernels", simd_name(s));
+		CHECKF(rd && !strcmp(render_describe(rd), want), "%s: %s",
+		       simd_name(s), rd ? render_describe(rd) : err);
+		render_free(rd);
+		memfb_free(screen);
+	}
+	for (size_t k = 0; k < ARRAY_LEN(bad); k++) {
+		simd_set s = SIMD_C;
+
+		while (s < SIMD_NSETS && strcmp(simd_name(s), bad[k]))
+			s++;
+		if (s < SIMD_NSETS && simd_available(s))
+			continue;
+		setenv("REFLECT_KERNEL", bad[k], 1);
+		errno = 0;
+		rd = small_render(RENDER_ENGINE_FIXED, breeze, &screen, err, sizeof(err));
+		CHECKF(!rd && errno == EINVAL && strstr(err, "REFLECT_KERNEL") &&
+			       !strchr(err, '\n'),
+		       "REFLECT_KERNEL=%s: %s", bad[k], rd ? "accepted" : err);
+		render_free(rd);
+		memfb_free(screen);
+	}
+	unsetenv("REFLECT_KERNEL");
+	rd = small_render(RENDER_ENGINE_FLOAT, calm, &screen, err, sizeof(err));
+	CHECKF(rd && strstr(render_describe(rd), "calm water"), "%s",
+	       rd ? render_describe(rd) : err);
+	render_free(rd);
+	memfb_free(screen);
+	rd = small_render(RENDER_ENGINE_REFERENCE, breeze, &screen, err, sizeof(err));
+	CHECK(rd && !strcmp(render_describe(rd), "reference"));
+	render_free(rd);
+	memfb_free(screen);
+	if (was)
+		setenv("REFLECT_KERNEL", saved, 1);
+}
+
 TEST(fixed_stage_timers)
 {
 	scene_geom g;
@@ -620,9 +740,33 @@ static double log_uniform(uint64_t *s, double lo, double hi)
 	return lo * pow(hi / lo, rnd(s));
 }
 
+/* Random scene n's rows by kernel set s, against C's (b): the same
+ * indices, each in the saved sky, no write past a row. */
+static void check_random_rows(const tables *t, int n, double sec,
+			      unsigned flags, simd_set s, const rowrun *b)
+{
+	size_t stride = (size_t)t->W + ROW_GUARD;
+	rowrun a;
+
+	CHECKF(run_rows_k(t, sec, flags, s, &a) == 0,
+	       "scene %d: a row wrote past its end (%s)", n, simd_name(s));
+	for (int r = 0; a.idx && r < t->nrows; r++)
+		for (int x = 0; x < t->rows[r].last - t->rows[r].first; x++) {
+			uint32_t p = a.idx[(size_t)r * stride + (size_t)x];
+
+			CHECKF(p == b->idx[(size_t)r * stride + (size_t)x],
+			       "scene %d row %d pixel %d: %s differs from c", n,
+			       t->rows[r].j, x, simd_name(s));
+			CHECKF(p == RFIXED_SKY ||
+				       p < (uint32_t)t->W * (uint32_t)t->sky_rows,
+			       "scene %d: index %u outside the saved sky", n, p);
+		}
+	free(a.idx);
+}
+
 /*
  * Random viewpoints, screens and waves (slopes from 1e-5 to 3): every
- * kernel gives the C kernels' indices, every index lands in the saved sky,
+ * kernel set gives the C kernels' indices, every index lands in the saved sky,
  * and (under UBSan, build/unit-san) the C arithmetic of both paths never
  * overflows: the admission bounds of tables.c hold for scenes nobody
  * picked.
@@ -637,9 +781,7 @@ TEST(fixed_random_scenes_stay_in_range)
 		scene_geom g;
 		char err[256];
 		tables *t;
-		rowrun a, b;
 		int W = 8 + (int)(rnd(&seed) * 90), S = 6 + (int)(rnd(&seed) * 60);
-		size_t stride;
 
 		scene_defaults(&sc);
 		sc.H = log_uniform(&seed, 0.05, 2000);
@@ -659,29 +801,18 @@ TEST(fixed_random_scenes_stay_in_range)
 			continue;
 		t = tables_build(&sc, &g);
 		REQUIRE(t);
-		stride = (size_t)t->W + ROW_GUARD;
 		for (int r = 0; r < t->nrows; r++)
 			fast_rows += t->rows[r].fast.newton > 0;
 		for (int f = 0; f < 2; f++) {
+			unsigned flags = f ? RFIXED_EXACT : 0;
 			double sec = rnd(&seed) * 1e6;
+			rowrun b;
 
-			CHECKF(run_rows(t, sec, f ? RFIXED_EXACT : 0, &a) == 0 &&
-				       run_rows(t, sec,
-						RFIXED_PORTABLE | (f ? RFIXED_EXACT : 0),
-						&b) == 0,
-			       "scene %d: a row wrote past its end", n);
-			for (int r = 0; r < t->nrows; r++)
-				for (int x = 0; x < t->rows[r].last - t->rows[r].first; x++) {
-					uint32_t p = a.idx[(size_t)r * stride + (size_t)x];
-
-					CHECKF(p == b.idx[(size_t)r * stride + (size_t)x],
-					       "scene %d row %d pixel %d: kernels differ", n,
-					       t->rows[r].j, x);
-					CHECKF(p == RFIXED_SKY ||
-						       p < (uint32_t)t->W * (uint32_t)t->sky_rows,
-					       "scene %d: index %u outside the saved sky", n, p);
-				}
-			free(a.idx);
+			CHECKF(run_rows_k(t, sec, flags, SIMD_C, &b) == 0,
+			       "scene %d: a row wrote past its end (c)", n);
+			for (simd_set s = SIMD_C; s < SIMD_NSETS; s++)
+				if (simd_available(s))
+					check_random_rows(t, n, sec, flags, s, &b);
 			free(b.idx);
 		}
 		{

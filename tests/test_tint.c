@@ -16,6 +16,7 @@
 #include "pixels/memfb.h"
 #include "render/reference.h"
 #include "render/render.h"
+#include "render/simd.h"
 #include "render/fixed/fixed.h"
 #include "render/float.h"
 #include "render/tables.h"
@@ -62,9 +63,10 @@ static const tint_case refl_cases[] = {
 #define RGUARD 9
 #define RPOISON 0xbeef
 
-/* Every row's reflectances of engine e (0 fixed, 1 float) with flags, into
- * refl (nrows * (W + RGUARD)); -1 if a row wrote past its span. */
-static int engine_refl(const tables *t, const scene *sc, int e, unsigned flags,
+/* Every row's reflectances of engine e (0 fixed, 1 float) with kernel set
+ * simd, into refl (nrows * (W + RGUARD)); -1 if a row wrote past its
+ * span. */
+static int engine_refl(const tables *t, const scene *sc, int e, simd_set simd,
 		       uint16_t *refl, uint32_t *idx)
 {
 	size_t stride = (size_t)t->W + RGUARD;
@@ -80,12 +82,13 @@ static int engine_refl(const tables *t, const scene *sc, int e, unsigned flags,
 			rfixed_frame fr;
 
 			rfixed_frame_init(&fr, t, sc->time, 0);
-			fr.flags = flags;
+			fr.simd = simd;
 			rfixed_row(t, &fr, row, idx, out, &st);
 		} else {
 			rfloat_frame fr;
 
 			rfloat_frame_init(&fr, t, sc->time);
+			fr.simd = simd;
 			rfloat_row(t, &fr, row, idx, out, &st);
 		}
 		for (int g = row->last > row->first ? row->last - row->first : 0;
@@ -133,7 +136,7 @@ TEST(tint_reflectance_matches_reference)
 				size_t n = 0;
 				int wi = -1, wj = -1;
 
-				CHECKF(engine_refl(t, &sc, e, 0, refl, idx) == 0,
+				CHECKF(engine_refl(t, &sc, e, simd_best(), refl, idx) == 0,
 				       "%s: %s wrote past a row", c->name,
 				       e ? "float" : "fixed");
 				for (int r = 0; r < t->nrows; r++) {
@@ -174,10 +177,10 @@ TEST(tint_reflectance_matches_reference)
 	}
 }
 
-/* The Fresnel kernels this machine runs (rfixed_kernel_name) against the
- * portable C, bit for bit, with no write past a row; and the float engine's
- * vector chunks against its own per-pixel path (RFIXED_EXACT leaves the
- * float engine's rows as they are, so compare fixed runs only). */
+/* Every kernel set this machine runs against the portable C, bit for
+ * bit, with no write past a row: the fixed engine's Fresnel kernels (the
+ * AVX2 one too where AVX-512 would be chosen) and the float engine's,
+ * whose slopes come from the set. */
 TEST(tint_fresnel_kernels_agree_bit_for_bit)
 {
 	for (size_t k = 0; k < ARRAY_LEN(refl_cases); k++) {
@@ -188,7 +191,7 @@ TEST(tint_fresnel_kernels_agree_bit_for_bit)
 		tables *t;
 		uint16_t *a, *b;
 		uint32_t *idx;
-		size_t n, diff = 0;
+		size_t n;
 
 		tu_scene(&sc, c->kv);
 		REQUIRE(scene_set(&sc, "reflectance", "fresnel", err, sizeof(err)) == 0);
@@ -200,16 +203,23 @@ TEST(tint_fresnel_kernels_agree_bit_for_bit)
 		b = malloc(n * sizeof(*b));
 		idx = malloc((size_t)t->W * sizeof(*idx));
 		REQUIRE(a && b && idx);
-		for (int step = 0; step < 4; step++) {
-			sc.time.sec = 3 * step;
-			sc.time.nsec = 123456789;
-			CHECK(engine_refl(t, &sc, 0, 0, a, idx) == 0);
-			CHECK(engine_refl(t, &sc, 0, RFIXED_PORTABLE, b, idx) == 0);
-			for (size_t q = 0; q < n; q++)
-				diff += a[q] != b[q];
-		}
-		CHECKF(diff == 0, "%s: %zu reflectances differ (%s vs c)", c->name,
-		       diff, rfixed_kernel_name());
+		for (int e = 0; e < 2; e++)
+			for (simd_set s = SIMD_C + 1; s < SIMD_NSETS; s++) {
+				size_t diff = 0;
+
+				if (!simd_available(s))
+					continue;
+				for (int step = 0; step < 4; step++) {
+					sc.time.sec = 3 * step;
+					sc.time.nsec = 123456789;
+					CHECK(engine_refl(t, &sc, e, s, a, idx) == 0);
+					CHECK(engine_refl(t, &sc, e, SIMD_C, b, idx) == 0);
+					for (size_t q = 0; q < n; q++)
+						diff += a[q] != b[q];
+				}
+				CHECKF(diff == 0, "%s: %zu %s reflectances differ (%s vs c)",
+				       c->name, diff, e ? "float" : "fixed", simd_name(s));
+			}
 		free(idx);
 		free(a);
 		free(b);

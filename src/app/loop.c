@@ -256,7 +256,7 @@ static void print_stats(state *s, window *w, int64_t now)
 		"max %.2f, cpu %.0f%%, dropped %lld; %s, %s x%d; fallbacks %llu\n",
 		wall > 0 ? (double)w->n / wall : 0, w->n, w->rendered, med, max,
 		wall > 0 ? 100 * cpu / wall : 0, (long long)w->dropped,
-		display_describe(s->d), render_engine_name(s->cfg->engine),
+		display_describe(s->d), render_describe(s->rd),
 		pool_threads(s->pl), (unsigned long long)rs->fallback);
 	fflush(s->cfg->log);
 	w->start_wall = now;

@@ -32,6 +32,7 @@ void rfloat_frame_init(rfloat_frame *fr, const tables *t, scene_time time)
 	for (int k = 0; k < t->nwaves; k++)
 		fr->time[k] = scene_wave_time_phase(&t->wk[k], time);
 	fr->flags = 0;
+	fr->simd = simd_best();
 }
 
 typedef struct frow {
@@ -417,7 +418,7 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 
 		if (waves)
 			rfixed_slopes(t, row, fr->time, FX_COS_BITS,
-				      fr->flags & RFIXED_PORTABLE, x0, cn, rx, ry);
+				      fr->simd, x0, cn, rx, ry);
 		else
 			memset(rx, 0, sizeof(rx)), memset(ry, 0, sizeof(ry));
 		t1 = timing ? (uint64_t)clock_mono_ns() : 0;
@@ -436,7 +437,7 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 			 * normals of rows whose samples skip them */
 			if (t->nwaves > 0 && !waves)
 				rfixed_slopes(t, row, fr->time, FX_COS_BITS,
-					      fr->flags & RFIXED_PORTABLE, x0, cn, rx,
+					      fr->simd, x0, cn, rx,
 					      ry);
 			fresnel_chunk(&c, cn, rx, ry, refl + x0);
 		}

@@ -17,7 +17,8 @@
 
 typedef struct rfloat_frame {
 	turn32_t time[SCENE_MAX_WAVES];
-	unsigned flags; /* RFIXED_TIME_STAGES, RFIXED_PORTABLE; 0 after init */
+	unsigned flags; /* RFIXED_TIME_STAGES; 0 after init */
+	simd_set simd;  /* the slope stage's kernels; init: simd_best() */
 } rfloat_frame;
 
 void rfloat_frame_init(rfloat_frame *fr, const tables *t, scene_time time);

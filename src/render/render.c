@@ -20,6 +20,7 @@
 #include "render/reference.h"
 #include "render/fixed/fixed.h"
 #include "render/float.h"
+#include "render/simd.h"
 #include "render/tables.h"
 
 /* Per-thread working memory for one band of rows. */
@@ -37,6 +38,8 @@ struct render_scratch {
 
 struct render {
 	render_engine engine;
+	simd_set simd; /* the table engines' kernels (REFLECT_KERNEL) */
+	char desc[64]; /* render_describe */
 	scene sc;
 	scene_geom g;
 	memfb *sky;
@@ -98,6 +101,30 @@ const char *render_engine_name(render_engine engine)
 	return "?";
 }
 
+/* The engine, its kernels, and whether calm water bypasses both. */
+static void describe(render *rd)
+{
+	const char *k = simd_name(rd->simd);
+
+	if (rd->engine == RENDER_ENGINE_REFERENCE)
+		snprintf(rd->desc, sizeof(rd->desc), "reference");
+	else if (rd->tab->calm && rd->sc.refl != SCENE_REFL_FRESNEL)
+		snprintf(rd->desc, sizeof(rd->desc), "%s (calm water: %s)",
+			 render_engine_name(rd->engine),
+			 rd->engine == RENDER_ENGINE_FIXED
+				 ? "one flat gather"
+				 : "the fixed engine's flat gather");
+	else if (rd->engine == RENDER_ENGINE_FIXED)
+		snprintf(rd->desc, sizeof(rd->desc), "fixed, %s kernels", k);
+	else
+		snprintf(rd->desc, sizeof(rd->desc), "float, %s slope kernels", k);
+}
+
+const char *render_describe(const render *rd)
+{
+	return rd->desc;
+}
+
 render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		   const canvas *screen, char *err, size_t errlen)
 {
@@ -113,6 +140,10 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 	if (!rd)
 		goto fail_alloc;
 	rd->engine = engine;
+	if (simd_choose(&rd->simd, err, errlen) < 0) {
+		free(rd);
+		return NULL;
+	}
 	rd->sc = *sc;
 	rd->g = *g;
 	rd->cos_bits = FX_COS_BITS;
@@ -125,7 +156,7 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		rd->tab = tables_build(sc, g);
 		if (!rd->tab)
 			goto free_rd;
-		if (sc->nwaves == 0 && rfixed_build_calm(rd->tab) < 0)
+		if (sc->nwaves == 0 && rfixed_build_calm(rd->tab, rd->simd) < 0)
 			goto free_engine;
 		rows = rd->tab->sky_rows;
 	}
@@ -141,6 +172,7 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		memcpy(canvas_row(&rd->sky->cv, j), canvas_row(screen, j),
 		       (size_t)g->W * canvas_bytes_pp(&screen->fmt));
 	render_set_time(rd, sc->time);
+	describe(rd);
 	return rd;
 
 free_engine:
@@ -253,7 +285,9 @@ void render_set_time(render *rd, scene_time t)
 		rfixed_frame_init(&rd->fr, rd->tab, t, rd->cos_bits);
 		rfloat_frame_init(&rd->ffr, rd->tab, t);
 		rd->fr.flags = rd->engine_flags;
+		rd->fr.simd = rd->simd;
 		rd->ffr.flags = rd->engine_flags & ~RFIXED_EXACT;
+		rd->ffr.simd = rd->simd;
 	}
 }
 

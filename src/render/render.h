@@ -26,7 +26,8 @@ typedef enum render_engine {
 
 typedef struct render render;
 
-/* NULL with a message in err (ENOMEM, a scene the engine cannot do). */
+/* NULL with a message in err (ENOMEM, a scene the engine cannot do,
+ * EINVAL for a REFLECT_KERNEL this machine cannot run). */
 render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		   const canvas *screen, char *err, size_t errlen);
 void render_free(render *rd);
@@ -91,5 +92,16 @@ size_t render_table_bytes(const render *rd);
 const canvas *render_sky(const render *rd);
 
 const char *render_engine_name(render_engine engine);
+
+/*
+ * What renders: the engine, its kernel set (REFLECT_KERNEL, render/simd.h)
+ * and whether calm water bypasses both, e.g. "fixed, avx512 kernels",
+ * "float, neon slope kernels", "reference".  Calm water without Fresnel
+ * is one gather computed when rd was made, by the fixed engine's flat
+ * arithmetic whichever table engine was asked for (so fixed and float
+ * give the same calm frame): "float (calm water: the fixed engine's flat
+ * gather)".
+ */
+const char *render_describe(const render *rd);
 
 #endif

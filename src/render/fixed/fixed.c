@@ -117,71 +117,45 @@ void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 	if (fr->cos_bits > FX_COS_BITS)
 		fr->cos_bits = FX_COS_BITS;
 	fr->flags = 0;
+	fr->simd = simd_best();
 }
 
-static int kernel(const rfixed_frame *fr)
-{
-	if (fr->flags & RFIXED_PORTABLE)
-		return KERN_C;
-#if RF_X86
-	if (__builtin_cpu_supports("avx512f"))
-		return KERN_AVX512;
-	return __builtin_cpu_supports("avx2") ? KERN_AVX2 : KERN_SSE2;
-#elif RF_NEON
-	return KERN_NEON;
-#else
-	return KERN_C;
+/* The kernel sets this build has; the others stay empty. */
+static const rfixed_kernels kernel_sets[SIMD_NSETS] = {
+	[SIMD_C] = { rfixed_slopes_c, rfixed_fast_c, rfixed_fresnel_c },
+#if SIMD_X86
+	[SIMD_SSE2] = { rfixed_slopes_sse2, rfixed_fast_c, rfixed_fresnel_c },
+	[SIMD_AVX2] = { rfixed_slopes_avx2, rfixed_fast_avx2,
+			rfixed_fresnel_avx2 },
+	[SIMD_AVX512] = { rfixed_slopes_avx2, rfixed_fast_avx512,
+			  rfixed_fresnel_avx512 },
 #endif
-}
-
-const char *rfixed_kernel_name(void)
-{
-	static const char *const names[] = { "c", "sse2", "avx2", "neon",
-					      "avx512" };
-	rfixed_frame fr = { { 0 }, FX_COS_BITS, 0 };
-
-	return names[kernel(&fr)];
-}
-
-/* hs: the right shift (left if negative) applied to the raw sums. */
-static void slopes_stage(int kern, const tables *t, const tables_row *row,
-			 turn32_t *ph, unsigned bits, int nb, int hs,
-			 int32_t *hx, int32_t *hy)
-{
-	switch (kern) {
-#if RF_X86
-	case KERN_AVX512:
-	case KERN_AVX2:
-		rfixed_slopes_avx2(t, row, ph, bits, nb, hs, hx, hy);
-		return;
-	case KERN_SSE2:
-		rfixed_slopes_sse2(t, row, ph, bits, nb, hs, hx, hy);
-		return;
+#if SIMD_ARM_NEON
+	[SIMD_NEON] = { rfixed_slopes_neon, rfixed_fast_neon, rfixed_fresnel_c },
 #endif
-#if RF_NEON
-	case KERN_NEON:
-		rfixed_slopes_neon(t, row, ph, bits, nb, hs, hx, hy);
-		return;
-#endif
-	default:
-		rfixed_slopes_c(t, row, ph, bits, nb, hs, hx, hy);
-	}
+};
+
+const rfixed_kernels *rfixed_kernels_for(simd_set s)
+{
+	return (unsigned)s < SIMD_NSETS && kernel_sets[s].slopes
+		       ? &kernel_sets[s]
+		       : &kernel_sets[SIMD_C];
 }
 
 void rfixed_slopes(const tables *t, const tables_row *row,
-		   const turn32_t *time, unsigned cos_bits, unsigned flags,
+		   const turn32_t *time, unsigned cos_bits, simd_set simd,
 		   int x0, int n, int32_t *hx, int32_t *hy)
 {
-	rfixed_frame fr = { { 0 }, cos_bits, flags };
 	turn32_t ph[SCENE_MAX_WAVES];
 
 	for (int k = 0; k < t->nwaves; k++)
 		ph[k] = row->ph0[k] - time[k] +
 			row->dph[k] * (turn32_t)(row->first + x0);
-	slopes_stage(kernel(&fr), t, row, ph,
-		     cos_bits ? (cos_bits > FX_COS_BITS ? FX_COS_BITS : cos_bits)
-			      : FX_COS_BITS,
-		     (n + TABLES_BLOCK - 1) / TABLES_BLOCK, 0, hx, hy);
+	rfixed_kernels_for(simd)->slopes(
+		t, row, ph,
+		cos_bits ? (cos_bits > FX_COS_BITS ? FX_COS_BITS : cos_bits)
+			 : FX_COS_BITS,
+		(n + TABLES_BLOCK - 1) / TABLES_BLOCK, 0, hx, hy);
 }
 
 /* ------------------------------------------------------------------ */
@@ -216,33 +190,17 @@ static void fast_setup(const tables *t, const tables_row *row, int x0,
 	f->i0 = i0;
 }
 
-static void geometry_fast(int kern, const tables *t, const tables_row *row,
-			  int x0, int n, const int32_t *hx, const int32_t *hy,
-			  uint32_t *idx, rfixed_stats *st)
+static void geometry_fast(const rfixed_kernels *k, const tables *t,
+			  const tables_row *row, int x0, int n,
+			  const int32_t *hx, const int32_t *hy, uint32_t *idx,
+			  rfixed_stats *st)
 {
 	fastrow f;
 	fastcount cnt = { 0, 0, 0 };
-	int done = 0;
 
 	fast_setup(t, row, x0, &f);
-	switch (kern) {
-#if RF_X86
-	case KERN_AVX512:
-		done = rfixed_fast_avx512(&f, n, hx, hy, idx, &cnt);
-		break;
-	case KERN_AVX2:
-		done = rfixed_fast_avx2(&f, n, hx, hy, idx, &cnt);
-		break;
-#endif
-#if RF_NEON
-	case KERN_NEON:
-		done = rfixed_fast_neon(&f, n, hx, hy, idx, &cnt);
-		break;
-#endif
-	default:
-		break;
-	}
-	rfixed_fast_c(&f, done, n, hx, hy, idx, &cnt);
+	rfixed_fast_tail(&f, k->fast(&f, n, hx, hy, idx, &cnt), n, hx, hy, idx,
+			 &cnt);
 	st->fallback += cnt.fallback;
 	st->dive += cnt.dive;
 	st->clamped += cnt.clamped;
@@ -256,7 +214,8 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 {
 	int32_t hx[RF_CHUNK], hy[RF_CHUNK];
 	turn32_t ph[SCENE_MAX_WAVES];
-	int n = row->last - row->first, kern = kernel(fr);
+	const rfixed_kernels *ks = rfixed_kernels_for(fr->simd);
+	int n = row->last - row->first;
 	int exact = (fr->flags & RFIXED_EXACT) != 0;
 	int waves = t->nwaves > 0 && (exact || !row->skip_waves);
 	int fast = !exact && row->fast.newton > 0;
@@ -270,14 +229,14 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 		uint64_t t0 = timing ? (uint64_t)clock_mono_ns() : 0, t1, t2;
 
 		if (waves)
-			slopes_stage(kern, t, row, ph, fr->cos_bits,
-				     (cn + TABLES_BLOCK - 1) / TABLES_BLOCK,
-				     fast ? t->slope_q - 30 : 0, hx, hy);
+			ks->slopes(t, row, ph, fr->cos_bits,
+				   (cn + TABLES_BLOCK - 1) / TABLES_BLOCK,
+				   fast ? t->slope_q - 30 : 0, hx, hy);
 		else
 			memset(hx, 0, sizeof(hx)), memset(hy, 0, sizeof(hy));
 		t1 = timing ? (uint64_t)clock_mono_ns() : 0;
 		if (fast)
-			geometry_fast(kern, t, row, x0, cn, hx, hy, idx + x0, st);
+			geometry_fast(ks, t, row, x0, cn, hx, hy, idx + x0, st);
 		else
 			rfixed_exact_chunk(t, row, x0, cn, hx, hy, waves, idx + x0,
 					   st);
@@ -288,11 +247,11 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 			 * step of R is a slope of ~1e-3): the slope stage
 			 * for it alone, after the flat geometry. */
 			if (t->nwaves > 0 && !waves)
-				slopes_stage(kern, t, row, ph, fr->cos_bits,
-					     (cn + TABLES_BLOCK - 1) / TABLES_BLOCK,
-					     fast ? t->slope_q - 30 : 0, hx, hy);
+				ks->slopes(t, row, ph, fr->cos_bits,
+					   (cn + TABLES_BLOCK - 1) / TABLES_BLOCK,
+					   fast ? t->slope_q - 30 : 0, hx, hy);
 			/* the slope stage's format: Q30 on fast rows */
-			rfixed_fresnel_chunk(kern, row, x0, cn, fast ? 30 : t->slope_q,
+			rfixed_fresnel_chunk(ks, row, x0, cn, fast ? 30 : t->slope_q,
 					     hx, hy, refl + x0);
 		}
 		if (timing) {

@@ -16,6 +16,7 @@
 #include <stdint.h>
 
 #include "render/fixed/fx.h"
+#include "render/simd.h"
 #include "render/tables.h"
 
 /* What happened to the pixels, counted (SCENE.md's cases), and which
@@ -39,21 +40,19 @@ typedef struct rfixed_stats {
 } rfixed_stats;
 
 /* rfixed_frame.flags */
-#define RFIXED_TIME_STAGES 1u /* fill the ns_ counters (costs ~20 ns a stage) */
+#define RFIXED_TIME_STAGES 1u /* fill the ns_ counters */
 #define RFIXED_EXACT 2u       /* no fast path, no skipped rows: the exact
 				 * per-pixel path everywhere (tests, report) */
-#define RFIXED_PORTABLE 4u    /* plain C kernels even where SIMD ones exist
-				 * (they give the same result, bit for bit) */
 
 /* One frame's time: each wave's omega t, in turns. */
 typedef struct rfixed_frame {
 	turn32_t time[SCENE_MAX_WAVES];
 	unsigned cos_bits; /* table entries used: 2^cos_bits */
 	unsigned flags;    /* RFIXED_*, 0 after rfixed_frame_init */
+	simd_set simd;     /* the kernel set; rfixed_frame_init sets the
+			    * best one (simd_best), and any available set
+			    * gives the same result, bit for bit */
 } rfixed_frame;
-
-/* Which SIMD kernels this machine runs ("avx2", "sse2", "neon", "c"). */
-const char *rfixed_kernel_name(void);
 
 void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 		       unsigned cos_bits);
@@ -73,14 +72,15 @@ void rfixed_row(const tables *t, const rfixed_frame *fr,
  * (Q(t->slope_q), |raw| < 2^29) of pixels [x0, x0 + n) of rectilinear row
  * `row` at wave times `time` (rfixed_frame.time), from 2^cos_bits cosine
  * entries.  x0 must be a multiple of TABLES_BLOCK; hx and hy must hold n
- * rounded up to a multiple of TABLES_BLOCK.  flags: RFIXED_PORTABLE.
+ * rounded up to a multiple of TABLES_BLOCK; simd: the kernel set.
  */
 void rfixed_slopes(const tables *t, const tables_row *row,
-		   const turn32_t *time, unsigned cos_bits, unsigned flags,
+		   const turn32_t *time, unsigned cos_bits, simd_set simd,
 		   int x0, int n, int32_t *hx, int32_t *hy);
 
 /* Fills t->calm with the flat-water gather of every water pixel (for a
- * calm scene, the whole frame).  -1 with errno ENOMEM. */
-int rfixed_build_calm(tables *t);
+ * calm scene, the whole frame), computed by kernel set simd.  -1 with
+ * errno ENOMEM. */
+int rfixed_build_calm(tables *t, simd_set simd);
 
 #endif

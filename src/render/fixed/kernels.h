@@ -19,23 +19,11 @@
 #include <string.h>
 
 #include "render/fixed/fixed.h"
-
-#if defined(__x86_64__) || defined(__i386__)
-#define RF_X86 1
-#define RF_NEON 0
-#elif defined(__aarch64__) && defined(__ARM_NEON)
-#define RF_X86 0
-#define RF_NEON 1
-#else
-#define RF_X86 0
-#define RF_NEON 0
-#endif
+#include "render/simd.h"
 
 /* Pixels per pass; a multiple of TABLES_BLOCK.  Two int32 arrays of it
  * live on the stack (4 KB). */
 #define RF_CHUNK 512
-
-enum { KERN_C, KERN_SSE2, KERN_AVX2, KERN_NEON, KERN_AVX512 };
 
 /* ------------------------------------------------------------------ */
 /* The slope stage.                                                    */
@@ -107,10 +95,12 @@ typedef struct fastcount {
 			    : ((f)->dive ? fn(__VA_ARGS__, 2, 0, 1)         \
 					 : fn(__VA_ARGS__, 2, 0, 0))))
 
-/* Pixels [x0, n) of a chunk (kernels_c.c). */
-void rfixed_fast_c(const fastrow *f, int x0, int n, const int32_t *hx,
-		   const int32_t *hy, uint32_t *idx, fastcount *cnt);
-/* The leading pixels of [0, n); returns how many. */
+/* Pixels [x0, n) of a chunk (kernels_c.c): a SIMD kernel's tail. */
+void rfixed_fast_tail(const fastrow *f, int x0, int n, const int32_t *hx,
+		      const int32_t *hy, uint32_t *idx, fastcount *cnt);
+/* The leading pixels of [0, n); returns how many (C: all). */
+int rfixed_fast_c(const fastrow *f, int n, const int32_t *hx,
+		  const int32_t *hy, uint32_t *idx, fastcount *cnt);
 int rfixed_fast_avx2(const fastrow *f, int n, const int32_t *hx,
 		     const int32_t *hy, uint32_t *idx, fastcount *cnt);
 int rfixed_fast_avx512(const fastrow *f, int n, const int32_t *hx,
@@ -198,16 +188,39 @@ typedef struct fzrow {
 
 /* Reflectances of pixels [0, n) of a rectilinear chunk from x0, from the
  * raw slopes of the slope stage (Q(q); zeros for calm rows) (fresnel.c). */
-void rfixed_fresnel_chunk(int kern, const tables_row *row, int x0, int n,
-			  int q, const int32_t *hx, const int32_t *hy,
-			  uint16_t *refl);
-/* Pixels [x, n) (kernels_c.c). */
-void rfixed_fresnel_c(const fzrow *f, int x, int n, const int32_t *hx,
-		      const int32_t *hy, uint16_t *refl);
-/* The leading pixels of [0, n); returns how many. */
+typedef struct rfixed_kernels rfixed_kernels;
+void rfixed_fresnel_chunk(const rfixed_kernels *k, const tables_row *row,
+			  int x0, int n, int q, const int32_t *hx,
+			  const int32_t *hy, uint16_t *refl);
+/* Pixels [x, n) (kernels_c.c): a SIMD kernel's tail. */
+void rfixed_fresnel_tail(const fzrow *f, int x, int n, const int32_t *hx,
+			 const int32_t *hy, uint16_t *refl);
+/* The leading pixels of [0, n); returns how many (C: all). */
+int rfixed_fresnel_c(const fzrow *f, int n, const int32_t *hx,
+		     const int32_t *hy, uint16_t *refl);
 int rfixed_fresnel_avx2(const fzrow *f, int n, const int32_t *hx,
 			const int32_t *hy, uint16_t *refl);
 int rfixed_fresnel_avx512(const fzrow *f, int n, const int32_t *hx,
 			  const int32_t *hy, uint16_t *refl);
+
+/* ------------------------------------------------------------------ */
+/* The table.                                                          */
+
+/*
+ * One kernel set: a kernel per stage.  Sets without a SIMD kernel for a
+ * stage hold the C one (SSE2 and NEON have no Fresnel kernel, SSE2 no fast
+ * geometry, AVX-512 takes AVX2's slope stage).
+ */
+struct rfixed_kernels {
+	void (*slopes)(const tables *t, const tables_row *row, turn32_t *ph,
+		       unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy);
+	int (*fast)(const fastrow *f, int n, const int32_t *hx,
+		    const int32_t *hy, uint32_t *idx, fastcount *cnt);
+	int (*fresnel)(const fzrow *f, int n, const int32_t *hx,
+		       const int32_t *hy, uint16_t *refl);
+};
+
+/* The set s, which must be available (simd_available). */
+const rfixed_kernels *rfixed_kernels_for(simd_set s);
 
 #endif

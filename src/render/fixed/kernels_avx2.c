@@ -5,7 +5,7 @@
  */
 #include "render/fixed/kernels.h"
 
-#if RF_X86
+#if SIMD_X86
 #include <immintrin.h>
 
 #define RF_V8 (TABLES_BLOCK / 8) /* AVX2 vectors of eight slopes a block */

@@ -5,7 +5,7 @@
  */
 #include "render/fixed/kernels.h"
 
-#if RF_X86
+#if SIMD_X86
 #include <immintrin.h>
 
 /*

@@ -80,8 +80,8 @@ fast_pixel(const fastrow *f, int x, int32_t hx, int32_t hy, int newton,
 	return (uint32_t)jc * (uint32_t)f->W + (uint32_t)ic;
 }
 
-void rfixed_fast_c(const fastrow *f, int x0, int n, const int32_t *hx,
-		   const int32_t *hy, uint32_t *idx, fastcount *cnt)
+void rfixed_fast_tail(const fastrow *f, int x0, int n, const int32_t *hx,
+		      const int32_t *hy, uint32_t *idx, fastcount *cnt)
 {
 	if (f->newton == 1)
 		for (int x = x0; x < n; x++)
@@ -89,6 +89,13 @@ void rfixed_fast_c(const fastrow *f, int x0, int n, const int32_t *hx,
 	else
 		for (int x = x0; x < n; x++)
 			idx[x] = fast_pixel(f, x, hx[x], hy[x], 2, cnt);
+}
+
+int rfixed_fast_c(const fastrow *f, int n, const int32_t *hx,
+		  const int32_t *hy, uint32_t *idx, fastcount *cnt)
+{
+	rfixed_fast_tail(f, 0, n, hx, hy, idx, cnt);
+	return n;
 }
 
 /* fzrow's conversion in two cases, each equal to its formula: for
@@ -118,12 +125,18 @@ fresnel_c_n(const fzrow *f, int x, int n, const int32_t *hx, const int32_t *hy,
 				  fz_slope(f, hy[x], low_q));
 }
 
-/* Pixels [x, n) of the chunk, the plain C definition. */
-void rfixed_fresnel_c(const fzrow *f, int x, int n, const int32_t *hx,
-		      const int32_t *hy, uint16_t *refl)
+void rfixed_fresnel_tail(const fzrow *f, int x, int n, const int32_t *hx,
+			 const int32_t *hy, uint16_t *refl)
 {
 	if (f->ls)
 		fresnel_c_n(f, x, n, hx, hy, refl, 1);
 	else
 		fresnel_c_n(f, x, n, hx, hy, refl, 0);
+}
+
+int rfixed_fresnel_c(const fzrow *f, int n, const int32_t *hx,
+		     const int32_t *hy, uint16_t *refl)
+{
+	rfixed_fresnel_tail(f, 0, n, hx, hy, refl);
+	return n;
 }

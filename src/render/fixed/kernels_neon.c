@@ -4,7 +4,7 @@
  */
 #include "render/fixed/kernels.h"
 
-#if RF_NEON
+#if SIMD_ARM_NEON
 #include <arm_neon.h>
 
 void rfixed_slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,

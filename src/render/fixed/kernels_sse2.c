@@ -4,7 +4,7 @@
  */
 #include "render/fixed/kernels.h"
 
-#if RF_X86
+#if SIMD_X86
 #include <immintrin.h>
 
 void rfixed_slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,

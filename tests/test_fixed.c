@@ -203,7 +203,7 @@ static const row_case row_cases[] = {
 
 typedef struct rowrun {
 	uint32_t *idx; /* every row's indices, nrows * (W + guard) */
-	rfixed_stats st;
+	engine_stats st;
 } rowrun;
 
 #define ROW_GUARD 5
@@ -250,7 +250,7 @@ static int run_rows(const tables *t, double sec, unsigned flags, rowrun *out)
 static void float_rows(const tables *t, simd_set simd, uint32_t *idx)
 {
 	rfloat_frame fr;
-	rfixed_stats st = { 0 };
+	engine_stats st = { 0 };
 
 	rfloat_frame_init(&fr, t, (scene_time){ 4, 250000000 });
 	fr.simd = simd;
@@ -531,7 +531,7 @@ TEST(fixed_skipped_rows_stay_within_the_reach)
 	}
 }
 
-/* RFIXED_TIME_STAGES fills the stage timers; without it they stay 0. */
+/* ENGINE_TIME_STAGES fills the stage timers; without it they stay 0. */
 /* A renderer of `engine` for scene kv on a small screen, or NULL with
  * errno and the message in err. */
 static render *small_render(render_engine engine, const char *const *kv,
@@ -618,7 +618,7 @@ TEST(fixed_stage_timers)
 	rowrun a, b;
 
 	REQUIRE(t);
-	REQUIRE(run_rows(t, 1, RFIXED_TIME_STAGES, &a) == 0);
+	REQUIRE(run_rows(t, 1, ENGINE_TIME_STAGES, &a) == 0);
 	REQUIRE(run_rows(t, 1, 0, &b) == 0);
 	CHECK(a.st.ns_slopes > 0 && a.st.ns_geometry > 0);
 	CHECK(b.st.ns_slopes == 0 && b.st.ns_geometry == 0 && b.st.ns_fresnel == 0);
@@ -628,13 +628,13 @@ TEST(fixed_stage_timers)
 	{
 		/* the float engine times the same stages */
 		rfloat_frame fr;
-		rfixed_stats st = { 0 };
+		engine_stats st = { 0 };
 		uint32_t idx[256];
 
 		REQUIRE(t->W <= (int)ARRAY_LEN(idx));
 		rfloat_frame_init(&fr, t, (scene_time){ 1, 0 });
 		CHECK(fr.flags == 0);
-		fr.flags = RFIXED_TIME_STAGES;
+		fr.flags = ENGINE_TIME_STAGES;
 		for (int r = 0; r < t->nrows; r++)
 			rfloat_row(t, &fr, &t->rows[r], idx, NULL, &st);
 		CHECK(st.ns_slopes > 0 && st.ns_geometry > 0);
@@ -693,7 +693,7 @@ TEST(fixed_fresnel_matches_reference)
 
 		for (int r = 0; r < t->nrows; r++) {
 			const tables_row *row = &t->rows[r];
-			rfixed_stats st = { 0 };
+			engine_stats st = { 0 };
 
 			for (size_t k = 0; k < ARRAY_LEN(refl); k++)
 				refl[k] = 0xbeef;
@@ -757,7 +757,7 @@ static void check_random_rows(const tables *t, int n, double sec,
 			CHECKF(p == b->idx[(size_t)r * stride + (size_t)x],
 			       "scene %d row %d pixel %d: %s differs from c", n,
 			       t->rows[r].j, x, simd_name(s));
-			CHECKF(p == RFIXED_SKY ||
+			CHECKF(p == ENGINE_SKY ||
 				       p < (uint32_t)t->W * (uint32_t)t->sky_rows,
 			       "scene %d: index %u outside the saved sky", n, p);
 		}
@@ -818,14 +818,14 @@ TEST(fixed_random_scenes_stay_in_range)
 		{
 			rfloat_frame fr;
 			uint32_t idx[128];
-			rfixed_stats st = { 0 };
+			engine_stats st = { 0 };
 
 			REQUIRE(t->W <= (int)ARRAY_LEN(idx));
 			rfloat_frame_init(&fr, t, (scene_time){ 77, 5 });
 			for (int r = 0; r < t->nrows; r++) {
 				rfloat_row(t, &fr, &t->rows[r], idx, NULL, &st);
 				for (int x = 0; x < t->rows[r].last - t->rows[r].first; x++)
-					CHECKF(idx[x] == RFIXED_SKY ||
+					CHECKF(idx[x] == ENGINE_SKY ||
 						       idx[x] < (uint32_t)t->W *
 								       (uint32_t)t->sky_rows,
 					       "scene %d: float index %u outside", n, idx[x]);

@@ -76,7 +76,7 @@ static int engine_refl(const tables *t, const scene *sc, int e, simd_set simd,
 	for (int r = 0; r < t->nrows; r++) {
 		const tables_row *row = &t->rows[r];
 		uint16_t *out = refl + (size_t)r * stride;
-		rfixed_stats st = { 0 };
+		engine_stats st = { 0 };
 
 		if (e == 0) {
 			rfixed_frame fr;

@@ -18,6 +18,8 @@
 #endif
 #include "render/float.h"
 #include "base/clock.h"
+#include "render/fixed/fx.h"
+#include "render/slopes.h"
 
 #include <math.h>
 #include <string.h>
@@ -74,7 +76,7 @@ static float atan2_turns(float y, float x)
 }
 
 static void sphere_pos(const tables *t, const frow *c, float dn, float nu,
-		       float nw, float *u, float *w, rfixed_stats *st)
+		       float nw, float *u, float *w, engine_stats *st)
 {
 	float vr = c->kappa * nu, F = Q(t->f_q8, 8);
 
@@ -106,7 +108,7 @@ static void sphere_pos(const tables *t, const frow *c, float dn, float nu,
 
 static uint32_t project(const tables *t, const frow *c, int i, float tx,
 			float sx, float sy, float sz, int *kind,
-			rfixed_stats *st)
+			engine_stats *st)
 {
 	float dn, nu, nw, u, w, fi, fj;
 	int ii, jj;
@@ -150,7 +152,7 @@ static uint32_t project(const tables *t, const frow *c, int i, float tx,
 
 static uint32_t pixel(const tables *t, const frow *c, int i, float tx,
 		      float ty, float hx, float hy, int *kind,
-		      rfixed_stats *st)
+		      engine_stats *st)
 {
 	float h2 = hx * hx + hy * hy, P = tx * hx + ty * hy;
 	float B = P + c->inv_sigma, M2 = 1 + h2;
@@ -213,7 +215,7 @@ static inline uint16_t fresnel(float tx, float ty, float is, float hx, float hy)
 	return (uint16_t)(int32_t)((0.02f + 0.98f * (x2 * x2 * x)) * 256 + 0.5f);
 }
 
-static inline void count(rfixed_stats *st, int kind)
+static inline void count(engine_stats *st, int kind)
 {
 	st->dive += kind == K_DIVE;
 	st->above += kind == K_ABOVE;
@@ -379,13 +381,13 @@ static void fresnel_chunk(const frect *c, int n, const int32_t *rx,
 
 static void rect_row(const tables *t, const rfloat_frame *fr,
 		     const tables_row *row, uint32_t *idx, uint16_t *refl,
-		     rfixed_stats *st)
+		     engine_stats *st)
 {
 	int32_t rx[RF_CHUNK], ry[RF_CHUNK];
 	uint32_t tail[TABLES_BLOCK];
 	int n = row->last - row->first;
 	int waves = t->nwaves > 0 && !row->skip_waves;
-	int timing = (fr->flags & RFIXED_TIME_STAGES) != 0;
+	int timing = (fr->flags & ENGINE_TIME_STAGES) != 0;
 	fcount cnt = { 0, 0, 0, 0 };
 	frow co;
 	frect c;
@@ -417,8 +419,8 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 		uint64_t t0 = timing ? (uint64_t)clock_mono_ns() : 0, t1, t2;
 
 		if (waves)
-			rfixed_slopes(t, row, fr->time, FX_COS_BITS,
-				      fr->simd, x0, cn, rx, ry);
+			slopes_chunk(t, row, fr->time, FX_COS_BITS, fr->simd, x0,
+				     cn, rx, ry);
 		else
 			memset(rx, 0, sizeof(rx)), memset(ry, 0, sizeof(ry));
 		t1 = timing ? (uint64_t)clock_mono_ns() : 0;
@@ -436,9 +438,8 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 			/* as render_fixed.c: the reflectance needs the
 			 * normals of rows whose samples skip them */
 			if (t->nwaves > 0 && !waves)
-				rfixed_slopes(t, row, fr->time, FX_COS_BITS,
-					      fr->simd, x0, cn, rx,
-					      ry);
+				slopes_chunk(t, row, fr->time, FX_COS_BITS, fr->simd,
+					     x0, cn, rx, ry);
 			fresnel_chunk(&c, cn, rx, ry, refl + x0);
 		}
 		if (timing) {
@@ -461,7 +462,7 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 
 void rfloat_row(const tables *t, const rfloat_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
-		rfixed_stats *st)
+		engine_stats *st)
 {
 	turn32_t ph[SCENE_MAX_WAVES];
 	int n = row->last - row->first, kind;
@@ -478,9 +479,7 @@ void rfloat_row(const tables *t, const rfloat_frame *fr,
 		float tx0 = Q(row->tx0, 46);
 
 		row_coefs(row, ty, &c);
-		for (int k = 0; k < t->nwaves; k++)
-			ph[k] = row->ph0[k] - fr->time[k] +
-				row->dph[k] * (turn32_t)row->first;
+		slopes_row_phases(t, row, fr->time, row->first, ph);
 		for (int x = 0; x < n; x++) {
 			float tx = tx0 + (float)(row->first + x) * dtx;
 			float hx = 0, hy = 0;
@@ -505,20 +504,14 @@ void rfloat_row(const tables *t, const rfloat_frame *fr,
 		float tx, ty, hx = 0, hy = 0;
 
 		if (px->tx == TABLES_NOT_WATER) {
-			idx[x] = RFIXED_SKY;
+			idx[x] = ENGINE_SKY;
 			continue;
 		}
 		tx = Q(px->tx, 30);
 		ty = Q(px->ty, 30);
 		row_coefs(row, ty, &c);
 		if (t->nwaves) {
-			for (int k = 0; k < t->nwaves; k++)
-				ph[k] = row->ph0[k] - fr->time[k] +
-					(turn32_t)((row->phx[k] *
-							    (uint64_t)(int64_t)px->tx +
-						    row->phy[k] *
-							    (uint64_t)(int64_t)px->ty) >>
-						   30);
+			slopes_pixel_phases(t, row, fr->time, px->tx, px->ty, ph);
 			slopes(t, ph, &hx, &hy);
 			st->normals++;
 		}

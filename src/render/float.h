@@ -11,13 +11,13 @@
 
 #include <stdint.h>
 
-#include "render/fixed/fx.h"
-#include "render/fixed/fixed.h"
+#include "render/engine.h"
+#include "render/simd.h"
 #include "render/tables.h"
 
 typedef struct rfloat_frame {
 	turn32_t time[SCENE_MAX_WAVES];
-	unsigned flags; /* RFIXED_TIME_STAGES; 0 after init */
+	unsigned flags; /* ENGINE_TIME_STAGES; 0 after init */
 	simd_set simd;  /* the slope stage's kernels; init: simd_best() */
 } rfloat_frame;
 
@@ -26,6 +26,6 @@ void rfloat_frame_init(rfloat_frame *fr, const tables *t, scene_time time);
 /* As rfixed_row. */
 void rfloat_row(const tables *t, const rfloat_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
-		rfixed_stats *st);
+		engine_stats *st);
 
 #endif

@@ -27,7 +27,7 @@
 struct render_scratch {
 	uint32_t *idx;  /* one row of gather indices */
 	uint16_t *refl; /* one row of Fresnel reflectances, Q8 */
-	rfixed_stats st;
+	engine_stats st;
 	uint64_t blended;
 	uint64_t rows_skipped;
 	uint64_t ns_gather; /* with stage timing */
@@ -49,7 +49,7 @@ struct render {
 	rfloat_frame ffr;
 	unsigned cos_bits;
 	render_scratch *main; /* the calling thread's scratch */
-	unsigned engine_flags; /* RFIXED_TIME_STAGES ... for the engines */
+	unsigned engine_flags; /* ENGINE_TIME_STAGES ... for the engines */
 	render_stats stats;
 	/* Rows not rewritten when unchanged: per page (the canvas memory a
 	 * frame goes to), a hash of each row's gather indices as last
@@ -264,9 +264,9 @@ static uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)
 void render_set_stage_timing(render *rd, int on)
 {
 	if (on)
-		rd->engine_flags |= RFIXED_TIME_STAGES;
+		rd->engine_flags |= ENGINE_TIME_STAGES;
 	else
-		rd->engine_flags &= ~RFIXED_TIME_STAGES;
+		rd->engine_flags &= ~ENGINE_TIME_STAGES;
 	render_set_time(rd, rd->sc.time);
 }
 
@@ -286,7 +286,7 @@ void render_set_time(render *rd, scene_time t)
 		rfloat_frame_init(&rd->ffr, rd->tab, t);
 		rd->fr.flags = rd->engine_flags;
 		rd->fr.simd = rd->simd;
-		rd->ffr.flags = rd->engine_flags & ~RFIXED_EXACT;
+		rd->ffr.flags = rd->engine_flags;
 		rd->ffr.simd = rd->simd;
 	}
 }
@@ -362,7 +362,7 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 					(*st)++;
 			}
 		}
-		if (rd->engine_flags & RFIXED_TIME_STAGES) {
+		if (rd->engine_flags & ENGINE_TIME_STAGES) {
 			uint64_t t0 = (uint64_t)clock_mono_ns();
 
 			if (mode == SCENE_REFL_NONE)

@@ -261,7 +261,7 @@ typedef struct kinds {
 static inline __attribute__((always_inline)) uint32_t
 project(const tables *t, const tables_row *row, const coefs *c, int i,
 	q30_t tx, int64_t sx, int64_t sy, int64_t sz, kinds *kd,
-	rfixed_stats *st)
+	engine_stats *st)
 {
 	int64_t dn, nu, nw, ru, rw, u, w, ii, jj, top;
 
@@ -305,7 +305,7 @@ project(const tables *t, const tables_row *row, const coefs *c, int i,
 static inline __attribute__((always_inline)) uint32_t
 pixel(const tables *t, const tables_row *row, const coefs *c, int i,
       q30_t tx, q30_t ty, int64_t hx, int64_t hy, kinds *kd,
-      rfixed_stats *st)
+      engine_stats *st)
 {
 	int64_t is24 = row->inv_sigma >> 6;
 	int64_t h2 = (hx * hx + hy * hy) >> 24;
@@ -330,7 +330,7 @@ pixel(const tables *t, const tables_row *row, const coefs *c, int i,
 	return idx;
 }
 
-static inline void count(rfixed_stats *st, const kinds *kd)
+static inline void count(engine_stats *st, const kinds *kd)
 {
 	st->dive += kd->kind == K_DIVE;
 	st->above += kd->kind == K_ABOVE;
@@ -367,7 +367,7 @@ static inline int64_t raw_to_q24(int32_t raw, int slope_q)
 /* The exact path for pixels [x0, x0 + n) of a rectilinear row. */
 void rfixed_exact_chunk(const tables *t, const tables_row *row, int x0, int n,
 			const int32_t *hx, const int32_t *hy, int waves,
-			uint32_t *idx, rfixed_stats *st)
+			uint32_t *idx, engine_stats *st)
 {
 	int64_t tx = row->tx0 + (int64_t)(row->first + x0) * row->dtx;
 	coefs c;
@@ -386,12 +386,12 @@ void rfixed_exact_chunk(const tables *t, const tables_row *row, int x0, int n,
 
 void rfixed_sphere_row(const tables *t, const rfixed_frame *fr,
 		       const tables_row *row, uint32_t *idx, uint16_t *refl,
-		       rfixed_stats *st)
+		       engine_stats *st)
 {
 	turn32_t ph[SCENE_MAX_WAVES];
 	unsigned bits = fr->cos_bits;
 	int n = row->last - row->first;
-	int timing = (fr->flags & RFIXED_TIME_STAGES) != 0;
+	int timing = (fr->flags & ENGINE_TIME_STAGES) != 0;
 	uint64_t t0 = timing ? (uint64_t)clock_mono_ns() : 0;
 	coefs c;
 
@@ -401,18 +401,12 @@ void rfixed_sphere_row(const tables *t, const rfixed_frame *fr,
 		kinds kd;
 
 		if (px->tx == TABLES_NOT_WATER) {
-			idx[x] = RFIXED_SKY;
+			idx[x] = ENGINE_SKY;
 			continue;
 		}
 		pixel_coefs(row, px->ty, &c);
 		if (t->nwaves) {
-			for (int k = 0; k < t->nwaves; k++)
-				ph[k] = row->ph0[k] - fr->time[k] +
-					(turn32_t)((row->phx[k] *
-							    (uint64_t)(int64_t)px->tx +
-						    row->phy[k] *
-							    (uint64_t)(int64_t)px->ty) >>
-						   30);
+			slopes_pixel_phases(t, row, fr->time, px->tx, px->ty, ph);
 			slopes(t, ph, bits, &hx, &hy);
 			st->normals++;
 		}

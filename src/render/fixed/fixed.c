@@ -3,7 +3,7 @@
  *
  * Design note.  A rectilinear row is rendered in chunks of RF_CHUNK pixels,
  * each in two passes over arrays (so that both vectorise and each can be
- * timed, RFIXED_TIME_STAGES):
+ * timed, ENGINE_TIME_STAGES):
  *
  * 1. Slopes.  Along a rectilinear row every wave's phase is linear in the
  *    column (phase = ph0 + i dph, turns, exact modulo 2^32), so within a
@@ -122,16 +122,14 @@ void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 
 /* The kernel sets this build has; the others stay empty. */
 static const rfixed_kernels kernel_sets[SIMD_NSETS] = {
-	[SIMD_C] = { rfixed_slopes_c, rfixed_fast_c, rfixed_fresnel_c },
+	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c },
 #if SIMD_X86
-	[SIMD_SSE2] = { rfixed_slopes_sse2, rfixed_fast_c, rfixed_fresnel_c },
-	[SIMD_AVX2] = { rfixed_slopes_avx2, rfixed_fast_avx2,
-			rfixed_fresnel_avx2 },
-	[SIMD_AVX512] = { rfixed_slopes_avx2, rfixed_fast_avx512,
-			  rfixed_fresnel_avx512 },
+	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c },
+	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2 },
+	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512 },
 #endif
 #if SIMD_ARM_NEON
-	[SIMD_NEON] = { rfixed_slopes_neon, rfixed_fast_neon, rfixed_fresnel_c },
+	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_c },
 #endif
 };
 
@@ -140,22 +138,6 @@ const rfixed_kernels *rfixed_kernels_for(simd_set s)
 	return (unsigned)s < SIMD_NSETS && kernel_sets[s].slopes
 		       ? &kernel_sets[s]
 		       : &kernel_sets[SIMD_C];
-}
-
-void rfixed_slopes(const tables *t, const tables_row *row,
-		   const turn32_t *time, unsigned cos_bits, simd_set simd,
-		   int x0, int n, int32_t *hx, int32_t *hy)
-{
-	turn32_t ph[SCENE_MAX_WAVES];
-
-	for (int k = 0; k < t->nwaves; k++)
-		ph[k] = row->ph0[k] - time[k] +
-			row->dph[k] * (turn32_t)(row->first + x0);
-	rfixed_kernels_for(simd)->slopes(
-		t, row, ph,
-		cos_bits ? (cos_bits > FX_COS_BITS ? FX_COS_BITS : cos_bits)
-			 : FX_COS_BITS,
-		(n + TABLES_BLOCK - 1) / TABLES_BLOCK, 0, hx, hy);
 }
 
 /* ------------------------------------------------------------------ */
@@ -193,7 +175,7 @@ static void fast_setup(const tables *t, const tables_row *row, int x0,
 static void geometry_fast(const rfixed_kernels *k, const tables *t,
 			  const tables_row *row, int x0, int n,
 			  const int32_t *hx, const int32_t *hy, uint32_t *idx,
-			  rfixed_stats *st)
+			  engine_stats *st)
 {
 	fastrow f;
 	fastcount cnt = { 0, 0, 0 };
@@ -210,7 +192,7 @@ static void geometry_fast(const rfixed_kernels *k, const tables *t,
 
 static void rect_row(const tables *t, const rfixed_frame *fr,
 		     const tables_row *row, uint32_t *idx, uint16_t *refl,
-		     rfixed_stats *st)
+		     engine_stats *st)
 {
 	int32_t hx[RF_CHUNK], hy[RF_CHUNK];
 	turn32_t ph[SCENE_MAX_WAVES];
@@ -219,11 +201,9 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 	int exact = (fr->flags & RFIXED_EXACT) != 0;
 	int waves = t->nwaves > 0 && (exact || !row->skip_waves);
 	int fast = !exact && row->fast.newton > 0;
-	int timing = (fr->flags & RFIXED_TIME_STAGES) != 0;
+	int timing = (fr->flags & ENGINE_TIME_STAGES) != 0;
 
-	for (int k = 0; k < t->nwaves; k++)
-		ph[k] = row->ph0[k] - fr->time[k] +
-			row->dph[k] * (turn32_t)row->first;
+	slopes_row_phases(t, row, fr->time, row->first, ph);
 	for (int x0 = 0; x0 < n; x0 += RF_CHUNK) {
 		int cn = n - x0 < RF_CHUNK ? n - x0 : RF_CHUNK;
 		uint64_t t0 = timing ? (uint64_t)clock_mono_ns() : 0, t1, t2;
@@ -270,7 +250,7 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 
 void rfixed_row(const tables *t, const rfixed_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
-		rfixed_stats *st)
+		engine_stats *st)
 {
 	if (row->last <= row->first)
 		return;

@@ -16,52 +16,14 @@
 #define RENDER_FIXED_KERNELS_H
 
 #include <stdint.h>
-#include <string.h>
 
 #include "render/fixed/fixed.h"
 #include "render/simd.h"
+#include "render/slopes.h"
 
 /* Pixels per pass; a multiple of TABLES_BLOCK.  Two int32 arrays of it
  * live on the stack (4 KB). */
 #define RF_CHUNK 512
-
-/* ------------------------------------------------------------------ */
-/* The slope stage.                                                    */
-
-/* A raw slope shifted by hs (right; left if negative): to Q30 for the fast
- * path, where |h| <= 1/2 keeps it in range. */
-static inline int32_t hq30(int32_t raw, int hs)
-{
-	return hs >= 0 ? raw >> hs : raw * (int32_t)(1 << -hs);
-}
-
-/* The block-start lookup: the (C, S) pair of phase p, nearest of 2^bits
- * entries, as fx_cossin_table packs it. */
-static inline uint32_t cos_sin(turn32_t p, unsigned bits)
-{
-	return fx_cossin_table[fx_cos_index(p, bits)];
-}
-
-/* The pair's bits as an int32, for a SIMD broadcast. */
-static inline int32_t cs_bits(uint32_t v)
-{
-	int32_t x;
-
-	memcpy(&x, &v, sizeof(x));
-	return x;
-}
-
-/* Raw slopes of nb blocks: hx[16 b + j], hy[16 b + j] (Q(slope_q), then
- * shifted right by hs, left if negative) from the block-start phases
- * ph[k], which advance by one block each. */
-void rfixed_slopes_c(const tables *t, const tables_row *row, turn32_t *ph,
-		     unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy);
-void rfixed_slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
-			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy);
-void rfixed_slopes_avx2(const tables *t, const tables_row *row, turn32_t *ph,
-			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy);
-void rfixed_slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,
-			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy);
 
 /* ------------------------------------------------------------------ */
 /* The geometry's fast path.                                           */
@@ -115,11 +77,11 @@ int rfixed_fast_neon(const fastrow *f, int n, const int32_t *hx,
  * slopes (Q(slope_q); unused if !waves). */
 void rfixed_exact_chunk(const tables *t, const tables_row *row, int x0, int n,
 			const int32_t *hx, const int32_t *hy, int waves,
-			uint32_t *idx, rfixed_stats *st);
+			uint32_t *idx, engine_stats *st);
 /* A whole sphere row, pixel by pixel, with its reflectances if refl. */
 void rfixed_sphere_row(const tables *t, const rfixed_frame *fr,
 		       const tables_row *row, uint32_t *idx, uint16_t *refl,
-		       rfixed_stats *st);
+		       engine_stats *st);
 
 /* ------------------------------------------------------------------ */
 /* Fresnel reflectance.                                                */
@@ -212,8 +174,7 @@ int rfixed_fresnel_avx512(const fzrow *f, int n, const int32_t *hx,
  * geometry, AVX-512 takes AVX2's slope stage).
  */
 struct rfixed_kernels {
-	void (*slopes)(const tables *t, const tables_row *row, turn32_t *ph,
-		       unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy);
+	slopes_kernel *slopes;
 	int (*fast)(const fastrow *f, int n, const int32_t *hx,
 		    const int32_t *hy, uint32_t *idx, fastcount *cnt);
 	int (*fresnel)(const fzrow *f, int n, const int32_t *hx,

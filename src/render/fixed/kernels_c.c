@@ -5,35 +5,6 @@
  */
 #include "render/fixed/kernels.h"
 
-/*
- * Raw slopes of nb blocks: hx[16 b + j], hy[16 b + j] (Q(slope_q)) from the
- * block-start phases ph[k], which advance by one block each.
- */
-void rfixed_slopes_c(const tables *t, const tables_row *row, turn32_t *ph,
-		     unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
-{
-	for (int b = 0; b < nb; b++, hx += TABLES_BLOCK, hy += TABLES_BLOCK) {
-		for (int j = 0; j < TABLES_BLOCK; j++)
-			hx[j] = hy[j] = 0;
-		for (int k = 0; k < t->nwaves; k++) {
-			const int16_t *rx = row->rot + k * 4 * TABLES_BLOCK;
-			const int16_t *ry = rx + 2 * TABLES_BLOCK;
-			uint32_t v = cos_sin(ph[k], bits);
-			int32_t c = fx_cossin_c(v), s = fx_cossin_s(v);
-
-			for (int j = 0; j < TABLES_BLOCK; j++) {
-				hx[j] += c * rx[2 * j] + s * rx[2 * j + 1];
-				hy[j] += c * ry[2 * j] + s * ry[2 * j + 1];
-			}
-			ph[k] += row->dph[k] * TABLES_BLOCK;
-		}
-		for (int j = 0; j < TABLES_BLOCK; j++) {
-			hx[j] = hq30(hx[j], hs);
-			hy[j] = hq30(hy[j], hs);
-		}
-	}
-}
-
 /* One pixel by the fast path: the normative arithmetic that the SIMD
  * kernels reproduce bit for bit.  hx, hy are Q30 already (the slope stage
  * shifted them, hq30). */

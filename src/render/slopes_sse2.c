@@ -1,14 +1,13 @@
 /*
- * kernels_sse2.c - the slope stage in SSE2 (pmaddwd), for x86 machines
- * without AVX2; the geometry and the reflectance stay in C there.
+ * slopes_sse2.c - the slope stage in SSE2: pmaddwd on four pixels a vector.
  */
-#include "render/fixed/kernels.h"
+#include "render/slopes.h"
 
 #if SIMD_X86
 #include <immintrin.h>
 
-void rfixed_slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
-			unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
+void slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
+		 unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
 {
 	const __m128i r = _mm_cvtsi32_si128(hs > 0 ? hs : 0),
 		      l = _mm_cvtsi32_si128(hs < 0 ? -hs : 0);
@@ -22,7 +21,7 @@ void rfixed_slopes_sse2(const tables *t, const tables_row *row, turn32_t *ph,
 			const __m128i *rx =
 				(const __m128i *)(const void *)(row->rot +
 								k * 4 * TABLES_BLOCK);
-			__m128i cs = _mm_set1_epi32(cs_bits(cos_sin(ph[k], bits)));
+			__m128i cs = _mm_set1_epi32(slopes_cs_bits(slopes_cos_sin(ph[k], bits)));
 
 			for (int q = 0; q < TABLES_BLOCK / 4; q++) {
 				ax[q] = _mm_add_epi32(

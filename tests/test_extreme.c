@@ -1,11 +1,12 @@
 /*
- * Stiff and extreme cases (issue 3): for each, every engine renders a
- * coordinate sky into a guarded, padded, poisoned buffer, and the test
- * checks that nothing was written outside the water (guards, padding, sky
- * rows byte-identical), that every water pixel shows a pixel of the saved
- * sky, and, where the case is well-conditioned, that the fast engines are
- * within issue 3's bound of the reference.  Ill-conditioned cases report
- * their conditioning instead (pixels moved per 1e-3 of slope).
+ * Stiff and extreme cases: for each, every engine renders a coordinate sky
+ * into a guarded, padded, poisoned buffer, and the test checks that
+ * nothing was written outside the water (guards, padding, sky rows
+ * byte-identical), that every water pixel shows a pixel of the saved sky,
+ * and, where the case is well-conditioned, that the fast engines are
+ * within the accuracy bound of the reference (at most 1 px on 99.5 % of
+ * the water, 2 px outside fallbacks and clamps).  Ill-conditioned cases
+ * report their conditioning instead (pixels moved per 1e-3 of slope).
  */
 #include <math.h>
 #include <stdio.h>
@@ -189,7 +190,8 @@ TEST(extreme_screens_too_small_are_refused)
 	}
 }
 
-/* The largest screen of the issue: the fast engines stay inside it. */
+/* The largest screen the renderer is meant for (4096x2160): the fast
+ * engines stay inside it. */
 TEST(extreme_4096x2160_stays_inside)
 {
 	const int W = 4096, S = 2160;

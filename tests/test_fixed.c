@@ -1,6 +1,8 @@
 /*
- * The fast renderers against the reference: the accuracy bound of issue 3
- * on the report's scenes, the constant tables against libm, and the
+ * The fast renderers against the reference: the accuracy bound (at most
+ * 1 px on 99.5 % of the water, 2 px outside fallbacks and clamps) on the
+ * report's scenes, the constant tables against libm, every kernel set
+ * against the portable C one and REFLECT_KERNEL's choice of a set, and the
  * stiff and extreme cases (no overflow, no sample outside the saved sky, no
  * write outside the water).
  */
@@ -87,7 +89,7 @@ static void check_accuracy(render_engine engine)
 			test_fail(__FILE__, __LINE__, "%s: %s", c->name, err);
 			continue;
 		}
-		/* issue 3: <= 1 px on 99.5 % of the water, <= 2 px outside
+		/* the bound: <= 1 px on 99.5 % of the water, <= 2 px outside
 		 * fallbacks and clamps */
 		CHECKF((double)m.within1 >= 0.995 * (double)m.water,
 		       "%s %s: only %zu of %zu within 1 px", render_engine_name(engine),
@@ -131,7 +133,7 @@ TEST(fixed_recip_table_matches_libm)
 
 /* The Fresnel reciprocal square roots: every entry against libm, and the
  * worst relative error over each entry's interval of [1, 4), endpoints
- * included, within the 2^-10 that fixed.h states. */
+ * included, within the 2^-10 that fx.h states. */
 TEST(fixed_rsqrt_table_matches_libm)
 {
 	double worst = 0;
@@ -150,7 +152,7 @@ TEST(fixed_rsqrt_table_matches_libm)
 
 /* Schlick's term by the cosine: every entry against libm, entry 0 = 256
  * (the branch-free B <= 0 case relies on it), and the worst error over
- * each step of c within the 0.65 (Q8 units) that fixed.h states. */
+ * each step of c within the 0.65 (Q8 units) that fx.h states. */
 TEST(fixed_schlick_table_matches_libm)
 {
 	double worst = 0;

@@ -1,5 +1,6 @@
 /*
- * gen_tables.c - writes src/render/fixed/fxtables.c, the constant tables of src/render/fixed/fx.h:
+ * gen_tables.c - writes src/render/fixed/fxtables.c, the constant tables
+ * of src/render/fixed/fx.h:
  *
  *   fx_cos_table[k]  = round(cos(2 pi k / 2^14) * 2^14),  k = 0 .. 2^14-1
  *   fx_cossin_table[k] = the same cosine | round(sin(...) * 2^14) << 16

@@ -1,21 +1,19 @@
 /*
- * render_float.c - render_fixed.c's design note, in float.
+ * float.c - the fixed renderer's design note (render/fixed/fixed.c), in
+ * float.
  *
  * The coefficients are the fixed tables' values converted once per row;
  * per pixel there is one float division and no libm call (the sphere's
  * rare wide-angle path interpolates the same arctangent table).
  *
- * Rectilinear rows run in render_fixed.c's two stages per chunk: its
- * integer slope stage (the same slopes as the fixed renderer, bit for
- * bit), then the geometry in float, in blocks of TABLES_BLOCK pixels
+ * Rectilinear rows run in the fixed renderer's stages per chunk: the
+ * shared integer slope stage (render/slopes.h: the same slopes as the
+ * fixed renderer, bit for bit), then the geometry in float, in blocks of TABLES_BLOCK pixels
  * without a branch (SCENE.md's fallback, dive and above-the-screen cases
  * are selects), which the compiler vectorises: 4 lanes with SSE2 or NEON,
  * 8 with AVX2 where the machine has it (a clone chosen at load time).
  * Float keeps 24 bits: a position of 1000 px is good to 6e-5 px.
  */
-#ifndef _POSIX_C_SOURCE
-#define _POSIX_C_SOURCE 200809L /* clock_gettime, for the stage timers */
-#endif
 #include "render/float.h"
 #include "base/clock.h"
 #include "render/fixed/fx.h"
@@ -23,7 +21,6 @@
 
 #include <math.h>
 #include <string.h>
-#include <time.h>
 
 #define Q(x, n) ((float)(x) * (1.0f / (float)(1ull << (n))))
 
@@ -192,7 +189,7 @@ static inline void slopes(const tables *t, const turn32_t *ph, float *hx,
 
 /*
  * Schlick's reflectance in Q8 for the angle between -q and n, as
- * render_fixed.c's fresnel: cos = B / (|a| |m|) with a = (t'_x, t'_y,
+ * the fixed renderer's fresnel_px: cos = B / (|a| |m|) with a = (t'_x, t'_y,
  * 1/sigma), m = (h_x, h_y, 1), B = a.m, the slopes saturated as the
  * geometry's; B <= 0 gives cos 0, R = 1.  Per pixel for the sphere and
  * the slow rectilinear rows; fresnel_chunk below is the same in vectors
@@ -315,7 +312,6 @@ static void geometry_block(const frect *c, int x0, int m, const int32_t *rx,
 		cnt->clamped += (uint32_t)ncl[l];
 	}
 }
-#undef V8SEL
 
 #define RF_CHUNK 512
 
@@ -324,12 +320,8 @@ static void geometry_block(const frect *c, int x0, int m, const int32_t *rx,
  * slope stage fills up to a whole block): fresnel in 8-lane vectors, as
  * geometry_block, one block of TABLES_BLOCK at a time; the last block goes
  * through a buffer so that nothing past n is written.  A lane whose den
- * is 0 gets a NaN or an infinity, which the selects drop.  Measured
- * (800x480 breeze, 192000 water pixels): 0.18 ms a frame with AVX2,
- * against 0.87 ms for a call per pixel with branches.
+ * is 0 gets a NaN or an infinity, which the selects drop.
  */
-#define FZSEL(m, a, b) ((v8f)(((v8i)(a) & (m)) | ((v8i)(b) & ~(m))))
-
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))
 #endif
@@ -354,18 +346,18 @@ static void fresnel_chunk(const frect *c, int n, const int32_t *rx,
 			memcpy(&t, ry + x0 + q, sizeof(t));
 			hx = __builtin_convertvector(r, v8f) * c->hscale;
 			hy = __builtin_convertvector(t, v8f) * c->hscale;
-			hx = FZSEL(hx < hi, hx, hi);
-			hx = FZSEL(hx > lo, hx, lo);
-			hy = FZSEL(hy < hi, hy, hi);
-			hy = FZSEL(hy > lo, hy, lo);
+			hx = V8SEL(hx < hi, hx, hi);
+			hx = V8SEL(hx > lo, hx, lo);
+			hy = V8SEL(hy < hi, hy, hi);
+			hy = V8SEL(hy > lo, hy, lo);
 			B = tx * hx + c->ty * hy + c->is;
 			den = (tx * tx + c->ty * c->ty + c->is * c->is) *
 			      (1 + hx * hx + hy * hy);
 			for (int l = 0; l < 8; l++)
 				sq[l] = sqrtf(den[l]);
 			cs = B / sq;
-			cs = FZSEL(cs < one, cs, one);
-			cs = FZSEL(B > zero, cs, zero);
+			cs = V8SEL(cs < one, cs, one);
+			cs = V8SEL(B > zero, cs, zero);
 			x = 1 - cs;
 			x2 = x * x;
 			o = __builtin_convertvector(
@@ -377,7 +369,7 @@ static void fresnel_chunk(const frect *c, int n, const int32_t *rx,
 			memcpy(refl + x0, tail, (size_t)(n - x0) * sizeof(*refl));
 	}
 }
-#undef FZSEL
+#undef V8SEL
 
 static void rect_row(const tables *t, const rfloat_frame *fr,
 		     const tables_row *row, uint32_t *idx, uint16_t *refl,
@@ -435,7 +427,7 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 		}
 		t2 = timing ? (uint64_t)clock_mono_ns() : 0;
 		if (refl) {
-			/* as render_fixed.c: the reflectance needs the
+			/* as the fixed renderer: the reflectance needs the
 			 * normals of rows whose samples skip them */
 			if (t->nwaves > 0 && !waves)
 				slopes_chunk(t, row, fr->time, FX_COS_BITS, fr->simd,

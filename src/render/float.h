@@ -1,5 +1,5 @@
 /*
- * render_float.h - the same algorithm as render_fixed.c in single-precision
+ * float.h - the same algorithm as the fixed renderer in single-precision
  * float, for boards with a good FPU: the same tables, the same integer wave
  * phases (time stays exact) and, on rectilinear rows, the same integer
  * slope stage; float arithmetic and a float division per pixel in 8-lane
@@ -23,7 +23,7 @@ typedef struct rfloat_frame {
 
 void rfloat_frame_init(rfloat_frame *fr, const tables *t, scene_time time);
 
-/* As rfixed_row. */
+/* As rfixed_row (render/fixed/fixed.h). */
 void rfloat_row(const tables *t, const rfloat_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
 		engine_stats *st);

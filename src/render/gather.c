@@ -83,11 +83,7 @@ void gather_row(const canvas *sky, canvas *out, int j, int first, int n,
  * b by tests/test_tint.c through the generic path).
  *
  * Aligned rows go four pixels a step in vectors (blend_vec); misaligned
- * rows pixel by pixel with bytewise stores, as gather_row.  Measured on
- * the development machine (800x480 breeze, Fresnel, 192000 water pixels,
- * per frame): xrgb8888 0.10 ms, rgb888 0.26 ms, rgb565 0.30 ms (SSE2
- * alone: 0.21, 0.30, 0.50), against 3.2 to 3.4 ms through canvas_get and
- * canvas_put and 0.07 ms for the untinted gather.
+ * rows pixel by pixel with bytewise stores, as gather_row.
  */
 
 /* The generic path: any layout the canvas code can pack. */

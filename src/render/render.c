@@ -2,18 +2,19 @@
  * render.c - the saved sky and the dispatch to an engine.
  *
  * The fixed and float engines share the per-viewpoint tables; a calm scene
- * (no waves) is one precomputed gather; a scene without tint never
- * unpacks a pixel (gather.c).
+ * (no waves) is one precomputed gather, which the fixed engine builds for
+ * both (render_describe says so); a scene without tint never unpacks a
+ * pixel (gather.c).
  */
 #include "render/render.h"
 #include "base/clock.h"
+#include "base/err.h"
 
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "render/gather.h"
 #include "pixels/memfb.h"
@@ -132,8 +133,8 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 	int rows;
 
 	if (screen->width != g->W || screen->height != g->S) {
-		snprintf(err, errlen, "screen %dx%d does not match the scene's %dx%d",
-			 screen->width, screen->height, g->W, g->S);
+		err_set(err, errlen, "screen %dx%d does not match the scene's %dx%d",
+			screen->width, screen->height, g->W, g->S);
 		return NULL;
 	}
 	rd = calloc(1, sizeof(*rd));
@@ -182,8 +183,8 @@ free_engine:
 free_rd:
 	free(rd);
 fail_alloc:
-	snprintf(err, errlen, "cannot set up the renderer: %s",
-		 strerror(errno ? errno : ENOMEM));
+	err_set(err, errlen, "cannot set up the renderer: %s",
+		strerror(errno ? errno : ENOMEM));
 	return NULL;
 }
 
@@ -236,7 +237,7 @@ void render_invalidate(render *rd)
 /*
  * A 64-bit hash of a row's indices (and reflectances), in four independent
  * lanes so that the multiplies overlap (a one-lane hash is a chain of
- * multiply latencies, ~1 ns a pixel); a changed row keeps its old hash with
+ * multiply latencies); a changed row keeps its old hash with
  * probability ~2^-64.
  */
 static uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)

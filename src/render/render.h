@@ -72,7 +72,7 @@ typedef struct render_stats {
 } render_stats;
 
 /* Times each stage of the table engines (slopes, geometry, Fresnel,
- * gather) into render_stats; costs ~20 ns a stage per row chunk. */
+ * gather) into render_stats: two clock reads a stage per row chunk. */
 void render_set_stage_timing(render *rd, int on);
 const render_stats *render_get_stats(const render *rd);
 

@@ -39,7 +39,8 @@
  * than 1e-5 px on a 4096-wide screen.  The wave phases are rounded to
  * 2^-32 turns at the row start and per pixel: after 4096 pixels 1e-6 turns.
  *
- * Two more things per rectilinear row serve render_fixed.c's stages:
+ * Two more things per rectilinear row serve the slope stage and the fixed
+ * engine's fast path:
  *
  * - Slope rotations (row_rot).  Along the row each wave's phase advances
  *   by dph a pixel, so a block of TABLES_BLOCK pixels needs only the
@@ -259,7 +260,7 @@ static void row_rot(tables_row *row, tables *t, int16_t *rot, double *hx,
  * s_z (pixels): the coefficients of tables_fast, scaled by 1 / Dm.
  *
  * Bounds, for every |h_x| <= Hx, |h_y| <= Hy and |T| <= Tm on the row
- * (triangle inequality on render_fixed.c's formulas, s = s0 + ds with the
+ * (triangle inequality on the fast path's formulas, s = s0 + ds with the
  * flat ray s0 = (T, U, I)):
  *   |P| <= Pm = Tm Hx + U Hy,  h2 <= H2 = Hx^2 + Hy^2
  *   |ds_x| <= Tm H2 + 2 (Pm + I) Hx
@@ -281,6 +282,42 @@ static void row_rot(tables_row *row, tables *t, int16_t *rot, double *hx,
  * Each bound carries an absolute slack of 2^-24 for the fixed-point
  * floors (every format keeps at least 29 bits, a pixel 12).
  */
+/* The bounds of the note above that the reach takes. */
+typedef struct reach_bounds {
+	double U, I, Tm, dsx, dsy, dsz, al1, al2, be1, be2, ga2, Gm, delta;
+} reach_bounds;
+
+/* The reach of a row (the note above), for delta < 1. */
+static double reach(const reach_bounds *b)
+{
+	double U = b->U, I = b->I, Tm = b->Tm, Gm = b->Gm, delta = b->delta;
+	double dsx = b->dsx, dsy = b->dsy, dsz = b->dsz;
+	double al1 = b->al1, al2 = b->al2, be1 = b->be1, be2 = b->be2,
+	       ga2 = b->ga2;
+	double nu0 = Gm * U + fabs(ga2) * Tm, nw0 = fabs(be1 * U + be2 * I);
+	double du = (Gm * dsy + fabs(ga2) * dsx + nu0 * delta) / (1 - delta);
+	double dw = (fabs(be1) * dsy + fabs(be2) * dsz + nw0 * delta) /
+		    (1 - delta);
+
+	if (U > dsy) {
+		/* scale-free: the position depends on r = s_x / s_y and
+		 * z = s_z / s_y only */
+		double sym = (U - dsy) * U, dr, dz, den;
+
+		dr = (dsx * U + Tm * dsy) / sym;
+		dz = (dsz * U + I * dsy) / sym;
+		den = 1 / U - fabs(al2) * dz;
+		if (den > 0) {
+			du = fmin(du, fabs(ga2) * dr / den +
+					      (Gm + fabs(ga2) * (Tm / U + dr)) *
+						      fabs(al2) * dz / (den * den));
+			dw = fmin(dw, fabs(be2 * al1 + al2 * be1) * dz /
+					      (den * den));
+		}
+	}
+	return sqrt(du * du + dw * dw);
+}
+
 static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
 		     double sigma, double T0, double T1, double U, double I,
 		     double Hx, double Hy)
@@ -290,7 +327,7 @@ static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
 	double A1 = H * D + V * V, A2 = V * dY, B1 = V * g->Y, B2 = H * dY;
 	double FL = g->F * g->L, Dm = A1 * U - A2 * I;
 	double Tm, Pm, H2, dsx, dsy, dsz, al1, al2, delta, be1, be2, ga2;
-	double Ga, Gb, Gm, nu0, nw0, du, dw, m;
+	double Ga, Gb, Gm, m;
 	tables_fast *f = &row->fast;
 	int e;
 
@@ -316,32 +353,14 @@ static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
 	Gm = maxd(fabs(Ga), fabs(Gb));
 	delta = fabs(al1) * dsy + fabs(al2) * dsz + eps;
 	if (t->nwaves && delta < 1) {
-		nu0 = Gm * U + fabs(ga2) * Tm;
-		nw0 = fabs(be1 * U + be2 * I);
-		du = (Gm * dsy + fabs(ga2) * dsx + nu0 * delta) / (1 - delta);
-		dw = (fabs(be1) * dsy + fabs(be2) * dsz + nw0 * delta) /
-		     (1 - delta);
-		if (U > dsy) {
-			/* scale-free: the position depends on r = s_x / s_y
-			 * and z = s_z / s_y only */
-			double sym = (U - dsy) * U, dr, dz, den;
+		const reach_bounds rb = { U,   I,   Tm,  dsx, dsy, dsz, al1,
+					  al2, be1, be2, ga2, Gm,  delta };
 
-			dr = (dsx * U + Tm * dsy) / sym;
-			dz = (dsz * U + I * dsy) / sym;
-			den = 1 / U - fabs(al2) * dz;
-			if (den > 0) {
-				du = fmin(du, fabs(ga2) * dr / den +
-						      (Gm + fabs(ga2) * (Tm / U + dr)) *
-							      fabs(al2) * dz / (den * den));
-				dw = fmin(dw, fabs(be2 * al1 + al2 * be1) * dz /
-						      (den * den));
-			}
-		}
-		row->wave_reach = (float)sqrt(du * du + dw * dw);
+		row->wave_reach = (float)reach(&rb);
 		row->skip_waves = row->wave_reach < TABLES_SKIP_PX;
 	}
 
-	/* Admission: every Q29 quantity below 3.9 (render_fixed.c), the
+	/* Admission: every Q29 quantity below 3.9 (fixed/kernels_c.c), the
 	 * pixel-scaled ones in Q15 and the positions below 2^17 px. */
 	if (!t->first_const || Hx > 0.5 || Hy > 0.5 || 1 + H2 > 3.9 ||
 	    2 * (Pm + I) > 3.9 || Tm + dsx > 3.9 || U + dsy > 3.9 ||
@@ -368,7 +387,6 @@ static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
 	/* s_y >= U - |ds_y| and s_z >= I - |ds_z| */
 	f->fallback = !(U - dsy > 0);
 	f->dive = !(I - dsz > 0);
-	f->delta = (float)delta;
 	f->kd = e - 1;
 	f->al1 = (int32_t)fx_from_double(al1, e, -INT32_MAX, INT32_MAX);
 	f->al2 = (int32_t)fx_from_double(-al2, e, -INT32_MAX, INT32_MAX);
@@ -441,7 +459,6 @@ static int build_rect_rows(tables *t, const scene_geom *g)
 				&hy);
 		row_fast(row, t, g, sigma, tx0 / sigma, tx1 / sigma, ty / sigma,
 			 1 / sigma, hx, hy);
-		t->nwater += (size_t)g->W;
 	}
 	return 0;
 }
@@ -502,7 +519,6 @@ static int build_sphere_rows(tables *t, const scene_geom *g)
 						       INT32_MAX);
 			px->ty = (q30_t)fx_from_double(ty / sigma, 30, -INT32_MAX,
 						       INT32_MAX);
-			t->nwater++;
 		}
 		row_coefficients(row, g, sigma, dy_max, 1);
 		row_waves(row, t, g, sigma, 0, 0, 0);
@@ -549,7 +565,6 @@ tables *tables_build(const scene *sc, const scene_geom *g)
 		scene_wave_derive(&sc->waves[k], &t->wk[k]);
 		t->amp[k] = ak;
 		ak *= t->wk[k].K;
-		t->max_slope += fabs(ak);
 		t->akc[k] = (q24_t)fx_from_double(ak * t->wk[k].cos_a, 24,
 						  -FX_SLOPE_MAX * FX_ONE24,
 						  FX_SLOPE_MAX * FX_ONE24);

@@ -4,8 +4,8 @@
  *
  * Built once per viewpoint by tables_build() (double precision, libm
  * allowed), read by the frame loop (integers only).  The design note at the
- * top of tables.c derives every coefficient; render_fixed.c explains the
- * per-pixel arithmetic that consumes them.
+ * top of tables.c derives every coefficient; render/fixed/fixed.c's design
+ * note explains the per-pixel arithmetic that consumes them.
  *
  * Memory, all tables together, for a W x S screen with N water pixels:
  *   rectilinear: sizeof(tables_row) per water row (~0.5 KB) plus the slope
@@ -15,8 +15,10 @@
  *     is not linear along a row): 8.6 bytes per water pixel.
  *   calm water (either projection) adds the 4-byte gather index of every
  *     water pixel: the frame is one precomputed gather.
- * The fixed cosine, arctangent and reciprocal tables (fixed.h) are shared
- * and constant: 32 KB + 4 KB + 16 KB + 8 KB.
+ * The constant tables of render/fixed/fx.h are shared by every viewpoint:
+ * cosines 32 KB, cosine-sine pairs 64 KB, arctangents 4 KB and 16 KB,
+ * reciprocals 8 KB, reciprocal square roots 1.5 KB, Schlick's term 8 KB:
+ * 134 KB in all.
  */
 #ifndef TABLES_H
 #define TABLES_H
@@ -28,9 +30,9 @@
 #include "scene/scene.h"
 
 /*
- * The rectilinear fast path of render_fixed.c for one row: coefficients
+ * The rectilinear fast path of the fixed engine for one row: coefficients
  * normalised by the row's flat-water Dn (tables.c derives them and the
- * bounds that admit the row), so that d = Dn / Dn0 is within `delta` of 1
+ * bounds that admit the row), so that d = Dn / Dn0 is within delta of 1
  * for every slope the scene can make.  newton = 0: the row takes the
  * exact path.
  */
@@ -41,7 +43,6 @@ typedef struct tables_fast {
 	int32_t be1, be2; /* F B1 / Dm, F B2 / Dm, pixels, Q15 */
 	int32_t ga2;      /* F L G2 / Dm, pixels, Q15 */
 	int64_t g0, dg;   /* G(i) = (g0 + i dg) >> 16: F L G1 T(i) / Dm, Q15 */
-	float delta;      /* bound on |d - 1| */
 	int fallback;     /* 1 if s_y <= 0 can happen on the row */
 	int dive;         /* 1 if s_z < 0 can happen on the row */
 } tables_fast;
@@ -116,7 +117,6 @@ typedef struct tables {
 	q24_t akc[SCENE_MAX_WAVES], aks[SCENE_MAX_WAVES];
 	scene_wave_k wk[SCENE_MAX_WAVES];
 	double amp[SCENE_MAX_WAVES]; /* A_k, m */
-	double max_slope;    /* sum of A K: no slope exceeds it */
 	/* Rectilinear slope stage: raw slopes are sums of int16 products in
 	 * Q(slope_q); rot holds every row's rotations (tables.c). */
 	int slope_q;
@@ -128,17 +128,8 @@ typedef struct tables {
 	 * row order, and nothing else is needed per frame. */
 	uint32_t *calm;
 	size_t *calm_off; /* where each row's indices start in calm */
-	size_t ncalm;
-	size_t nwater;
-	/* How many pixels the flat-water sample puts on a clamp. */
 	size_t bytes; /* memory of everything above */
 } tables;
-
-/* The accuracy knobs of the report: cos table entries (2^cos_bits, at most
- * FX_COS_BITS). */
-typedef struct tables_opts {
-	unsigned cos_bits;
-} tables_opts;
 
 /* NULL with errno (ENOMEM). */
 tables *tables_build(const scene *sc, const scene_geom *g);

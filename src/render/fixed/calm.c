@@ -31,7 +31,6 @@ int rfixed_build_calm(tables *t, simd_set simd)
 		rfixed_row(&calm, &fr, &t->rows[r], t->calm + n, NULL, &st);
 		n += (size_t)(t->rows[r].last - t->rows[r].first);
 	}
-	t->ncalm = n;
 	t->bytes += n * sizeof(*t->calm) + (size_t)t->nrows * sizeof(size_t);
 	return 0;
 }

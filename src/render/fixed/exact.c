@@ -1,8 +1,27 @@
 /*
- * exact.c - the fixed renderer's exact path: SCENE.md per pixel in 64-bit
- * integers, for the rectilinear rows that the fast path does not admit,
- * for every sphere row, and everywhere under RFIXED_EXACT (fixed.c's
- * design note).
+ * exact.c - the fixed renderer's exact path, for the rectilinear rows that
+ * the fast path does not admit, for every sphere row, and everywhere under
+ * RFIXED_EXACT: SCENE.md per pixel in 64-bit integers with any slope up
+ * to FX_SLOPE_MAX.
+ *
+ *   reflect  P  = t'_x h_x + t'_y h_y,  B = P + 1/sigma,  h2 = |h|^2
+ *            s'_x = (1 + h2) t'_x - 2 B h_x
+ *            s'_y = (1 + h2) t'_y - 2 B h_y
+ *            s'_z = (1 - h2) / sigma + 2 P                      Q24
+ *            which is s = |m|^2 q - 2 (q.m) m divided by V sigma
+ *            (tables.c); bounds with |h| <= 4, |t'| <= 1: |s'| <= 105.
+ *   project  Dn = s'_y a1 - s'_z a2,  Nw = s'_y b1 + s'_z b2,
+ *            Nu = s'_y t'_x g1 + s'_x g2                        Q52
+ *            each term below 2^60.  Dn is normalised to [2^23, 2^24)
+ *            (the same shift on Nu, Nw keeps the ratios), and 2^47 / Dn
+ *            comes from a reciprocal table and one Newton step (relative
+ *            error < 2^-23, no division); two products give the ratios
+ *            Nu / Dn and Nw / Dn in Q24, saturated at 256 (far off
+ *            screen).  u' = fu Nu / Dn, w' = F Nw / Dn, in Q8 pixels.
+ *   sample   i' = floor(u' + W/2), j' = floor(S/2 - w'), clamped.
+ *
+ * Its error (docs/accuracy.md): the cosine table dominates, ~2 F |A K|
+ * 2e-4 px; the ratios keep 23 bits, 1e-4 px at u' = 2000.
  */
 #include "render/fixed/kernels.h"
 #include "base/clock.h"

@@ -1,14 +1,15 @@
 /*
- * render_fixed.h - the fixed-point renderer: integers only per frame.
+ * fixed.h - the fixed-point renderer: integers only per frame.
  *
  * Per water pixel: the wave slopes (one cosine lookup per wave per 16
- * pixels and a rotation), the reflected ray, and the sky point's screen
- * position by a reciprocal without division; in SIMD lanes where the
- * machine has them, with the same result as the plain C (see
- * render_fixed.c).  The output of a row is a list of gather indices into
- * the saved sky (j' W + i'), which gather.c turns into pixels.  Rows may
- * be rendered by several threads at once: nothing here writes shared
- * state.
+ * pixels and a rotation, render/slopes.h), the reflected ray, and the sky
+ * point's screen position by a reciprocal without division (fixed.c's
+ * design note).  Its kernels come in sets (render/simd.h: portable C,
+ * SSE2, AVX2, AVX-512, NEON), every set giving the C set's result bit for
+ * bit; a frame names the set it runs.  The output of a row is a list of
+ * gather indices into the saved sky (j' W + i'), which gather.c turns into
+ * pixels.  Rows may be rendered by several threads at once: nothing here
+ * writes shared state.
  */
 #ifndef RENDER_FIXED_H
 #define RENDER_FIXED_H
@@ -20,10 +21,9 @@
 #include "render/simd.h"
 #include "render/tables.h"
 
-/* rfixed_frame.flags */
-#define RFIXED_TIME_STAGES ENGINE_TIME_STAGES
-#define RFIXED_EXACT 2u       /* no fast path, no skipped rows: the exact
-				 * per-pixel path everywhere (tests, report) */
+/* rfixed_frame.flags: ENGINE_TIME_STAGES (render/engine.h), and */
+#define RFIXED_EXACT 2u /* no fast path, no skipped rows: the exact
+			 * per-pixel path everywhere (tests, report) */
 
 /* One frame's time: each wave's omega t, in turns. */
 typedef struct rfixed_frame {

@@ -1,13 +1,16 @@
 /*
- * fixed.h - fixed-point formats of the frame loop, and the cosine table.
+ * fx.h - the fixed-point formats and the constant tables (cosine,
+ * arctangent, reciprocals, Fresnel) of the table engines: tables.c builds
+ * with them, the slope stage, the fixed engine and the float engine's
+ * rarer paths read them.
  *
  * Every value in the per-pixel code has one of these types; the name says
  * the format.  Overflow policy: none of the arithmetic below may overflow
  * for inputs in the stated ranges (the ranges are enforced where values
  * enter: slopes saturate, ratios are bounded before they are divided), and
  * UBSan checks that in the tests.  Right shifts of negative values are
- * arithmetic (floor), as GCC and Clang define them; fixed.c checks it at
- * start-up with a static assertion where the compiler allows.
+ * arithmetic (floor), as GCC and Clang define them; the static assertions
+ * below stop a compiler that does otherwise.
  *
  *   turn32_t  angle in turns, Q0.32, unsigned: 2^32 is one full turn, and
  *             arithmetic wraps modulo a turn by C's unsigned rules.  Wave
@@ -16,7 +19,7 @@
  *             directions (the line of sight scaled to |t'| <= 1).
  *   q24_t     Q7.24 in int32: [-128, 128), step 6.0e-8.  Surface slopes
  *             (saturated to +-FX_SLOPE_MAX) and the reflected ray (bounded
- *             by 105 when the slopes are; see render_fixed.c).
+ *             by 105 when the slopes are; see render/fixed/exact.c).
  *   q28_t     Q3.28 in int32: [-8, 8), step 3.7e-9.  Per-row coefficients
  *             normalised to [-1, 1].
  *   q52w_t    Q11.52 in int64: products of a q24_t and a q28_t, summed two
@@ -36,6 +39,9 @@ typedef int32_t q28_t;
 typedef int64_t q52w_t;
 typedef int64_t q8w_t;
 typedef int16_t q14c_t;
+
+_Static_assert((-5 >> 1) == -3 && ((int64_t)-5 >> 1) == -3,
+	       "right shifts of negative values must floor");
 
 #define FX_ONE24 ((int64_t)1 << 24)
 #define FX_ONE28 ((int64_t)1 << 28)
@@ -100,7 +106,7 @@ extern const turn32_t fx_atan_table[FX_ATAN_SIZE + 1];
  * * 2^30), s = k * FX_ATANR_RANGE / FX_ATANR_SIZE, k = 0 .. FX_ATANR_SIZE.
  * Worst interpolation error max|g''| h^2 / 8 = 2.0e-6 (relative to g <=
  * 1) for h = 1/64, i.e. 0.002 px at rho = 1000 px.  Directions beyond
- * s = 64 (82.9 degrees off axis) take the slow path of render_fixed.c.
+ * s = 64 (82.9 degrees off axis) take the slow path of render/fixed/exact.c.
  */
 #define FX_ATANR_BITS 12
 #define FX_ATANR_SIZE (1 << FX_ATANR_BITS)
@@ -112,16 +118,17 @@ extern const q30_t fx_atanr_table[FX_ATANR_SIZE + 1];
  * round(2^32 / (1 + (k + 1/2) / FX_RECIP_SIZE)), the reciprocal of the
  * midpoint of the k-th of FX_RECIP_SIZE intervals of [1, 2), Q32 (in
  * (2^31, 2^32)).  Its relative error over the interval is below 2^-12;
- * one Newton step squares it (render_fixed.c, recip47).
+ * one Newton step squares it (render/fixed/exact.c, recip47).
  */
 #define FX_RECIP_BITS 11
 #define FX_RECIP_SIZE (1 << FX_RECIP_BITS)
 extern const uint32_t fx_recip_table[FX_RECIP_SIZE];
 
 /*
- * Reciprocal square roots, for the Fresnel cosine (render_fixed.c,
- * fresnel): fx_rsqrt_table[k] = round(2^16 / sqrt(1 + (k + 1/2) / 2^8)),
- * the value at the midpoint of the k-th of 3 * 2^8 intervals of [1, 4),
+ * Reciprocal square roots, for the Fresnel cosine (fresnel_px of
+ * render/fixed/kernels.h): fx_rsqrt_table[k] =
+ * round(2^16 / sqrt(1 + (k + 1/2) / 2^8)), the value at the midpoint of
+ * the k-th of 3 * 2^8 intervals of [1, 4),
  * Q16 in (2^15, 2^16).  An argument brought to [1, 4) by an even shift
  * indexes it by its top bits.  Worst relative error over each interval,
  * endpoints and rounding included: 2^-10 (at 1; 2^-12 near 4), measured by

@@ -2,15 +2,16 @@
  * kernels.h - inside the fixed-point renderer: its stages and its kernels.
  *
  * Private to render/fixed/.  fixed.c runs a row in chunks through the
- * stages: the slopes, the geometry (the fast path of the kernels below, or
- * the exact path of exact.c) and the reflectance (fresnel.c).  A kernel is
- * the inner loop of a stage over a chunk; kernels_c.c holds the portable C
- * ones, which define the arithmetic, and kernels_sse2.c, kernels_avx2.c,
- * kernels_avx512.c and kernels_neon.c reproduce them bit for bit in SIMD
- * lanes (tests/test_fixed.c and tests/test_tint.c compare every kernel set
- * the machine has with C).  A SIMD kernel does the leading pixels of a
- * chunk, a multiple of its width, and returns how many; the C kernel
- * finishes the tail.
+ * stages: the slopes (render/slopes.h), the geometry (the fast path of the
+ * kernels below, or the exact path of exact.c) and the reflectance
+ * (fresnel.c).  A kernel is the inner loop of a stage over a chunk;
+ * kernels_c.c holds the portable C ones, which define the arithmetic, and
+ * kernels_avx2.c, kernels_avx512.c and kernels_neon.c reproduce them bit
+ * for bit in SIMD lanes (tests/test_fixed.c and tests/test_tint.c compare
+ * every kernel set the machine runs with C).  A SIMD kernel does the
+ * leading pixels of a chunk, a multiple of its width, and returns how
+ * many; the C kernel's tail function finishes the chunk.  A kernel set is
+ * one entry of the table at the end (struct rfixed_kernels).
  */
 #ifndef RENDER_FIXED_KERNELS_H
 #define RENDER_FIXED_KERNELS_H
@@ -25,6 +26,9 @@
  * live on the stack (4 KB). */
 #define RF_CHUNK 512
 
+/* A kernel set (the end of this file). */
+typedef struct rfixed_kernels rfixed_kernels;
+
 /* ------------------------------------------------------------------ */
 /* The geometry's fast path.                                           */
 
@@ -36,7 +40,7 @@ typedef struct fastrow {
 	int32_t al1, al2, be1, be2, ga2;
 	int kd, newton;
 	int fallback, dive; /* whether the row can have them (tables_fast) */
-	int32_t W, S, R, i0; /* i0: column of chunk pixel 0 */
+	int32_t W, S, R;
 } fastrow;
 
 typedef struct fastcount {
@@ -101,7 +105,7 @@ void rfixed_sphere_row(const tables *t, const rfixed_frame *fr,
  *   den aa mm, Q54, in [2^24, 2^62)
  *   den is brought to [2^60, 2^62) by an even left shift 2k (k = z / 2);
  *   its top bits index fx_rsqrt_table, y = 2^16 / sqrt(den 2^(2k) / 2^60)
- *   (fixed.h: relative error 2^-10, so 0.1/256 of R), and
+ *   (fx.h: relative error 2^-10, so 0.1/256 of R), and
  *   cos = B 2^k y 2^-60 in Q30 = ((8 B) >> (30 - k)) y >> 16,
  *   clamped to 1; its top 12 bits index fx_schlick_table (0.65/256).
  * The floors lose under 2^-24 of den; since B^2 <= |a|^2 |m|^2 and aa >= 1
@@ -150,7 +154,6 @@ typedef struct fzrow {
 
 /* Reflectances of pixels [0, n) of a rectilinear chunk from x0, from the
  * raw slopes of the slope stage (Q(q); zeros for calm rows) (fresnel.c). */
-typedef struct rfixed_kernels rfixed_kernels;
 void rfixed_fresnel_chunk(const rfixed_kernels *k, const tables_row *row,
 			  int x0, int n, int q, const int32_t *hx,
 			  const int32_t *hy, uint16_t *refl);

@@ -137,19 +137,15 @@ rfixed_fast_avx2(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 #undef AV_MAC2
 
 /*
- * AVX2: four pixels in 64-bit lanes.  Every product is a 32 x 32 -> 64-bit one (vpmuldq, vpmuludq:
- * the bounds above keep the operands within 32 bits: |t'|, |h| in Q30 and
+ * The reflectance, fresnel_px of kernels.h, four pixels in 64-bit lanes.
+ * Every product is a 32 x 32 -> 64-bit one (vpmuldq, vpmuludq: the bounds
+ * of kernels.h keep the operands within 32 bits: |t'|, |h| in Q30 and
  * Q24, aa < 2^32, mm < 2^30, the shifted B < 2^32); the even shift that
  * normalises den is found by five conditional shifts (AVX2 has no 64-bit
- * lzcnt), which give den << z exactly.  The table entries are loaded
- * and the results stored one by one: faster than vpgather here (Zen 4:
- * 0.49 against 0.60 ms), and not at the mercy of microcode that slows
- * gathers down.
- *
- * Measured on the development machine (800x480 breeze, 192000 water
- * pixels a frame): 0.29 ms with AVX-512, 0.49 ms with AVX2, 1.2 ms in C,
- * against 10.1 ms when each pixel took a 64-bit division and a 32-step
- * square root.
+ * lzcnt), which give den << z exactly.  The table entries are loaded and
+ * the results stored one by one: faster than vpgather here (measured:
+ * docs/accuracy.md), and not at the mercy of microcode that slows gathers
+ * down.
  */
 #define FZ_TARGET_AVX2 __attribute__((target("avx2")))
 

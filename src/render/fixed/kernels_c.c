@@ -1,7 +1,41 @@
 /*
  * kernels_c.c - the fixed renderer's portable kernels: the definition of
- * its arithmetic, which every SIMD kernel reproduces bit for bit (fixed.c's
- * design note derives it).
+ * the fast path and of the reflectance, which every SIMD kernel
+ * reproduces bit for bit.
+ *
+ * The fast path (rows that tables.c admits, tables_fast) does everything
+ * in int32 lanes, every product a 32 x 32 -> 64-bit one shifted back by at
+ * most 32 (AVX2's vpmuldq + vpsrlq in 64-bit lanes, NEON's smull +
+ * shrn), so that the C below, AVX2, AVX-512 and NEON give the same bits.
+ * Per pixel, T = t'_x (Q30, (tx0 + i dtx) >> 16), U = t'_y, I = 1/sigma
+ * (Q30), h from the raw slopes (Q30; |h| <= 1/2 on fast rows):
+ *
+ *   P2 = (T hx + U hy) >> 30          Q29, 2P       |2P| < 3.8
+ *   h2 = (hx^2 + hy^2) >> 31          Q29           h2 < 0.5
+ *   M  = 1 + h2                       Q29           M < 1.5
+ *   Bn = -(P2 + I)                    Q29, -2(P+I)  |Bn| < 3.9
+ *   sx = (M T + Bn hx) >> 30          Q29           |s| < 3.9
+ *   sy = (M U + Bn hy) >> 30
+ *   sz = ((1 - h2) I >> 30) + P2
+ *   s_y <= 0 (fallback): s = (T, U, I) / 2, the flat ray
+ *   s_z < 0 (dive): s_z = 0
+ *   d  = (al1 sy + al2 sz) >> kd      Q30           |d - 1| <= delta
+ *   nw = (be1 sy + be2 sz) >> 32      Q12 px        < 2^17 px
+ *   nu = (G sy + ga2 sx) >> 32        Q12 px        < 2^17 px
+ *   x  = 2 - d, then newton times x = x (2 - d x)   Q30, ~ 1/d < 1.2
+ *   u' = nu x >> 30, w' = nw x >> 30  Q12 px        < 2^17.3 px
+ *   i' = (u' + 2^11 W) >> 12, j' = (2^11 S - w') >> 12, clamped
+ *
+ * The bounds in the right column are tables.c's admission conditions
+ * (row_fast), so no product exceeds 2^62, no sum 2^63 and no result
+ * int32 (2 - d and 2 - d x are below 2^31 although 2 is not: SIMD lanes
+ * compute them as uint32 differences from 2^31, C in int64).  d > 0 on
+ * an admitted row: v.f <= 0 cannot happen there.
+ * Error: x has relative error delta^(2^(newton+1)), newton chosen so
+ * that this moves no position on the screen by more than 2^-10 px
+ * (tables.c); each shift floors (a few units of 2^-29 in s, 2^-12 px
+ * in the position) and the Q15 coefficients add < 2^-14 px: about 1e-3
+ * px in all.
  */
 #include "render/fixed/kernels.h"
 

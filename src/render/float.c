@@ -8,10 +8,12 @@
  *
  * Rectilinear rows run in the fixed renderer's stages per chunk: the
  * shared integer slope stage (render/slopes.h: the same slopes as the
- * fixed renderer, bit for bit), then the geometry in float, in blocks of TABLES_BLOCK pixels
- * without a branch (SCENE.md's fallback, dive and above-the-screen cases
- * are selects), which the compiler vectorises: 4 lanes with SSE2 or NEON,
- * 8 with AVX2 where the machine has it (a clone chosen at load time).
+ * fixed renderer, bit for bit, by the frame's kernel set), then the
+ * geometry in float, in blocks of TABLES_BLOCK pixels without a branch
+ * (SCENE.md's fallback, dive and above-the-screen cases are selects),
+ * which the compiler vectorises: 4 lanes with SSE2 or NEON, 8 with AVX2
+ * where the machine has it (a clone chosen at load time, whatever the
+ * kernel set).
  * Float keeps 24 bits: a position of 1000 px is good to 6e-5 px.
  */
 #include "render/float.h"

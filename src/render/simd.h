@@ -20,7 +20,7 @@
 #if defined(__x86_64__) || defined(__i386__)
 #define SIMD_X86 1
 #define SIMD_ARM_NEON 0
-#elif defined(__aarch64__) && defined(__ARM_NEON)
+#elif defined(__ARM_NEON)
 #define SIMD_X86 0
 #define SIMD_ARM_NEON 1
 #else
@@ -33,7 +33,7 @@ typedef enum simd_set {
 	SIMD_SSE2,   /* x86 */
 	SIMD_AVX2,   /* x86 with AVX2 */
 	SIMD_AVX512, /* x86 with AVX-512F and CD */
-	SIMD_NEON,   /* aarch64 */
+	SIMD_NEON,   /* aarch64, or 32-bit ARM built with NEON */
 	SIMD_NSETS
 } simd_set;
 

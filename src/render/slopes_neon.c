@@ -1,11 +1,24 @@
 /*
- * slopes_neon.c - the slope stage in NEON (aarch64): smull + addp on four
- * pixels a vector.
+ * slopes_neon.c - the slope stage in NEON (aarch64, and 32-bit ARM built
+ * with NEON): smull + addp on four pixels a vector.
  */
 #include "render/slopes.h"
 
 #if SIMD_ARM_NEON
 #include <arm_neon.h>
+
+/* aarch64's smull2 and addp on two vectors, and the same in 32-bit NEON:
+ * the high halves' products, and (lo0 + lo1, lo2 + lo3, hi0 + hi1,
+ * hi2 + hi3). */
+#if defined(__aarch64__)
+#define MULL_HIGH(a, b) vmull_high_s16((a), (b))
+#define PAIR_SUMS(lo, hi) vpaddq_s32((lo), (hi))
+#else
+#define MULL_HIGH(a, b) vmull_s16(vget_high_s16(a), vget_high_s16(b))
+#define PAIR_SUMS(lo, hi)                                              \
+	vcombine_s32(vpadd_s32(vget_low_s32(lo), vget_high_s32(lo)), \
+		     vpadd_s32(vget_low_s32(hi), vget_high_s32(hi)))
+#endif
 
 void slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,
 		 unsigned bits, int nb, int hs, int32_t *hx, int32_t *hy)
@@ -29,11 +42,11 @@ void slopes_neon(const tables *t, const tables_row *row, turn32_t *ph,
 				int32x4_t lo, hi;
 
 				lo = vmull_s16(vget_low_s16(px), vget_low_s16(cs));
-				hi = vmull_high_s16(px, cs);
-				ax[q] = vaddq_s32(ax[q], vpaddq_s32(lo, hi));
+				hi = MULL_HIGH(px, cs);
+				ax[q] = vaddq_s32(ax[q], PAIR_SUMS(lo, hi));
 				lo = vmull_s16(vget_low_s16(py), vget_low_s16(cs));
-				hi = vmull_high_s16(py, cs);
-				ay[q] = vaddq_s32(ay[q], vpaddq_s32(lo, hi));
+				hi = MULL_HIGH(py, cs);
+				ay[q] = vaddq_s32(ay[q], PAIR_SUMS(lo, hi));
 			}
 			ph[k] += row->dph[k] * TABLES_BLOCK;
 		}

@@ -28,7 +28,6 @@
 
 enum { K_WATER, K_DIVE, K_ABOVE, K_FALLBACK };
 
-
 /* The ray's coefficients for one pixel (per row in rectilinear). */
 typedef struct coefs {
 	int64_t a1, b1, a2, b2, g1, g2;

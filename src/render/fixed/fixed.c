@@ -119,7 +119,6 @@ static void geometry_fast(const rfixed_kernels *k, const tables *t,
 	st->fast += (uint64_t)n;
 }
 
-
 static void rect_row(const tables *t, const rfixed_frame *fr,
 		     const tables_row *row, uint32_t *idx, uint16_t *refl,
 		     engine_stats *st)

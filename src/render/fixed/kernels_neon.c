@@ -1,11 +1,29 @@
 /*
- * kernels_neon.c - the fixed renderer's NEON kernel (aarch64): the fast
- * geometry, four pixels a vector; the reflectance stays in C.
+ * kernels_neon.c - the fixed renderer's NEON kernel (aarch64, and 32-bit
+ * ARM built with NEON): the fast geometry, four pixels a vector; the
+ * reflectance stays in C.
  */
 #include "render/fixed/kernels.h"
 
 #if SIMD_ARM_NEON
 #include <arm_neon.h>
+
+/* aarch64's smull2, smlal2 and addv, and the same in 32-bit NEON. */
+#if defined(__aarch64__)
+#define MULL_HIGH(a, b) vmull_high_s32((a), (b))
+#define MLAL_HIGH(s, a, b) vmlal_high_s32((s), (a), (b))
+#define SUM_U32(v) vaddvq_u32(v)
+#else
+#define MULL_HIGH(a, b) vmull_s32(vget_high_s32(a), vget_high_s32(b))
+#define MLAL_HIGH(s, a, b) vmlal_s32((s), vget_high_s32(a), vget_high_s32(b))
+#define SUM_U32(v) sum_u32(v)
+static inline uint64_t sum_u32(uint32x4_t v)
+{
+	uint64x2_t s = vpaddlq_u32(v);
+
+	return vgetq_lane_u64(s, 0) + vgetq_lane_u64(s, 1);
+}
+#endif
 
 /* NEON: four int32 lanes; products widen to two int64x2 halves (smull,
  * smlal) and narrow back by the shift (shrn for constant shifts). */
@@ -14,7 +32,7 @@ static inline int32x4_t nv_mac2(int32x4_t a, int32x4_t b, int32x4_t c,
 {
 	int64x2_t lo = vmlal_s32(vmull_s32(vget_low_s32(a), vget_low_s32(b)),
 				 vget_low_s32(c), vget_low_s32(d));
-	int64x2_t hi = vmlal_high_s32(vmull_high_s32(a, b), c, d);
+	int64x2_t hi = MLAL_HIGH(MULL_HIGH(a, b), c, d);
 
 	return vcombine_s32(vmovn_s64(vshlq_s64(lo, negsh)),
 			    vmovn_s64(vshlq_s64(hi, negsh)));
@@ -23,7 +41,7 @@ static inline int32x4_t nv_mac2(int32x4_t a, int32x4_t b, int32x4_t c,
 #define NV_MULS(a, b, k)                                                     \
 	vcombine_s32(vshrn_n_s64(vmull_s32(vget_low_s32(a), vget_low_s32(b)), \
 				 (k)),                                       \
-		     vshrn_n_s64(vmull_high_s32((a), (b)), (k)))
+		     vshrn_n_s64(MULL_HIGH((a), (b)), (k)))
 
 static inline __attribute__((always_inline)) int
 fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
@@ -109,9 +127,9 @@ fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 		g01 = vaddq_s64(g01, dg4);
 		g23 = vaddq_s64(g23, dg4);
 	}
-	cnt->fallback += vaddvq_u32(cfb);
-	cnt->dive += vaddvq_u32(cdv);
-	cnt->clamped += (uint64_t)x - vaddvq_u32(cok);
+	cnt->fallback += SUM_U32(cfb);
+	cnt->dive += SUM_U32(cdv);
+	cnt->clamped += (uint64_t)x - SUM_U32(cok);
 	return x;
 }
 

@@ -29,7 +29,7 @@
 typedef struct rfixed_frame {
 	turn32_t time[SCENE_MAX_WAVES];
 	unsigned cos_bits; /* table entries used: 2^cos_bits */
-	unsigned flags;    /* RFIXED_*, 0 after rfixed_frame_init */
+	unsigned flags;    /* the flags above, 0 after rfixed_frame_init */
 	simd_set simd;     /* the kernel set; rfixed_frame_init sets the
 			    * best one (simd_best), and any available set
 			    * gives the same result, bit for bit */

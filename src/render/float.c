@@ -1,27 +1,28 @@
 /*
- * render_float.c - render_fixed.c's design note, in float.
+ * float.c - the fixed renderer's design note (render/fixed/fixed.c), in
+ * float.
  *
  * The coefficients are the fixed tables' values converted once per row;
  * per pixel there is one float division and no libm call (the sphere's
  * rare wide-angle path interpolates the same arctangent table).
  *
- * Rectilinear rows run in render_fixed.c's two stages per chunk: its
- * integer slope stage (the same slopes as the fixed renderer, bit for
- * bit), then the geometry in float, in blocks of TABLES_BLOCK pixels
- * without a branch (SCENE.md's fallback, dive and above-the-screen cases
- * are selects), which the compiler vectorises: 4 lanes with SSE2 or NEON,
- * 8 with AVX2 where the machine has it (a clone chosen at load time).
+ * Rectilinear rows run in the fixed renderer's stages per chunk: the
+ * shared integer slope stage (render/slopes.h: the same slopes as the
+ * fixed renderer, bit for bit, by the frame's kernel set), then the
+ * geometry in float, in blocks of TABLES_BLOCK pixels without a branch
+ * (SCENE.md's fallback, dive and above-the-screen cases are selects),
+ * which the compiler vectorises: 4 lanes with SSE2 or NEON, 8 with AVX2
+ * where the machine has it (a clone chosen at load time, whatever the
+ * kernel set).
  * Float keeps 24 bits: a position of 1000 px is good to 6e-5 px.
  */
-#ifndef _POSIX_C_SOURCE
-#define _POSIX_C_SOURCE 200809L /* clock_gettime, for the stage timers */
-#endif
 #include "render/float.h"
 #include "base/clock.h"
+#include "render/fixed/fx.h"
+#include "render/slopes.h"
 
 #include <math.h>
 #include <string.h>
-#include <time.h>
 
 #define Q(x, n) ((float)(x) * (1.0f / (float)(1ull << (n))))
 
@@ -32,6 +33,7 @@ void rfloat_frame_init(rfloat_frame *fr, const tables *t, scene_time time)
 	for (int k = 0; k < t->nwaves; k++)
 		fr->time[k] = scene_wave_time_phase(&t->wk[k], time);
 	fr->flags = 0;
+	fr->simd = simd_best();
 }
 
 typedef struct frow {
@@ -73,7 +75,7 @@ static float atan2_turns(float y, float x)
 }
 
 static void sphere_pos(const tables *t, const frow *c, float dn, float nu,
-		       float nw, float *u, float *w, rfixed_stats *st)
+		       float nw, float *u, float *w, engine_stats *st)
 {
 	float vr = c->kappa * nu, F = Q(t->f_q8, 8);
 
@@ -105,7 +107,7 @@ static void sphere_pos(const tables *t, const frow *c, float dn, float nu,
 
 static uint32_t project(const tables *t, const frow *c, int i, float tx,
 			float sx, float sy, float sz, int *kind,
-			rfixed_stats *st)
+			engine_stats *st)
 {
 	float dn, nu, nw, u, w, fi, fj;
 	int ii, jj;
@@ -149,7 +151,7 @@ static uint32_t project(const tables *t, const frow *c, int i, float tx,
 
 static uint32_t pixel(const tables *t, const frow *c, int i, float tx,
 		      float ty, float hx, float hy, int *kind,
-		      rfixed_stats *st)
+		      engine_stats *st)
 {
 	float h2 = hx * hx + hy * hy, P = tx * hx + ty * hy;
 	float B = P + c->inv_sigma, M2 = 1 + h2;
@@ -189,7 +191,7 @@ static inline void slopes(const tables *t, const turn32_t *ph, float *hx,
 
 /*
  * Schlick's reflectance in Q8 for the angle between -q and n, as
- * render_fixed.c's fresnel: cos = B / (|a| |m|) with a = (t'_x, t'_y,
+ * the fixed renderer's fresnel_px: cos = B / (|a| |m|) with a = (t'_x, t'_y,
  * 1/sigma), m = (h_x, h_y, 1), B = a.m, the slopes saturated as the
  * geometry's; B <= 0 gives cos 0, R = 1.  Per pixel for the sphere and
  * the slow rectilinear rows; fresnel_chunk below is the same in vectors
@@ -212,7 +214,7 @@ static inline uint16_t fresnel(float tx, float ty, float is, float hx, float hy)
 	return (uint16_t)(int32_t)((0.02f + 0.98f * (x2 * x2 * x)) * 256 + 0.5f);
 }
 
-static inline void count(rfixed_stats *st, int kind)
+static inline void count(engine_stats *st, int kind)
 {
 	st->dive += kind == K_DIVE;
 	st->above += kind == K_ABOVE;
@@ -312,7 +314,6 @@ static void geometry_block(const frect *c, int x0, int m, const int32_t *rx,
 		cnt->clamped += (uint32_t)ncl[l];
 	}
 }
-#undef V8SEL
 
 #define RF_CHUNK 512
 
@@ -321,12 +322,8 @@ static void geometry_block(const frect *c, int x0, int m, const int32_t *rx,
  * slope stage fills up to a whole block): fresnel in 8-lane vectors, as
  * geometry_block, one block of TABLES_BLOCK at a time; the last block goes
  * through a buffer so that nothing past n is written.  A lane whose den
- * is 0 gets a NaN or an infinity, which the selects drop.  Measured
- * (800x480 breeze, 192000 water pixels): 0.18 ms a frame with AVX2,
- * against 0.87 ms for a call per pixel with branches.
+ * is 0 gets a NaN or an infinity, which the selects drop.
  */
-#define FZSEL(m, a, b) ((v8f)(((v8i)(a) & (m)) | ((v8i)(b) & ~(m))))
-
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))
 #endif
@@ -351,18 +348,18 @@ static void fresnel_chunk(const frect *c, int n, const int32_t *rx,
 			memcpy(&t, ry + x0 + q, sizeof(t));
 			hx = __builtin_convertvector(r, v8f) * c->hscale;
 			hy = __builtin_convertvector(t, v8f) * c->hscale;
-			hx = FZSEL(hx < hi, hx, hi);
-			hx = FZSEL(hx > lo, hx, lo);
-			hy = FZSEL(hy < hi, hy, hi);
-			hy = FZSEL(hy > lo, hy, lo);
+			hx = V8SEL(hx < hi, hx, hi);
+			hx = V8SEL(hx > lo, hx, lo);
+			hy = V8SEL(hy < hi, hy, hi);
+			hy = V8SEL(hy > lo, hy, lo);
 			B = tx * hx + c->ty * hy + c->is;
 			den = (tx * tx + c->ty * c->ty + c->is * c->is) *
 			      (1 + hx * hx + hy * hy);
 			for (int l = 0; l < 8; l++)
 				sq[l] = sqrtf(den[l]);
 			cs = B / sq;
-			cs = FZSEL(cs < one, cs, one);
-			cs = FZSEL(B > zero, cs, zero);
+			cs = V8SEL(cs < one, cs, one);
+			cs = V8SEL(B > zero, cs, zero);
 			x = 1 - cs;
 			x2 = x * x;
 			o = __builtin_convertvector(
@@ -374,17 +371,17 @@ static void fresnel_chunk(const frect *c, int n, const int32_t *rx,
 			memcpy(refl + x0, tail, (size_t)(n - x0) * sizeof(*refl));
 	}
 }
-#undef FZSEL
+#undef V8SEL
 
 static void rect_row(const tables *t, const rfloat_frame *fr,
 		     const tables_row *row, uint32_t *idx, uint16_t *refl,
-		     rfixed_stats *st)
+		     engine_stats *st)
 {
 	int32_t rx[RF_CHUNK], ry[RF_CHUNK];
 	uint32_t tail[TABLES_BLOCK];
 	int n = row->last - row->first;
 	int waves = t->nwaves > 0 && !row->skip_waves;
-	int timing = (fr->flags & RFIXED_TIME_STAGES) != 0;
+	int timing = (fr->flags & ENGINE_TIME_STAGES) != 0;
 	fcount cnt = { 0, 0, 0, 0 };
 	frow co;
 	frect c;
@@ -416,8 +413,8 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 		uint64_t t0 = timing ? (uint64_t)clock_mono_ns() : 0, t1, t2;
 
 		if (waves)
-			rfixed_slopes(t, row, fr->time, FX_COS_BITS,
-				      fr->flags & RFIXED_PORTABLE, x0, cn, rx, ry);
+			slopes_chunk(t, row, fr->time, FX_COS_BITS, fr->simd, x0,
+				     cn, rx, ry);
 		else
 			memset(rx, 0, sizeof(rx)), memset(ry, 0, sizeof(ry));
 		t1 = timing ? (uint64_t)clock_mono_ns() : 0;
@@ -432,12 +429,11 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 		}
 		t2 = timing ? (uint64_t)clock_mono_ns() : 0;
 		if (refl) {
-			/* as render_fixed.c: the reflectance needs the
+			/* as the fixed renderer: the reflectance needs the
 			 * normals of rows whose samples skip them */
 			if (t->nwaves > 0 && !waves)
-				rfixed_slopes(t, row, fr->time, FX_COS_BITS,
-					      fr->flags & RFIXED_PORTABLE, x0, cn, rx,
-					      ry);
+				slopes_chunk(t, row, fr->time, FX_COS_BITS, fr->simd,
+					     x0, cn, rx, ry);
 			fresnel_chunk(&c, cn, rx, ry, refl + x0);
 		}
 		if (timing) {
@@ -460,7 +456,7 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 
 void rfloat_row(const tables *t, const rfloat_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
-		rfixed_stats *st)
+		engine_stats *st)
 {
 	turn32_t ph[SCENE_MAX_WAVES];
 	int n = row->last - row->first, kind;
@@ -477,9 +473,7 @@ void rfloat_row(const tables *t, const rfloat_frame *fr,
 		float tx0 = Q(row->tx0, 46);
 
 		row_coefs(row, ty, &c);
-		for (int k = 0; k < t->nwaves; k++)
-			ph[k] = row->ph0[k] - fr->time[k] +
-				row->dph[k] * (turn32_t)row->first;
+		slopes_row_phases(t, row, fr->time, row->first, ph);
 		for (int x = 0; x < n; x++) {
 			float tx = tx0 + (float)(row->first + x) * dtx;
 			float hx = 0, hy = 0;
@@ -504,20 +498,14 @@ void rfloat_row(const tables *t, const rfloat_frame *fr,
 		float tx, ty, hx = 0, hy = 0;
 
 		if (px->tx == TABLES_NOT_WATER) {
-			idx[x] = RFIXED_SKY;
+			idx[x] = ENGINE_SKY;
 			continue;
 		}
 		tx = Q(px->tx, 30);
 		ty = Q(px->ty, 30);
 		row_coefs(row, ty, &c);
 		if (t->nwaves) {
-			for (int k = 0; k < t->nwaves; k++)
-				ph[k] = row->ph0[k] - fr->time[k] +
-					(turn32_t)((row->phx[k] *
-							    (uint64_t)(int64_t)px->tx +
-						    row->phy[k] *
-							    (uint64_t)(int64_t)px->ty) >>
-						   30);
+			slopes_pixel_phases(t, row, fr->time, px->tx, px->ty, ph);
 			slopes(t, ph, &hx, &hy);
 			st->normals++;
 		}

@@ -2,31 +2,33 @@
  * render.c - the saved sky and the dispatch to an engine.
  *
  * The fixed and float engines share the per-viewpoint tables; a calm scene
- * (no waves) is one precomputed gather; a scene without tint never
- * unpacks a pixel (gather.c).
+ * (no waves) is one precomputed gather, which the fixed engine builds for
+ * both (render_describe says so); a scene without tint never unpacks a
+ * pixel (gather.c).
  */
 #include "render/render.h"
 #include "base/clock.h"
+#include "base/err.h"
 
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "render/gather.h"
 #include "pixels/memfb.h"
 #include "render/reference.h"
 #include "render/fixed/fixed.h"
 #include "render/float.h"
+#include "render/simd.h"
 #include "render/tables.h"
 
 /* Per-thread working memory for one band of rows. */
 struct render_scratch {
 	uint32_t *idx;  /* one row of gather indices */
 	uint16_t *refl; /* one row of Fresnel reflectances, Q8 */
-	rfixed_stats st;
+	engine_stats st;
 	uint64_t blended;
 	uint64_t rows_skipped;
 	uint64_t ns_gather; /* with stage timing */
@@ -37,6 +39,8 @@ struct render_scratch {
 
 struct render {
 	render_engine engine;
+	simd_set simd; /* the table engines' kernels (REFLECT_KERNEL) */
+	char desc[64]; /* render_describe */
 	scene sc;
 	scene_geom g;
 	memfb *sky;
@@ -46,7 +50,7 @@ struct render {
 	rfloat_frame ffr;
 	unsigned cos_bits;
 	render_scratch *main; /* the calling thread's scratch */
-	unsigned engine_flags; /* RFIXED_TIME_STAGES ... for the engines */
+	unsigned engine_flags; /* ENGINE_TIME_STAGES ... for the engines */
 	render_stats stats;
 	/* Rows not rewritten when unchanged: per page (the canvas memory a
 	 * frame goes to), a hash of each row's gather indices as last
@@ -98,6 +102,30 @@ const char *render_engine_name(render_engine engine)
 	return "?";
 }
 
+/* The engine, its kernels, and whether calm water bypasses both. */
+static void describe(render *rd)
+{
+	const char *k = simd_name(rd->simd);
+
+	if (rd->engine == RENDER_ENGINE_REFERENCE)
+		snprintf(rd->desc, sizeof(rd->desc), "reference");
+	else if (rd->tab->calm && rd->sc.refl != SCENE_REFL_FRESNEL)
+		snprintf(rd->desc, sizeof(rd->desc), "%s (calm water: %s)",
+			 render_engine_name(rd->engine),
+			 rd->engine == RENDER_ENGINE_FIXED
+				 ? "one flat gather"
+				 : "the fixed engine's flat gather");
+	else if (rd->engine == RENDER_ENGINE_FIXED)
+		snprintf(rd->desc, sizeof(rd->desc), "fixed, %s kernels", k);
+	else
+		snprintf(rd->desc, sizeof(rd->desc), "float, %s slope kernels", k);
+}
+
+const char *render_describe(const render *rd)
+{
+	return rd->desc;
+}
+
 render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		   const canvas *screen, char *err, size_t errlen)
 {
@@ -105,14 +133,18 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 	int rows;
 
 	if (screen->width != g->W || screen->height != g->S) {
-		snprintf(err, errlen, "screen %dx%d does not match the scene's %dx%d",
-			 screen->width, screen->height, g->W, g->S);
+		err_set(err, errlen, "screen %dx%d does not match the scene's %dx%d",
+			screen->width, screen->height, g->W, g->S);
 		return NULL;
 	}
 	rd = calloc(1, sizeof(*rd));
 	if (!rd)
 		goto fail_alloc;
 	rd->engine = engine;
+	if (simd_choose(&rd->simd, err, errlen) < 0) {
+		free(rd);
+		return NULL;
+	}
 	rd->sc = *sc;
 	rd->g = *g;
 	rd->cos_bits = FX_COS_BITS;
@@ -125,7 +157,7 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		rd->tab = tables_build(sc, g);
 		if (!rd->tab)
 			goto free_rd;
-		if (sc->nwaves == 0 && rfixed_build_calm(rd->tab) < 0)
+		if (sc->nwaves == 0 && rfixed_build_calm(rd->tab, rd->simd) < 0)
 			goto free_engine;
 		rows = rd->tab->sky_rows;
 	}
@@ -141,6 +173,7 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		memcpy(canvas_row(&rd->sky->cv, j), canvas_row(screen, j),
 		       (size_t)g->W * canvas_bytes_pp(&screen->fmt));
 	render_set_time(rd, sc->time);
+	describe(rd);
 	return rd;
 
 free_engine:
@@ -150,8 +183,8 @@ free_engine:
 free_rd:
 	free(rd);
 fail_alloc:
-	snprintf(err, errlen, "cannot set up the renderer: %s",
-		 strerror(errno ? errno : ENOMEM));
+	err_set(err, errlen, "cannot set up the renderer: %s",
+		strerror(errno ? errno : ENOMEM));
 	return NULL;
 }
 
@@ -204,7 +237,7 @@ void render_invalidate(render *rd)
 /*
  * A 64-bit hash of a row's indices (and reflectances), in four independent
  * lanes so that the multiplies overlap (a one-lane hash is a chain of
- * multiply latencies, ~1 ns a pixel); a changed row keeps its old hash with
+ * multiply latencies); a changed row keeps its old hash with
  * probability ~2^-64.
  */
 static uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)
@@ -232,9 +265,9 @@ static uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)
 void render_set_stage_timing(render *rd, int on)
 {
 	if (on)
-		rd->engine_flags |= RFIXED_TIME_STAGES;
+		rd->engine_flags |= ENGINE_TIME_STAGES;
 	else
-		rd->engine_flags &= ~RFIXED_TIME_STAGES;
+		rd->engine_flags &= ~ENGINE_TIME_STAGES;
 	render_set_time(rd, rd->sc.time);
 }
 
@@ -253,7 +286,9 @@ void render_set_time(render *rd, scene_time t)
 		rfixed_frame_init(&rd->fr, rd->tab, t, rd->cos_bits);
 		rfloat_frame_init(&rd->ffr, rd->tab, t);
 		rd->fr.flags = rd->engine_flags;
-		rd->ffr.flags = rd->engine_flags & ~RFIXED_EXACT;
+		rd->fr.simd = rd->simd;
+		rd->ffr.flags = rd->engine_flags;
+		rd->ffr.simd = rd->simd;
 	}
 }
 
@@ -328,7 +363,7 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 					(*st)++;
 			}
 		}
-		if (rd->engine_flags & RFIXED_TIME_STAGES) {
+		if (rd->engine_flags & ENGINE_TIME_STAGES) {
 			uint64_t t0 = (uint64_t)clock_mono_ns();
 
 			if (mode == SCENE_REFL_NONE)

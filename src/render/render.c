@@ -312,6 +312,20 @@ int render_rows(const render *rd)
 	return rd->tab ? rd->tab->nrows : rd->g.S;
 }
 
+/*
+ * The precomputed indices of table row r when calm water bypasses the
+ * engines (the same for both, see render_describe), else NULL.  Frames and
+ * sample maps both choose here, so that what is measured is what is drawn.
+ */
+static const uint32_t *calm_row(const render *rd, int r)
+{
+	const tables *t = rd->tab;
+
+	if (!t->calm || rd->sc.refl == SCENE_REFL_FRESNEL)
+		return NULL;
+	return t->calm + t->calm_off[r];
+}
+
 void render_band(const render *rd, canvas *out, int r0, int r1,
 		 render_scratch *sc)
 {
@@ -332,13 +346,13 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 	for (int r = r0; r < r1; r++) {
 		const tables_row *row = &t->rows[r];
 		int n = row->last - row->first;
-		const uint32_t *idx = sc->idx;
+		const uint32_t *idx = sc->idx, *calm = calm_row(rd, r);
 		uint16_t *refl = mode == SCENE_REFL_FRESNEL ? sc->refl : NULL;
 
 		if (n <= 0)
 			continue;
-		if (t->calm && mode != SCENE_REFL_FRESNEL)
-			idx = t->calm + t->calm_off[r];
+		if (calm)
+			idx = calm;
 		else
 			engine_row(rd, row, sc, refl);
 		if (rd->cur_page >= 0) {
@@ -431,13 +445,18 @@ int render_samples(render *rd, int32_t *map)
 	for (int r = 0; r < rd->tab->nrows; r++) {
 		const tables_row *row = &rd->tab->rows[r];
 
+		const uint32_t *idx = calm_row(rd, r);
+
 		if (row->last <= row->first)
 			continue;
-		engine_row(rd, row, rd->main, NULL);
+		if (!idx) {
+			engine_row(rd, row, rd->main, NULL);
+			idx = rd->main->idx;
+		}
 		for (int x = 0; x < row->last - row->first; x++)
-			if (rd->main->idx[x] != GATHER_SKIP)
+			if (idx[x] != GATHER_SKIP)
 				map[(size_t)row->j * W + row->first + x] =
-					(int32_t)rd->main->idx[x];
+					(int32_t)idx[x];
 	}
 	return 0;
 }

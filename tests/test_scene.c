@@ -378,3 +378,57 @@ TEST(scene_time_phase_wraps_exactly)
 	}
 	(void)period;
 }
+
+/* The first water row of every column is the first row that is water, on
+ * sphere views whose columns hold water as a band with sky below it (a
+ * tall screen at a wide fov reaches past straight down) as on ordinary
+ * ones: against a plain scan of every pixel. */
+TEST(scene_first_water_row_is_the_first_water_pixel)
+{
+	static const struct {
+		int W, S;
+		const char *fov, *projection, *shore;
+	} cases[] = {
+		{2, 58, "fov=68", "projection=sphere", "shore=29"},
+		{100, 220, "fov=170", "projection=sphere", "shore=110"},
+		{480, 1920, "fov=170", "projection=sphere", "shore=960"},
+		{11, 11, "fov=169", "projection=sphere", "shore=6"},
+		{640, 480, "fov=120", "projection=sphere", "shore=300"},
+		{640, 480, "fov=60", "projection=rectilinear", "shore=300"},
+		{33, 400, "fov=150", "projection=rectilinear", "shore=210"},
+	};
+
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		const char *kv[] = {cases[k].fov, cases[k].projection,
+				    cases[k].shore, "waves=none", NULL};
+		scene sc;
+		scene_geom g;
+		char err[256];
+		int bands = 0;
+
+		tu_scene(&sc, kv);
+		CHECKF(scene_geom_init(&g, &sc, cases[k].W, cases[k].S, -1, err,
+				       sizeof(err)) == 0,
+		       "case %zu: %s", k, err);
+		for (int i = 0; i < g.W; i++) {
+			int first = g.S, last_state = 0;
+
+			for (int j = 0; j < g.S; j++) {
+				double u = i + 0.5 - g.W / 2.0, w = g.S / 2.0 - (j + 0.5);
+				int wet = scene_water_point(&g, u, w, NULL);
+
+				if (wet && first == g.S)
+					first = j;
+				if (last_state && !wet)
+					bands++;
+				last_state = wet;
+			}
+			CHECKF(scene_first_water_row(&g, i) == first,
+			       "case %zu column %d: %d, the first water pixel is %d",
+			       k, i, scene_first_water_row(&g, i), first);
+		}
+		if (k < 2)
+			CHECKF(bands > 0, "case %zu: no column with sky below water "
+			       "(the case tests nothing)", k);
+	}
+}

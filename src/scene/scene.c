@@ -411,12 +411,43 @@ static int is_water(const scene_geom *g, int i, int j)
 	return scene_water_point(g, u, w, NULL);
 }
 
+/*
+ * The sphere's first water row, by a scan that never steps over water.
+ * A pixel is water when both d_z and (Y + H) d_z + V d_y, the latter
+ * divided by the length of (0, V, Y + H), are negative (docs/model.md
+ * §5): two linear functions of the unit direction d, each changing by at
+ * most 1/F from one row to the next, since d moves by at most 1/F radians
+ * a pixel in the equidistant projection.  So from a row where the larger
+ * of the two is v > 0, the next floor(v F) - 1 rows are sky.  Down a
+ * column of a wide sphere view, water can be a band with sky below it
+ * (directions past straight down turn up behind the eye), so a bisection
+ * would be wrong there; this scan takes a few steps per column.
+ */
+static int sphere_first_water_row(const scene_geom *g, int i)
+{
+	double u = i + 0.5 - g->W / 2.0;
+	double n = sqrt((g->Y + g->H) * (g->Y + g->H) + g->V * g->V);
+
+	for (int j = 0; j < g->S;) {
+		double d[3], v, w = g->S / 2.0 - (j + 0.5);
+
+		if (is_water(g, i, j))
+			return j;
+		scene_pixel_dir(g, u, w, d);
+		v = fmax(d[2], ((g->Y + g->H) * d[2] + g->V * d[1]) / n);
+		j += v * g->F >= 2 ? (int)fmin(v * g->F, g->S) : 1;
+	}
+	return g->S;
+}
+
 int scene_first_water_row(const scene_geom *g, int i)
 {
 	int lo = 0, hi = g->S;
 
-	/* Down a column the line of sight turns monotonically toward the
-	 * water (both projections, fov <= 170), so water is one run at the
+	if (g->projection == SCENE_SPHERE)
+		return sphere_first_water_row(g, i);
+	/* Down a column of a rectilinear view the line of sight moves along
+	 * a straight line of the image plane, so water is one run at the
 	 * bottom: bisect for its first row. */
 	while (lo < hi) {
 		int mid = lo + (hi - lo) / 2;

@@ -195,6 +195,15 @@ typedef struct screen {
 	int32_t *map;      /* render_samples */
 } screen;
 
+/* Whether water pixel (i, j) samples a pixel that is water itself: only a
+ * column without sky (first water row 0) has no other row 0 to give. */
+static int own_water(const screen *s, const canvas *c, int i, int j)
+{
+	int32_t m = s->map[(size_t)j * c->width + i];
+
+	return m >= 0 && s->water[m] && s->first[m % c->width] == 0;
+}
+
 /* Guards, padding and sky after a frame; the water pixels into
  * s->written (first pass) or compared with it. */
 static void check_frame(const screen *s, const memfb *fb, render_engine e,
@@ -213,6 +222,23 @@ static void check_frame(const screen *s, const memfb *fb, render_engine e,
 			int si, sj;
 
 			tu_coord_decode(c, v, &si, &sj);
+			if (s->water[(size_t)j * c->width + i] && own_water(s, c, i, j)) {
+				/* A column with no sky samples its row 0
+				 * (docs/model.md §5.7), here a poisoned water
+				 * pixel of the saved screen. */
+				/* the render object of pass 2 saved pass 1's */
+				unsigned saved = pass == 2 ? 1u : (unsigned)pass;
+
+				if (s->sc->refl == SCENE_REFL_NONE &&
+				    v != poison_value(c, saved)) {
+					fprintf(stderr, "fuzz_render: %s, pass %d: water "
+						"pixel (%d, %d) does not show the saved "
+						"screen's row 0\n",
+						render_engine_name(e), pass, i, j);
+					abort();
+				}
+				continue;
+			}
 			if (!s->water[(size_t)j * c->width + i]) {
 				if (si != i || sj != j) {
 					fprintf(stderr, "fuzz_render: %s, pass %d: sky "

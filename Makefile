@@ -6,10 +6,30 @@
 #                   the qemu board (real kernel framebuffers, gpio-sim)
 #   make report     docs/accuracy.md and its plot (error against run time)
 #   make install    PREFIX=/usr/local DESTDIR=
+#   make CROSS=aarch64-linux-gnu     the same for a 64-bit Raspberry Pi OS,
+#   make CROSS=arm-linux-gnueabihf   or a 32-bit one, in build/aarch64 and
+#                   build/armhf (board/raspberrypi/README.md)
 
 CC ?= cc
 PREFIX ?= /usr/local
 DESTDIR ?=
+PKG_CONFIG ?= pkg-config
+B := build
+
+# Cross builds use the Debian cross compiler of that triplet and the Pi's
+# libraries from Debian's multiarch packages (libpng-dev:arm64 and so on).
+# 32-bit: ARMv7 with NEON and VFPv4, the least a Pi 2, 3 or Zero 2 offers
+# and what Raspberry Pi OS's armhf builds for.
+CROSS ?=
+ifneq ($(CROSS),)
+CC := $(CROSS)-gcc
+AR := $(CROSS)-ar
+ARCH := $(if $(filter arm-linux-gnueabihf,$(CROSS)),armhf,$(firstword $(subst -, ,$(CROSS))))
+B := build/$(ARCH)
+PKG_CONFIG := PKG_CONFIG_LIBDIR=/usr/lib/$(CROSS)/pkgconfig:/usr/share/pkgconfig pkg-config
+endif
+ARCHFLAGS_arm-linux-gnueabihf = -march=armv7-a -mfpu=neon-vfpv4 -mfloat-abi=hard
+ARCHFLAGS = $(ARCHFLAGS_$(CROSS))
 
 # Warnings modelled on Lua's Makefile: the ones that have found real bugs.
 WARN = -Wall -Wextra -Werror -Wshadow -Wundef -Wwrite-strings \
@@ -17,10 +37,21 @@ WARN = -Wall -Wextra -Werror -Wshadow -Wundef -Wwrite-strings \
        -Wmissing-prototypes -Wstrict-prototypes -Wold-style-definition \
        -Wdouble-promotion -Wpointer-arith -Wcast-qual -Wvla -Wformat=2 \
        -Wnull-dereference -Wimplicit-fallthrough
-STD = -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -fno-math-errno
+# 64-bit off_t and ino_t on 32-bit ARM too, so that stat and readdir do
+# not fail with EOVERFLOW on large file systems (a no-op on 64-bit targets).
+# Not _TIME_BITS=64: Debian 12's armhf libgpiod is built with a 32-bit
+# time_t, and struct gpiod_line_event (a struct timespec inside) would no
+# longer match it; reflect reads only monotonic clocks, which 2038 leaves
+# alone.
+STD = -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -fno-math-errno \
+      -D_FILE_OFFSET_BITS=64
 OPT ?= -O2 -g
-CFLAGS_ALL = $(STD) $(WARN) $(OPT) $(CFLAGS) -Isrc -MMD -MP
-LIBS = -lpng -lz -lgpiod -lm -lpthread
+PKGS = libpng zlib libgpiod
+PKG_CFLAGS = $(shell $(PKG_CONFIG) --cflags $(PKGS))
+CFLAGS_ALL = $(STD) $(WARN) $(OPT) $(ARCHFLAGS) $(CFLAGS) $(PKG_CFLAGS) -Isrc -MMD -MP
+LDFLAGS_ALL = $(OPT) $(ARCHFLAGS) $(LDFLAGS)
+LIBS = $(shell $(PKG_CONFIG) --libs $(PKGS)) -lm -lpthread
+LIBS_STATIC = $(shell $(PKG_CONFIG) --static --libs $(PKGS)) -lm -lpthread
 SAN = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all \
       -fno-omit-frame-pointer
 
@@ -28,7 +59,6 @@ SRC    := $(sort $(shell find src -name '*.c'))
 LIBSRC := $(filter-out src/app/main.c,$(SRC))
 TSRC   := $(sort $(wildcard tests/*.c))
 
-B := build
 OBJ   := $(LIBSRC:src/%.c=$(B)/obj/%.o)
 SOBJ  := $(LIBSRC:src/%.c=$(B)/san/%.o)
 TOBJ  := $(TSRC:tests/%.c=$(B)/tobj/%.o)
@@ -36,7 +66,7 @@ STOBJ := $(TSRC:tests/%.c=$(B)/stobj/%.o)
 LIB   := $(B)/libreflect.a
 SLIB  := $(B)/libreflect-san.a
 
-.PHONY: all deps deps-build demo check unit cli qemu report bench install clean static
+.PHONY: all deps deps-build demo check unit cli qemu report bench install clean
 all: $(B)/reflect
 
 $(B)/obj/%.o: src/%.c
@@ -51,9 +81,6 @@ $(B)/tobj/%.o: tests/%.c
 $(B)/stobj/%.o: tests/%.c
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -O1 $(SAN) -Itests -c $< -o $@
-$(B)/static:
-	mkdir -p $@
-
 # Everything but main: the program, the tests and the benchmark link it.
 $(LIB): $(OBJ)
 	rm -f $@
@@ -63,18 +90,18 @@ $(SLIB): $(SOBJ)
 	$(AR) rcs $@ $^
 
 $(B)/reflect: $(B)/obj/app/main.o $(LIB)
-	$(CC) $(OPT) $^ -o $@ $(LIBS)
+	$(CC) $(LDFLAGS_ALL) $^ -o $@ $(LIBS)
 $(B)/reflect-san: $(B)/san/app/main.o $(SLIB)
-	$(CC) $(SAN) $^ -o $@ $(LIBS)
+	$(CC) $(LDFLAGS_ALL) $(SAN) $^ -o $@ $(LIBS)
 $(B)/unit: $(TOBJ) $(LIB)
-	$(CC) $(OPT) $^ -o $@ $(LIBS)
+	$(CC) $(LDFLAGS_ALL) $^ -o $@ $(LIBS)
 $(B)/unit-san: $(STOBJ) $(SLIB)
-	$(CC) $(SAN) $^ -o $@ $(LIBS)
+	$(CC) $(LDFLAGS_ALL) $(SAN) $^ -o $@ $(LIBS)
 
 # A static binary for the qemu board's initramfs and for boards without the
-# shared libraries.
-$(B)/reflect-static: $(SRC) | $(B)/static
-	$(CC) $(STD) $(WARN) $(OPT) $(CFLAGS) -Isrc -static $(SRC) -o $@ $(LIBS)
+# shared libraries: the same objects as build/reflect.
+$(B)/reflect-static: $(B)/obj/app/main.o $(LIB)
+	$(CC) $(LDFLAGS_ALL) -static $^ -o $@ $(LIBS_STATIC)
 
 deps:
 	sh tests/deps.sh
@@ -99,12 +126,12 @@ qemu: $(B)/reflect-static
 
 check: deps
 	$(MAKE) $(B)/unit $(B)/unit-san $(B)/reflect $(B)/reflect-san \
-		$(B)/reflect-static $(B)/reflect-bench
+		$(B)/reflect-static $(B)/reflect-bench $(B)/fxtables.c
 	$(B)/reflect-bench --quick >$(B)/bench-quick.md
 	sh tests/check.sh $(B)
 
 $(B)/reflect-bench: tools/bench.c $(LIB)
-	$(CC) $(CFLAGS_ALL) tools/bench.c $(LIB) -o $@ $(LIBS)
+	$(CC) $(CFLAGS_ALL) $(LDFLAGS) tools/bench.c $(LIB) -o $@ $(LIBS)
 
 bench: $(B)/reflect-bench
 	$(B)/reflect-bench
@@ -135,9 +162,16 @@ sky:
 
 -include $(shell find $(B) -name '*.d' 2>/dev/null)
 
-# Regenerates the constant tables of src/render/fixed/fx.h (the output is committed).
+# Regenerates the constant tables of src/render/fixed/fx.h (the output is
+# committed; make check compares it with a fresh build/fxtables.c).  The
+# generator runs here, so it is built with the build machine's compiler.
+HOSTCC ?= cc
 .PHONY: tables
-tables:
-	mkdir -p $(B)
-	$(CC) $(STD) -Isrc -O2 tools/gen_tables.c -o $(B)/gen_tables -lm
-	$(B)/gen_tables > src/render/fixed/fxtables.c
+tables: $(B)/fxtables.c
+	cp $(B)/fxtables.c src/render/fixed/fxtables.c
+$(B)/gen_tables: tools/gen_tables.c
+	@mkdir -p $(@D)
+	$(HOSTCC) $(STD) -Isrc -O2 -MMD -MP $< -o $@ -lm
+$(B)/fxtables.c: $(B)/gen_tables
+	$(B)/gen_tables > $@.tmp
+	mv $@.tmp $@

@@ -3,9 +3,10 @@
 #
 #   sh tests/check.sh BUILD_DIR
 #
-# Groups: the layer check of src/, the unit tests (plain and under ASan/UBSan), the command-line
-# tests, bad framebuffer devices on the host, and the qemu board (real kernel framebuffers, simulated GPIO).  A
-# group that fails does not stop the others; the exit status is non-zero
+# Groups: the layer check of src/, the generated tables, what the installed
+# binary links, the unit tests (plain and under ASan/UBSan), the
+# command-line tests, bad framebuffer devices on the host, and the qemu
+# board (real kernel framebuffers, simulated GPIO).  A group that fails does not stop the others; the exit status is non-zero
 # if any failed.  Each group's own output is kept in BUILD_DIR/check-*.log
 # and shown as it runs.
 set -u
@@ -41,8 +42,25 @@ group() {
 	echo "== $name: exit $rc"
 }
 
+# The committed fixed-point tables against the generator's output now.
+tables() {
+	if cmp -s "$B/fxtables.c" src/render/fixed/fxtables.c; then
+		echo "ok src/render/fixed/fxtables.c is tools/gen_tables.c's output"
+		echo "1 passed, 0 failed"
+	else
+		echo "FAIL src/render/fixed/fxtables.c differs from $B/fxtables.c (make tables):"
+		diff "$B/fxtables.c" src/render/fixed/fxtables.c | head -n 20
+		echo "0 passed, 1 failed"
+		return 1
+	fi
+}
+
 group layers sh tests/layers.sh src
 tally "$B/check-layers.log"
+group tables tables
+tally "$B/check-tables.log"
+group symbols sh tests/symbols.sh "$B"
+tally "$B/check-symbols.log"
 group unit "$B/unit"
 tally "$B/check-unit.log"
 group unit-san "$B/unit-san"

@@ -16,8 +16,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "base/clock.h"
 #include "render/measure.h"
 #include "pixels/memfb.h"
 #include "render/render.h"
@@ -116,7 +116,7 @@ static double now_s(void);
 static void fill_sky(canvas *c);
 
 /* Which stages ran per scene and what each cost (fixed renderer, stage
- * timers on): issue 4's "a scene pays only for what it uses". */
+ * timers on): a scene pays only for the stages it uses. */
 static void stage_table(int quick)
 {
 	char err[512];
@@ -249,10 +249,7 @@ static const setting settings[] = {
 
 static double now_s(void)
 {
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+	return (double)clock_mono_ns() * 1e-9;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -295,197 +292,242 @@ static volatile uint32_t sink;
 static char summary[8][400];
 static int nsummary;
 
-int main(int argc, char **argv)
-{
-	int quick = 0;
-	const char *data_path = NULL, *only = NULL, *only_setting = NULL;
-	FILE *data = NULL;
-	char err[512];
+typedef struct bench_opts {
+	int quick;
+	const char *only, *only_setting; /* --scene, --renderer, or NULL */
+	FILE *data;			 /* --data, or NULL */
+} bench_opts;
 
+/* One scene's screens and the two baselines every setting is divided by. */
+typedef struct bench_run {
+	const bscene *bs;
+	int W, S;
+	scene sc;
+	scene_geom g;
+	memfb *screen, *copy;
+	double t_memcpy, t_gather, t_ref;
+} bench_run;
+
+/* Returns 0, or 2 after the usage line. */
+static int parse_args(int argc, char **argv, bench_opts *o, const char **data_path)
+{
 	for (int a = 1; a < argc; a++) {
 		if (!strcmp(argv[a], "--quick"))
-			quick = 1;
+			o->quick = 1;
 		else if (!strcmp(argv[a], "--data") && a + 1 < argc)
-			data_path = argv[++a];
+			*data_path = argv[++a];
 		else if (!strcmp(argv[a], "--scene") && a + 1 < argc)
-			only = argv[++a];
+			o->only = argv[++a];
 		else if (!strcmp(argv[a], "--renderer") && a + 1 < argc)
-			only_setting = argv[++a];
+			o->only_setting = argv[++a];
 		else {
 			fprintf(stderr, "usage: reflect-bench [--quick] [--data FILE] [--scene NAME] [--renderer NAME]\n");
 			return 2;
 		}
 	}
-	if (data_path && !(data = fopen(data_path, "w"))) {
+	return 0;
+}
+
+/* Baselines: the water region's bytes copied, and gathered through a
+ * precomputed index (the mirror image: the floor of any renderer that
+ * writes these pixels one by one).  Returns 0, or -1 out of memory. */
+static int time_baselines(bench_run *r)
+{
+	int W = r->W, S = r->S, R = r->g.shore_row;
+	memfb *screen = r->screen, *copy = r->copy;
+	size_t nwater = 0, water_bytes = (size_t)(S - R) * screen->cv.stride;
+	uint32_t *gidx = malloc((size_t)W * (size_t)S * sizeof(*gidx));
+
+	if (!gidx)
+		return -1;
+	for (int j = R; j < S; j++)
+		for (int i = 0; i < W; i++)
+			gidx[nwater++] = (uint32_t)((2 * R - 1 - j < 0 ? 0 : 2 * R - 1 - j) * W + i);
+	TIME_MEDIAN(r->t_memcpy, 0.3, 50,
+		    memcpy(canvas_row(&copy->cv, R), canvas_row(&screen->cv, R),
+			   water_bytes));
+	TIME_MEDIAN(r->t_gather, 0.3, 50, {
+		size_t k = 0;
+
+		if (screen->cv.fmt.bpp == 32) {
+			const uint32_t *src = (const uint32_t *)(void *)screen->cv.pixels;
+			uint32_t *dst = (uint32_t *)(void *)canvas_row(&copy->cv, R);
+
+			for (k = 0; k < nwater; k++)
+				dst[k] = src[gidx[k]];
+		} else {
+			const uint16_t *src = (const uint16_t *)(void *)screen->cv.pixels;
+			uint16_t *dst = (uint16_t *)(void *)canvas_row(&copy->cv, R);
+
+			for (k = 0; k < nwater; k++)
+				dst[k] = src[gidx[k]];
+		}
+	});
+	sink += copy->cv.pixels[W];
+	free(gidx);
+	return 0;
+}
+
+static void print_row(const bench_opts *o, const bench_run *r, const setting *st,
+		      const measure_result *m, double t_frame, double t_build,
+		      size_t table_bytes)
+{
+	const bscene *bs = r->bs;
+
+	printf("| %s %dx%d %s | %s | %.4f | %.2f | %.2f | %.3f%% | "
+	       "%.3f%% | %.2f%% | %.2f | %.3f | %.1f | %.1f | %.1f | "
+	       "%.2f | %.2f |\n",
+	       bs->name, r->W, r->S, bs->format, st->name, m->mean, m->p99,
+	       m->max, 100.0 * (double)m->within1 / (double)m->water,
+	       100.0 * (double)m->differ / (double)m->water,
+	       100.0 * (double)m->excluded / (double)m->water, m->cond_p99,
+	       t_frame * 1e3, t_frame / r->t_memcpy, t_frame / r->t_gather,
+	       r->t_ref > 0 ? r->t_ref / t_frame : 0, t_build * 1e3,
+	       (double)table_bytes / (double)m->water);
+	if (o->data)
+		fprintf(o->data, "%s %s %.6f %.4f %.4f %.5f %.3f %.3f\n", bs->name,
+			st->name, m->mean, m->p99, m->max, t_frame * 1e3,
+			t_frame / r->t_memcpy, t_frame / r->t_gather);
+	fflush(stdout);
+	if (!strncmp(bs->name, "1920x1080", 9) && st->engine == RENDER_ENGINE_FIXED &&
+	    st->cos_bits == 14 && nsummary < 8) {
+		snprintf(summary[nsummary++], sizeof(summary[0]),
+			 "- %s, fixed renderer, one core: %.2f ms a frame "
+			 "= %.0f frames/s; %.1f x a memcpy and %.2f x a "
+			 "plain gather of the water region; %.1f x faster "
+			 "than the reference; table rebuild %.2f ms = "
+			 "%.0f%% of a 60 Hz frame (16.7 ms)",
+			 bs->name, t_frame * 1e3, 1 / t_frame, t_frame / r->t_memcpy,
+			 t_frame / r->t_gather, r->t_ref > 0 ? r->t_ref / t_frame : 0,
+			 t_build * 1e3, 100 * t_build / (1.0 / 60));
+	}
+}
+
+/* One renderer or setting on one scene: its error, then its table build and
+ * frame times.  Returns 0, or -1 after a message. */
+static int bench_setting(const bench_opts *o, bench_run *r, const setting *st)
+{
+	char err[512];
+	measure_result m;
+	double t_frame, t_build;
+	render *rd = NULL;
+	scene_time t0 = r->sc.time;
+
+	if (measure_compare(st->engine, &r->sc, r->W, r->S, -1, st->cos_bits, &m,
+			    err, sizeof(err)) < 0) {
+		fprintf(stderr, "%s/%s: %s\n", r->bs->name, st->name, err);
+		return -1;
+	}
+	TIME_MEDIAN(t_build, 0.2, 9, {
+		render_free(rd);
+		rd = render_new(st->engine, &r->sc, &r->g, &r->screen->cv, err,
+				sizeof(err));
+		if (!rd) {
+			fprintf(stderr, "%s\n", err);
+			return -1;
+		}
+	});
+	if (st->cos_bits)
+		render_set_cos_bits(rd, st->cos_bits);
+	TIME_MEDIAN(t_frame, o->quick ? 0.05 : 0.5,
+		    st->engine == RENDER_ENGINE_REFERENCE ? 3 : 60, {
+			    r->sc.time.nsec += 16666667;
+			    if (r->sc.time.nsec >= 1000000000) {
+				    r->sc.time.nsec -= 1000000000;
+				    r->sc.time.sec++;
+			    }
+			    render_set_time(rd, r->sc.time);
+			    /* time the full write: no row skipped for
+			     * being unchanged */
+			    render_invalidate(rd);
+			    render_frame(rd, &r->copy->cv);
+		    });
+	r->sc.time = t0;
+	if (st->engine == RENDER_ENGINE_REFERENCE)
+		r->t_ref = t_frame;
+	print_row(o, r, st, &m, t_frame, t_build, render_table_bytes(rd));
+	render_free(rd);
+	return 0;
+}
+
+/* Every setting on one scene.  Returns 0, or -1 after a message. */
+static int bench_scene(const bench_opts *o, const bscene *bs)
+{
+	char err[512];
+	canvas_format fmt;
+	bench_run r = { .bs = bs };
+	int rc = -1;
+
+	r.W = o->quick ? bs->W / 8 : bs->W;
+	r.S = o->quick ? bs->S / 8 : bs->S;
+	if (set_scene(&r.sc, bs, err, sizeof(err)) < 0)
+		return -1;
+	r.sc.time.sec = 12345;
+	canvas_format_by_name(bs->format, &fmt);
+	if (scene_geom_init(&r.g, &r.sc, r.W, r.S, -1, err, sizeof(err)) < 0) {
+		fprintf(stderr, "%s: %s\n", bs->name, err);
+		return -1;
+	}
+	r.screen = memfb_new(r.W, r.S, &fmt, 0);
+	r.copy = memfb_new(r.W, r.S, &fmt, 0);
+	if (!r.screen || !r.copy)
+		goto free_screens;
+	fill_sky(&r.screen->cv);
+	if (time_baselines(&r) < 0)
+		goto free_screens;
+	for (size_t e = 0; e < sizeof(settings) / sizeof(settings[0]); e++) {
+		const setting *st = &settings[e];
+
+		if (o->only_setting && strcmp(o->only_setting, st->name))
+			continue;
+		if (st->engine == RENDER_ENGINE_FIXED && st->cos_bits < 14 &&
+		    r.W * r.S > 1000000)
+			continue; /* settings are compared on the small screens */
+		if (bench_setting(o, &r, st) < 0)
+			goto free_screens;
+	}
+	rc = 0;
+free_screens:
+	memfb_free(r.screen);
+	memfb_free(r.copy);
+	return rc;
+}
+
+int main(int argc, char **argv)
+{
+	bench_opts o = { 0 };
+	const char *data_path = NULL;
+
+	if (parse_args(argc, argv, &o, &data_path))
+		return 2;
+	if (data_path && !(o.data = fopen(data_path, "w"))) {
 		perror(data_path);
 		return 1;
 	}
-	if (data)
-		fprintf(data, "# scene setting mean_px p99_px max_px frame_ms "
-			      "x_memcpy x_gather\n");
+	if (o.data)
+		fprintf(o.data, "# scene setting mean_px p99_px max_px frame_ms "
+				"x_memcpy x_gather\n");
 
 	printf("| scene | renderer | mean px | p99 px | max px | within 1 px | "
 	       "differ | excl. | cond. p99 | frame ms | x memcpy | x gather | "
 	       "x reference | build ms | table bytes per water px |\n");
 	printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 	for (size_t s = 0; s < sizeof(scenes) / sizeof(scenes[0]); s++) {
-		const bscene *bs = &scenes[s];
-		int W = quick ? bs->W / 8 : bs->W, S = quick ? bs->S / 8 : bs->S;
-		canvas_format fmt;
-		scene sc;
-		scene_geom g;
-		memfb *screen, *copy;
-		uint32_t *gidx;
-		size_t nwater = 0, water_bytes;
-		double t_memcpy, t_gather, t_ref = 0;
-		int R;
-
-		if (only && strcmp(only, bs->name))
+		if (o.only && strcmp(o.only, scenes[s].name))
 			continue;
-		if (set_scene(&sc, bs, err, sizeof(err)) < 0)
+		if (bench_scene(&o, &scenes[s]) < 0)
 			return 1;
-		sc.time.sec = 12345;
-		canvas_format_by_name(bs->format, &fmt);
-		if (scene_geom_init(&g, &sc, W, S, -1, err, sizeof(err)) < 0) {
-			fprintf(stderr, "%s: %s\n", bs->name, err);
-			return 1;
-		}
-		R = g.shore_row;
-		screen = memfb_new(W, S, &fmt, 0);
-		copy = memfb_new(W, S, &fmt, 0);
-		gidx = malloc((size_t)W * (size_t)S * sizeof(*gidx));
-		if (!screen || !copy || !gidx)
-			return 1;
-		fill_sky(&screen->cv);
-		/* Baselines: the water region's bytes copied, and gathered
-		 * through a precomputed index (the mirror image: the floor of
-		 * any renderer that writes these pixels one by one). */
-		water_bytes = (size_t)(S - R) * screen->cv.stride;
-		for (int j = R; j < S; j++)
-			for (int i = 0; i < W; i++)
-				gidx[nwater++] = (uint32_t)((2 * R - 1 - j < 0
-								     ? 0
-								     : 2 * R - 1 - j) *
-								    W +
-							    i);
-		TIME_MEDIAN(t_memcpy, 0.3, 50,
-			    memcpy(canvas_row(&copy->cv, R),
-				   canvas_row(&screen->cv, R), water_bytes));
-		TIME_MEDIAN(t_gather, 0.3, 50, {
-			size_t k = 0;
-
-			if (fmt.bpp == 32) {
-				const uint32_t *src =
-					(const uint32_t *)(void *)screen->cv.pixels;
-				uint32_t *dst =
-					(uint32_t *)(void *)canvas_row(&copy->cv, R);
-
-				for (k = 0; k < nwater; k++)
-					dst[k] = src[gidx[k]];
-			} else {
-				const uint16_t *src =
-					(const uint16_t *)(void *)screen->cv.pixels;
-				uint16_t *dst =
-					(uint16_t *)(void *)canvas_row(&copy->cv, R);
-
-				for (k = 0; k < nwater; k++)
-					dst[k] = src[gidx[k]];
-			}
-		});
-		sink += copy->cv.pixels[W];
-
-		for (size_t e = 0; e < sizeof(settings) / sizeof(settings[0]); e++) {
-			const setting *st = &settings[e];
-			measure_result m;
-			double t_frame, t_build;
-			render *rd = NULL;
-			int big = W * S > 1000000;
-			scene_time t0 = sc.time;
-
-			if (only_setting && strcmp(only_setting, st->name))
-				continue;
-			if (st->engine == RENDER_ENGINE_FIXED && st->cos_bits < 14 &&
-			    big)
-				continue; /* settings are compared on the small screens */
-			if (measure_compare(st->engine, &sc, W, S, -1, st->cos_bits,
-					    &m, err, sizeof(err)) < 0) {
-				fprintf(stderr, "%s/%s: %s\n", bs->name, st->name, err);
-				return 1;
-			}
-			TIME_MEDIAN(t_build, 0.2, 9, {
-				render_free(rd);
-				rd = render_new(st->engine, &sc, &g, &screen->cv, err,
-						sizeof(err));
-				if (!rd) {
-					fprintf(stderr, "%s\n", err);
-					return 1;
-				}
-			});
-			if (st->cos_bits)
-				render_set_cos_bits(rd, st->cos_bits);
-			TIME_MEDIAN(t_frame, quick ? 0.05 : 0.5,
-				    st->engine == RENDER_ENGINE_REFERENCE ? 3 : 60, {
-					    sc.time.nsec += 16666667;
-					    if (sc.time.nsec >= 1000000000) {
-						    sc.time.nsec -= 1000000000;
-						    sc.time.sec++;
-					    }
-					    render_set_time(rd, sc.time);
-					    /* time the full write: no row skipped
-					     * for being unchanged */
-					    render_invalidate(rd);
-					    render_frame(rd, &copy->cv);
-				    });
-			sc.time = t0;
-			if (st->engine == RENDER_ENGINE_REFERENCE)
-				t_ref = t_frame;
-			printf("| %s %dx%d %s | %s | %.4f | %.2f | %.2f | %.3f%% | "
-			       "%.3f%% | %.2f%% | %.2f | %.3f | %.1f | %.1f | %.1f | "
-			       "%.2f | %.2f |\n",
-			       bs->name, W, S, bs->format, st->name, m.mean, m.p99,
-			       m.max, 100.0 * (double)m.within1 / (double)m.water,
-			       100.0 * (double)m.differ / (double)m.water,
-			       100.0 * (double)m.excluded / (double)m.water,
-			       m.cond_p99, t_frame * 1e3, t_frame / t_memcpy,
-			       t_frame / t_gather,
-			       t_ref > 0 ? t_ref / t_frame : 0, t_build * 1e3,
-			       (double)render_table_bytes(rd) / (double)m.water);
-			if (data)
-				fprintf(data, "%s %s %.6f %.4f %.4f %.5f %.3f %.3f\n",
-					bs->name, st->name, m.mean, m.p99, m.max,
-					t_frame * 1e3, t_frame / t_memcpy,
-					t_frame / t_gather);
-			fflush(stdout);
-			if (!strncmp(bs->name, "1920x1080", 9) &&
-			    st->engine == RENDER_ENGINE_FIXED && st->cos_bits == 14 &&
-			    nsummary < 8) {
-				snprintf(summary[nsummary++], sizeof(summary[0]),
-					 "- %s, fixed renderer, one core: %.2f ms a frame "
-					 "= %.0f frames/s; %.1f x a memcpy and %.2f x a "
-					 "plain gather of the water region; %.1f x faster "
-					 "than the reference; table rebuild %.2f ms = "
-					 "%.0f%% of a 60 Hz frame (16.7 ms)",
-					 bs->name, t_frame * 1e3, 1 / t_frame,
-					 t_frame / t_memcpy, t_frame / t_gather,
-					 t_ref > 0 ? t_ref / t_frame : 0, t_build * 1e3,
-					 100 * t_build / (1.0 / 60));
-			}
-			render_free(rd);
-		}
-		memfb_free(screen);
-		memfb_free(copy);
-		free(gidx);
 	}
 	if (nsummary) {
 		printf("\n");
 		for (int k = 0; k < nsummary; k++)
 			printf("%s\n", summary[k]);
 	}
-	if (!only && !only_setting) {
-		stage_table(quick);
+	if (!o.only && !o.only_setting) {
+		stage_table(o.quick);
 		extreme_table();
 	}
-	if (data)
-		fclose(data);
+	if (o.data)
+		fclose(o.data);
 	return 0;
 }

@@ -69,18 +69,20 @@ SLIB  := $(B)/libreflect-san.a
 .PHONY: all deps deps-build demo check unit cli qemu report bench install clean
 all: $(B)/reflect
 
-$(B)/obj/%.o: src/%.c
+# Objects depend on the Makefile too: a change of flags rebuilds them.
+$(B)/obj/%.o: src/%.c Makefile
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
-$(B)/san/%.o: src/%.c
+$(B)/san/%.o: src/%.c Makefile
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -O1 $(SAN) -c $< -o $@
-$(B)/tobj/%.o: tests/%.c
+$(B)/tobj/%.o: tests/%.c Makefile
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -Itests -c $< -o $@
-$(B)/stobj/%.o: tests/%.c
+$(B)/stobj/%.o: tests/%.c Makefile
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -O1 $(SAN) -Itests -c $< -o $@
+
 # Everything but main: the program, the tests and the benchmark link it.
 $(LIB): $(OBJ)
 	rm -f $@
@@ -130,7 +132,7 @@ check: deps
 	$(B)/reflect-bench --quick >$(B)/bench-quick.md
 	sh tests/check.sh $(B)
 
-$(B)/reflect-bench: tools/bench.c $(LIB)
+$(B)/reflect-bench: tools/bench.c $(LIB) Makefile
 	$(CC) $(CFLAGS_ALL) $(LDFLAGS) tools/bench.c $(LIB) -o $@ $(LIBS)
 
 bench: $(B)/reflect-bench
@@ -169,7 +171,7 @@ HOSTCC ?= cc
 .PHONY: tables
 tables: $(B)/fxtables.c
 	cp $(B)/fxtables.c src/render/fixed/fxtables.c
-$(B)/gen_tables: tools/gen_tables.c
+$(B)/gen_tables: tools/gen_tables.c Makefile
 	@mkdir -p $(@D)
 	$(HOSTCC) $(STD) -Isrc -O2 -MMD -MP $< -o $@ -lm
 $(B)/fxtables.c: $(B)/gen_tables

@@ -3,7 +3,9 @@
 #   make            build build/reflect
 #   make demo       render the bundled sky to build/demo.png (installs deps)
 #   make check      every test: unit tests (plain and sanitized), CLI tests,
-#                   the qemu board (real kernel framebuffers, gpio-sim)
+#                   the Raspberry Pi builds under qemu-user, the qemu board
+#                   (real kernel framebuffers, gpio-sim)
+#   make arm        only the Raspberry Pi builds and their tests (tests/arm.sh)
 #   make report     docs/accuracy.md and its plot (error against run time)
 #   make install    PREFIX=/usr/local DESTDIR=
 #   make CROSS=aarch64-linux-gnu     the same for a 64-bit Raspberry Pi OS,
@@ -66,7 +68,7 @@ STOBJ := $(TSRC:tests/%.c=$(B)/stobj/%.o)
 LIB   := $(B)/libreflect.a
 SLIB  := $(B)/libreflect-san.a
 
-.PHONY: all deps deps-build demo check unit cli qemu report bench install clean
+.PHONY: all deps deps-build demo check unit cli arm qemu report bench install clean
 all: $(B)/reflect
 
 # Objects depend on the Makefile too: a change of flags rebuilds them.
@@ -122,6 +124,9 @@ unit: $(B)/unit $(B)/unit-san
 
 cli: $(B)/reflect $(B)/reflect-san
 	sh tests/cli.sh $(B)/reflect-san
+
+arm: $(B)/reflect
+	sh tests/arm.sh $(B)
 
 qemu: $(B)/reflect-static
 	sh board/qemu/test.sh $(B)/reflect-static $(B)

@@ -5,10 +5,11 @@
 #
 # Groups: the layer check of src/, the generated tables, what the installed
 # binary links, the unit tests (plain and under ASan/UBSan), the
-# command-line tests, bad framebuffer devices on the host, and the qemu
-# board (real kernel framebuffers, simulated GPIO).  A group that fails does not stop the others; the exit status is non-zero
-# if any failed.  Each group's own output is kept in BUILD_DIR/check-*.log
-# and shown as it runs.
+# command-line tests, bad framebuffer devices on the host, the Raspberry Pi
+# builds under qemu-user (tests/arm.sh), and the qemu board (real kernel
+# framebuffers, simulated GPIO).  A group that fails does not stop the
+# others; the exit status is non-zero if any failed.  Each group's own
+# output is kept in BUILD_DIR/check-*.log and shown as it runs.
 set -u
 B=${1:-build}
 passed=0
@@ -69,6 +70,8 @@ group cli sh tests/cli.sh "$B/reflect-san"
 tally "$B/check-cli.log"
 group fbdev-host sh tests/fbdev-host.sh "$B/reflect-san"
 tally "$B/check-fbdev-host.log"
+group arm sh tests/arm.sh "$B"
+tally "$B/check-arm.log"
 group qemu sh board/qemu/test.sh "$B/reflect-static" "$B"
 # the board reports one line per test script
 q_ok=$(grep -c '^qemu: .*: ok$' "$B/check-qemu.log")

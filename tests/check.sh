@@ -3,11 +3,13 @@
 #
 #   sh tests/check.sh BUILD_DIR
 #
-# Groups: the layer check of src/, the unit tests (plain and under ASan/UBSan), the command-line
-# tests, bad framebuffer devices on the host, and the qemu board (real kernel framebuffers, simulated GPIO).  A
-# group that fails does not stop the others; the exit status is non-zero
-# if any failed.  Each group's own output is kept in BUILD_DIR/check-*.log
-# and shown as it runs.
+# Groups: the layer check of src/, the generated tables, what the installed
+# binary links, the unit tests (plain and under ASan/UBSan), the
+# command-line tests, bad framebuffer devices on the host, the Raspberry Pi
+# builds under qemu-user (tests/arm.sh), and the qemu board (real kernel
+# framebuffers, simulated GPIO).  A group that fails does not stop the
+# others; the exit status is non-zero if any failed.  Each group's own
+# output is kept in BUILD_DIR/check-*.log and shown as it runs.
 set -u
 B=${1:-build}
 passed=0
@@ -41,8 +43,25 @@ group() {
 	echo "== $name: exit $rc"
 }
 
+# The committed fixed-point tables against the generator's output now.
+tables() {
+	if cmp -s "$B/fxtables.c" src/render/fixed/fxtables.c; then
+		echo "ok src/render/fixed/fxtables.c is tools/gen_tables.c's output"
+		echo "1 passed, 0 failed"
+	else
+		echo "FAIL src/render/fixed/fxtables.c differs from $B/fxtables.c (make tables):"
+		diff "$B/fxtables.c" src/render/fixed/fxtables.c | head -n 20
+		echo "0 passed, 1 failed"
+		return 1
+	fi
+}
+
 group layers sh tests/layers.sh src
 tally "$B/check-layers.log"
+group tables tables
+tally "$B/check-tables.log"
+group symbols sh tests/symbols.sh "$B"
+tally "$B/check-symbols.log"
 group unit "$B/unit"
 tally "$B/check-unit.log"
 group unit-san "$B/unit-san"
@@ -51,6 +70,8 @@ group cli sh tests/cli.sh "$B/reflect-san"
 tally "$B/check-cli.log"
 group fbdev-host sh tests/fbdev-host.sh "$B/reflect-san"
 tally "$B/check-fbdev-host.log"
+group arm sh tests/arm.sh "$B"
+tally "$B/check-arm.log"
 group qemu sh board/qemu/test.sh "$B/reflect-static" "$B"
 # the board reports one line per test script
 q_ok=$(grep -c '^qemu: .*: ok$' "$B/check-qemu.log")

@@ -133,12 +133,26 @@ qemu: $(B)/reflect-static
 
 check: deps
 	$(MAKE) $(B)/unit $(B)/unit-san $(B)/reflect $(B)/reflect-san \
-		$(B)/reflect-static $(B)/reflect-bench $(B)/fxtables.c
+		$(B)/reflect-static $(B)/reflect-bench $(B)/fxtables.c $(SLIB)
 	$(B)/reflect-bench --quick >$(B)/bench-quick.md
-	sh tests/check.sh $(B)
+	$(FUZZ_ENV) sh tests/check.sh $(B)
 
 $(B)/reflect-bench: tools/bench.c $(LIB) Makefile
 	$(CC) $(CFLAGS_ALL) $(LDFLAGS) tools/bench.c $(LIB) -o $@ $(LIBS)
+
+# The fuzz harnesses (tests/fuzz/README.md): make check replays their
+# corpora under gcc's sanitizers; make fuzz runs each with libFuzzer (clang)
+# for FUZZ_SECONDS.
+FUZZ_SECONDS ?= 60
+FUZZ_ENV = FUZZ_CFLAGS='$(STD) $(WARN) $(CFLAGS)' FUZZ_SAN='$(SAN)' \
+	   FUZZ_LIBS='$(LIBS)'
+.PHONY: fuzz fuzz-replay fuzz-merge
+fuzz-replay: $(SLIB)
+	$(FUZZ_ENV) sh tests/fuzz/run.sh replay $(B)
+fuzz:
+	$(FUZZ_ENV) sh tests/fuzz/run.sh fuzz $(B) $(FUZZ_SECONDS)
+fuzz-merge:
+	$(FUZZ_ENV) sh tests/fuzz/run.sh merge $(B)
 
 bench: $(B)/reflect-bench
 	$(B)/reflect-bench

@@ -18,21 +18,21 @@
 # tests/fuzz/corpus/NAME only those inputs of the writable copy that reach
 # edges the corpus does not (hit counts aside, to keep it small).
 #
-# CC (gcc), CLANG (clang), MAKE and FUZZ_CFLAGS (the language and warning
-# flags; make passes its own) may be set in the environment.
+# make sets FUZZ_CFLAGS, FUZZ_SAN and FUZZ_LIBS (its language and warning
+# flags, sanitizers and libraries); CC (gcc), CLANG (clang) and MAKE may be
+# set in the environment.
 set -u
 mode=${1:-}
 B=${2:-build}
 secs=${3:-60}
 here=tests/fuzz
 names="png render scene"
-FUZZ_CFLAGS=${FUZZ_CFLAGS:-"-std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE \
--fno-math-errno -Wall -Wextra -Werror -Wshadow -Wundef -Wwrite-strings \
--Wmissing-declarations -Wmissing-prototypes -Wstrict-prototypes \
--Wdouble-promotion -Wcast-qual -Wvla -Wformat=2"}
-SAN="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all \
--fno-omit-frame-pointer"
-LIBS="-lpng -lz -lgpiod -lm -lpthread"
+# The Makefile's own flags and libraries (make fuzz, fuzz-replay, check).
+: "${FUZZ_CFLAGS:?run through make: make fuzz-replay or make fuzz}"
+: "${FUZZ_SAN:?run through make: make fuzz-replay or make fuzz}"
+: "${FUZZ_LIBS:?run through make: make fuzz-replay or make fuzz}"
+SAN=$FUZZ_SAN
+LIBS=$FUZZ_LIBS
 out=$B/fuzz
 
 # Extra sources a harness needs besides src/.

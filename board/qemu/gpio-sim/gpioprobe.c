@@ -30,10 +30,10 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "actions.h"
-#include "buttons.h"
-#include "buttons_gpiod.h"
-#include "keys.h"
+#include "input/actions.h"
+#include "input/buttons.h"
+#include "input/buttons_gpiod.h"
+#include "input/keys.h"
 
 static int failures;
 static const char *sim_dir;

@@ -53,7 +53,7 @@ static const bscene scenes[] = {
 	  800, 480, "xrgb8888" },
 };
 
-/* Stiff and extreme cases (tests/test_extreme.c holds them to the bound
+/* Stiff and extreme cases (tests/test_render.c holds them to the bound
  * where well-conditioned): their figures, and their conditioning. */
 static const bscene extremes[] = {
 	{ "grazing", { "height=0.01", "distance=1000", "preset=breeze", NULL },
@@ -232,13 +232,13 @@ static void extreme_table(void)
 	}
 }
 
-typedef struct setting {
+typedef struct engine_setting {
 	const char *name;
 	render_engine engine;
 	unsigned cos_bits;
-} setting;
+} engine_setting;
 
-static const setting settings[] = {
+static const engine_setting settings[] = {
 	{ "reference", RENDER_ENGINE_REFERENCE, 0 },
 	{ "fixed", RENDER_ENGINE_FIXED, 14 },
 	{ "fixed-cos12", RENDER_ENGINE_FIXED, 12 },
@@ -368,7 +368,7 @@ static int time_baselines(bench_run *r)
 	return 0;
 }
 
-static void print_row(const bench_opts *o, const bench_run *r, const setting *st,
+static void print_row(const bench_opts *o, const bench_run *r, const engine_setting *st,
 		      const measure_result *m, double t_frame, double t_build,
 		      size_t table_bytes)
 {
@@ -405,7 +405,7 @@ static void print_row(const bench_opts *o, const bench_run *r, const setting *st
 
 /* One renderer or setting on one scene: its error, then its table build and
  * frame times.  Returns 0, or -1 after a message. */
-static int bench_setting(const bench_opts *o, bench_run *r, const setting *st)
+static int bench_setting(const bench_opts *o, bench_run *r, const engine_setting *st)
 {
 	char err[512];
 	measure_result m;
@@ -476,7 +476,7 @@ static int bench_scene(const bench_opts *o, const bscene *bs)
 	if (time_baselines(&r) < 0)
 		goto free_screens;
 	for (size_t e = 0; e < sizeof(settings) / sizeof(settings[0]); e++) {
-		const setting *st = &settings[e];
+		const engine_setting *st = &settings[e];
 
 		if (o->only_setting && strcmp(o->only_setting, st->name))
 			continue;

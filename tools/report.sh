@@ -86,7 +86,7 @@ EOF2
 
 ## Stiff and extreme cases
 
-These run in the test suite too (tests/test_extreme.c), under ASan and
+These run in the test suite too (tests/test_render.c), under ASan and
 UBSan: nothing is written outside the water, every sample lies in the saved
 sky, and where the case is well-conditioned the fast renderers keep the
 bound below.  Where it is not (grazing rays, huge distances), the
@@ -100,7 +100,7 @@ EOF2
 On every scene above the fixed-point renderer's sample is within 1 px of the
 reference's on at least 99.5 % of the water pixels and within 2 px on all
 pixels outside fallbacks and clamps (tests/test_fixed.c and
-tests/test_extreme.c enforce it).  The error comes from the cosine table
+tests/test_render.c enforce it).  The error comes from the cosine table
 (see src/render/fixed/fx.h: about 2 F A K 2e-4 px for a wave of steepness A K on a
 screen of focal length F pixels) and from samples whose exact position lies
 within rounding of a pixel edge.

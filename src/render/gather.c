@@ -80,7 +80,7 @@ void gather_row(const canvas *sky, canvas *out, int j, int first, int n,
  * (v << 3 | v >> 2 = 33 v >> 2; v << 2 | v >> 4 = 65 v >> 4), blended, and
  * narrowed as canvas_pack does ((b 31 + 127) / 255 = (249 b + 1014) >> 11
  * and (b 63 + 127) / 255 = (253 b + 505) >> 10, both checked for every
- * b by tests/test_tint.c through the generic path).
+ * b by tests/test_gather.c through the generic path).
  *
  * Aligned rows go four pixels a step in vectors (blend_vec); misaligned
  * rows pixel by pixel with bytewise stores, as gather_row.

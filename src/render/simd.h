@@ -5,7 +5,7 @@
  * The fixed engine (render/fixed/kernels.h) and the slope stage that both
  * table engines share keep one table of kernel pointers per set; the
  * portable C set defines the arithmetic and every other set reproduces it
- * bit for bit (tests/test_fixed.c and tests/test_tint.c run each set this
+ * bit for bit (tests/test_fixed.c and tests/test_gather.c run each set this
  * machine has against it).  A renderer picks its set once, when it is
  * made: the best one this build and this CPU can run, or the one named by
  * the environment variable REFLECT_KERNEL (c, sse2, avx2, avx512, neon; an

@@ -23,7 +23,7 @@
  * kernel pointers (kernel_sets below): the C kernels (kernels_c.c, and
  * slopes_c) define the arithmetic; SSE2 (slopes only), AVX2 and AVX-512
  * (every stage) and NEON (slopes and geometry) reproduce it bit for bit:
- * tests/test_fixed.c and tests/test_tint.c compare every set the machine
+ * tests/test_fixed.c and tests/test_gather.c compare every set the machine
  * runs with C, and the NEON and SSE2 kernels were also checked that way
  * under qemu.  Each fast kernel is specialised at compile time on the
  * Newton count and on whether the row can fall back or dive (tables_fast),

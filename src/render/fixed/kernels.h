@@ -7,7 +7,7 @@
  * (fresnel.c).  A kernel is the inner loop of a stage over a chunk;
  * kernels_c.c holds the portable C ones, which define the arithmetic, and
  * kernels_avx2.c, kernels_avx512.c and kernels_neon.c reproduce them bit
- * for bit in SIMD lanes (tests/test_fixed.c and tests/test_tint.c compare
+ * for bit in SIMD lanes (tests/test_fixed.c and tests/test_gather.c compare
  * every kernel set the machine runs with C).  A SIMD kernel does the
  * leading pixels of a chunk, a multiple of its width, and returns how
  * many; the C kernel's tail function finishes the chunk.  A kernel set is

@@ -1,5 +1,5 @@
 /*
- * test_actions_limits.c - the viewpoint actions held to their limits.
+ * test_view.c - the viewpoint actions held to their limits.
  *
  * What a kiosk visitor can do by leaning on one button: every action of
  * view.h repeated until it is refused (or for a long hold when it never

@@ -1,5 +1,5 @@
 /*
- * test_options_file_strings.c - string values from a scene file outlive
+ * test_options.c - string values from a scene file outlive
  * the file's reading.
  *
  * A scene file's values once lived in the reader's line buffer, and

@@ -1,0 +1,748 @@
+/*
+ * drm.c - /dev/dri/cardN: master, the console's output, two dumb buffers
+ * flipped on vblank, restore on every way out (drm.h).
+ *
+ * What vkms does (Debian 6.1, board/qemu/tests/drm.sh): one CRTC driven by
+ * a 60 Hz timer, atomic, dumb buffers with pitch = width * 4, the fbdev
+ * emulation's framebuffer on the CRTC at boot (XR24 at 32 bpp), flip
+ * events carrying the vblank counter.
+ */
+#include "display/drm.h"
+#include "base/err.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdatomic.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/ioctl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "base/clock.h"
+#include "display/drm_kms.h"
+#include "display/vt.h"
+#include "pixels/memfb.h"
+
+#define DEFAULT_PATH "/dev/dri/card0"
+#define DEFAULT_FLIP_TIMEOUT_MS 100
+
+typedef struct drm_buf {
+	uint32_t handle, fb_id;
+	uint8_t *map;
+	size_t len;
+	canvas cv;
+} drm_buf;
+
+typedef struct drmdisp {
+	display base; /* first: display * and drmdisp * convert */
+	int fd;
+	const char *path;
+	char conn_name[32];
+	uint32_t conn_id, crtc_id, plane_id, fb_prop;
+	unsigned crtc_index;
+	int atomic;    /* flips by atomic commit, else legacy page flip */
+	int master;    /* DROP_MASTER at close */
+	int lit;       /* our buffer is on the CRTC: SETCRTC back at close */
+	struct drm_mode_crtc saved; /* the CRTC as found */
+	drm_kms_fb console;         /* its framebuffer */
+	uint8_t *console_map;       /* mapped when the handle was given */
+	size_t console_len;
+	canvas_format console_fmt;
+	uint32_t fourcc;       /* reflect's buffers */
+	canvas_format fmt;
+	drm_buf buf[2];
+	int front;
+	int timeout_ms;
+	int have_seq;  /* CRTC_GET_SEQUENCE works: missed vblanks counted */
+	uint64_t flips, missed;
+	memfb *pristine;
+	vt *vt;
+	int away;      /* switched to another console */
+	char legacy_why[96];
+	char desc[320];
+} drmdisp;
+
+/* ---- the emergency copy of what close would do ---------------------- */
+
+static struct {
+	volatile sig_atomic_t armed;
+	int fd;
+	uint32_t conn_id;
+	struct drm_mode_crtc crtc;
+	uint8_t *dst;       /* the console's framebuffer, NULL: not mapped */
+	size_t dst_stride;
+	const uint8_t *src; /* pristine, in the same format */
+	size_t src_stride, row_bytes;
+	int rows;
+} em;
+
+static int em_open;
+
+static void em_arm(const drmdisp *dd)
+{
+	em.armed = 0;
+	atomic_signal_fence(memory_order_seq_cst);
+	em.fd = dd->fd;
+	em.conn_id = dd->conn_id;
+	em.crtc = dd->saved;
+	em.crtc.set_connectors_ptr = (uintptr_t)&em.conn_id;
+	em.crtc.count_connectors = 1;
+	em.dst = NULL;
+	if (dd->console_map &&
+	    !memcmp(&dd->console_fmt, &dd->fmt, sizeof(dd->fmt))) {
+		em.dst = dd->console_map + dd->console.offset;
+		em.dst_stride = dd->console.pitch;
+		em.src = dd->pristine->cv.pixels;
+		em.src_stride = dd->pristine->cv.stride;
+		em.row_bytes = (size_t)dd->pristine->cv.width *
+			       canvas_bytes_pp(&dd->fmt);
+		em.rows = dd->pristine->cv.height;
+	}
+	atomic_signal_fence(memory_order_seq_cst);
+	em.armed = 1;
+}
+
+static void em_disarm(void)
+{
+	em.armed = 0;
+	atomic_signal_fence(memory_order_seq_cst);
+}
+
+void drm_emergency_restore(void)
+{
+	if (em.armed) {
+		em.armed = 0;
+		atomic_signal_fence(memory_order_seq_cst);
+		ioctl(em.fd, DRM_IOCTL_MODE_SETCRTC, &em.crtc);
+		ioctl(em.fd, DRM_IOCTL_DROP_MASTER, 0);
+		/* after KD_TEXT, which redraws the console (see drm_close) */
+		vt_emergency_restore();
+		for (int j = 0; em.dst && j < em.rows; j++)
+			memcpy(em.dst + (size_t)j * em.dst_stride,
+			       em.src + (size_t)j * em.src_stride, em.row_bytes);
+		return;
+	}
+	vt_emergency_restore();
+}
+
+/* ---- pixels ---------------------------------------------------------- */
+
+/* Rows of src into dst, converted when the layouts differ (the console's
+ * framebuffer may be XBGR while reflect draws XRGB). */
+static void copy_canvas(canvas *dst, const canvas *src)
+{
+	int w = dst->width < src->width ? dst->width : src->width;
+	int h = dst->height < src->height ? dst->height : src->height;
+
+	if (!memcmp(&dst->fmt, &src->fmt, sizeof(dst->fmt))) {
+		for (int j = 0; j < h; j++)
+			memcpy(canvas_row(dst, j), canvas_row(src, j),
+			       (size_t)w * canvas_bytes_pp(&dst->fmt));
+		return;
+	}
+	for (int j = 0; j < h; j++)
+		for (int i = 0; i < w; i++)
+			canvas_put(dst, i, j, canvas_get(src, i, j));
+}
+
+static canvas console_canvas(const drmdisp *dd)
+{
+	canvas c;
+
+	c.width = (int)dd->console.width;
+	c.height = (int)dd->console.height;
+	c.stride = dd->console.pitch;
+	c.fmt = dd->console_fmt;
+	c.pixels = dd->console_map + dd->console.offset;
+	return c;
+}
+
+/* ---- flips ----------------------------------------------------------- */
+
+static int vblank_now(drmdisp *dd, uint32_t *seq)
+{
+	struct drm_crtc_get_sequence s;
+
+	memset(&s, 0, sizeof(s));
+	s.crtc_id = dd->crtc_id;
+	if (!dd->have_seq || drm_kms_ioctl(dd->fd, DRM_IOCTL_CRTC_GET_SEQUENCE, &s) < 0)
+		return -1;
+	*seq = (uint32_t)s.sequence;
+	return 0;
+}
+
+static int queue_flip(drmdisp *dd, uint32_t fb_id)
+{
+	if (dd->atomic) {
+		uint32_t objs[1] = { dd->plane_id }, counts[1] = { 1 };
+		uint32_t props[1] = { dd->fb_prop };
+		uint64_t values[1] = { fb_id };
+		struct drm_mode_atomic a;
+
+		memset(&a, 0, sizeof(a));
+		a.flags = DRM_MODE_PAGE_FLIP_EVENT | DRM_MODE_ATOMIC_NONBLOCK;
+		a.count_objs = 1;
+		a.objs_ptr = (uintptr_t)objs;
+		a.count_props_ptr = (uintptr_t)counts;
+		a.props_ptr = (uintptr_t)props;
+		a.prop_values_ptr = (uintptr_t)values;
+		return drm_kms_ioctl(dd->fd, DRM_IOCTL_MODE_ATOMIC, &a);
+	} else {
+		struct drm_mode_crtc_page_flip f;
+
+		memset(&f, 0, sizeof(f));
+		f.crtc_id = dd->crtc_id;
+		f.fb_id = fb_id;
+		f.flags = DRM_MODE_PAGE_FLIP_EVENT;
+		return drm_kms_ioctl(dd->fd, DRM_IOCTL_MODE_PAGE_FLIP, &f);
+	}
+}
+
+/* Reads events until the flip completes or the bound passes: 0 and the
+ * vblank it happened on, or -1 with errno (ETIMEDOUT). */
+static int await_flip(drmdisp *dd, uint32_t *seq)
+{
+	int64_t until = clock_mono_ns() + (int64_t)dd->timeout_ms * 1000000;
+
+	for (;;) {
+		struct pollfd p = { .fd = dd->fd, .events = POLLIN };
+		int64_t left = until - clock_mono_ns();
+		char buf[1024];
+		ssize_t n;
+		int r;
+
+		if (left <= 0) {
+			errno = ETIMEDOUT;
+			return -1;
+		}
+		r = poll(&p, 1, (int)((left + 999999) / 1000000));
+		if (r < 0 && errno == EINTR)
+			continue;
+		if (r <= 0)
+			continue;
+		n = read(dd->fd, buf, sizeof(buf));
+		if (n < 0 && (errno == EINTR || errno == EAGAIN))
+			continue;
+		if (n < 0)
+			return -1;
+		for (ssize_t at = 0; at + (ssize_t)sizeof(struct drm_event) <= n;) {
+			struct drm_event e;
+			struct drm_event_vblank v;
+
+			memcpy(&e, buf + at, sizeof(e));
+			if (e.length < sizeof(e) || at + (ssize_t)e.length > n)
+				break;
+			if (e.type == DRM_EVENT_FLIP_COMPLETE && e.length >= sizeof(v)) {
+				memcpy(&v, buf + at, sizeof(v));
+				*seq = v.sequence;
+				return 0;
+			}
+			at += e.length;
+		}
+	}
+}
+
+/* ---- display ops ----------------------------------------------------- */
+
+static canvas *drm_back(display *d)
+{
+	drmdisp *dd = (drmdisp *)d;
+
+	return &dd->buf[!dd->front].cv;
+}
+
+static int drm_present(display *d)
+{
+	drmdisp *dd = (drmdisp *)d;
+	int next = !dd->front;
+	uint32_t before = 0, seq = 0;
+	int counted;
+
+	if (dd->away)
+		return 0;
+	counted = vblank_now(dd, &before) == 0;
+	if (queue_flip(dd, dd->buf[next].fb_id) < 0)
+		return -1;
+	if (await_flip(dd, &seq) < 0)
+		return -1;
+	dd->front = next;
+	dd->flips++;
+	if (counted)
+		dd->missed += drm_missed(before + 1, seq);
+	return 0;
+}
+
+static int set_crtc(drmdisp *dd, uint32_t fb_id)
+{
+	struct drm_mode_crtc c = dd->saved;
+
+	c.fb_id = fb_id;
+	c.x = c.y = 0;
+	c.set_connectors_ptr = (uintptr_t)&dd->conn_id;
+	c.count_connectors = 1;
+	return drm_kms_ioctl(dd->fd, DRM_IOCTL_MODE_SETCRTC, &c);
+}
+
+static void put_saved(drmdisp *dd)
+{
+	struct drm_mode_crtc c = dd->saved;
+
+	c.set_connectors_ptr = (uintptr_t)&dd->conn_id;
+	c.count_connectors = 1;
+	drm_kms_ioctl(dd->fd, DRM_IOCTL_MODE_SETCRTC, &c);
+}
+
+/*
+ * Console switches: away, the console's framebuffer goes back on the CRTC
+ * and master is dropped so the other console's fbdev can draw; back,
+ * master again and our front buffer on the CRTC.
+ */
+static int drm_poll(display *d, int *repaint)
+{
+	drmdisp *dd = (drmdisp *)d;
+	int acquired, active;
+
+	*repaint = 0;
+	if (!dd->vt)
+		return 1;
+	active = vt_poll(dd->vt, &acquired);
+	if (!active && !dd->away) {
+		em_disarm();
+		put_saved(dd);
+		drm_kms_ioctl(dd->fd, DRM_IOCTL_DROP_MASTER, NULL);
+		dd->lit = dd->master = 0;
+		dd->away = 1;
+	}
+	if (active && dd->away &&
+	    drm_kms_ioctl(dd->fd, DRM_IOCTL_SET_MASTER, NULL) == 0) {
+		dd->master = 1;
+		dd->away = 0;
+		em_arm(dd);
+		dd->lit = set_crtc(dd, dd->buf[dd->front].fb_id) == 0;
+		*repaint = 1;
+	}
+	return active && !dd->away;
+}
+
+static const char *drm_describe(display *d)
+{
+	drmdisp *dd = (drmdisp *)d;
+	char console[48], flips[140];
+
+	if (dd->vt)
+		snprintf(console, sizeof(console), "console tty%d",
+			 vt_number(dd->vt));
+	else
+		snprintf(console, sizeof(console), "console untouched (--no-vt)");
+	if (dd->atomic)
+		snprintf(flips, sizeof(flips), "atomic page flip");
+	else
+		snprintf(flips, sizeof(flips), "legacy page flip (%s)",
+			 dd->legacy_why);
+	err_set(dd->desc, sizeof(dd->desc),
+		"drm %s %s %dx%d@%.2f %s, double buffer (%s), %llu flips, "
+		"%llu missed vblanks%s, %s",
+		dd->path, dd->conn_name, dd->pristine->cv.width,
+		dd->pristine->cv.height, d->refresh_hz,
+		canvas_format_name(&dd->pristine->cv.fmt), flips,
+		(unsigned long long)dd->flips, (unsigned long long)dd->missed,
+		dd->have_seq ? "" : " (not counted)", console);
+	return dd->desc;
+}
+
+static void free_buf(drmdisp *dd, drm_buf *b)
+{
+	if (b->map)
+		munmap(b->map, b->len);
+	if (b->fb_id)
+		drm_kms_ioctl(dd->fd, DRM_IOCTL_MODE_RMFB, &b->fb_id);
+	if (b->handle) {
+		struct drm_mode_destroy_dumb x = { .handle = b->handle };
+
+		drm_kms_ioctl(dd->fd, DRM_IOCTL_MODE_DESTROY_DUMB, &x);
+	}
+	memset(b, 0, sizeof(*b));
+}
+
+static void drm_close(display *d, int keep)
+{
+	drmdisp *dd = (drmdisp *)d;
+
+	if (!dd)
+		return;
+	em_disarm();
+	/* before the buffers go: removing the framebuffer a CRTC shows
+	 * turns the CRTC off */
+	if (dd->lit)
+		put_saved(dd);
+	if (dd->master)
+		drm_kms_ioctl(dd->fd, DRM_IOCTL_DROP_MASTER, NULL);
+	/* KD_TEXT makes the text console redraw its framebuffer: the sky
+	 * (or the last frame) goes on top of it, afterwards, unless the
+	 * screen belongs to another console now. */
+	vt_close(dd->vt);
+	if (dd->console_map && dd->pristine && !dd->away) {
+		canvas con = console_canvas(dd);
+
+		copy_canvas(&con, keep && dd->lit ? &dd->buf[dd->front].cv
+						  : &dd->pristine->cv);
+	}
+	em_open = 0;
+	for (int k = 0; k < 2; k++)
+		free_buf(dd, &dd->buf[k]);
+	if (dd->console_map)
+		munmap(dd->console_map, dd->console_len);
+	drm_kms_gem_close(dd->fd, dd->console.handle);
+	if (dd->fd >= 0)
+		close(dd->fd);
+	memfb_free(dd->pristine);
+	free(dd);
+}
+
+static const display_ops drm_ops = {
+	.back = drm_back,
+	.present = drm_present,
+	.poll = drm_poll,
+	.close = drm_close,
+	.describe = drm_describe,
+};
+
+/* ---- open ------------------------------------------------------------ */
+
+static int say_open_error(const char *path, int e, char *err, size_t errlen)
+{
+	struct stat st;
+
+	errno = e;
+	switch (e) {
+	case ENOENT:
+		return err_set(err, errlen,
+			       "%s: no such device (is a DRM driver loaded? see "
+			       "ls /dev/dri)",
+			       path);
+	case EACCES:
+	case EPERM:
+		if (stat(path, &st) == 0)
+			return err_set(err, errlen,
+				       "%s: permission denied (mode %04o, group "
+				       "%u: join the device's group, usually "
+				       "'video', or run as root)",
+				       path, (unsigned)(st.st_mode & 07777),
+				       (unsigned)st.st_gid);
+		return err_set(err, errlen, "%s: permission denied", path);
+	default:
+		return err_set(err, errlen, "%s: cannot open: %s", path,
+			       strerror(e));
+	}
+}
+
+/* The card, master, and what it can do.  0, or -1 with errno and err. */
+static int open_card(drmdisp *dd, int legacy, char *err, size_t errlen)
+{
+	struct drm_get_cap cap = { .capability = DRM_CAP_DUMB_BUFFER };
+	struct drm_set_client_cap cc = { .capability = DRM_CLIENT_CAP_ATOMIC,
+					 .value = 1 };
+	int e;
+
+	dd->fd = open(dd->path, O_RDWR | O_CLOEXEC | O_NONBLOCK);
+	if (dd->fd < 0)
+		return say_open_error(dd->path, errno, err, errlen);
+	if (drm_kms_ioctl(dd->fd, DRM_IOCTL_GET_CAP, &cap) < 0) {
+		e = errno;
+		err_set(err, errlen, "%s: not a DRM device (DRM_IOCTL_GET_CAP: %s)",
+			dd->path, strerror(e));
+		errno = ENOTTY;
+		return -1;
+	}
+	if (!cap.value) {
+		errno = ENOTSUP;
+		return err_set(err, errlen,
+			       "%s: the driver has no dumb buffers (a render-only "
+			       "device?)",
+			       dd->path);
+	}
+	if (drm_kms_ioctl(dd->fd, DRM_IOCTL_SET_MASTER, NULL) < 0) {
+		e = errno;
+		if (e == EBUSY || e == EINVAL)
+			err_set(err, errlen,
+				"%s: another process is DRM master (a "
+				"compositor?)",
+				dd->path);
+		else
+			err_set(err, errlen,
+				"%s: cannot become DRM master: %s (another "
+				"process holds the card, or run as root)",
+				dd->path, strerror(e));
+		errno = e == EINVAL ? EBUSY : e;
+		return -1;
+	}
+	dd->master = 1;
+	if (legacy)
+		snprintf(dd->legacy_why, sizeof(dd->legacy_why), "asked for");
+	else if (drm_kms_ioctl(dd->fd, DRM_IOCTL_SET_CLIENT_CAP, &cc) < 0)
+		snprintf(dd->legacy_why, sizeof(dd->legacy_why),
+			 "no atomic modesetting: %s", strerror(errno));
+	else
+		dd->atomic = 1;
+	return 0;
+}
+
+/* The output showing the console, its CRTC as found, its framebuffer
+ * (mapped when possible) and reflect's format.  0, or -1 with errno. */
+static int find_output(drmdisp *dd, char *err, size_t errlen)
+{
+	drm_kms_objects *o = calloc(1, sizeof(*o));
+	char why[300];
+	size_t ci, ki;
+	int e;
+
+	if (!o) {
+		errno = ENOMEM;
+		return err_set(err, errlen, "out of memory");
+	}
+	if (drm_kms_objects_get(dd->fd, o) < 0) {
+		e = errno;
+		err_set(err, errlen, "%s: no modesetting (GETRESOURCES: %s)",
+			dd->path, strerror(e));
+		goto fail;
+	}
+	if (drm_pick_output(o->conns, o->nconns, o->encs, o->nencs, o->crtcs,
+			    o->ncrtcs, &ci, &ki, why, sizeof(why)) < 0) {
+		e = errno;
+		err_set(err, errlen, "%s: %s", dd->path, why);
+		goto fail;
+	}
+	dd->conn_id = o->conns[ci].id;
+	snprintf(dd->conn_name, sizeof(dd->conn_name), "%s", o->conns[ci].name);
+	dd->crtc_id = o->crtcs[ki].id;
+	dd->crtc_index = (unsigned)ki;
+	free(o);
+	o = NULL;
+	if (drm_kms_crtc_get(dd->fd, dd->crtc_id, &dd->saved) < 0 ||
+	    drm_kms_fb_get(dd->fd, dd->saved.fb_id, &dd->console) < 0) {
+		e = errno;
+		err_set(err, errlen, "%s: cannot read the console's framebuffer: %s",
+			dd->path, strerror(e));
+		goto fail;
+	}
+	if (drm_pick_format(dd->console.bpp, &dd->fourcc, &dd->fmt, why,
+			    sizeof(why)) < 0) {
+		e = errno;
+		err_set(err, errlen, "%s: %s", dd->path, why);
+		goto fail;
+	}
+	return 0;
+fail:
+	free(o);
+	errno = e;
+	return -1;
+}
+
+/* The console's framebuffer mapped, for the sky and for keep.  0, or -1
+ * with errno (no handle: neither master nor root; or unknown format). */
+static int map_console(drmdisp *dd)
+{
+	uint64_t len = (uint64_t)dd->console.offset +
+		       (uint64_t)dd->console.pitch * dd->console.height;
+
+	if (!dd->console.handle) {
+		errno = EACCES;
+		return -1;
+	}
+	if (drm_fourcc_format(dd->console.fourcc, &dd->console_fmt, NULL, 0) < 0)
+		return -1;
+	dd->console_len = (size_t)len;
+	return drm_kms_map(dd->fd, dd->console.handle, dd->console_len,
+			   &dd->console_map);
+}
+
+/* The sky: the caller's, or the console's framebuffer.  0, or -1. */
+static int read_sky(drmdisp *dd, const canvas *sky, char *err, size_t errlen)
+{
+	int w = dd->saved.mode.hdisplay, h = dd->saved.mode.vdisplay;
+	canvas con;
+
+	if (sky && (sky->width < w || sky->height < h)) {
+		errno = EINVAL;
+		return err_set(err, errlen,
+			       "%s: the screen given (%dx%d) is smaller than the "
+			       "mode %dx%d",
+			       dd->path, sky->width, sky->height, w, h);
+	}
+	if (!sky && !dd->console_map) {
+		int e = errno;
+
+		err_set(err, errlen,
+			"%s: cannot read the console's framebuffer %u: %s",
+			dd->path, dd->saved.fb_id, strerror(e));
+		errno = e;
+		return -1;
+	}
+	if (!sky && (dd->console.width < (unsigned)w ||
+		     dd->console.height < (unsigned)h)) {
+		errno = EINVAL;
+		return err_set(err, errlen,
+			       "%s: the console's framebuffer (%ux%u) is smaller "
+			       "than the mode %dx%d",
+			       dd->path, dd->console.width, dd->console.height,
+			       w, h);
+	}
+	dd->pristine = memfb_new(w, h, &dd->fmt, 0);
+	if (!dd->pristine)
+		return err_set(err, errlen, "out of memory for a copy of the screen");
+	if (!sky) {
+		con = console_canvas(dd);
+		sky = &con;
+	}
+	copy_canvas(&dd->pristine->cv, sky);
+	return 0;
+}
+
+static int make_buf(drmdisp *dd, drm_buf *b, char *err, size_t errlen)
+{
+	unsigned w = dd->saved.mode.hdisplay, h = dd->saved.mode.vdisplay;
+	struct drm_mode_create_dumb c;
+	struct drm_mode_fb_cmd2 f;
+	char why[200];
+	int e;
+
+	memset(&c, 0, sizeof(c));
+	c.width = w;
+	c.height = h;
+	c.bpp = dd->fmt.bpp;
+	if (drm_kms_ioctl(dd->fd, DRM_IOCTL_MODE_CREATE_DUMB, &c) < 0) {
+		e = errno;
+		err_set(err, errlen, "%s: cannot allocate a %ux%u buffer: %s",
+			dd->path, w, h, strerror(e));
+		errno = e;
+		return -1;
+	}
+	b->handle = c.handle;
+	if (drm_check_dumb(w, h, dd->fmt.bpp, c.pitch, c.size, why,
+			   sizeof(why)) < 0)
+		return err_set(err, errlen, "%s: %s", dd->path, why);
+	memset(&f, 0, sizeof(f));
+	f.width = w;
+	f.height = h;
+	f.pixel_format = dd->fourcc;
+	f.handles[0] = c.handle;
+	f.pitches[0] = c.pitch;
+	if (drm_kms_ioctl(dd->fd, DRM_IOCTL_MODE_ADDFB2, &f) < 0 ||
+	    drm_kms_map(dd->fd, c.handle, (size_t)c.size, &b->map) < 0) {
+		e = errno;
+		err_set(err, errlen, "%s: cannot set up a %ux%u %s buffer: %s",
+			dd->path, w, h, canvas_format_name(&dd->fmt),
+			strerror(e));
+		b->fb_id = f.fb_id;
+		errno = e;
+		return -1;
+	}
+	b->fb_id = f.fb_id;
+	b->len = (size_t)c.size;
+	b->cv.width = (int)w;
+	b->cv.height = (int)h;
+	b->cv.stride = c.pitch;
+	b->cv.fmt = dd->fmt;
+	b->cv.pixels = b->map;
+	copy_canvas(&b->cv, &dd->pristine->cv);
+	return 0;
+}
+
+/* Atomic flips need the primary plane and its FB_ID property. */
+static void setup_flips(drmdisp *dd)
+{
+	struct drm_crtc_get_sequence s;
+
+	if (dd->atomic && drm_kms_primary_plane(dd->fd, dd->crtc_index,
+						&dd->plane_id, &dd->fb_prop) < 0) {
+		snprintf(dd->legacy_why, sizeof(dd->legacy_why),
+			 "no primary plane for the CRTC: %s", strerror(errno));
+		dd->atomic = 0;
+	}
+	memset(&s, 0, sizeof(s));
+	s.crtc_id = dd->crtc_id;
+	dd->have_seq = drm_kms_ioctl(dd->fd, DRM_IOCTL_CRTC_GET_SEQUENCE, &s) == 0;
+}
+
+display *drm_open(const drm_opts *o, char *err, size_t errlen)
+{
+	const struct drm_mode_modeinfo *m;
+	drmdisp *dd;
+	int e;
+
+	if (em_open) {
+		errno = EBUSY;
+		err_set(err, errlen, "%s: a DRM display is open already",
+			o && o->path ? o->path : DEFAULT_PATH);
+		return NULL;
+	}
+	dd = calloc(1, sizeof(*dd));
+	if (!dd) {
+		errno = ENOMEM;
+		err_set(err, errlen, "out of memory");
+		return NULL;
+	}
+	dd->base.ops = &drm_ops;
+	dd->base.pages = 2;
+	dd->fd = -1;
+	dd->path = o && o->path ? o->path : DEFAULT_PATH;
+	dd->timeout_ms = o && o->flip_timeout_ms > 0 ? o->flip_timeout_ms
+						     : DEFAULT_FLIP_TIMEOUT_MS;
+	if (open_card(dd, o && o->legacy, err, errlen) < 0 ||
+	    find_output(dd, err, errlen) < 0)
+		goto fail;
+	if (map_console(dd) < 0 && !(o && o->sky)) {
+		e = errno;
+		err_set(err, errlen,
+			"%s: cannot map the console's framebuffer %u: %s",
+			dd->path, dd->saved.fb_id, strerror(e));
+		errno = e;
+		goto fail;
+	}
+	/* Graphics mode before the screen is read: a blinking text cursor
+	 * could otherwise be in the copy. */
+	if (!(o && o->no_vt)) {
+		char why[300];
+
+		dd->vt = vt_open(why, sizeof(why));
+		if (!dd->vt) {
+			e = errno;
+			err_set(err, errlen, "%s", why);
+			errno = e;
+			goto fail;
+		}
+	}
+	if (read_sky(dd, o ? o->sky : NULL, err, errlen) < 0 ||
+	    make_buf(dd, &dd->buf[0], err, errlen) < 0 ||
+	    make_buf(dd, &dd->buf[1], err, errlen) < 0)
+		goto fail;
+	dd->base.pristine = &dd->pristine->cv;
+	m = &dd->saved.mode;
+	dd->base.refresh_hz = drm_mode_hz(m->clock, m->htotal, m->vtotal,
+					  !!(m->flags & DRM_MODE_FLAG_INTERLACE),
+					  !!(m->flags & DRM_MODE_FLAG_DBLSCAN));
+	setup_flips(dd);
+	em_arm(dd);
+	em_open = 1;
+	if (set_crtc(dd, dd->buf[0].fb_id) < 0) {
+		e = errno;
+		err_set(err, errlen, "%s: cannot show a buffer on CRTC %u: %s",
+			dd->path, dd->crtc_id, strerror(e));
+		errno = e;
+		goto fail;
+	}
+	dd->lit = 1;
+	dd->front = 0;
+	return &dd->base;
+fail:
+	e = errno;
+	drm_close(&dd->base, 0);
+	errno = e;
+	return NULL;
+}

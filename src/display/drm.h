@@ -1,0 +1,167 @@
+/*
+ * drm.h - a DRM/KMS device (/dev/dri/cardN) as a display: page flips on
+ * vblank.
+ *
+ * Open: the card is opened and this process becomes DRM master (refused
+ * with a one-line message when another process is: a compositor, another
+ * reflect).  The output is the one showing the console: a connected
+ * connector whose encoder drives a CRTC with a mode and a framebuffer
+ * (drm_pick_output).  That CRTC's framebuffer id, mode and connector are
+ * saved, for close and for the emergency restore.  Two dumb buffers of the
+ * mode's size are allocated, XRGB8888, or RGB565 when the console's
+ * framebuffer has 16 bits a pixel (drm_pick_format), with whatever pitch
+ * the driver chooses (drm_check_dumb), and mapped; both get the sky, and
+ * the first is put on the CRTC in the saved mode (SETCRTC).
+ *
+ * The sky (`pristine`): the caller's copy of the screen (read from
+ * /dev/fb0 before, so that it is the console as the fbdev display sees
+ * it), or without one, the CRTC's framebuffer itself (GETFB2, or GETFB on
+ * older kernels, mapped as a dumb buffer: needs DRM master or root).
+ *
+ * Present: the back buffer is flipped to at the next vblank, with an
+ * atomic commit (FB_ID of the primary plane, nonblocking, flip event)
+ * where the driver supports atomic modesetting, else with the legacy page
+ * flip; then the flip event is awaited on the device's file descriptor
+ * (poll, bounded by flip_timeout_ms: no busy wait, no timer signal).  So
+ * present() returns just after the vblank that showed the frame, and the
+ * frame loop is paced by the display's vblanks.  At most one flip is ever
+ * queued: the buffer drawn next is the one just taken off the screen, so
+ * a frame that is late (drawn after its vblank) is shown one vblank late
+ * and the loop skips the deadlines it missed; nothing piles up.  Every
+ * vblank between the one expected (the first after the commit) and the
+ * one the flip happened on is counted as missed (describe()).
+ *
+ * Close (and a second signal, a crash): the saved framebuffer and mode go
+ * back on the CRTC with the saved connector (SETCRTC), exactly as found,
+ * master is dropped, the console given back (vt.h, unless no_vt: KD_TEXT
+ * makes the text console redraw its framebuffer), and then the sky (or,
+ * with keep, the last frame) is copied into the console's framebuffer, so
+ * that the screen shows what it showed before, byte for byte.
+ *
+ * One DRM display may be open at a time (the emergency restore is global).
+ * While open, the display owns SIGUSR1 and SIGUSR2 (console switches,
+ * vt.h).  Switched to another console, the console's framebuffer goes back
+ * on the CRTC and master is dropped, so that the other console shows and
+ * nothing is drawn (poll() returns 0); switched back, master again, the
+ * front buffer on the CRTC and every page redrawn.
+ *
+ * Built from the kernel's uapi headers (<libdrm/drm_mode.h>, in Debian's
+ * libdrm-dev) alone: no libdrm library, so the static build needs nothing
+ * more.
+ */
+#ifndef DISPLAY_DRM_H
+#define DISPLAY_DRM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pixels/canvas.h"
+#include "display/display.h"
+
+typedef struct drm_opts {
+	const char *path;    /* NULL: /dev/dri/card0 */
+	const canvas *sky;   /* the screen as it was, or NULL: read the CRTC's
+			      * framebuffer; at least the mode's size */
+	int no_vt;           /* leave the console alone (no VT there) */
+	int legacy;          /* the legacy page flip even where atomic works */
+	int flip_timeout_ms; /* bound on one flip; <= 0: 100 */
+} drm_opts;
+
+/*
+ * Opens the card.  NULL with errno and a one-line message in err naming
+ * the card:
+ *   ENOENT        no such device (is a DRM driver loaded?)
+ *   EACCES/EPERM  permission denied
+ *   ENOTTY        not a DRM device, or one without modesetting
+ *   EBUSY         another process is DRM master; or a DRM display is open
+ *   ENODEV        no connected connector drives a lit CRTC
+ *   ENOTSUP       no dumb buffers, or an unsupported console format
+ *   EINVAL        the sky is smaller than the mode
+ *   (others)      a failing ioctl or mmap, named in the message
+ * Nothing is left changed on failure.
+ */
+display *drm_open(const drm_opts *o, char *err, size_t errlen);
+
+/*
+ * Async-signal-safe (ioctl and memcpy only): puts the saved framebuffer and
+ * mode back on the CRTC, drops master, the console part (vt.h), then the
+ * sky into the console's framebuffer (when mapped and of reflect's format).  Runs at
+ * most once per open; does nothing without an open DRM display except the
+ * console part.
+ */
+void drm_emergency_restore(void);
+
+/* ---- pure parts, exposed for tests ---------------------------------- */
+
+typedef struct drm_conn_info {
+	uint32_t id;
+	uint32_t encoder_id; /* 0: none bound */
+	int connected;       /* DRM's connection == 1 */
+	int nmodes;
+	char name[32];       /* e.g. "HDMI-A-1" */
+} drm_conn_info;
+
+typedef struct drm_enc_info {
+	uint32_t id;
+	uint32_t crtc_id; /* 0: none bound */
+} drm_enc_info;
+
+typedef struct drm_crtc_info {
+	uint32_t id;
+	uint32_t fb_id;  /* 0: no framebuffer shown */
+	int mode_valid;
+} drm_crtc_info;
+
+/*
+ * The output showing the console: the first connected connector (with
+ * modes) whose encoder drives a CRTC that has a mode and shows a
+ * framebuffer.  0 with the indexes into conns and crtcs; -1 with errno
+ * ENODEV and why (no connector connected, or which connected connectors
+ * there are and that none drives a lit CRTC).
+ */
+int drm_pick_output(const drm_conn_info *conns, size_t nconns,
+		    const drm_enc_info *encs, size_t nencs,
+		    const drm_crtc_info *crtcs, size_t ncrtcs, size_t *conn,
+		    size_t *crtc, char *why, size_t whylen);
+
+/* fourcc codes as the kernel's drm_fourcc.h defines them */
+#define DRM_FOURCC_OF(a, b, c, d)                                          \
+	((uint32_t)(a) | ((uint32_t)(b) << 8) | ((uint32_t)(c) << 16) |    \
+	 ((uint32_t)(d) << 24))
+#define DRM_FOURCC_XRGB8888 DRM_FOURCC_OF('X', 'R', '2', '4')
+#define DRM_FOURCC_RGB565 DRM_FOURCC_OF('R', 'G', '1', '6')
+
+/*
+ * The layout of a framebuffer's pixels by fourcc (XR24, AR24, XB24, AB24,
+ * RG16, BG16; alpha is ignored).  0, or -1 with errno ENOTSUP and why.
+ */
+int drm_fourcc_format(uint32_t fourcc, canvas_format *fmt, char *why,
+		      size_t whylen);
+
+/*
+ * The format of reflect's buffers for a console framebuffer of bpp bits a
+ * pixel: RGB565 for 16, else XRGB8888 (*fourcc and *fmt).  0, or -1 with
+ * errno ENOTSUP and why for anything but 16, 24 and 32.
+ */
+int drm_pick_format(unsigned bpp, uint32_t *fourcc, canvas_format *fmt,
+		    char *why, size_t whylen);
+
+/*
+ * Whether a dumb buffer the driver made is usable for width x height at
+ * bpp: pitch holds a row, size holds pitch * height.  Any pitch (padding)
+ * is fine.  0, or -1 with errno EINVAL and why.
+ */
+int drm_check_dumb(unsigned width, unsigned height, unsigned bpp,
+		   uint32_t pitch, uint64_t size, char *why, size_t whylen);
+
+/* Frames per second of a mode: clock (kHz) / (htotal * vtotal), halved
+ * for interlace, doubled scan halves it again; 0 when unknown. */
+double drm_mode_hz(uint32_t clock_khz, unsigned htotal, unsigned vtotal,
+		   int interlace, int dblscan);
+
+/* Vblanks missed by a flip expected on vblank `expected` that happened
+ * on `got` (32-bit counters that wrap): got - expected when later, else
+ * 0. */
+uint32_t drm_missed(uint32_t expected, uint32_t got);
+
+#endif

@@ -1,0 +1,174 @@
+/*
+ * test_drm.c - the DRM display's choices as pure functions (which output,
+ * which format, whether a buffer fits, the refresh rate, missed vblanks),
+ * and opening a device that is not there or not DRM (the device cases run
+ * on vkms: board/qemu/tests/drm.sh).
+ */
+#include "display/drm.h"
+#include "test.h"
+
+#include <errno.h>
+#include <string.h>
+
+static drm_conn_info conn(uint32_t id, uint32_t enc, int connected,
+			  const char *name)
+{
+	drm_conn_info c;
+
+	memset(&c, 0, sizeof(c));
+	c.id = id;
+	c.encoder_id = enc;
+	c.connected = connected;
+	c.nmodes = connected ? 5 : 0;
+	snprintf(c.name, sizeof(c.name), "%s", name);
+	return c;
+}
+
+/* Two CRTCs; the console is on the second, reached from the connector
+ * listed second; the first connected connector drives nothing. */
+TEST(drm_pick_output_finds_the_console)
+{
+	drm_conn_info conns[3] = { conn(10, 0, 1, "HDMI-A-1"),
+				   conn(11, 21, 1, "HDMI-A-2"),
+				   conn(12, 20, 0, "DP-1") };
+	drm_enc_info encs[2] = { { 20, 30 }, { 21, 31 } };
+	drm_crtc_info crtcs[2] = { { 30, 0, 0 }, { 31, 77, 1 } };
+	size_t c = 99, k = 99;
+	char why[300];
+
+	REQUIRE(drm_pick_output(conns, 3, encs, 2, crtcs, 2, &c, &k, why,
+				sizeof(why)) == 0);
+	CHECK(c == 1 && k == 1);
+	/* an output with a mode but no framebuffer is off: not the console */
+	crtcs[1].fb_id = 0;
+	errno = 0;
+	CHECK(drm_pick_output(conns, 3, encs, 2, crtcs, 2, &c, &k, why,
+			      sizeof(why)) == -1);
+	CHECK(errno == ENODEV);
+	CHECKF(strstr(why, "HDMI-A-1, HDMI-A-2") != NULL, "%s", why);
+	/* and one without a mode neither */
+	crtcs[1].fb_id = 77;
+	crtcs[1].mode_valid = 0;
+	CHECK(drm_pick_output(conns, 3, encs, 2, crtcs, 2, &c, &k, why,
+			      sizeof(why)) == -1);
+}
+
+TEST(drm_pick_output_says_nothing_is_connected)
+{
+	drm_conn_info conns[2] = { conn(10, 20, 0, "VGA-1"),
+				   conn(11, 21, 0, "DP-1") };
+	drm_enc_info encs[2] = { { 20, 30 }, { 21, 30 } };
+	drm_crtc_info crtcs[1] = { { 30, 5, 1 } };
+	size_t c, k;
+	char why[300];
+
+	CHECK(drm_pick_output(conns, 2, encs, 2, crtcs, 1, &c, &k, why,
+			      sizeof(why)) == -1);
+	CHECK(errno == ENODEV);
+	CHECKF(strstr(why, "no connected connector (2 connectors") != NULL,
+	       "%s", why);
+	/* connected without modes counts as not connected */
+	conns[0].connected = 1;
+	CHECK(drm_pick_output(conns, 2, encs, 2, crtcs, 1, &c, &k, why,
+			      sizeof(why)) == -1);
+	CHECKF(strstr(why, "no connected connector") != NULL, "%s", why);
+	/* an encoder or CRTC id that is not listed is no output */
+	conns[1] = conn(11, 99, 1, "DP-1");
+	CHECK(drm_pick_output(conns, 2, encs, 2, crtcs, 1, &c, &k, why,
+			      sizeof(why)) == -1);
+	CHECK(drm_pick_output(conns, 0, encs, 2, crtcs, 1, &c, &k, why,
+			      sizeof(why)) == -1);
+}
+
+TEST(drm_formats)
+{
+	canvas_format f, want;
+	uint32_t cc = 0;
+	char why[200];
+
+	REQUIRE(drm_pick_format(32, &cc, &f, why, sizeof(why)) == 0);
+	CHECK(cc == DRM_FOURCC_XRGB8888);
+	CHECK(canvas_format_by_name("xrgb8888", &want) == 0);
+	CHECK(!memcmp(&f, &want, sizeof(f)));
+	REQUIRE(drm_pick_format(24, &cc, &f, why, sizeof(why)) == 0);
+	CHECK(cc == DRM_FOURCC_XRGB8888);
+	REQUIRE(drm_pick_format(16, &cc, &f, why, sizeof(why)) == 0);
+	CHECK(cc == DRM_FOURCC_RGB565);
+	CHECK(canvas_format_by_name("rgb565", &want) == 0);
+	CHECK(!memcmp(&f, &want, sizeof(f)));
+	errno = 0;
+	CHECK(drm_pick_format(8, &cc, &f, why, sizeof(why)) == -1);
+	CHECK(errno == ENOTSUP);
+	CHECKF(strstr(why, "8 bits a pixel") != NULL, "%s", why);
+
+	/* the console's own layouts, by fourcc */
+	CHECK(drm_fourcc_format(DRM_FOURCC_OF('X', 'B', '2', '4'), &f, why,
+				sizeof(why)) == 0);
+	CHECK(canvas_format_by_name("xbgr8888", &want) == 0);
+	CHECK(!memcmp(&f, &want, sizeof(f)));
+	CHECK(drm_fourcc_format(DRM_FOURCC_OF('A', 'R', '2', '4'), &f, why,
+				sizeof(why)) == 0);
+	CHECK(canvas_format_by_name("xrgb8888", &want) == 0);
+	CHECK(!memcmp(&f, &want, sizeof(f)));
+	CHECK(drm_fourcc_format(DRM_FOURCC_OF('N', 'V', '1', '2'), &f, why,
+				sizeof(why)) == -1);
+	CHECK(errno == ENOTSUP);
+	CHECKF(strstr(why, "NV12") != NULL, "%s", why);
+}
+
+TEST(drm_check_dumb_any_pitch)
+{
+	char why[200];
+
+	CHECK(drm_check_dumb(640, 480, 32, 2560, 2560 * 480, why, sizeof(why)) == 0);
+	/* padded rows (a driver aligning the pitch to 64 or 256 bytes) */
+	CHECK(drm_check_dumb(1366, 768, 32, 5504, 5504ull * 768, why,
+			     sizeof(why)) == 0);
+	CHECK(drm_check_dumb(1366, 768, 16, 2752, 2752ull * 768 + 4096, why,
+			     sizeof(why)) == 0);
+	errno = 0;
+	CHECK(drm_check_dumb(640, 480, 32, 2556, 2556 * 480, why, sizeof(why)) == -1);
+	CHECK(errno == EINVAL);
+	CHECKF(strstr(why, "pitch 2556") != NULL, "%s", why);
+	CHECK(drm_check_dumb(640, 480, 32, 2560, 2560 * 479, why, sizeof(why)) == -1);
+	CHECK(errno == EINVAL);
+	CHECK(drm_check_dumb(0, 480, 32, 2560, 2560 * 480, why, sizeof(why)) == -1);
+	CHECK(drm_check_dumb(640, 480, 12, 2560, 2560 * 480, why, sizeof(why)) == -1);
+}
+
+TEST(drm_mode_hz_and_missed_vblanks)
+{
+	/* CEA 640x480: 25.175 MHz over 800 x 525 */
+	double hz = drm_mode_hz(25175, 800, 525, 0, 0);
+
+	CHECKF(hz > 59.93 && hz < 59.95, "%f", hz);
+	CHECKF(drm_mode_hz(74250, 2200, 1125, 1, 0) > 59.9, "interlaced 1080i");
+	CHECK(drm_mode_hz(65000, 1344, 806, 0, 1) < 31);
+	CHECK(drm_mode_hz(0, 800, 525, 0, 0) == 0);
+	CHECK(drm_mode_hz(25175, 0, 525, 0, 0) == 0);
+
+	CHECK(drm_missed(100, 100) == 0);
+	CHECK(drm_missed(100, 103) == 3);
+	CHECK(drm_missed(100, 99) == 0); /* earlier than expected: none */
+	CHECK(drm_missed(0xfffffffeu, 1) == 3); /* across the wrap */
+}
+
+TEST(drm_open_refuses_what_is_not_a_card)
+{
+	drm_opts o;
+	char err[512];
+
+	memset(&o, 0, sizeof(o));
+	o.no_vt = 1;
+	o.path = "/nonexistent/card0";
+	errno = 0;
+	CHECK(drm_open(&o, err, sizeof(err)) == NULL);
+	CHECK(errno == ENOENT);
+	CHECKF(strstr(err, "/nonexistent/card0: no such device") != NULL, "%s", err);
+	o.path = "/dev/null";
+	CHECK(drm_open(&o, err, sizeof(err)) == NULL);
+	CHECK(errno == ENOTTY);
+	CHECKF(strstr(err, "/dev/null: not a DRM device") != NULL, "%s", err);
+	/* nothing was armed: the emergency restore has nothing to do */
+	drm_emergency_restore();
+}

@@ -12,6 +12,25 @@
  *                              framebuffer, one line each
  *   drmprobe [-d DEV] check    exit 1 unless a connected connector drives
  *                              a CRTC that shows a framebuffer in a mode
+ *   drmprobe [-d DEV] save FILE   the bytes of the framebuffer the first
+ *                              CRTC shows (pitch * height) into FILE; on
+ *                              stdout its id, size, format, the mode
+ *   drmprobe [-d DEV] capture N SECS
+ *                              after every vblank, if the CRTC shows
+ *                              another framebuffer than before: a hash of
+ *                              its visible pixels (hash_rgb), one line
+ *                              "frame I vblank S fb F hash H"; until N
+ *                              frames, SECS seconds, or
+ *                              the first framebuffer seen is back after
+ *                              others (the console restored)
+ *   drmprobe [-d DEV] hold SECS   DRM master for SECS seconds ("holding"
+ *                              once it is)
+ *
+ * A copy is only kept when the CRTC still shows the same framebuffer
+ * after it and at most one vblank passed: a client drawing double-buffered
+ * never writes the buffer on screen, and it cannot have been replaced and
+ * put back within one vblank (one flip per vblank), so a kept frame is
+ * never a mixture of two.  Only 32 bpp XRGB framebuffers are read.
  *
  * DEV defaults to /dev/dri/card0.
  */
@@ -24,9 +43,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/ioctl.h>
+#include <sys/mman.h>
+#include <time.h>
 #include <unistd.h>
 
 #define MAXOBJ 32
+#define DRM_FOURCC_XRGB8888_ (0x34325258u) /* 'XR24' */
 
 static const char *const connector_names[] = {
 	"Unknown", "VGA", "DVI-I", "DVI-D", "DVI-A", "Composite", "SVIDEO",
@@ -222,6 +244,168 @@ static int check(struct card *c)
 	return 1;
 }
 
+/* ---- reading what the CRTC shows ------------------------------------ */
+
+struct shown {
+	uint32_t fb_id, width, height, pitch, offset, format;
+	uint8_t *map;
+	size_t len;
+};
+
+static uint32_t crtc_fb(struct card *c, struct drm_mode_crtc *r)
+{
+	memset(r, 0, sizeof *r);
+	r->crtc_id = c->crtcs[0];
+	return xioctl(c->fd, DRM_IOCTL_MODE_GETCRTC, r) < 0 ? 0 : r->fb_id;
+}
+
+/* Maps framebuffer fb_id (GETFB2 gives root a handle of it). */
+static int map_fb(struct card *c, uint32_t fb_id, struct shown *s)
+{
+	struct drm_mode_fb_cmd2 f = { .fb_id = fb_id };
+	struct drm_mode_map_dumb m;
+	struct drm_gem_close g;
+	void *p;
+
+	memset(s, 0, sizeof *s);
+	if (xioctl(c->fd, DRM_IOCTL_MODE_GETFB2, &f) < 0 || !f.handles[0])
+		return -1;
+	memset(&m, 0, sizeof m);
+	m.handle = f.handles[0];
+	s->len = (size_t)f.offsets[0] + (size_t)f.pitches[0] * f.height;
+	p = xioctl(c->fd, DRM_IOCTL_MODE_MAP_DUMB, &m) < 0
+		    ? MAP_FAILED
+		    : mmap(NULL, s->len, PROT_READ, MAP_SHARED, c->fd, (off_t)m.offset);
+	memset(&g, 0, sizeof g);
+	g.handle = f.handles[0];
+	xioctl(c->fd, DRM_IOCTL_GEM_CLOSE, &g); /* the mapping keeps it */
+	if (p == MAP_FAILED)
+		return -1;
+	s->map = p;
+	s->fb_id = fb_id;
+	s->width = f.width;
+	s->height = f.height;
+	s->pitch = f.pitches[0];
+	s->offset = f.offsets[0];
+	s->format = f.pixel_format;
+	return 0;
+}
+
+/* FNV-1a, 64 bits, over the visible w x h pixels as 0x00RRGGBB words,
+ * rows top down (framecrc.c computes the same from a PNG). */
+static uint64_t hash_rgb(const struct shown *s, uint32_t w, uint32_t h)
+{
+	uint64_t hash = 0xcbf29ce484222325u;
+
+	for (uint32_t y = 0; y < h; y++) {
+		const uint32_t *p = (const uint32_t *)(const void *)(s->map + s->offset +
+								     (size_t)y * s->pitch);
+
+		for (uint32_t x = 0; x < w; x++)
+			hash = (hash ^ (p[x] & 0xffffffu)) * 0x100000001b3u;
+	}
+	return hash;
+}
+
+static uint32_t vblank_wait(struct card *c, unsigned n)
+{
+	union drm_wait_vblank v;
+
+	memset(&v, 0, sizeof v);
+	v.request.type = _DRM_VBLANK_RELATIVE;
+	v.request.sequence = n;
+	return xioctl(c->fd, DRM_IOCTL_WAIT_VBLANK, &v) < 0 ? 0 : v.reply.sequence;
+}
+
+static int save(struct card *c, const char *path)
+{
+	struct drm_mode_crtc r;
+	struct shown s;
+	FILE *f;
+	int bad;
+
+	if (!crtc_fb(c, &r) || map_fb(c, r.fb_id, &s) < 0) {
+		fprintf(stderr, "drmprobe: cannot map the CRTC's framebuffer: %s\n",
+			strerror(errno));
+		return 1;
+	}
+	f = fopen(path, "wb");
+	bad = !f || fwrite(s.map, 1, s.len, f) != s.len;
+	if (f && fclose(f))
+		bad = 1;
+	if (bad) {
+		fprintf(stderr, "drmprobe: %s: %s\n", path, strerror(errno));
+		return 1;
+	}
+	printf("fb %u %ux%u pitch %u format %.4s mode %s %ux%u@%u at %u,%u\n", s.fb_id,
+	       s.width, s.height, s.pitch, (const char *)&s.format, r.mode.name,
+	       r.mode.hdisplay, r.mode.vdisplay, r.mode.vrefresh, r.x, r.y);
+	return 0;
+}
+
+#define NSHOWN 8
+
+static int capture(struct card *c, long want, long secs)
+{
+	struct shown cache[NSHOWN];
+	struct drm_mode_crtc r;
+	uint32_t first = 0, last = 0, seq;
+	long frames = 0, torn = 0, others = 0;
+	size_t ncache = 0;
+	time_t until = time(NULL) + secs;
+
+	while (frames < want && time(NULL) < until) {
+		struct shown *s = NULL;
+		uint32_t fb, after;
+		uint64_t hash;
+
+		seq = vblank_wait(c, 1);
+		fb = crtc_fb(c, &r);
+		if (!fb || fb == last)
+			continue;
+		for (size_t k = 0; k < ncache; k++)
+			if (cache[k].fb_id == fb)
+				s = &cache[k];
+		if (!s && ncache < NSHOWN && map_fb(c, fb, &cache[ncache]) == 0)
+			s = &cache[ncache++];
+		if (!s || s->format != DRM_FOURCC_XRGB8888_) {
+			fprintf(stderr, "drmprobe: fb %u cannot be read\n", fb);
+			return 1;
+		}
+		hash = hash_rgb(s, r.mode.hdisplay, r.mode.vdisplay);
+		after = vblank_wait(c, 0);
+		if (crtc_fb(c, &r) != fb || after - seq > 1) {
+			torn++;
+			continue;
+		}
+		printf("frame %ld vblank %u fb %u hash %016llx\n", frames++, seq, fb,
+		       (unsigned long long)hash);
+		last = fb;
+		if (!first)
+			first = fb;
+		else if (fb != first)
+			others++;
+		else if (others)
+			break;
+	}
+	printf("capture: %ld frames, %ld copies dropped (the screen changed during "
+	       "them)%s\n", frames, torn, others && last == first ? ", restored" : "");
+	fflush(stdout);
+	return 0;
+}
+
+static int hold(struct card *c, long secs)
+{
+	if (xioctl(c->fd, DRM_IOCTL_SET_MASTER, NULL) < 0) {
+		fprintf(stderr, "drmprobe: SET_MASTER: %s\n", strerror(errno));
+		return 1;
+	}
+	printf("holding\n");
+	fflush(stdout);
+	sleep((unsigned)secs);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	const char *dev = "/dev/dri/card0";
@@ -233,11 +417,21 @@ int main(int argc, char **argv)
 		a = 3;
 	}
 	if (a >= argc) {
-		fprintf(stderr, "usage: drmprobe [-d DEV] info|check\n");
+		fprintf(stderr, "usage: drmprobe [-d DEV] info|check|save FILE|"
+				"capture N SECS|hold SECS\n");
 		return 2;
 	}
 	if (card_open(&c, dev) < 0)
 		return 1;
+	/* The first to open a card becomes its master: only hold may stay. */
+	if (strcmp(argv[a], "hold"))
+		xioctl(c.fd, DRM_IOCTL_DROP_MASTER, NULL);
+	if (!strcmp(argv[a], "save") && a + 1 < argc)
+		return save(&c, argv[a + 1]);
+	if (!strcmp(argv[a], "capture") && a + 2 < argc)
+		return capture(&c, atol(argv[a + 1]), atol(argv[a + 2]));
+	if (!strcmp(argv[a], "hold") && a + 1 < argc)
+		return hold(&c, atol(argv[a + 1]));
 	if (!strcmp(argv[a], "info"))
 		return info(&c);
 	if (!strcmp(argv[a], "check"))

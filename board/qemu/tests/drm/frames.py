@@ -1,0 +1,68 @@
+#!/usr/bin/python3
+"""Checks the frames drmprobe captured in the guest (python3 stdlib only).
+
+    frames.py SERIAL.LOG SKY.hash REF.hash FRAMES
+
+SERIAL.LOG holds the guest's "drm-test: cap: frame I vblank S fb F hash
+H" lines; SKY.hash the hash of the sky (framehash), REF.hash those of reflect
+--image's frames 0, 1, ... for the same --fps.  Every captured frame must
+be the sky (the console, or reflect's first buffer before any frame) or
+exactly one of the reference frames (so no capture mixes two frames), the
+reference frames in increasing order (each shown once, never an older one
+after a newer), at least FRAMES / 2 of them seen; on stdout the figures:
+frames seen, vblanks between consecutive flips.  Exit 0 when all hold.
+"""
+
+import re
+import sys
+
+
+def hashes(path):
+    with open(path) as f:
+        return [line.split()[0] for line in f if line.strip()]
+
+
+def main(argv):
+    if len(argv) != 5:
+        print(__doc__, file=sys.stderr)
+        return 2
+    log, sky, refs, frames = argv[1], hashes(argv[2])[0], hashes(argv[3]), int(argv[4])
+    index = {}
+    for k, c in enumerate(refs):
+        index.setdefault(c, k)
+    cap = []
+    with open(log, errors="replace") as f:
+        for line in f:
+            m = re.search(r"drm-test: cap: frame (\d+) vblank (\d+) fb (\d+) hash ([0-9a-f]{16})", line)
+            if m:
+                cap.append((int(m.group(2)), int(m.group(3)), m.group(4)))
+    bad = []
+    seen = []  # (vblank, reference index)
+    for vb, fb, c in cap:
+        if c == sky:
+            continue
+        if c not in index:
+            bad.append("fb %d at vblank %d (hash %s) is neither the sky nor a "
+                       "frame of reflect --image" % (fb, vb, c))
+            continue
+        if seen and index[c] <= seen[-1][1]:
+            bad.append("frame %d shown at vblank %d after frame %d"
+                       % (index[c], vb, seen[-1][1]))
+        seen.append((vb, index[c]))
+    if len(seen) < frames // 2:
+        bad.append("only %d of %d frames seen" % (len(seen), frames))
+    gaps = {}
+    for (v0, _), (v1, _) in zip(seen, seen[1:]):
+        gaps[v1 - v0] = gaps.get(v1 - v0, 0) + 1
+    print("frames: %d captured, %d of reflect's (reference frames %s), "
+          "vblanks between them: %s" % (
+              len(cap), len(seen),
+              "%d..%d" % (seen[0][1], seen[-1][1]) if seen else "none",
+              ", ".join("%d x%d" % (g, n) for g, n in sorted(gaps.items()))))
+    for b in bad[:10]:
+        print("frames: FAIL: " + b)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

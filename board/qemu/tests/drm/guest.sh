@@ -1,0 +1,107 @@
+# Guest half of board/qemu/tests/drm.sh, run as /test.sh.  The kernel
+# command line says how many frames to run (drmtest.frames=N).  Each failed
+# check prints "drm-test: FAIL: ..."; the exit status is the number of
+# failures.  Lines "drm-test: cap: ..." are drmprobe's captures, for the
+# host to compare with reflect --image.
+set -u
+FRAMES=30
+for word in $(cat /proc/cmdline); do
+	case $word in
+	drmtest.frames=*) FRAMES=${word#drmtest.frames=} ;;
+	esac
+done
+fails=0
+fail() {
+	echo "drm-test: FAIL: $*"
+	fails=$((fails + 1))
+}
+note() { echo "drm-test: $*"; }
+# run WANT LABEL CMD...: CMD's output into /tmp/out (and the log), its exit
+# status must be WANT.
+run() {
+	want=$1 label=$2
+	shift 2
+	"$@" >/tmp/out 2>&1
+	rc=$?
+	sed "s/^/  $label: /" /tmp/out
+	[ "$rc" -eq "$want" ] || fail "$label: exit status $rc, expected $want"
+}
+says() { grep -qF -- "$2" /tmp/out || fail "$1: the output lacks '$2'"; }
+# The console's framebuffer, its bytes and the CRTC's mode, as at the start.
+console_is_back() {
+	drmprobe save /tmp/now.raw > /tmp/now.info 2>&1 || fail "$1: drmprobe save failed"
+	cmp -s /tmp/before.info /tmp/now.info ||
+		fail "$1: the CRTC shows $(cat /tmp/now.info), not $(cat /tmp/before.info)"
+	cmp -s /tmp/before.raw /tmp/now.raw || fail "$1: the console's framebuffer changed"
+}
+
+insmod /lib/modules/extra/vkms.ko || fail "insmod vkms.ko failed"
+i=0
+while [ ! -e /dev/dri/card0 ] || [ ! -e /dev/fb0 ]; do
+	i=$((i + 1))
+	[ $i -le 100 ] || { fail "no /dev/dri/card0 and /dev/fb0 10 s after insmod"; exit 1; }
+	sleep 0.1
+done
+# The sky on the console's framebuffer, through fbdev (fsync'ed: the DRM
+# fbdev emulation copies its shadow buffer to the framebuffer then).
+fbprobe show /data/sky.ppm || fail "fbprobe show failed"
+drmprobe save /tmp/before.raw > /tmp/before.info || fail "drmprobe save failed"
+note "console: $(cat /tmp/before.info)"
+
+# N frames by page flips, each captured after the vblank that showed it.
+drmprobe capture $((FRAMES * 2 + 8)) 60 > /tmp/cap 2>&1 &
+cap=$!
+sleep 0.5
+run 0 frames reflect --drm /dev/dri/card0 --frames "$FRAMES" --fps 60 --stats
+says frames "drm /dev/dri/card0 Virtual-1"
+says frames "atomic page flip"
+says frames "$FRAMES flips"
+wait $cap || fail "drmprobe capture failed"
+sed 's/^/drm-test: cap: /' /tmp/cap
+grep -q ', restored$' /tmp/cap || fail "capture: the console's framebuffer did not come back"
+console_is_back frames
+
+# The same through the legacy page flip is not reachable from the
+# command line; SIGTERM while running: the console comes back.
+reflect --drm /dev/dri/card0 --fps 60 --stats >/tmp/bg.out 2>&1 &
+pid=$!
+sleep 3
+kill -TERM $pid
+wait $pid
+rc=$?
+sed 's/^/  term: /' /tmp/bg.out
+[ $rc -eq 0 ] || fail "term: exit status $rc after SIGTERM"
+console_is_back term
+
+# A crash: the handler restores the CRTC before dying.
+reflect --drm /dev/dri/card0 --fps 60 >/tmp/bg.out 2>&1 &
+pid=$!
+sleep 2
+kill -SEGV $pid
+wait $pid
+rc=$?
+[ $rc -eq 139 ] || fail "segv: exit status $rc, expected 139"
+console_is_back segv
+
+# Another process is master: a one-line refusal, nothing changed.
+drmprobe hold 6 > /tmp/hold 2>&1 &
+holder=$!
+i=0
+while ! grep -q holding /tmp/hold; do
+	i=$((i + 1))
+	[ $i -le 50 ] || { fail "busy: drmprobe hold did not take master"; break; }
+	sleep 0.1
+done
+run 1 busy reflect --drm /dev/dri/card0 --frames 1
+says busy "reflect: /dev/dri/card0: another process is DRM master (a compositor?)"
+kill $holder
+wait $holder
+console_is_back busy
+
+run 1 missing reflect --drm /dev/dri/card7 --frames 1
+says missing "/dev/dri/card7: no such device"
+run 1 notdrm reflect --drm /dev/null --frames 1
+says notdrm "/dev/null: not a DRM device"
+
+echo "drm-test: $fails failures"
+exit $fails

@@ -2,29 +2,33 @@
 # reflect on a DRM/KMS device (the DRM display, src/display/drm.c), on
 # vkms in a guest with no other display:
 #
-#   sh board/qemu/tests/drm.sh REFLECT_STATIC OUTDIR [WxH [ROWS [FRAMES]]]
+#   sh board/qemu/tests/drm.sh REFLECT_STATIC OUTDIR [CONFIG...]
 #
-# The mode is WxH (default 640x480, vkms's smallest; video=Virtual-1:WxH),
-# the sky data/sky.png's sky stretched over all but ROWS rows (default 24:
-# little water, so that an emulated CPU renders a frame within a vblank;
-# drm/sky.py) and painted on the console's framebuffer through /dev/fb0.  In the guest (drm/guest.sh): reflect --drm --frames FRAMES
-# (default 60) --fps 60 while drmprobe captures the CRC of every frame the
-# CRTC shows after each vblank; then SIGTERM, SIGINT and a crash while
-# running, another DRM master, bad devices; after each, the CRTC must show
-# the console's framebuffer in the mode it had, its bytes as before.  The
-# host then checks the captures (drm/frames.py) against what the same
-# REFLECT_STATIC renders with --image for the same times: every frame
-# pixel-exact, none mixed, in order.  Exit 0 when everything passed.
+# One boot per configuration (CONFIG defaults to both):
+#   xrgb8888  the console's framebuffer at 32 bpp: reflect's buffers XRGB8888
+#   rgb565    the console at 16 bpp (video=...-16): reflect's buffers RGB565
+# The mode is 640x480 (vkms's smallest; video=Virtual-1:640x480), the sky
+# data/sky.png's sky stretched over all but 24 rows (little water, so that
+# an emulated CPU renders a frame within a vblank; drm/sky.py) and painted
+# on the console's framebuffer through /dev/fb0.  In the guest
+# (drm/guest.sh): reflect --drm --frames 60 --fps 60 while drmprobe hashes
+# every frame the CRTC shows after each vblank; then SIGTERM, a console
+# switch and a crash while running, another DRM master, bad devices; after
+# each, the CRTC must show the console's framebuffer in the mode it had,
+# its bytes as before.  The host then checks the captures (drm/frames.py)
+# against what the same REFLECT_STATIC renders with --image for the same
+# times: every frame pixel-exact, none mixed, in order.  Exit 0 when
+# everything passed (or, for a program without --drm, at once).
 set -eu
-[ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/drm.sh REFLECT_STATIC OUTDIR [WxH [ROWS [FRAMES]]]" >&2; exit 2; }
+[ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/drm.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
 here=$(cd "$(dirname "$0")" && pwd)
 board=$(cd "$here/.." && pwd)
 root=$(cd "$board/../.." && pwd)
 reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 out=$2
-size=${3:-640x480}
-rows=${4:-24}
-frames=${5:-60}
+shift 2
+configs=${*:-xrgb8888 rgb565}
+size=640x480 rows=24 frames=60
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 # A program without the DRM display has nothing to test here.
@@ -44,26 +48,44 @@ cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werro
 	"$root/src/pixels/canvas.c" "$root/src/pixels/memfb.c" "$root/src/base/err.c" \
 	-lpng -lz -o "$out/framehash"
 
-# The sky and the frames reflect must show, rendered here.
-python3 "$here/drm/sky.py" "$root/data/sky.png" "$size" "$rows" "$out/sky.png"
-python3 "$here/fbdev/fbcompare.py" ppm "$out/sky.png" "$out/sky.ppm"
-rm -rf "$out/ref"
-mkdir -p "$out/ref"
-"$reflect" --image "$out/sky.png" --frames $((frames * 4)) --fps 60 --out "$out/ref/"
-"$out/framehash" "$out/sky.png" > "$out/sky.hash"
-"$out/framehash" "$out"/ref/*.png > "$out/ref.hash"
-
-python3 "$board/mkinitramfs.py" -o "$out/initramfs.cpio.gz" --fb none --kver "$kver" \
-	--script "$here/drm/guest.sh" --file "$out/drmprobe" --file "$out/fbprobe" \
-	--file "$reflect:/bin/reflect" --file "$out/sky.ppm" \
-	--module drm_kms_helper --module drm_shmem_helper \
-	--file "$root/build/vkms/vkms.ko:/lib/modules/extra/vkms.ko"
-status=0
-python3 "$here/drm/boot.py" --initramfs "$out/initramfs.cpio.gz" --out "$out" \
-	--append "video=Virtual-1:$size drmtest.frames=$frames" || status=$?
-grep -E "drm-test: (FAIL|console|flips)" "$out/serial.log" >&2 || true
-ok=yes
-[ $status -eq 0 ] || { echo "drm: the guest reported status $status (console: $out/serial.log)" >&2; ok=no; }
-python3 "$here/drm/frames.py" "$out/serial.log" "$out/sky.hash" "$out/ref.hash" "$frames" || ok=no
-[ $ok = yes ] || { echo "drm: FAILED" >&2; exit 1; }
-echo "drm: all passed ($size, $frames frames)"
+failed=""
+for cfg in $configs; do
+	case $cfg in
+	xrgb8888) video=$size bits="" ;;
+	rgb565) video=$size-16 bits=5,6,5 ;;
+	*) echo "drm: unknown configuration $cfg" >&2; exit 2 ;;
+	esac
+	dir=$out/$cfg
+	rm -rf "$dir"
+	mkdir -p "$dir/ref"
+	# The sky and the frames reflect must show, rendered here.
+	python3 "$here/drm/sky.py" "$root/data/sky.png" "$size" "$rows" "$dir/sky.png" $bits
+	python3 "$here/fbdev/fbcompare.py" ppm "$dir/sky.png" "$dir/sky.ppm"
+	"$reflect" --image "$dir/sky.png" --format "$cfg" --frames $((frames * 4)) \
+		--fps 60 --out "$dir/ref/"
+	"$out/framehash" "$dir/sky.png" > "$dir/sky.hash"
+	"$out/framehash" "$dir"/ref/*.png > "$dir/ref.hash"
+	python3 "$board/mkinitramfs.py" -o "$dir/initramfs.cpio.gz" --fb none --kver "$kver" \
+		--script "$here/drm/guest.sh" --file "$out/drmprobe" --file "$out/fbprobe" \
+		--file "$reflect:/bin/reflect" --file "$dir/sky.ppm" \
+		--module drm_kms_helper --module drm_shmem_helper \
+		--file "$root/build/vkms/vkms.ko:/lib/modules/extra/vkms.ko"
+	status=0
+	python3 "$here/drm/boot.py" --initramfs "$dir/initramfs.cpio.gz" --out "$dir" \
+		--append "video=Virtual-1:$video drmtest.frames=$frames drmtest.fmt=$cfg" ||
+		status=$?
+	grep -E "drm-test: (FAIL|console)|frames: stats" "$dir/serial.log" >&2 || true
+	ok=yes
+	[ $status -eq 0 ] ||
+		{ echo "drm: $cfg: the guest reported status $status (console: $dir/serial.log)" >&2; ok=no; }
+	python3 "$here/drm/frames.py" "$dir/serial.log" "$dir/sky.hash" "$dir/ref.hash" "$frames" ||
+		ok=no
+	if [ $ok = yes ]; then
+		echo "drm: $cfg: ok"
+	else
+		echo "drm: $cfg: FAILED" >&2
+		failed="$failed $cfg"
+	fi
+done
+[ -z "$failed" ] || { echo "drm: failed:$failed" >&2; exit 1; }
+echo "drm: all passed ($configs)"

@@ -30,7 +30,8 @@
  * after it and at most one vblank passed: a client drawing double-buffered
  * never writes the buffer on screen, and it cannot have been replaced and
  * put back within one vblank (one flip per vblank), so a kept frame is
- * never a mixture of two.  Only 32 bpp XRGB framebuffers are read.
+ * never a mixture of two.  Only XRGB8888 and RGB565 framebuffers are
+ * hashed.
  *
  * DEV defaults to /dev/dri/card0.
  */
@@ -48,7 +49,8 @@
 #include <unistd.h>
 
 #define MAXOBJ 32
-#define DRM_FOURCC_XRGB8888_ (0x34325258u) /* 'XR24' */
+#define FOURCC_XRGB8888 0x34325258u /* 'XR24' */
+#define FOURCC_RGB565 0x36314752u   /* 'RG16' */
 
 static const char *const connector_names[] = {
 	"Unknown", "VGA", "DVI-I", "DVI-D", "DVI-A", "Composite", "SVIDEO",
@@ -292,17 +294,30 @@ static int map_fb(struct card *c, uint32_t fb_id, struct shown *s)
 }
 
 /* FNV-1a, 64 bits, over the visible w x h pixels as 0x00RRGGBB words,
- * rows top down (framecrc.c computes the same from a PNG). */
+ * rows top down (framehash.c computes the same from a PNG); RGB565 is
+ * widened by bit replication, as reflect's PNGs and canvas_unpack do. */
 static uint64_t hash_rgb(const struct shown *s, uint32_t w, uint32_t h)
 {
 	uint64_t hash = 0xcbf29ce484222325u;
 
 	for (uint32_t y = 0; y < h; y++) {
-		const uint32_t *p = (const uint32_t *)(const void *)(s->map + s->offset +
-								     (size_t)y * s->pitch);
+		const uint8_t *row = s->map + s->offset + (size_t)y * s->pitch;
 
-		for (uint32_t x = 0; x < w; x++)
-			hash = (hash ^ (p[x] & 0xffffffu)) * 0x100000001b3u;
+		for (uint32_t x = 0; x < w; x++) {
+			uint32_t v;
+
+			if (s->format == FOURCC_RGB565) {
+				uint32_t p = (uint32_t)row[2 * x] | (uint32_t)row[2 * x + 1] << 8;
+				uint32_t r = p >> 11, g = p >> 5 & 63, b = p & 31;
+
+				v = (r << 3 | r >> 2) << 16 | (g << 2 | g >> 4) << 8 |
+				    (b << 3 | b >> 2);
+			} else {
+				memcpy(&v, row + 4 * x, 4);
+				v &= 0xffffffu;
+			}
+			hash = (hash ^ v) * 0x100000001b3u;
+		}
 	}
 	return hash;
 }
@@ -368,7 +383,7 @@ static int capture(struct card *c, long want, long secs)
 				s = &cache[k];
 		if (!s && ncache < NSHOWN && map_fb(c, fb, &cache[ncache]) == 0)
 			s = &cache[ncache++];
-		if (!s || s->format != DRM_FOURCC_XRGB8888_) {
+		if (!s || (s->format != FOURCC_XRGB8888 && s->format != FOURCC_RGB565)) {
 			fprintf(stderr, "drmprobe: fb %u cannot be read\n", fb);
 			return 1;
 		}

@@ -1,13 +1,15 @@
 # Guest half of board/qemu/tests/drm.sh, run as /test.sh.  The kernel
-# command line says how many frames to run (drmtest.frames=N).  Each failed
+# command line says how many frames to run (drmtest.frames=N) and the
+# format reflect must choose (drmtest.fmt=xrgb8888).  Each failed
 # check prints "drm-test: FAIL: ..."; the exit status is the number of
 # failures.  Lines "drm-test: cap: ..." are drmprobe's captures, for the
 # host to compare with reflect --image.
 set -u
-FRAMES=30
+FRAMES=30 FMT=xrgb8888
 for word in $(cat /proc/cmdline); do
 	case $word in
 	drmtest.frames=*) FRAMES=${word#drmtest.frames=} ;;
+	drmtest.fmt=*) FMT=${word#drmtest.fmt=} ;;
 	esac
 done
 fails=0
@@ -54,15 +56,14 @@ cap=$!
 sleep 0.5
 run 0 frames reflect --drm /dev/dri/card0 --frames "$FRAMES" --fps 60 --stats
 says frames "drm /dev/dri/card0 Virtual-1"
-says frames "atomic page flip"
+says frames "640x480@59.94 $FMT, double buffer (atomic page flip)"
 says frames "$FRAMES flips"
 wait $cap || fail "drmprobe capture failed"
 sed 's/^/drm-test: cap: /' /tmp/cap
 grep -q ', restored$' /tmp/cap || fail "capture: the console's framebuffer did not come back"
 console_is_back frames
 
-# The same through the legacy page flip is not reachable from the
-# command line; SIGTERM while running: the console comes back.
+# SIGTERM while running: the console comes back.
 reflect --drm /dev/dri/card0 --fps 60 --stats >/tmp/bg.out 2>&1 &
 pid=$!
 sleep 3
@@ -72,6 +73,29 @@ rc=$?
 sed 's/^/  term: /' /tmp/bg.out
 [ $rc -eq 0 ] || fail "term: exit status $rc after SIGTERM"
 console_is_back term
+
+# Console switches: away, the CRTC shows the console's framebuffer (the
+# other console's text now); back, reflect's frames again.
+reflect --drm /dev/dri/card0 --fps 60 >/tmp/bg.out 2>&1 &
+pid=$!
+sleep 2
+console_fb=$(cut -d' ' -f2 /tmp/before.info)
+timeout 5 chvt 2 || fail "vt: chvt 2 did not complete (switch not acknowledged?)"
+sleep 0.5
+drmprobe save /tmp/away.raw > /tmp/away.info 2>&1
+[ "$(cut -d' ' -f2 /tmp/away.info)" = "$console_fb" ] ||
+	fail "vt: switched away, the CRTC shows $(cat /tmp/away.info), not fb $console_fb"
+timeout 5 chvt 1 || fail "vt: chvt 1 did not complete"
+sleep 1
+drmprobe save /tmp/back.raw > /tmp/back.info 2>&1
+[ "$(cut -d' ' -f2 /tmp/back.info)" != "$console_fb" ] ||
+	fail "vt: switched back, the CRTC still shows the console's framebuffer"
+kill -TERM $pid
+wait $pid
+rc=$?
+sed 's/^/  vt: /' /tmp/bg.out
+[ $rc -eq 0 ] || fail "vt: exit status $rc after SIGTERM"
+console_is_back vt
 
 # A crash: the handler restores the CRTC before dying.
 reflect --drm /dev/dri/card0 --fps 60 >/tmp/bg.out 2>&1 &

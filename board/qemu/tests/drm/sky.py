@@ -1,11 +1,14 @@
 #!/usr/bin/python3
 """The sky for a DRM test screen (python3 stdlib only).
 
-    sky.py IN.png WxH ROWS OUT.png
+    sky.py IN.png WxH ROWS OUT.png [R,G,B]
 
 OUT is W x H: the sky of IN (its rows down to the last that is not all
 black) stretched over the top H - ROWS rows (nearest pixel), black below, so that there are only ROWS rows of water: a frame an
-emulated CPU renders within a vblank, on a mode the driver has.
+emulated CPU renders within a vblank, on a mode the driver has.  With
+R,G,B (bits a channel, e.g. 5,6,5) every channel is rounded to that many
+bits and widened back, so that the sky is the same whether a device cuts
+it to its bits (fbprobe show) or reflect rounds it (--format rgb565).
 """
 
 import os
@@ -17,7 +20,7 @@ import fbcompare  # noqa: E402
 
 
 def main(argv):
-    if len(argv) != 5:
+    if len(argv) not in (5, 6):
         print(__doc__, file=sys.stderr)
         return 2
     iw, ih, pix = fbcompare.read_png(argv[1])
@@ -31,6 +34,8 @@ def main(argv):
         for x in range(w):
             s = (sy * iw + x * iw // w) * 3
             out[(y * w + x) * 3:(y * w + x) * 3 + 3] = pix[s:s + 3]
+    if len(argv) == 6:
+        out = fbcompare.cut(bytes(out), [int(b) for b in argv[5].split(",")])
     fbcompare.write_png(argv[4], w, h, bytes(out))
     return 0
 

@@ -11,7 +11,8 @@
 # data/sky.png's sky stretched over all but 24 rows (little water, so that
 # an emulated CPU renders a frame within a vblank; drm/sky.py) and painted
 # on the console's framebuffer through /dev/fb0.  In the guest
-# (drm/guest.sh): reflect --drm --frames 60 --fps 60 while drmprobe hashes
+# (drm/guest.sh): the display's flips alone (vkms/drmflip.c: atomic and
+# legacy, at the mode's rate, a late frame not queued), reflect --drm --frames 60 --fps 60 while drmprobe hashes
 # every frame the CRTC shows after each vblank; then SIGTERM, a console
 # switch and a crash while running, another DRM master, bad devices; after
 # each, the CRTC must show the console's framebuffer in the mode it had,
@@ -43,6 +44,10 @@ cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
 	"$board/vkms/drmprobe.c" -o "$out/drmprobe"
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
 	"$board/fbprobe.c" -o "$out/fbprobe"
+cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werror -static \
+	-I"$root/src" "$board/vkms/drmflip.c" "$root"/src/display/drm*.c \
+	"$root/src/display/vt.c" "$root/src/pixels/memfb.c" "$root/src/pixels/canvas.c" \
+	"$root/src/base/err.c" "$root/src/base/clock.c" -o "$out/drmflip"
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werror \
 	-I"$root/src" "$board/vkms/framehash.c" "$root/src/pixels/image.c" \
 	"$root/src/pixels/canvas.c" "$root/src/pixels/memfb.c" "$root/src/base/err.c" \
@@ -67,7 +72,7 @@ for cfg in $configs; do
 	"$out/framehash" "$dir"/ref/*.png > "$dir/ref.hash"
 	python3 "$board/mkinitramfs.py" -o "$dir/initramfs.cpio.gz" --fb none --kver "$kver" \
 		--script "$here/drm/guest.sh" --file "$out/drmprobe" --file "$out/fbprobe" \
-		--file "$reflect:/bin/reflect" --file "$dir/sky.ppm" \
+		--file "$out/drmflip" --file "$reflect:/bin/reflect" --file "$dir/sky.ppm" \
 		--module drm_kms_helper --module drm_shmem_helper \
 		--file "$root/build/vkms/vkms.ko:/lib/modules/extra/vkms.ko"
 	status=0

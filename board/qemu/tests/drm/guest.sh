@@ -50,6 +50,14 @@ fbprobe show /data/sky.ppm || fail "fbprobe show failed"
 drmprobe save /tmp/before.raw > /tmp/before.info || fail "drmprobe save failed"
 note "console: $(cat /tmp/before.info)"
 
+# The flips alone (drmflip: the display without the renderer): at the
+# mode's rate through both kinds of flip, and a late frame shown at the
+# next vblank.
+run 0 flip-atomic drmflip atomic 120
+run 0 flip-legacy drmflip legacy 120
+run 0 flip-late drmflip atomic 60 4
+console_is_back flip
+
 # N frames by page flips, each captured after the vblank that showed it.
 drmprobe capture $((FRAMES * 2 + 8)) 60 > /tmp/cap 2>&1 &
 cap=$!

@@ -1,0 +1,97 @@
+/*
+ * drmflip - the DRM display's flips alone, without reflect's renderer
+ * (built from src/display/drm*.c): how its present() is paced on a real
+ * driver, through the atomic and the legacy page flip.
+ *
+ *   drmflip [-d DEV] atomic|legacy N [LATE]
+ *
+ * Opens the display (no console handling), then N times fills the back
+ * buffer with one grey level and presents it; every LATE-th frame (0:
+ * none) first sleeps 1.5 frame periods, a frame that misses its vblank.
+ * Prints the rate of the flips, the longest present() and the display's
+ * own line (flips, missed vblanks).  Exit 1 when the rate is not within 5%
+ * of the mode's refresh, or a present() took longer than two periods (a
+ * late frame must be shown at the next vblank, not queued behind
+ * another), or the display is not using the flip asked for.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "base/clock.h"
+#include "display/drm.h"
+
+int main(int argc, char **argv)
+{
+	const char *dev = "/dev/dri/card0";
+	drm_opts o;
+	display *d;
+	char err[512];
+	int a = 1, n, late, rc = 0;
+	int64_t t0, longest = 0, period;
+	double hz;
+
+	if (argc > 2 && !strcmp(argv[1], "-d")) {
+		dev = argv[2];
+		a = 3;
+	}
+	if (argc - a < 2 || (strcmp(argv[a], "atomic") && strcmp(argv[a], "legacy"))) {
+		fprintf(stderr, "usage: drmflip [-d DEV] atomic|legacy N [LATE]\n");
+		return 2;
+	}
+	n = atoi(argv[a + 1]);
+	late = argc - a > 2 ? atoi(argv[a + 2]) : 0;
+	memset(&o, 0, sizeof(o));
+	o.path = dev;
+	o.no_vt = 1;
+	o.legacy = !strcmp(argv[a], "legacy");
+	d = drm_open(&o, err, sizeof(err));
+	if (!d) {
+		fprintf(stderr, "drmflip: %s\n", err);
+		return 1;
+	}
+	period = (int64_t)(1e9 / d->refresh_hz);
+	t0 = clock_mono_ns();
+	for (int k = 0; k < n; k++) {
+		canvas *c = display_back(d);
+		int64_t s;
+
+		for (int y = 0; y < c->height; y++)
+			memset(canvas_row(c, y), (k * 8) & 0xff,
+			       (size_t)c->width * canvas_bytes_pp(&c->fmt));
+		if (late && k % late == late - 1) {
+			struct timespec ts = { 0, (long)(period * 3 / 2) };
+
+			nanosleep(&ts, NULL);
+		}
+		s = clock_mono_ns();
+		if (display_present(d) < 0) {
+			perror("drmflip: present");
+			rc = 1;
+			break;
+		}
+		if (clock_mono_ns() - s > longest)
+			longest = clock_mono_ns() - s;
+	}
+	hz = n / ((double)(clock_mono_ns() - t0) / 1e9);
+	printf("drmflip: %s: %d frames at %.2f Hz (mode %.2f Hz), longest present "
+	       "%.1f ms; %s\n",
+	       argv[a], n, hz, d->refresh_hz, (double)longest / 1e6, display_describe(d));
+	if (!late && (hz < d->refresh_hz * 0.95 || hz > d->refresh_hz * 1.05)) {
+		printf("drmflip: FAIL: flips at %.2f Hz, not the mode's %.2f\n", hz,
+		       d->refresh_hz);
+		rc = 1;
+	}
+	if (longest > 2 * period) {
+		printf("drmflip: FAIL: a present() took %.1f ms, over two periods\n",
+		       (double)longest / 1e6);
+		rc = 1;
+	}
+	if (!strstr(display_describe(d), o.legacy ? "legacy page flip" : "atomic page flip")) {
+		printf("drmflip: FAIL: not the %s flip\n", argv[a]);
+		rc = 1;
+	}
+	display_close(d, 0);
+	return rc;
+}

@@ -12,6 +12,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <linux/fb.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdatomic.h>
@@ -30,6 +31,7 @@
 #include "pixels/memfb.h"
 
 #define DEFAULT_PATH "/dev/dri/card0"
+#define DEFAULT_FBDEV "/dev/fb0"
 #define DEFAULT_FLIP_TIMEOUT_MS 100
 
 typedef struct drm_buf {
@@ -53,6 +55,11 @@ typedef struct drmdisp {
 	drm_kms_fb console;         /* its framebuffer */
 	uint8_t *console_map;       /* mapped when the handle was given */
 	size_t console_len;
+	int fbfd;                   /* the console's fbdev device, or -1 */
+	uint8_t *fbmap;
+	size_t fblen;
+	uint8_t *con_pixels;        /* the console's first visible pixel: */
+	size_t con_stride;          /* through fbmap, or console_map, or NULL */
 	canvas_format console_fmt;
 	uint32_t fourcc;       /* reflect's buffers */
 	canvas_format fmt;
@@ -75,6 +82,7 @@ static struct {
 	int fd;
 	uint32_t conn_id;
 	struct drm_mode_crtc crtc;
+	int fbfd;           /* fsync'ed after the copy when >= 0 */
 	uint8_t *dst;       /* the console's framebuffer, NULL: not mapped */
 	size_t dst_stride;
 	const uint8_t *src; /* pristine, in the same format */
@@ -94,10 +102,11 @@ static void em_arm(const drmdisp *dd)
 	em.crtc.set_connectors_ptr = (uintptr_t)&em.conn_id;
 	em.crtc.count_connectors = 1;
 	em.dst = NULL;
-	if (dd->console_map &&
+	em.fbfd = dd->fbfd;
+	if (dd->con_pixels &&
 	    !memcmp(&dd->console_fmt, &dd->fmt, sizeof(dd->fmt))) {
-		em.dst = dd->console_map + dd->console.offset;
-		em.dst_stride = dd->console.pitch;
+		em.dst = dd->con_pixels;
+		em.dst_stride = dd->con_stride;
 		em.src = dd->pristine->cv.pixels;
 		em.src_stride = dd->pristine->cv.stride;
 		em.row_bytes = (size_t)dd->pristine->cv.width *
@@ -126,6 +135,8 @@ void drm_emergency_restore(void)
 		for (int j = 0; em.dst && j < em.rows; j++)
 			memcpy(em.dst + (size_t)j * em.dst_stride,
 			       em.src + (size_t)j * em.src_stride, em.row_bytes);
+		if (em.fbfd >= 0)
+			fsync(em.fbfd);
 		return;
 	}
 	vt_emergency_restore();
@@ -151,15 +162,17 @@ static void copy_canvas(canvas *dst, const canvas *src)
 			canvas_put(dst, i, j, canvas_get(src, i, j));
 }
 
+/* What the CRTC shows of the console: the mode's size at the CRTC's
+ * position. */
 static canvas console_canvas(const drmdisp *dd)
 {
 	canvas c;
 
-	c.width = (int)dd->console.width;
-	c.height = (int)dd->console.height;
-	c.stride = dd->console.pitch;
+	c.width = dd->saved.mode.hdisplay;
+	c.height = dd->saved.mode.vdisplay;
+	c.stride = dd->con_stride;
 	c.fmt = dd->console_fmt;
-	c.pixels = dd->console_map + dd->console.offset;
+	c.pixels = dd->con_pixels;
 	return c;
 }
 
@@ -387,17 +400,23 @@ static void drm_close(display *d, int keep)
 	 * (or the last frame) goes on top of it, afterwards, unless the
 	 * screen belongs to another console now. */
 	vt_close(dd->vt);
-	if (dd->console_map && dd->pristine && !dd->away) {
+	if (dd->con_pixels && dd->pristine && !dd->away) {
 		canvas con = console_canvas(dd);
 
 		copy_canvas(&con, keep && dd->lit ? &dd->buf[dd->front].cv
 						  : &dd->pristine->cv);
+		if (dd->fbfd >= 0)
+			fsync(dd->fbfd);
 	}
 	em_open = 0;
 	for (int k = 0; k < 2; k++)
 		free_buf(dd, &dd->buf[k]);
 	if (dd->console_map)
 		munmap(dd->console_map, dd->console_len);
+	if (dd->fbmap)
+		munmap(dd->fbmap, dd->fblen);
+	if (dd->fbfd >= 0)
+		close(dd->fbfd);
 	drm_kms_gem_close(dd->fd, dd->console.handle);
 	if (dd->fd >= 0)
 		close(dd->fd);
@@ -544,22 +563,57 @@ fail:
 	return -1;
 }
 
-/* The console's framebuffer mapped, for the sky and for keep.  0, or -1
- * with errno (no handle: neither master nor root; or unknown format). */
-static int map_console(drmdisp *dd)
+/*
+ * The console's pixels, for the sky and the restore: through its fbdev
+ * device when that shows this framebuffer (same size, depth and pitch), as
+ * drivers whose fbdev emulation keeps a shadow buffer copy that to the
+ * framebuffer on fsync, and would copy the text console over anything
+ * written to the framebuffer itself; else the framebuffer mapped as a dumb
+ * buffer (needs a handle: master or root).  0, or -1 with errno.
+ */
+static int map_console(drmdisp *dd, const char *fbdev)
 {
+	struct fb_var_screeninfo v;
+	struct fb_fix_screeninfo f;
+	unsigned bpp = dd->console.bpp / 8;
 	uint64_t len = (uint64_t)dd->console.offset +
 		       (uint64_t)dd->console.pitch * dd->console.height;
 
+	if (drm_fourcc_format(dd->console.fourcc, &dd->console_fmt, NULL, 0) < 0)
+		return -1;
+	dd->fbfd = open(fbdev ? fbdev : DEFAULT_FBDEV, O_RDWR | O_CLOEXEC);
+	if (dd->fbfd >= 0 && ioctl(dd->fbfd, FBIOGET_VSCREENINFO, &v) == 0 &&
+	    ioctl(dd->fbfd, FBIOGET_FSCREENINFO, &f) == 0 &&
+	    v.xres == dd->saved.mode.hdisplay && v.yres == dd->saved.mode.vdisplay &&
+	    v.bits_per_pixel == dd->console.bpp && f.line_length == dd->console.pitch &&
+	    (uint64_t)(v.yoffset + v.yres) * f.line_length <= f.smem_len) {
+		dd->fbmap = mmap(NULL, f.smem_len, PROT_READ | PROT_WRITE,
+				 MAP_SHARED, dd->fbfd, 0);
+		if (dd->fbmap != MAP_FAILED) {
+			dd->fblen = f.smem_len;
+			dd->con_stride = f.line_length;
+			dd->con_pixels = dd->fbmap + (size_t)v.yoffset * f.line_length +
+					 (size_t)v.xoffset * bpp;
+			return 0;
+		}
+		dd->fbmap = NULL;
+	}
+	if (dd->fbfd >= 0)
+		close(dd->fbfd);
+	dd->fbfd = -1;
 	if (!dd->console.handle) {
 		errno = EACCES;
 		return -1;
 	}
-	if (drm_fourcc_format(dd->console.fourcc, &dd->console_fmt, NULL, 0) < 0)
-		return -1;
 	dd->console_len = (size_t)len;
-	return drm_kms_map(dd->fd, dd->console.handle, dd->console_len,
-			   &dd->console_map);
+	if (drm_kms_map(dd->fd, dd->console.handle, dd->console_len,
+			&dd->console_map) < 0)
+		return -1;
+	dd->con_stride = dd->console.pitch;
+	dd->con_pixels = dd->console_map + dd->console.offset +
+			 (size_t)dd->saved.y * dd->console.pitch +
+			 (size_t)dd->saved.x * bpp;
+	return 0;
 }
 
 /* The sky: the caller's, or the console's framebuffer.  0, or -1. */
@@ -575,7 +629,7 @@ static int read_sky(drmdisp *dd, const canvas *sky, char *err, size_t errlen)
 			       "mode %dx%d",
 			       dd->path, sky->width, sky->height, w, h);
 	}
-	if (!sky && !dd->console_map) {
+	if (!sky && !dd->con_pixels) {
 		int e = errno;
 
 		err_set(err, errlen,
@@ -584,8 +638,8 @@ static int read_sky(drmdisp *dd, const canvas *sky, char *err, size_t errlen)
 		errno = e;
 		return -1;
 	}
-	if (!sky && (dd->console.width < (unsigned)w ||
-		     dd->console.height < (unsigned)h)) {
+	if (!sky && (dd->console.width < dd->saved.x + (unsigned)w ||
+		     dd->console.height < dd->saved.y + (unsigned)h)) {
 		errno = EINVAL;
 		return err_set(err, errlen,
 			       "%s: the console's framebuffer (%ux%u) is smaller "
@@ -691,13 +745,14 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 	dd->base.ops = &drm_ops;
 	dd->base.pages = 2;
 	dd->fd = -1;
+	dd->fbfd = -1;
 	dd->path = o && o->path ? o->path : DEFAULT_PATH;
 	dd->timeout_ms = o && o->flip_timeout_ms > 0 ? o->flip_timeout_ms
 						     : DEFAULT_FLIP_TIMEOUT_MS;
 	if (open_card(dd, o && o->legacy, err, errlen) < 0 ||
 	    find_output(dd, err, errlen) < 0)
 		goto fail;
-	if (map_console(dd) < 0 && !(o && o->sky)) {
+	if (map_console(dd, o ? o->fbdev : NULL) < 0 && !(o && o->sky)) {
 		e = errno;
 		err_set(err, errlen,
 			"%s: cannot map the console's framebuffer %u: %s",

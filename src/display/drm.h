@@ -13,10 +13,14 @@
  * the driver chooses (drm_check_dumb), and mapped; both get the sky, and
  * the first is put on the CRTC in the saved mode (SETCRTC).
  *
- * The sky (`pristine`): the caller's copy of the screen (read from
- * /dev/fb0 before, so that it is the console as the fbdev display sees
- * it), or without one, the CRTC's framebuffer itself (GETFB2, or GETFB on
- * older kernels, mapped as a dumb buffer: needs DRM master or root).
+ * The sky (`pristine`): the caller's copy of the screen, or without one,
+ * the console as the CRTC shows it: read through the fbdev device (fbdev,
+ * /dev/fb0) when that device shows the CRTC's framebuffer (same size,
+ * depth and pitch: the DRM fbdev emulation), since the emulation may keep
+ * a shadow buffer that it copies to the framebuffer on fsync; else the
+ * CRTC's framebuffer itself (GETFB2, or GETFB on older kernels, mapped as
+ * a dumb buffer: needs DRM master or root).  The restore below writes
+ * through the same mapping.
  *
  * Present: the back buffer is flipped to at the next vblank, with an
  * atomic commit (FB_ID of the primary plane, nonblocking, flip event)
@@ -62,6 +66,7 @@ typedef struct drm_opts {
 	const char *path;    /* NULL: /dev/dri/card0 */
 	const canvas *sky;   /* the screen as it was, or NULL: read the CRTC's
 			      * framebuffer; at least the mode's size */
+	const char *fbdev;   /* the console's fbdev device; NULL: /dev/fb0 */
 	int no_vt;           /* leave the console alone (no VT there) */
 	int legacy;          /* the legacy page flip even where atomic works */
 	int flip_timeout_ms; /* bound on one flip; <= 0: 100 */

@@ -2,10 +2,14 @@
  * drm.c - /dev/dri/cardN: master, the console's output, two dumb buffers
  * flipped on vblank, restore on every way out (drm.h).
  *
- * What vkms does (Debian 6.1, board/qemu/tests/drm.sh): one CRTC driven by
- * a 60 Hz timer, atomic, dumb buffers with pitch = width * 4, the fbdev
- * emulation's framebuffer on the CRTC at boot (XR24 at 32 bpp), flip
- * events carrying the vblank counter.
+ * What the qemu board's drivers do (Debian 6.1): vkms (tests/drm.sh) has
+ * one CRTC driven by a 60 Hz timer, atomic, dumb buffers with pitch =
+ * width * bytes, the fbdev emulation's framebuffer on the CRTC at boot (XR24,
+ * or RG16 with video=...-16) and no shadow buffer, flip events carrying
+ * the vblank counter.  bochs (tests/drm-bochs.sh) is atomic without any
+ * vblank interrupt: flip events come at once with sequence 0 and
+ * CRTC_GET_SEQUENCE fails (missed vblanks are not counted); its fbdev
+ * emulation draws into a shadow buffer copied to VRAM on fsync.
  */
 #include "display/drm.h"
 #include "base/err.h"

@@ -2,13 +2,16 @@
 """Boots one qemu board guest with no display device: the DRM tests' board.
 
     boot.py --initramfs FILE --out DIR [--append ARGS] [--timeout SECS]
+            [--device QEMU_DEVICE]
 
 vkms is a virtual device, so QEMU gets no VGA at all (-vga none) and the
 kernel no vga=: nothing but vkms (loaded by the guest script) registers a
 framebuffer, and vkms's fbdev emulation becomes /dev/fb0 with the console
-on it.  The initramfs must be built with mkinitramfs.py --fb none (the
-guest is told board.fb=none, so /init does not wait for /dev/fb0).  There
-is nothing for QEMU to dump: the guest reads what the CRTC shows itself.
+on it.  --device adds a display device instead (virtio-gpu-pci,...), whose
+screen QEMU can dump.  The initramfs must be built with mkinitramfs.py --fb none (the
+guest is told board.fb=none, so /init does not wait for /dev/fb0).  Without
+--device there is nothing for QEMU to dump: the guest reads what the CRTC
+shows itself.
 Exit status as run.py's: the guest's, or 125 when the board failed.
 """
 
@@ -27,12 +30,14 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--append", default="")
     ap.add_argument("--timeout", type=float, default=150.0)
+    ap.add_argument("--device")
     args = ap.parse_args()
     guest = None
     try:
         guest = run.Guest("vesa32", args.initramfs, args.out,
                           timeout=args.timeout, append=args.append)
-        guest.display_args = ["-vga", "none"]
+        guest.display_args = ["-vga", "none"] + (
+            ["-device", args.device] if args.device else [])
         words = [w for w in guest.append.split()
                  if not w.startswith(("vga=", "board.fb="))]
         guest.append = " ".join(words + ["board.fb=none"])

@@ -1,12 +1,12 @@
-# Guest half of board/qemu/tests/drm-bochs.sh, run as /test.sh: reflect's
-# DRM display on the bochs DRM driver (a second driver: no vblank
-# interrupt, VRAM buffers, an fbdev emulation with a shadow buffer).  Each
-# failed check prints "drm-bochs: FAIL: ..."; the exit status is the number
-# of failures.  The host compares the screendumps.
+# Guest half of board/qemu/tests/drm-drivers.sh, run as /test.sh: reflect's
+# DRM display on another driver than vkms (bochs, virtio-gpu: no vblank
+# interrupt, an fbdev emulation with a shadow buffer).  Each failed check
+# prints "drm-drivers: FAIL: ..."; the exit status is the number of
+# failures.  The host compares the screendumps.
 set -u
 fails=0
 fail() {
-	echo "drm-bochs: FAIL: $*"
+	echo "drm-drivers: FAIL: $*"
 	fails=$((fails + 1))
 }
 run() {
@@ -25,32 +25,45 @@ console_is_back() {
 	cmp -s /tmp/before.raw /tmp/now.raw || fail "$1: the console's framebuffer changed"
 }
 
+# The driver's modules are in (the board's lists); its probe may finish
+# later.
+i=0
+while [ ! -e /dev/dri/card0 ] || [ ! -e /dev/fb0 ]; do
+	i=$((i + 1))
+	[ $i -le 100 ] || { fail "no /dev/dri/card0 and /dev/fb0 after 10 s"; exit 1; }
+	sleep 0.1
+done
+# Deferred I/O: what fbdev wrote reaches the screen within 50 ms.
+dump() {
+	sleep 0.2
+	board dump "$1"
+}
 drmprobe info | sed 's/^/  /'
 fbprobe show /data/sky.ppm || fail "fbprobe show failed"
 drmprobe save /tmp/before.raw > /tmp/before.info || fail "drmprobe save failed"
-echo "drm-bochs: console: $(cat /tmp/before.info)"
-board dump before
+echo "drm-drivers: console: $(cat /tmp/before.info)"
+dump before
 
 run 0 frames reflect --drm /dev/dri/card0 --frames 30 --stats
 says frames "double buffer (atomic page flip)"
-says frames "30 flips, 0 missed vblanks (not counted)"
+says frames "30 flips"
 console_is_back frames
 
 reflect --drm /dev/dri/card0 --waves none --fps 10 >/tmp/bg.out 2>&1 &
 pid=$!
 sleep 3
-board dump running
+dump running
 kill -TERM $pid
 wait $pid
 rc=$?
 sed 's/^/  term: /' /tmp/bg.out
 [ $rc -eq 0 ] || fail "term: exit status $rc after SIGTERM"
 console_is_back term
-board dump after
+dump after
 
 # --keep: the last frame stays, written into the console's framebuffer.
 run 0 keep reflect --drm /dev/dri/card0 --waves none --frames 3 --keep
-board dump keep
+dump keep
 
-echo "drm-bochs: $fails failures"
+echo "drm-drivers: $fails failures"
 exit $fails

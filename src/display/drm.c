@@ -6,10 +6,10 @@
  * one CRTC driven by a 60 Hz timer, atomic, dumb buffers with pitch =
  * width * bytes, the fbdev emulation's framebuffer on the CRTC at boot (XR24,
  * or RG16 with video=...-16) and no shadow buffer, flip events carrying
- * the vblank counter.  bochs (tests/drm-bochs.sh) is atomic without any
- * vblank interrupt: flip events come at once with sequence 0 and
- * CRTC_GET_SEQUENCE fails (missed vblanks are not counted); its fbdev
- * emulation draws into a shadow buffer copied to VRAM on fsync.
+ * the vblank counter.  bochs and virtio-gpu (tests/drm-drivers.sh) are
+ * atomic without any vblank interrupt: flip events come at once and
+ * CRTC_GET_SEQUENCE fails (missed vblanks are not counted); their fbdev
+ * emulations draw into a shadow buffer copied to the device on fsync.
  */
 #include "display/drm.h"
 #include "base/err.h"

@@ -241,7 +241,9 @@ static int await_flip(drmdisp *dd, uint32_t *seq)
 		r = poll(&p, 1, (int)((left + 999999) / 1000000));
 		if (r < 0 && errno == EINTR)
 			continue;
-		if (r <= 0)
+		if (r < 0)
+			return -1;
+		if (r == 0)
 			continue;
 		n = read(dd->fd, buf, sizeof(buf));
 		if (n < 0 && (errno == EINTR || errno == EAGAIN))

@@ -41,6 +41,7 @@ out EMPTY
 format rgb332
 renderer gpu
 fb EMPTY
+drm EMPTY
 paint EMPTY
 fps 0
 frames 1.5

@@ -16,6 +16,7 @@
 #include "input/buttons_gpiod.h"
 #include "base/clock.h"
 #include "display/display.h"
+#include "display/drm.h"
 #include "display/fbdev.h"
 #include "pixels/image.h"
 #include "input/keys.h"
@@ -38,6 +39,7 @@ static void on_stop(int sig)
 		 * now, the first cleanup may be stuck (a no-op when no
 		 * device was opened) */
 		fbdev_emergency_restore();
+		drm_emergency_restore();
 		keys_tty_restore_signal_safe();
 		signal(sig, SIG_DFL);
 		raise(sig);
@@ -50,6 +52,7 @@ static void on_crash(int sig)
 	/* only async-signal-safe work: ioctl and memcpy into the mapping;
 	 * also while the device is still being opened */
 	fbdev_emergency_restore();
+	drm_emergency_restore();
 	keys_tty_restore_signal_safe();
 	signal(sig, SIG_DFL);
 	raise(sig);
@@ -166,6 +169,23 @@ static display *open_display(const options *o, int *rc)
 			memfb_free(screen);
 			fprintf(stderr, "reflect: out of memory\n");
 		}
+		return d;
+	} else if (o->drm) {
+		drm_opts dro;
+
+		if (o->paint || o->single_buffer) {
+			fprintf(stderr, "reflect: --drm takes the sky from the "
+					"console's framebuffer: no --paint or "
+					"--single-buffer\n");
+			*rc = 2;
+			return NULL;
+		}
+		memset(&dro, 0, sizeof(dro));
+		dro.path = o->drm;
+		dro.no_vt = o->no_vt;
+		d = drm_open(&dro, err, sizeof(err));
+		if (!d)
+			fprintf(stderr, "reflect: %s\n", err);
 		return d;
 	} else {
 		fbdev_opts fo;

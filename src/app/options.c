@@ -80,6 +80,7 @@ static int set_renderer(void *obj, const setting_value *v, char *why,
 }
 
 SETTER(set_fb, fb, v->text)
+SETTER(set_drm, drm, v->text)
 SETTER(set_paint, paint, v->text)
 SETTER(set_no_vt, no_vt, (int)v->num)
 SETTER(set_keep, keep, (int)v->num)
@@ -173,6 +174,10 @@ static const setting prog_settings[] = {
 
 	TEXT("fb", "a path", set_fb, 0, G_DEVICE, "PATH",
 	     "the framebuffer (default /dev/fb0)"),
+	TEXT("drm", "a path", set_drm, 0, G_DEVICE, "CARD",
+	     "present through this DRM/KMS card instead (e.g.\n"
+	     "/dev/dri/card0): page flips on vblank, the sky\n"
+	     "from the console's framebuffer"),
 	TEXT("paint", "a PNG file", set_paint, 0, G_DEVICE, "FILE",
 	     "put this PNG on the device first, as the sky"),
 	FLAG("no-vt", set_no_vt, 0, G_DEVICE,

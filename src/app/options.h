@@ -29,6 +29,7 @@ typedef struct options {
 	int list_options;   /* --list-options (hidden): every key, for tests */
 	/* the device */
 	const char *fb;     /* --fb, default /dev/fb0 */
+	const char *drm;    /* --drm: a DRM card instead of fbdev */
 	const char *paint;  /* --paint: a PNG put on the device first */
 	int no_vt, keep, single_buffer;
 	/* the frame loop */

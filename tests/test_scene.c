@@ -5,6 +5,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "app/view.h"
 #include "scene/scene.h"
 #include "scene/scenefile.h"
 #include "test.h"
@@ -377,4 +378,184 @@ TEST(scene_time_phase_wraps_exactly)
 		}
 	}
 	(void)period;
+}
+
+/* ---- the default eye (docs/model.md §4.7) ---- */
+
+static const int common_screens[][2] = {
+	{ 480, 320 },  { 800, 480 },  { 1024, 600 },  { 1280, 720 },
+	{ 1280, 800 }, { 1366, 768 }, { 1920, 1080 }, { 3840, 2160 },
+};
+
+/* The water's vanishing line on this view, as a row (§4.3). */
+static double vanishing_row(const scene_geom *g)
+{
+	double pitch = atan(g->V / g->H);
+
+	return g->S / 2.0 - (g->projection == SCENE_RECTILINEAR
+				     ? g->F * tan(pitch)
+				     : g->F * pitch);
+}
+
+/*
+ * Chooses the eye for sc on W x S and checks the contract: afterwards the
+ * scene is valid; a scene valid as it was is left byte for byte; a chosen
+ * eye keeps H and puts the vanishing line at least the margin above the
+ * shore, and by little more (the rounding to three figures).
+ */
+static void check_eye(const char *tag, scene *sc, int W, int S, int sky_end)
+{
+	scene before = *sc;
+	scene_geom g;
+	char err[256], note[256] = "";
+	int was_valid = scene_geom_init(&g, sc, W, S, sky_end, err,
+					sizeof(err)) == 0;
+	int chose = scene_choose_eye(sc, W, S, sky_end, note, sizeof(note));
+
+	if (!chose)
+		CHECKF(!memcmp(&before, sc, sizeof(*sc)), "%s: changed", tag);
+	if (scene_geom_init(&g, sc, W, S, sky_end, err, sizeof(err)) < 0) {
+		test_fail(__FILE__, __LINE__, "%s %dx%d: %s", tag, W, S, err);
+		return;
+	}
+	if (was_valid) {
+		CHECKF(!chose && sc->V == before.V, "%s %dx%d: a valid scene's eye moved",
+		       tag, W, S);
+		return;
+	}
+	{
+		double margin = fmax(1.0, SCENE_HORIZON_MARGIN * S);
+		double v = vanishing_row(&g), want = g.shore_row - margin;
+
+		CHECKF(chose && note[0], "%s %dx%d: no note", tag, W, S);
+		CHECKF(sc->H == before.H && sc->V > before.V, "%s: H %g V %g",
+		       tag, sc->H, sc->V);
+		CHECKF(v <= want + 1e-9 && v >= want - 0.02 * (S / 2.0 - v),
+		       "%s %dx%d: vanishing row %.2f, want %.2f (shore %d)", tag,
+		       W, S, v, want, g.shore_row);
+	}
+}
+
+/* The bundled sky (800x480, picture in rows 0 .. 263, flat below) painted
+ * or padded onto each screen keeps its shore at row 264; scaled to it, the
+ * shore moves with the height; a picture with no blank bottom gets the
+ * centre row. */
+TEST(scene_choose_eye_common_screens)
+{
+	for (size_t k = 0; k < ARRAY_LEN(common_screens); k++) {
+		int W = common_screens[k][0], S = common_screens[k][1];
+		const int ends[] = { 264, (264 * S + 240) / 480, -1 };
+
+		for (int p = 0; p < 2; p++)
+			for (size_t e = 0; e < ARRAY_LEN(ends); e++) {
+				scene sc;
+
+				scene_defaults(&sc);
+				sc.projection = p ? SCENE_SPHERE : SCENE_RECTILINEAR;
+				check_eye(p ? "sphere" : "rectilinear", &sc, W, S,
+					  ends[e]);
+			}
+	}
+}
+
+/* Any shore row, as a blank bottom or as --shore ROW, every 10th row. */
+TEST(scene_choose_eye_any_shore_row)
+{
+	for (size_t k = 0; k < ARRAY_LEN(common_screens); k++) {
+		int W = common_screens[k][0], S = common_screens[k][1];
+
+		for (int R = 1; R <= S - 2; R += 10)
+			for (int p = 0; p < 4; p++) {
+				scene sc;
+				char tag[64], err[256];
+
+				scene_defaults(&sc);
+				sc.projection = p & 1 ? SCENE_SPHERE
+						      : SCENE_RECTILINEAR;
+				snprintf(tag, sizeof(tag), "p%d R=%d", p, R);
+				if (p & 2) {
+					snprintf(err, sizeof(err), "%d", R);
+					REQUIRE(scene_set(&sc, "shore", err, err,
+							  sizeof(err)) == 0);
+				}
+				check_eye(tag, &sc, W, S, p & 2 ? -1 : R);
+			}
+	}
+}
+
+TEST(scene_choose_eye_note_and_given_keys)
+{
+	scene sc, keep;
+	scene_geom g;
+	char err[256], note[256] = "";
+
+	/* the bundled sky padded to 1280x800 */
+	scene_defaults(&sc);
+	CHECK(scene_choose_eye(&sc, 1280, 800, 264, note, sizeof(note)) == 1);
+	CHECKF(!strcmp(note, "height 1.6 m cannot show a shore at row 264 on "
+			     "this 1280x800 screen; using height 4.12 m"),
+	       "note '%s'", note);
+	CHECK(sc.V == 4.12 && sc.H == 30);
+
+	/* a height that was given is never changed */
+	scene_defaults(&sc);
+	REQUIRE(scene_set(&sc, "height", "1.6", err, sizeof(err)) == 0);
+	keep = sc;
+	CHECK(scene_choose_eye(&sc, 1280, 800, 264, note, sizeof(note)) == 0);
+	CHECK(!memcmp(&keep, &sc, sizeof(sc)));
+	CHECK(scene_geom_init(&g, &sc, 1280, 800, 264, err, sizeof(err)) < 0);
+	CHECKF(strstr(err, "shore row 264 is at or above the vanishing line"),
+	       "'%s'", err);
+
+	/* a distance (or fov) given leaves the height to choose, from it */
+	scene_defaults(&sc);
+	REQUIRE(scene_set(&sc, "distance", "60", err, sizeof(err)) == 0);
+	REQUIRE(scene_set(&sc, "fov", "50", err, sizeof(err)) == 0);
+	check_eye("distance 60", &sc, 1280, 800, 264);
+	CHECK(sc.H == 60 && sc.fov_deg == 50 && sc.V > 1.6);
+
+	/* a sky distance fixes the shore by the eye: nothing to choose */
+	scene_defaults(&sc);
+	REQUIRE(scene_set(&sc, "sky-distance", "-29", err, sizeof(err)) == 0);
+	keep = sc;
+	CHECK(scene_choose_eye(&sc, 1280, 800, 264, note, sizeof(note)) == 0);
+	CHECK(!memcmp(&keep, &sc, sizeof(sc)));
+
+	/* shore auto on a picture without a blank bottom stays an error */
+	scene_defaults(&sc);
+	REQUIRE(scene_set(&sc, "shore", "auto", err, sizeof(err)) == 0);
+	CHECK(scene_choose_eye(&sc, 1280, 800, -1, note, sizeof(note)) == 0);
+	CHECK(scene_geom_init(&g, &sc, 1280, 800, -1, err, sizeof(err)) < 0);
+	CHECKF(strstr(err, "no blank area"), "'%s'", err);
+
+	/* the eye it would need is higher than 1e7 m: refused as before */
+	scene_defaults(&sc);
+	sc.H = 1e6;
+	sc.fov_deg = 170;
+	keep = sc;
+	CHECK(scene_choose_eye(&sc, 100, 2000, 1, note, sizeof(note)) == 0);
+	CHECK(!memcmp(&keep, &sc, sizeof(sc)));
+}
+
+/* The program fits its scene through view_init: the chosen eye is the one
+ * shown and the one a reset returns to. */
+TEST(view_init_chooses_the_eye)
+{
+	view v;
+	view_steps st;
+	scene sc;
+	char err[256], msg[256];
+
+	view_steps_default(&st);
+	scene_defaults(&sc);
+	REQUIRE(view_init(&v, &sc, &st, 1920, 1080, 264, err, sizeof(err)) == 0);
+	CHECKF(strstr(v.note, "using height 5.37 m"), "note '%s'", v.note);
+	CHECK(v.base.V == 5.37 && v.cur.V == 5.37 && v.g.V == 5.37);
+	CHECK(view_apply(&v, ACTION_HEIGHT_UP, msg, sizeof(msg)) == VIEW_CHANGED);
+	CHECK(view_apply(&v, ACTION_RESET, msg, sizeof(msg)) == VIEW_CHANGED);
+	CHECK(v.cur.V == 5.37);
+
+	/* a scene valid as it is: no note */
+	REQUIRE(view_init(&v, &sc, &st, 800, 480, 264, err, sizeof(err)) == 0);
+	CHECK(v.note[0] == '\0' && v.cur.V == 1.6);
 }

@@ -20,13 +20,14 @@ int view_init(view *v, const scene *sc, const view_steps *steps, int W,
 {
 	memset(v, 0, sizeof(*v));
 	v->base = *sc;
-	v->cur = *sc;
+	scene_choose_eye(&v->base, W, S, sky_end, v->note, sizeof(v->note));
+	v->cur = v->base;
 	v->steps = *steps;
 	v->W = W;
 	v->S = S;
 	v->sky_end = sky_end;
 	v->refused = ACTION_NONE;
-	return scene_geom_init(&v->g, sc, W, S, sky_end, err, errlen);
+	return scene_geom_init(&v->g, &v->base, W, S, sky_end, err, errlen);
 }
 
 /* Heights and distances a step may reach: at most what a scene file

@@ -1,7 +1,8 @@
 /*
  * view.h - the viewpoint as the user moves it: actions applied to a scene.
  *
- * The scene from the scene file and command line is the reset target.
+ * The scene from the scene file and command line, with the eye view_init
+ * chose if it chose one, is the reset target.
  * Every step is tried on a copy and applied only if the copy is a valid
  * scene on this screen (scene_geom_init) with the height and distance
  * within 1 mm .. 1e7 m, so a held button can never push the view into an
@@ -33,9 +34,14 @@ typedef struct view {
 	int W, S, sky_end;
 	int paused;
 	enum action refused; /* last refused action, reported once */
+	char note[256];      /* how view_init chose the eye, or "" */
 } view;
 
-/* 0, or -1 with a message if the base scene is invalid on this screen. */
+/*
+ * Fits the scene to the screen: the eye is the scene's, or the one
+ * scene_choose_eye picks when the height was not given (note says so).
+ * 0, or -1 with a message if the base scene is invalid on this screen.
+ */
 int view_init(view *v, const scene *sc, const view_steps *steps, int W,
 	      int S, int sky_end, char *err, size_t errlen);
 

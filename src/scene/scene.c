@@ -144,6 +144,7 @@ static int set_height(void *obj, const setting_value *v, char *why,
 	if (!(v->num > 0))
 		return -1;
 	((scene *)obj)->V = v->num;
+	((scene *)obj)->given |= SCENE_GIVEN_HEIGHT;
 	return 0;
 }
 
@@ -257,7 +258,7 @@ static int set_reflectance(void *obj, const setting_value *v, char *why,
 		sc->refl = SCENE_REFL_CONST;
 		sc->reflectance = r;
 	}
-	sc->refl_given = 1;
+	sc->given |= SCENE_GIVEN_REFLECTANCE;
 	return 0;
 }
 
@@ -271,7 +272,7 @@ static int set_water_colour(void *obj, const setting_value *v, char *why,
 		return -1;
 	/* A colour alone asks for a tint: the physical one.  Whether an
 	 * explicit reflectance came before or comes after, it wins. */
-	if (!sc->refl_given)
+	if (!(sc->given & SCENE_GIVEN_REFLECTANCE))
 		sc->refl = SCENE_REFL_FRESNEL;
 	return 0;
 }
@@ -289,7 +290,8 @@ const setting scene_settings[] = {
 	  "it looks at, m (default 30)" },
 	{ "height", SETTING_NUMBER, 0, 1e7, NULL,
 	  "metres, > 0 and at most 1e7", set_height, NULL, 0, 0, "V",
-	  "eye height above the water, m (default 1.6)" },
+	  "eye height above the water, m (default 1.6,\n"
+	  "or higher if the shore needs it)" },
 	{ "fov", SETTING_NUMBER, 1, 170, NULL, NULL, set_fov, NULL, 0, 0,
 	  "DEG", "horizontal field of view, 1 .. 170 (default 60)" },
 	{ "projection", SETTING_WORD, 0, 0, projections,
@@ -601,6 +603,52 @@ int scene_geom_init(scene_geom *g, const scene *sc, int W, int S,
 	if (sc->shore_mode == SCENE_SHORE_DISTANCE)
 		return shore_from_distance(g, sc, err, errlen);
 	return shore_from_row(g, sc, sky_end, err, errlen);
+}
+
+/* x rounded up to three significant figures, exactly as "%.3g" prints
+ * it: a user who gives the height the note names gets this very scene. */
+static double up_to_3_figures(double x)
+{
+	double step = pow(10, floor(log10(x)) - 2);
+	char buf[32];
+
+	snprintf(buf, sizeof(buf), "%.3g", ceil(x / step) * step);
+	return strtod(buf, NULL);
+}
+
+int scene_choose_eye(scene *sc, int W, int S, int sky_end, char *note,
+		     size_t notelen)
+{
+	scene next = *sc;
+	scene_geom g;
+	char err[256];
+	double wv, pitch;
+	int R;
+
+	if ((sc->given & SCENE_GIVEN_HEIGHT) ||
+	    sc->shore_mode == SCENE_SHORE_DISTANCE ||
+	    scene_geom_init(&g, sc, W, S, sky_end, err, sizeof(err)) == 0 ||
+	    W < 1 || S < 2 || check_scene(sc, err, sizeof(err)) < 0 ||
+	    pick_shore_row(sc, S, sky_end, &R, err, sizeof(err)) < 0)
+		return 0;
+	set_camera(&g, sc, W, S);
+	/* The vanishing line's w: the shore line's, plus the margin. */
+	wv = S / 2.0 - R + fmax(1.0, SCENE_HORIZON_MARGIN * S);
+	pitch = sc->projection == SCENE_RECTILINEAR ? atan(wv / g.F)
+						    : wv / g.F;
+	/* Only a shore too high for this eye is helped by a higher one. */
+	if (!(pitch > atan(sc->V / sc->H)) || !(pitch < PI / 2))
+		return 0;
+	next.V = up_to_3_figures(sc->H * tan(pitch));
+	if (!(next.V <= 1e7) ||
+	    scene_geom_init(&g, &next, W, S, sky_end, err, sizeof(err)) < 0)
+		return 0;
+	snprintf(note, notelen,
+		 "height %g m cannot show a shore at row %d on this %dx%d "
+		 "screen; using height %g m",
+		 sc->V, R, W, S, next.V);
+	sc->V = next.V;
+	return 1;
 }
 
 void scene_wave_derive(const scene_wave *w, scene_wave_k *k)

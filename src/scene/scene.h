@@ -71,9 +71,14 @@ typedef struct scene {
 	double reflectance;      /* with SCENE_REFL_CONST, 0 .. 1 */
 	canvas_rgb water_colour; /* c, with any reflectance */
 	scene_time time;         /* the frame to render */
-	int refl_given;          /* reflectance was set: a water colour no
-				  * longer picks one (scene_settings) */
+	unsigned given;          /* SCENE_GIVEN_*: keys a user set */
 } scene;
+
+/* Keys whose having been set changes what the program may choose. */
+enum {
+	SCENE_GIVEN_HEIGHT = 1,      /* scene_choose_eye leaves V alone */
+	SCENE_GIVEN_REFLECTANCE = 2  /* a water colour no longer picks one */
+};
 
 /* The defaults: a person standing on a bank, looking over a lake. */
 void scene_defaults(scene *sc);
@@ -125,6 +130,23 @@ typedef struct scene_geom {
  */
 int scene_geom_init(scene_geom *g, const scene *sc, int W, int S,
 		    int sky_end, char *err, size_t errlen);
+
+/*
+ * The default eye on a W x S screen (docs/model.md §4.7).  When the height
+ * was not given and the shore row (as scene_geom_init would take it) lies
+ * at or above the water's vanishing line, or too close below it for a
+ * finite sky, the eye is raised, keeping the distance H: V is chosen so
+ * that the vanishing line lies SCENE_HORIZON_MARGIN of the screen's height
+ * (at least one row) above the shore line, rounded up to three significant
+ * figures.  Returns 1 with the new V in sc->V and, in note, one line
+ * "height 1.6 m cannot show a shore at row 264 on this 1280x800 screen;
+ * using height 4.12 m"; 0 with sc unchanged when the scene is valid as it
+ * is, the height was given, the shore comes from a sky distance, or no
+ * height of at most 1e7 m makes it valid (scene_geom_init then says why).
+ */
+#define SCENE_HORIZON_MARGIN 0.02
+int scene_choose_eye(scene *sc, int W, int S, int sky_end, char *note,
+		     size_t notelen);
 
 /* The line of sight of pixel (i, j)'s centre (not normalised). */
 void scene_pixel_dir(const scene_geom *g, double u, double w, double d[3]);

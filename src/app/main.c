@@ -241,6 +241,8 @@ int main(int argc, char **argv)
 		fprintf(stderr, "reflect: invalid scene: %s\n", err);
 		goto close_display;
 	}
+	if (v.note[0])
+		fprintf(stderr, "reflect: %s\n", v.note);
 	memset(&cfg, 0, sizeof(cfg));
 	cfg.paced = !o.image;
 	/* a bogus pixclock can claim any rate: trust 1 .. 240 Hz only */

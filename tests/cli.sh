@@ -197,6 +197,43 @@ differs() {
 	verdict "$1"
 }
 
+# skies DIR SIZE...: data/sky.png at the top left of a black screen of
+# each size (cropped if smaller), as --paint puts it on a device:
+# DIR/skyWxH.png; and DIR/striped.png, the bundled sky with a striped last
+# row, which leaves it no blank bottom.
+skies() {
+	python3 - "$here" "$sky" "$@" <<'PY'
+import struct, sys, zlib
+sys.path.insert(0, sys.argv[1])
+import pngcheck
+
+def write(path, w, rows):
+    ihdr = struct.pack(">IIBBBBB", w, len(rows), 8, 2, 0, 0, 0)
+    data = zlib.compress(b"".join(b"\0" + r for r in rows), 1)
+    with open(path, "wb") as f:
+        f.write(pngcheck.SIGNATURE + pngcheck.chunk(b"IHDR", ihdr)
+                + pngcheck.chunk(b"IDAT", data) + pngcheck.chunk(b"IEND", b""))
+
+w0, h0, rows = pngcheck.decode(sys.argv[2])
+out = sys.argv[3]
+for size in sys.argv[4:]:
+    w, h = (int(n) for n in size.split("x"))
+    pad = bytes(3 * max(0, w - w0))
+    write("%s/sky%s.png" % (out, size), w,
+          [rows[y][:3 * w] + pad if y < h0 else bytes(3 * w)
+           for y in range(h)])
+write(out + "/striped.png", w0,
+      rows[:-1] + [bytes(255 * (x // 3 % 2) for x in range(3 * w0))])
+PY
+}
+# ihdr FILE: WIDTHxHEIGHT from the PNG's header (a 4K picture is too slow
+# to decode here).
+ihdr() {
+	od -An -tu1 -j16 -N8 "$1" |
+		awk '{ print $1 * 16777216 + $2 * 65536 + $3 * 256 + $4 "x" \
+			     $5 * 16777216 + $6 * 65536 + $7 * 256 + $8 }'
+}
+
 # ------------------------------------------------------------- fixtures
 
 printf 'not a picture\n' >"$W/text.png"
@@ -225,6 +262,11 @@ printf 'water-colour = 203040\nreflectance = 0.5\n' >"$W/half-wc.scene"
 # without buttons-optional: a render to a PNG opens no buttons
 grep -v '^buttons-optional' "$root/board/raspberrypi/reflect.scene" >"$W/kiosk.scene"
 echo 'gpio-chip = no-such-chip' >>"$W/kiosk.scene"
+# the bundled sky on every common screen size (docs/model.md §4.7)
+screens="480x320 800x480 1024x600 1280x720 1280x800 1366x768 1920x1080 3840x2160"
+# shellcheck disable=SC2086 # the sizes are words
+skies "$W" $screens || echo "FAIL: cannot make the padded skies"
+printf 'height = 1.6\n' >"$W/height.scene"
 
 # ------------------------------------------------------- help, version
 
@@ -325,7 +367,8 @@ rejects "--image truncated PNG"   1 "$W/truncated.png"        +out --image "$W/t
 rejects "--image zero-width PNG"  1 "$W/zero-width.png"       +out --image "$W/zero-width.png"
 rejects "--out in a missing dir"  1 "$box/missing/o.png"      --image "$sky" --out "$box/missing/o.png"
 rejects "--out is a directory"    1 "$box/out"                --image "$sky" --out "$box/out"
-rejects "--shore 10 (above the vanishing line)" 1 "shore row 10" +sky --shore 10
+rejects "--shore 10 --height 1.6 (above the vanishing line)" 1 "shore row 10" \
+	+sky --shore 10 --height 1.6
 rejects "--sky-distance -100 (behind the eye)"  1 "sky distance&-100" +sky --sky-distance -100
 rejects "--scene missing file"    1 "$W/missing.scene"        +sky --scene "$W/missing.scene"
 rejects "--scene bad line"        1 "$W/badline.scene:4"      +sky --scene "$W/badline.scene"
@@ -410,6 +453,72 @@ else
 	because "README.md or data/example.scene is missing"
 fi
 verdict "README shows data/example.scene verbatim"
+
+# ------------------------------------------ the default eye on any screen
+
+# chooses NAME NOTE IMAGE ARGS...: renders IMAGE (of WxH) with ARGS; exit
+# 0, the one-line NOTE on stderr ('' for none), nothing on stdout, and an
+# output of the image's size.  The render is kept as $log/NAME.png.
+chooses() {
+	name=$1 note=$2 img=$3
+	shift 3
+	run --image "$img" --out "$out" "$@"
+	[ "$rc" -eq 0 ] || because "exit $rc"
+	[ -s "$log/stdout" ] && because "wrote to stdout"
+	if [ -z "$note" ]; then
+		[ -s "$log/stderr" ] && because "stderr: $(first_err)"
+	elif [ "$(cat "$log/stderr")" != "reflect: $note" ]; then
+		because "stderr is not the one note: $(first_err)"
+	fi
+	if [ ! -f "$out" ]; then
+		because "no output file"
+	else
+		[ "$(ihdr "$out")" = "$(ihdr "$img")" ] ||
+			because "output is $(ihdr "$out"), want $(ihdr "$img")"
+		mv "$out" "$log/$name.png"
+	fi
+	verdict "$name"
+}
+
+for s in $screens; do
+	case $s in
+	1280x720) h=2.99 ;;
+	1280x800) h=4.12 ;;
+	1366x768) h=3.44 ;;
+	1920x1080) h=5.37 ;;
+	3840x2160) h=7.76 ;;
+	*) h="" ;;
+	esac
+	note=""
+	[ -n "$h" ] && note="height 1.6 m cannot show a shore at row 264 on this $s screen; using height $h m"
+	chooses "padded sky $s: default eye${h:+ at $h m}" "$note" "$W/sky$s.png"
+done
+msg=$(png sky "$W/sky1280x800.png" "$log/padded sky 1280x800: default eye at 4.12 m.png" "$sky_rows" 2>&1) ||
+	because "$msg"
+verdict "padded sky 1280x800: the sky kept, the water drawn"
+chooses "padded 1280x800, --height 4.12" "" "$W/sky1280x800.png" --height 4.12
+identical "the note's height is the very eye used" \
+	"padded sky 1280x800: default eye at 4.12 m" "padded 1280x800, --height 4.12"
+chooses "padded 1280x800, --distance 60: height chosen" \
+	"height 1.6 m cannot show a shore at row 264 on this 1280x800 screen; using height 8.23 m" \
+	"$W/sky1280x800.png" --distance 60
+rejects "padded 1280x800, --height 1.6: refused" 1 \
+	"invalid scene: shore row 264 is at or above the vanishing line" \
+	--image "$W/sky1280x800.png" --out "$out" --height 1.6
+rejects "padded 1280x800, height = 1.6 in a file: refused" 1 \
+	"invalid scene: shore row 264 is at or above the vanishing line" \
+	--image "$W/sky1280x800.png" --out "$out" --scene "$W/height.scene"
+rejects "padded 1280x800, --shore 264 --height 2: refused" 1 \
+	"invalid scene: shore row 264" \
+	--image "$W/sky1280x800.png" --out "$out" --shore 264 --height 2
+chooses "--shore 10: the height chosen for it" \
+	"height 1.6 m cannot show a shore at row 10 on this 800x480 screen; using height 10.4 m" \
+	"$sky" --shore 10
+# no blank bottom: the default shore is the centre row; auto is an error
+chooses "no blank bottom: the centre row" "" "$W/striped.png"
+rejects "no blank bottom: --shore auto refused" 1 \
+	"shore auto: the screen has no blank area" \
+	--image "$W/striped.png" --out "$out" --shore auto
 
 # --frames N --out DIR/ writes N numbered PNGs, calm water too
 mkdir "$box/frames"

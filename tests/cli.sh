@@ -320,6 +320,41 @@ rejects "--wave 0.1"              2 "wave: bad value '0.1' (AMPLITUDE" +sky --wa
 rejects "--button quit (no quit button)" 2 "button: bad value 'quit=17' (unknown action" \
 	+sky --button quit=17
 
+# Numbers are decimal, whole and finite: no hex, no half exponent, nothing
+# after them, no empty field; wave angles within 1e6 degrees, so that no
+# later arithmetic overflows.
+rejects "--height 0x10 (hex)"     2 "height: bad value '0x10' (metres" +sky --height 0x10
+rejects "--fps 0x10 (hex)"        2 "fps: bad value '0x10' (0.1 .. 1000)" +sky --fps 0x10
+rejects "--frames 0x2 (hex)"      2 "frames: bad value '0x2' (a whole" +sky --frames 0x2
+rejects "--threads 0x2 (hex)"     2 "threads: bad value '0x2' (1 .. 256)" +sky --threads 0x2
+rejects "--debounce 0x10 (hex)"   2 "debounce: bad value '0x10' (milliseconds" +sky --debounce 0x10
+rejects "--repeat-rate 0x10 (hex)" 2 "repeat-rate: bad value '0x10' (repeats" +sky --repeat-rate 0x10
+rejects "--time 0x10 (hex)"       2 "time: bad value '0x10' (seconds" +sky --time 0x10
+rejects "--sky-distance 0x10 (hex)" 2 "sky-distance: bad value '0x10' (metres" +sky --sky-distance 0x10
+rejects "--reflectance 0x0.8 (hex)" 2 "reflectance: bad value '0x0.8' (0 .. 1" +sky --reflectance 0x0.8
+rejects "--step-fov 0x1 (hex)"    2 "step-fov: bad value '0x1' (degrees" +sky --step-fov 0x1
+rejects "--wave 0.01,1,0x10 (hex)" 2 "wave: bad value '0.01,1,0x10' (AMPLITUDE" +sky --wave 0.01,1,0x10
+rejects "--height 1e (no exponent)" 2 "height: bad value '1e' (metres" +sky --height 1e
+rejects "--height 2m (junk after)" 2 "height: bad value '2m' (metres" +sky --height 2m
+rejects "--height inf"            2 "height: bad value 'inf' (metres" +sky --height inf
+rejects "--fov nan"               2 "fov: bad value 'nan' (1 .. 170)" +sky --fov nan
+rejects "--time -inf"             2 "time: bad value '-inf' (seconds" +sky --time -inf
+rejects "--wave 0.01,1,nan"       2 "wave: bad value '0.01,1,nan' (AMPLITUDE" +sky --wave 0.01,1,nan
+rejects "--wave 0.01,,1,90 (empty field)" 2 "wave: bad value '0.01,,1,90' (field 2 is empty" \
+	+sky --wave 0.01,,1,90
+rejects "--wave 0.01,1,90, (empty last field)" 2 "wave: bad value '0.01,1,90,' (field 4 is empty" \
+	+sky --wave 0.01,1,90,
+rejects "--wave 0.01,1,1e308 (direction)" 2 \
+	"wave: bad value '0.01,1,1e308' (direction and phase must be within 1e6 degrees" \
+	+sky --wave 0.01,1,1e308
+rejects "--wave 0.01,1,90,6e307 (phase)" 2 \
+	"wave: bad value '0.01,1,90,6e307' (direction and phase must be within 1e6 degrees" \
+	+sky --wave 0.01,1,90,6e307
+printf 'wave = 0.01,,1,90\n' >"$W/emptyfield.scene"
+rejects "scene file: an empty wave field" 1 \
+	"$W/emptyfield.scene:1: wave: bad value '0.01,,1,90' (field 2 is empty" \
+	+sky --scene "$W/emptyfield.scene"
+
 # Every option of the table refuses a bad value, with the same message on
 # the command line (exit 2) and from a scene file (exit 1, after FILE:1:);
 # an option that belongs to one run is refused in a scene file.
@@ -340,6 +375,8 @@ while read -r o kind where hidden <&3; do
 		rejects "--$o '$bad'" 2 "reflect: $o: bad value '$bad' (" +sky --$o "$bad"
 		reason=$(sed 's/^reflect: //' "$log/stderr")
 	fi
+	[ "$kind" = value ] &&
+		rejects "--$o= (empty)" 2 "reflect: $o: bad value '' (" +sky --$o=
 	f=$W/bad-$o.scene
 	printf '%s = %s\n' "$o" "$bad" >"$f"
 	if [ "$where" = cli ]; then

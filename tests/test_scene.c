@@ -559,3 +559,95 @@ TEST(view_init_chooses_the_eye)
 	REQUIRE(view_init(&v, &sc, &st, 800, 480, 264, err, sizeof(err)) == 0);
 	CHECK(v.note[0] == '\0' && v.cur.V == 1.6);
 }
+
+/* ---- the one number reader ---- */
+
+TEST(setting_parse_double_is_decimal_only)
+{
+	static const struct {
+		const char *s;
+		double v;
+	} good[] = {
+		{ "12", 12 },     { "-0.5", -0.5 }, { "+2", 2 },   { ".5", 0.5 },
+		{ "5.", 5 },      { "1e9", 1e9 },   { "6E1", 60 }, { "1e-3", 1e-3 },
+		{ " 7 ", 7 },     { "\t-1.25e+2\n", -125 },
+	};
+	static const char *const bad[] = {
+		"",      " ",     "0x10", "0X1p3", "1e",     "1e+",  "1.5e", ".",
+		"-",     "+",     "e5",   "inf",   "-inf",   "nan",  "NaN",  "infinity",
+		"1,5",   "1 2",   "12a",  "a12",   "--1",    "1e999", "-1e999",
+		"1e-400", "0x",   "1..2", "1.2.3", "\xc2\xb9",
+	};
+	for (size_t k = 0; k < ARRAY_LEN(good); k++) {
+		double v = -99;
+
+		CHECKF(setting_parse_double(good[k].s, &v) == 0 && v == good[k].v,
+		       "'%s' read as %g", good[k].s, v);
+	}
+	for (size_t k = 0; k < ARRAY_LEN(bad); k++) {
+		double v = -99;
+
+		CHECKF(setting_parse_double(bad[k], &v) == -1 && v == -99,
+		       "'%s' accepted as %g", bad[k], v);
+	}
+}
+
+TEST(scene_numbers_are_strict_everywhere)
+{
+	static const struct {
+		const char *key, *value, *msg;
+	} cases[] = {
+		{ "height", "0x10", "height: bad value '0x10' (metres" },
+		{ "sky-distance", "0x10", "sky-distance: bad value '0x10'" },
+		{ "time", "0x10", "time: bad value '0x10' (seconds" },
+		{ "time", "nan", "time: bad value 'nan'" },
+		{ "reflectance", "0x0.8", "reflectance: bad value '0x0.8'" },
+		{ "shore", "0x10", "shore: bad value '0x10' (a row number" },
+		{ "shore", "300.5", "shore: bad value '300.5'" },
+		{ "shore", "", "shore: bad value ''" },
+		{ "wave", "0.01,1,0x10", "wave: bad value '0.01,1,0x10' (AMPLITUDE" },
+		{ "wave", "0.01,1,nan", "wave: bad value '0.01,1,nan'" },
+		{ "wave", "0.01,,1,90", "(field 2 is empty: AMPLITUDE" },
+		{ "wave", "0.01,1,90,", "(field 4 is empty" },
+		{ "wave", ",0.01,1,90", "(field 1 is empty" },
+		{ "wave", "0.01, ,1", "(field 2 is empty" },
+		{ "wave", "", "(field 1 is empty" },
+		{ "wave", "0.01,1,1e308", "(direction and phase must be within 1e6 degrees" },
+		{ "wave", "0.01,1,90,6e307", "(direction and phase must be within 1e6" },
+		{ "wave", "0.01,1,-1000000.5", "(direction and phase" },
+	};
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		scene sc;
+		char err[256] = "";
+
+		scene_defaults(&sc);
+		CHECKF(scene_set(&sc, cases[k].key, cases[k].value, err,
+				 sizeof(err)) == -1,
+		       "%s=%s accepted", cases[k].key, cases[k].value);
+		CHECKF(strstr(err, cases[k].msg) != NULL,
+		       "%s=%s: message '%s' lacks '%s'", cases[k].key,
+		       cases[k].value, err, cases[k].msg);
+	}
+}
+
+/* Directions and phases are kept modulo 360, exactly; within a turn they
+ * are kept as given, bit for bit. */
+TEST(scene_wave_angles_reduced)
+{
+	scene sc;
+	scene_wave_k k;
+	char err[256];
+
+	scene_defaults(&sc);
+	REQUIRE(scene_set(&sc, "waves", "none", err, sizeof(err)) == 0);
+	REQUIRE(scene_set(&sc, "wave", "0.01,1,1e6,-999999.5", err, sizeof(err)) == 0);
+	CHECK(sc.waves[0].direction == fmod(1e6, 360) &&
+	      sc.waves[0].phase == fmod(-999999.5, 360));
+	CHECK(fabs(sc.waves[0].direction) < 360 && fabs(sc.waves[0].phase) < 360);
+	scene_wave_derive(&sc.waves[0], &k);
+	CHECK(isfinite(k.cos_a) && isfinite(k.sin_a) && isfinite(k.c));
+	REQUIRE(scene_set(&sc, "wave", "0.01,1,359.75,-12.3", err, sizeof(err)) == 0);
+	CHECK(sc.waves[1].direction == 359.75 && sc.waves[1].phase == -12.3);
+	REQUIRE(scene_set(&sc, "shore", "1e2", err, sizeof(err)) == 0);
+	CHECK(sc.shore_row == 100);
+}

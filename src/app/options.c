@@ -113,26 +113,21 @@ static void clear_buttons(void *obj)
 SETTER(set_gpio_chip, gpio_chip, v->text)
 SETTER(set_buttons_optional, buttons_optional, (int)v->num)
 
-static int set_debounce(void *obj, const setting_value *v, char *why,
-			size_t whylen)
-{
-	UNUSED_WHY;
-	return buttons_parse_ms(v->text, &OPTS(obj)->timing.debounce_ns);
-}
-
-static int set_repeat_delay(void *obj, const setting_value *v, char *why,
-			    size_t whylen)
-{
-	UNUSED_WHY;
-	return buttons_parse_ms(v->text, &OPTS(obj)->timing.repeat_delay_ns);
-}
+SETTER(set_debounce, timing.debounce_ns, (int64_t)(v->num * 1e6 + 0.5))
+SETTER(set_repeat_delay, timing.repeat_delay_ns,
+       (int64_t)(v->num * 1e6 + 0.5))
 
 static int set_repeat_rate(void *obj, const setting_value *v, char *why,
 			   size_t whylen)
 {
 	UNUSED_WHY;
-	return buttons_parse_rate(v->text,
-				  &OPTS(obj)->timing.repeat_interval_ns);
+	/* the buttons' limit: below 0.01 Hz a repeat would come after
+	 * minutes, which no one holds a button for */
+	if (v->num > 0 && v->num < 0.01)
+		return -1;
+	OPTS(obj)->timing.repeat_interval_ns =
+		v->num > 0 ? (int64_t)(1e9 / v->num + 0.5) : 0;
+	return 0;
 }
 
 SETTER(set_keys, keys, v->text)
@@ -208,11 +203,11 @@ static const setting prog_settings[] = {
 	FLAG("buttons-optional", set_buttons_optional, 0, G_INPUT,
 	     "run without buttons if the chip or a line\n"
 	     "cannot be had (default: exit 1)"),
-	PARSED("debounce", MS_WANT, set_debounce, G_INPUT, "MS",
+	NUMBER("debounce", 0, 10000, MS_WANT, set_debounce, G_INPUT, "MS",
 	       "(default 10)"),
-	PARSED("repeat-delay", MS_WANT, set_repeat_delay, G_INPUT, "MS",
-	       "held button: first repeat after (default 400)"),
-	PARSED("repeat-rate", "repeats per second, 0 .. 1000",
+	NUMBER("repeat-delay", 0, 10000, MS_WANT, set_repeat_delay, G_INPUT,
+	       "MS", "held button: first repeat after (default 400)"),
+	NUMBER("repeat-rate", 0, 1000, "repeats per second, 0 .. 1000",
 	       set_repeat_rate, G_INPUT, "HZ",
 	       "then this many per second (default 10; 0: off)"),
 	TEXT("keys", "tty, none or a device path", set_keys, 0, G_INPUT,

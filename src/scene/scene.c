@@ -8,7 +8,6 @@
 #include "base/err.h"
 
 #include <ctype.h>
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,20 +32,13 @@ void scene_defaults(scene *sc)
 	sc->water_colour = 0x10303a;
 }
 
-static int parse_int(const char *s, int *out)
+/* A whole number from lo to hi. */
+static int parse_whole(const char *s, int lo, int hi, int *out)
 {
-	char *end;
-	long v;
+	double v;
 
-	while (isspace((unsigned char)*s))
-		s++;
-	if (!*s)
-		return -1;
-	errno = 0;
-	v = strtol(s, &end, 10);
-	while (isspace((unsigned char)*end))
-		end++;
-	if (*end || errno == ERANGE || v < -1000000 || v > 1000000)
+	if (setting_parse_double(s, &v) < 0 || !(v >= lo && v <= hi) ||
+	    v != floor(v))
 		return -1;
 	*out = (int)v;
 	return 0;
@@ -71,23 +63,35 @@ static int parse_time(const char *s, scene_time *t)
 
 #define WAVE_WANT "AMPLITUDE,LENGTH,DIRECTION[,PHASE]: m, m, degrees, degrees"
 
-/* Reads A,L,DIR[,PH]: 0, or -1 with the reason in why. */
+/* Direction and phase: any angle a user means is within a million degrees
+ * either way; beyond, degrees to radians and the phase tables would
+ * overflow.  They are kept modulo 360 (exact: fmod). */
+#define WAVE_MAX_DEG 1e6 /* the message says it */
+
+/* Reads A,L,DIR[,PH] (no field empty): 0, or -1 with the reason in why. */
 static int parse_wave(const char *value, scene_wave *w, char *why,
 		      size_t whylen)
 {
 	double v[4] = { 0, 0, 0, 0 };
-	char buf[256];
-	char *save = NULL, *tok;
+	char field[256];
+	size_t len;
 	int n = 0;
 
-	if (strlen(value) >= sizeof(buf))
+	if (strlen(value) >= sizeof(field))
 		return err_set(why, whylen, "too long");
-	strcpy(buf, value);
-	for (tok = strtok_r(buf, ",", &save); tok;
-	     tok = strtok_r(NULL, ",", &save)) {
-		if (n == 4 || setting_parse_double(tok, &v[n]) < 0)
+	for (;; value += len + 1) {
+		len = strcspn(value, ",");
+		if (n == 4)
 			return -1;
-		n++;
+		memcpy(field, value, len);
+		field[len] = '\0';
+		if (!field[strspn(field, " \t")])
+			return err_set(why, whylen, "field %d is empty: %s",
+				       n + 1, WAVE_WANT);
+		if (setting_parse_double(field, &v[n++]) < 0)
+			return -1;
+		if (!value[len])
+			break;
 	}
 	if (n < 3)
 		return -1;
@@ -101,10 +105,14 @@ static int parse_wave(const char *value, scene_wave *w, char *why,
 			       "wavelength must be > 0 and at least 1e-5 m "
 			       "(ripples shorter than that are not water "
 			       "waves)");
+	if (fabs(v[2]) > WAVE_MAX_DEG || fabs(v[3]) > WAVE_MAX_DEG)
+		return err_set(why, whylen,
+			       "direction and phase must be within 1e6 "
+			       "degrees either way");
 	w->amplitude = v[0];
 	w->length = v[1];
-	w->direction = v[2];
-	w->phase = v[3];
+	w->direction = fmod(v[2], 360);
+	w->phase = fmod(v[3], 360);
 	return 0;
 }
 
@@ -178,7 +186,7 @@ static int set_shore(void *obj, const setting_value *v, char *why,
 		sc->shore_mode = SCENE_SHORE_AUTO;
 		return 0;
 	}
-	if (parse_int(v->text, &r) < 0 || r < 0)
+	if (parse_whole(v->text, 0, 1000000, &r) < 0)
 		return -1;
 	sc->shore_mode = SCENE_SHORE_ROW;
 	sc->shore_row = r;
@@ -613,7 +621,7 @@ static double up_to_3_figures(double x)
 	char buf[32];
 
 	snprintf(buf, sizeof(buf), "%.3g", ceil(x / step) * step);
-	return strtod(buf, NULL);
+	return setting_parse_double(buf, &x) < 0 ? HUGE_VAL : x;
 }
 
 int scene_choose_eye(scene *sc, int W, int S, int sky_end, char *note,

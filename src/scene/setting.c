@@ -20,20 +20,60 @@ const setting *setting_find(const setting *rows, size_t n, const char *name)
 	return NULL;
 }
 
+/* How many decimal digits s starts with. */
+static size_t digits(const char *s)
+{
+	return strspn(s, "0123456789");
+}
+
+/* The end of the decimal number s starts with: [+-] digits [. digits]
+ * [e [+-] digits], with a digit before or after the point; NULL if s does
+ * not start with one. */
+static const char *decimal_end(const char *s)
+{
+	size_t n;
+
+	if (*s == '+' || *s == '-')
+		s++;
+	n = digits(s);
+	s += n;
+	if (*s == '.') {
+		n += digits(s + 1);
+		s += 1 + digits(s + 1);
+	}
+	if (!n)
+		return NULL;
+	if (*s == 'e' || *s == 'E') {
+		s++;
+		if (*s == '+' || *s == '-')
+			s++;
+		if (!digits(s))
+			return NULL;
+		s += digits(s);
+	}
+	return s;
+}
+
 int setting_parse_double(const char *s, double *out)
 {
-	char *end;
+	const char *end, *p;
+	char *stop;
 	double v;
 
 	while (isspace((unsigned char)*s))
 		s++;
-	if (!*s)
+	end = decimal_end(s);
+	if (!end)
 		return -1;
+	for (p = end; isspace((unsigned char)*p); p++)
+		;
+	if (*p)
+		return -1;
+	/* strtod reads more (hex, inf, nan): it only converts what the
+	 * grammar above let through, and must stop where it does. */
 	errno = 0;
-	v = strtod(s, &end);
-	while (isspace((unsigned char)*end))
-		end++;
-	if (*end || errno == ERANGE || !isfinite(v))
+	v = strtod(s, &stop);
+	if (stop != end || errno == ERANGE || !isfinite(v))
 		return -1;
 	*out = v;
 	return 0;

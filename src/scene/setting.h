@@ -85,7 +85,13 @@ int setting_apply(const setting *s, void *obj, const char *text,
  * (on the next line if the head is too wide), continuation lines. */
 void setting_help(const setting *s, FILE *fp);
 
-/* Reads a finite number, spaces around it allowed: 0, or -1. */
+/*
+ * The one reader of every number a user types: decimal only, an optional
+ * sign, digits with an optional point, an optional exponent with its
+ * digits ("12", "-0.5", ".5", "1e9"), spaces around it allowed.  Hex,
+ * inf, nan, an empty field, anything else before or after it, and a value
+ * that overflows or underflows a double are refused.  0, or -1.
+ */
 int setting_parse_double(const char *s, double *out);
 
 #endif

@@ -355,6 +355,20 @@ rejects "scene file: an empty wave field" 1 \
 	"$W/emptyfield.scene:1: wave: bad value '0.01,,1,90' (field 2 is empty" \
 	+sky --scene "$W/emptyfield.scene"
 
+# --help, --version and --list-options whose text cannot be written fail.
+if [ -w /dev/full ]; then
+	for o in help version list-options; do
+		"$bin" --$o </dev/null >/dev/full 2>"$log/stderr"
+		rc=$?
+		[ "$rc" -eq 1 ] || because "exit $rc, want 1"
+		[ "$(awk 'END { print NR }' "$log/stderr")" -eq 1 ] ||
+			because "stderr has not one line"
+		grep -q '^reflect: standard output: write error' "$log/stderr" ||
+			because "stderr: $(first_err)"
+		verdict "--$o >/dev/full: a write error"
+	done
+fi
+
 # Every option of the table refuses a bad value, with the same message on
 # the command line (exit 2) and from a scene file (exit 1, after FILE:1:);
 # an option that belongs to one run is refused in a scene file.

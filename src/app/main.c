@@ -213,16 +213,19 @@ int main(int argc, char **argv)
 		fprintf(stderr, "reflect: %s\n", err);
 		return rc;
 	}
-	if (o.help) {
-		options_help(stdout);
-		return 0;
-	}
-	if (o.list_options) {
-		options_list(stdout);
-		return 0;
-	}
-	if (o.version) {
-		printf("reflect %s\n", REFLECT_VERSION);
+	if (o.help || o.list_options || o.version) {
+		if (o.help)
+			options_help(stdout);
+		else if (o.list_options)
+			options_list(stdout);
+		else
+			printf("reflect %s\n", REFLECT_VERSION);
+		/* a text nobody got is a failure, not a success */
+		if (fflush(stdout) || ferror(stdout)) {
+			fprintf(stderr, "reflect: standard output: write error: %s\n",
+				strerror(errno));
+			return 1;
+		}
 		return 0;
 	}
 	if (o.image && o.frames == 0) {

@@ -8,7 +8,6 @@
 #include "base/err.h"
 
 #include <ctype.h>
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,20 +32,13 @@ void scene_defaults(scene *sc)
 	sc->water_colour = 0x10303a;
 }
 
-static int parse_int(const char *s, int *out)
+/* A whole number from lo to hi. */
+static int parse_whole(const char *s, int lo, int hi, int *out)
 {
-	char *end;
-	long v;
+	double v;
 
-	while (isspace((unsigned char)*s))
-		s++;
-	if (!*s)
-		return -1;
-	errno = 0;
-	v = strtol(s, &end, 10);
-	while (isspace((unsigned char)*end))
-		end++;
-	if (*end || errno == ERANGE || v < -1000000 || v > 1000000)
+	if (setting_parse_double(s, &v) < 0 || !(v >= lo && v <= hi) ||
+	    v != floor(v))
 		return -1;
 	*out = (int)v;
 	return 0;
@@ -71,23 +63,35 @@ static int parse_time(const char *s, scene_time *t)
 
 #define WAVE_WANT "AMPLITUDE,LENGTH,DIRECTION[,PHASE]: m, m, degrees, degrees"
 
-/* Reads A,L,DIR[,PH]: 0, or -1 with the reason in why. */
+/* Direction and phase: any angle a user means is within a million degrees
+ * either way; beyond, degrees to radians and the phase tables would
+ * overflow.  They are kept modulo 360 (exact: fmod). */
+#define WAVE_MAX_DEG 1e6 /* the message says it */
+
+/* Reads A,L,DIR[,PH] (no field empty): 0, or -1 with the reason in why. */
 static int parse_wave(const char *value, scene_wave *w, char *why,
 		      size_t whylen)
 {
 	double v[4] = { 0, 0, 0, 0 };
-	char buf[256];
-	char *save = NULL, *tok;
+	char field[256];
+	size_t len;
 	int n = 0;
 
-	if (strlen(value) >= sizeof(buf))
+	if (strlen(value) >= sizeof(field))
 		return err_set(why, whylen, "too long");
-	strcpy(buf, value);
-	for (tok = strtok_r(buf, ",", &save); tok;
-	     tok = strtok_r(NULL, ",", &save)) {
-		if (n == 4 || setting_parse_double(tok, &v[n]) < 0)
+	for (;; value += len + 1) {
+		len = strcspn(value, ",");
+		if (n == 4)
 			return -1;
-		n++;
+		memcpy(field, value, len);
+		field[len] = '\0';
+		if (!field[strspn(field, " \t")])
+			return err_set(why, whylen, "field %d is empty: %s",
+				       n + 1, WAVE_WANT);
+		if (setting_parse_double(field, &v[n++]) < 0)
+			return -1;
+		if (!value[len])
+			break;
 	}
 	if (n < 3)
 		return -1;
@@ -101,10 +105,14 @@ static int parse_wave(const char *value, scene_wave *w, char *why,
 			       "wavelength must be > 0 and at least 1e-5 m "
 			       "(ripples shorter than that are not water "
 			       "waves)");
+	if (fabs(v[2]) > WAVE_MAX_DEG || fabs(v[3]) > WAVE_MAX_DEG)
+		return err_set(why, whylen,
+			       "direction and phase must be within 1e6 "
+			       "degrees either way");
 	w->amplitude = v[0];
 	w->length = v[1];
-	w->direction = v[2];
-	w->phase = v[3];
+	w->direction = fmod(v[2], 360);
+	w->phase = fmod(v[3], 360);
 	return 0;
 }
 
@@ -144,6 +152,7 @@ static int set_height(void *obj, const setting_value *v, char *why,
 	if (!(v->num > 0))
 		return -1;
 	((scene *)obj)->V = v->num;
+	((scene *)obj)->given |= SCENE_GIVEN_HEIGHT;
 	return 0;
 }
 
@@ -177,7 +186,7 @@ static int set_shore(void *obj, const setting_value *v, char *why,
 		sc->shore_mode = SCENE_SHORE_AUTO;
 		return 0;
 	}
-	if (parse_int(v->text, &r) < 0 || r < 0)
+	if (parse_whole(v->text, 0, 1000000, &r) < 0)
 		return -1;
 	sc->shore_mode = SCENE_SHORE_ROW;
 	sc->shore_row = r;
@@ -257,7 +266,7 @@ static int set_reflectance(void *obj, const setting_value *v, char *why,
 		sc->refl = SCENE_REFL_CONST;
 		sc->reflectance = r;
 	}
-	sc->refl_given = 1;
+	sc->given |= SCENE_GIVEN_REFLECTANCE;
 	return 0;
 }
 
@@ -271,7 +280,7 @@ static int set_water_colour(void *obj, const setting_value *v, char *why,
 		return -1;
 	/* A colour alone asks for a tint: the physical one.  Whether an
 	 * explicit reflectance came before or comes after, it wins. */
-	if (!sc->refl_given)
+	if (!(sc->given & SCENE_GIVEN_REFLECTANCE))
 		sc->refl = SCENE_REFL_FRESNEL;
 	return 0;
 }
@@ -289,7 +298,8 @@ const setting scene_settings[] = {
 	  "it looks at, m (default 30)" },
 	{ "height", SETTING_NUMBER, 0, 1e7, NULL,
 	  "metres, > 0 and at most 1e7", set_height, NULL, 0, 0, "V",
-	  "eye height above the water, m (default 1.6)" },
+	  "eye height above the water, m (default 1.6,\n"
+	  "or higher if the shore needs it)" },
 	{ "fov", SETTING_NUMBER, 1, 170, NULL, NULL, set_fov, NULL, 0, 0,
 	  "DEG", "horizontal field of view, 1 .. 170 (default 60)" },
 	{ "projection", SETTING_WORD, 0, 0, projections,
@@ -632,6 +642,52 @@ int scene_geom_init(scene_geom *g, const scene *sc, int W, int S,
 	if (sc->shore_mode == SCENE_SHORE_DISTANCE)
 		return shore_from_distance(g, sc, err, errlen);
 	return shore_from_row(g, sc, sky_end, err, errlen);
+}
+
+/* x rounded up to three significant figures, exactly as "%.3g" prints
+ * it: a user who gives the height the note names gets this very scene. */
+static double up_to_3_figures(double x)
+{
+	double step = pow(10, floor(log10(x)) - 2);
+	char buf[32];
+
+	snprintf(buf, sizeof(buf), "%.3g", ceil(x / step) * step);
+	return setting_parse_double(buf, &x) < 0 ? HUGE_VAL : x;
+}
+
+int scene_choose_eye(scene *sc, int W, int S, int sky_end, char *note,
+		     size_t notelen)
+{
+	scene next = *sc;
+	scene_geom g;
+	char err[256];
+	double wv, pitch;
+	int R;
+
+	if ((sc->given & SCENE_GIVEN_HEIGHT) ||
+	    sc->shore_mode == SCENE_SHORE_DISTANCE ||
+	    scene_geom_init(&g, sc, W, S, sky_end, err, sizeof(err)) == 0 ||
+	    W < 1 || S < 2 || check_scene(sc, err, sizeof(err)) < 0 ||
+	    pick_shore_row(sc, S, sky_end, &R, err, sizeof(err)) < 0)
+		return 0;
+	set_camera(&g, sc, W, S);
+	/* The vanishing line's w: the shore line's, plus the margin. */
+	wv = S / 2.0 - R + fmax(1.0, SCENE_HORIZON_MARGIN * S);
+	pitch = sc->projection == SCENE_RECTILINEAR ? atan(wv / g.F)
+						    : wv / g.F;
+	/* Only a shore too high for this eye is helped by a higher one. */
+	if (!(pitch > atan(sc->V / sc->H)) || !(pitch < PI / 2))
+		return 0;
+	next.V = up_to_3_figures(sc->H * tan(pitch));
+	if (!(next.V <= 1e7) ||
+	    scene_geom_init(&g, &next, W, S, sky_end, err, sizeof(err)) < 0)
+		return 0;
+	snprintf(note, notelen,
+		 "height %g m cannot show a shore at row %d on this %dx%d "
+		 "screen; using height %g m",
+		 sc->V, R, W, S, next.V);
+	sc->V = next.V;
+	return 1;
 }
 
 void scene_wave_derive(const scene_wave *w, scene_wave_k *k)

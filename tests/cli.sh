@@ -147,7 +147,7 @@ rejects() {
 # $log/KEY.png.  MODE: exact; 565 for the formats that round the sky; or
 # sphere: the equidistant projection bends the straight shore line up
 # toward the screen's sides (for the default view it reaches row 261.8 at
-# column 0, SCENE.md's geometry), so there rows 0..259 are the sky that
+# column 0, by docs/model.md §4.1), so there rows 0..259 are the sky that
 # every column keeps.
 renders() {
 	key=$1 mode=$2

@@ -100,7 +100,7 @@ static int engine_refl(const tables *t, const scene *sc, int e, simd_set simd,
 }
 
 /*
- * SCENE.md's Schlick term per water pixel: each engine's reflectance
+ * docs/model.md §8.3's Schlick term per water pixel: each engine's reflectance
  * within 2/256 of the reference's (R0 = 0.02, the cosine of -q and n
  * clamped at 0), on every scene above, at several times.
  */
@@ -265,8 +265,8 @@ static uint64_t tint_rng(uint64_t *s)
 	return *s >> 33;
 }
 
-/* SCENE.md's blend as the generic path computes it: unpack, per 8-bit
- * channel (R s + (256 - R) c + 128) >> 8, pack. */
+/* docs/model.md §8.4's blend as the generic path computes it:
+ * unpack, per 8-bit channel (R s + (256 - R) c + 128) >> 8, pack. */
 static uint32_t tint_expect(const canvas_format *f, uint32_t native, unsigned r,
 			    canvas_rgb c)
 {

@@ -112,7 +112,7 @@ TEST(reference_flat_water_is_the_mirror_image_centre_column)
  * Flat water, every pixel: the sample is where the mirror image (x, Y, -z)
  * of the point (x, Y, z) that the pixel's line of sight meets on the sky
  * plane projects to.  The pinhole projection is written here from the
- * camera frame of SCENE.md, not taken from the program.
+ * camera frame of docs/model.md §2.2, not taken from the program.
  */
 TEST(reference_flat_water_is_the_mirror_image_everywhere)
 {
@@ -217,7 +217,7 @@ TEST(reference_left_right_symmetry)
 	}
 }
 
-/* The wave height of SCENE.md, written out here on its own. */
+/* The wave height of docs/model.md §6.1, written out here on its own. */
 static double height_at(const scene *sc, double x, double y, double t)
 {
 	double h = 0;
@@ -240,7 +240,7 @@ static double height_at(const scene *sc, double x, double y, double t)
  * found by finite differences of the height, in one plane with it.
  */
 /* A screen position's line of sight by the projection's definition
- * (SCENE.md "Screen"), written here apart from the program. */
+ * (docs/model.md §3.3), written here apart from the program. */
 static void screen_dir(int sphere, double F, const double f[3],
 		       const double up[3], double u, double w, double d[3])
 {

@@ -14,7 +14,7 @@
 /* Frame flag of both engines: fill the ns_ counters. */
 #define ENGINE_TIME_STAGES 1u
 
-/* What happened to the pixels, counted (SCENE.md's cases), and which
+/* What happened to the pixels, counted (docs/model.md §5's cases), and which
  * stages ran. */
 typedef struct engine_stats {
 	uint64_t water;    /* pixels computed */

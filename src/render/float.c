@@ -10,7 +10,7 @@
  * shared integer slope stage (render/slopes.h: the same slopes as the
  * fixed renderer, bit for bit, by the frame's kernel set), then the
  * geometry in float, in blocks of TABLES_BLOCK pixels without a branch
- * (SCENE.md's fallback, dive and above-the-screen cases are selects),
+ * (docs/model.md §5's fallback, dive and above cases are selects),
  * which the compiler vectorises: 4 lanes with SSE2 or NEON, 8 with AVX2
  * where the machine has it (a clone chosen at load time, whatever the
  * kernel set).
@@ -237,8 +237,8 @@ typedef struct fcount {
 /*
  * One block of TABLES_BLOCK pixels from chunk pixel x0, of which the first
  * m are counted, in GCC's generic vectors of 8 lanes (two SSE2 or NEON
- * registers; one AVX2 register in the avx2 clone).  SCENE.md's cases are
- * masks: comparisons give -1 in a true lane.
+ * registers; one AVX2 register in the avx2 clone).  The cases of
+ * docs/model.md §5 are masks: comparisons give -1 in a true lane.
  */
 typedef float v8f __attribute__((vector_size(32)));
 typedef int32_t v8i __attribute__((vector_size(32)));

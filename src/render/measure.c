@@ -19,7 +19,7 @@ static int cmp_double(const void *a, const void *b)
 	return x < y ? -1 : x > y;
 }
 
-/* A pixel is excluded where SCENE.md's fallbacks or clamps decided it. */
+/* Excluded: a fallback or a clamp decided it (docs/model.md §10.2). */
 static int excluded(const reference *ref, const scene_geom *g,
 		    const reference_sample *s)
 {

@@ -1,7 +1,7 @@
 /*
- * reference.c - SCENE.md, step by step, in double precision.
+ * reference.c - docs/model.md §5, step by step, in double precision.
  *
- * The variable names follow the seed (REFLECTION-THEORY.txt): p the eye,
+ * The variable names are those of docs/model.md §5: p the eye,
  * q the line of sight to the surface point r, n the unit normal, s the
  * reflected ray, k the distance along s to the sky point a, v = a - p.
  * Nothing here is fast, and nothing is meant to be.
@@ -86,7 +86,7 @@ int reference_sky_rows(const reference *ref)
 	return ref->sky_rows;
 }
 
-/* Step 2: n = (-dh/dx, -dh/dy, 1) / |...| for the sum of travelling waves
+/* §5.2: n = (-dh/dx, -dh/dy, 1) / |...| for the sum of travelling waves
  * h = sum A sin(K (x cos a + y sin a) - w t + c). */
 static void normal_at(const reference *ref, double x, double y, double n[3])
 {
@@ -108,7 +108,7 @@ static void normal_at(const reference *ref, double x, double y, double n[3])
 }
 
 /*
- * Steps 3 to 6 for a surface point r seen along q with normal n: the sky
+ * §5.3 to §5.6 for a surface point r seen along q with normal n: the sky
  * point's screen position.  Returns the kind (WATER, FALLBACK when s_y <= 0,
  * DIVE, ABOVE).
  */
@@ -161,7 +161,7 @@ reference_kind reference_sample_at(const reference *ref, int i, int j,
 	reference_kind kind;
 	int si, sj;
 
-	/* Step 1: q = (V / -d_z) d, r = p + q on z = 0, with r_y < Y. */
+	/* §5.1: q = (V / -d_z) d, r = p + q on z = 0, with r_y < Y. */
 	if (!scene_water_point(g, u, w, r)) {
 		out->kind = REF_SKY;
 		return REF_SKY;
@@ -173,7 +173,7 @@ reference_kind reference_sample_at(const reference *ref, int i, int j,
 		normal_at(ref, r[0], r[1], n);
 	kind = reflect_ray(ref, r, q, n, &su, &sw);
 	if (kind == REF_FALLBACK) {
-		/* Step 4: the sample flat water would give.  If even flat
+		/* §5.4: the sample flat water would give.  If even flat
 		 * water reflects away from the sky (q_y <= 0: looking back
 		 * under the eye) the ray goes over the viewer's head: take
 		 * the top row, as for a ray above the screen. */
@@ -184,12 +184,12 @@ reference_kind reference_sample_at(const reference *ref, int i, int j,
 		}
 	}
 	if (kind == REF_ABOVE) {
-		/* Step 6: above the top of the screen: the top row of its
+		/* §5.6: above the top of the screen: the top row of its
 		 * own column. */
 		su = u;
 		sw = g->S / 2.0 - 0.5;
 	}
-	/* Step 7: nearest sample, clamped into the saved sky. */
+	/* §5.7: nearest sample, clamped into the saved sky. */
 	si = clampi(floor(su + g->W / 2.0), 0, g->W - 1);
 	sj = ref->first_row[si] - 1;
 	sj = clampi(floor(g->S / 2.0 - sw), 0, sj > 0 ? sj : 0);

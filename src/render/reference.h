@@ -1,7 +1,7 @@
 /*
  * reference.h - the double-precision reference renderer.
  *
- * SCENE.md step by step, one pixel at a time, with libm: the ground truth
+ * The steps of docs/model.md §5, a pixel at a time, with libm: the ground truth
  * that every fast path is measured against.  Slow by design; used by tests,
  * by the accuracy report and by `--renderer reference`.
  */
@@ -11,12 +11,12 @@
 #include "pixels/canvas.h"
 #include "scene/scene.h"
 
-/* What happened to a pixel, as SCENE.md names the cases. */
+/* What happened to a pixel, as docs/model.md §5 names the cases. */
 typedef enum reference_kind {
 	REF_SKY = 0,   /* not water: never written */
 	REF_WATER,     /* the ordinary case */
-	REF_FALLBACK,  /* s_y <= 0: took the flat-water sample (step 4) */
-	REF_DIVE,      /* a_z < 0: clamped to the shore line (step 5) */
+	REF_FALLBACK,  /* s_y <= 0: took the flat-water sample (§5.4) */
+	REF_DIVE,      /* a_z < 0: clamped to the shore line (§5.5) */
 	REF_ABOVE      /* rectilinear, v.f <= 0: top row of its column */
 } reference_kind;
 

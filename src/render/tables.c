@@ -1,7 +1,7 @@
 /*
  * tables.c - per-viewpoint tables for the fast renderers.
  *
- * Design note.  SCENE.md's steps 3-6 for one water pixel need, besides the
+ * Design note.  docs/model.md §5.3-§5.6 for one water pixel need, besides the
  * normal, only the line of sight q and the surface point r, which depend on
  * the viewpoint alone.  Write q = V t with t = d / -d_z (t_z = -1), so that
  * r = (V t_x, V t_y - H, 0) and the distance to the sky plane is
@@ -15,7 +15,7 @@
  *
  *     v ~ V' = s_y q + dY s = (s_y q_x + dY s_x,  s_y D,  -V s_y + dY s_z)
  *
- * Projected on the camera frame (f, r, up) of SCENE.md:
+ * Projected on the camera frame (f, r, up) of docs/model.md §2.2:
  *
  *     L V'.f  = s_y (H D + V^2) - V dY s_z       ("Dn")
  *     L V'.up = s_y V Y         + H dY s_z       ("Nw")

@@ -1,5 +1,5 @@
 /*
- * scene.h - the scene model of ../shared/SCENE.md: parameters, validation,
+ * scene.h - the scene model of docs/model.md: parameters, validation,
  * and the derived geometry that every renderer shares.
  *
  * A `scene` is what the user says (scene file, command line).  A
@@ -38,7 +38,7 @@ typedef enum scene_shore_mode {
 } scene_shore_mode;
 
 typedef enum scene_refl_mode {
-	SCENE_REFL_NONE,    /* out = sky (the seed) */
+	SCENE_REFL_NONE,    /* out = sky (docs/model.md §8.1) */
 	SCENE_REFL_CONST,   /* out = R sky + (1 - R) c, R constant */
 	SCENE_REFL_FRESNEL  /* R = Schlick's term with R0 = 0.02 */
 } scene_refl_mode;

@@ -1,7 +1,7 @@
 /*
  * exact.c - the fixed renderer's exact path, for the rectilinear rows that
  * the fast path does not admit, for every sphere row, and everywhere under
- * RFIXED_EXACT: SCENE.md per pixel in 64-bit integers with any slope up
+ * RFIXED_EXACT: docs/model.md §5 per pixel in 64-bit integers with any slope up
  * to FX_SLOPE_MAX.
  *
  *   reflect  P  = t'_x h_x + t'_y h_y,  B = P + 1/sigma,  h2 = |h|^2

@@ -1,5 +1,5 @@
 /*
- * fixed.c - SCENE.md steps 2-7 in integers, from tables.c's tables: frames,
+ * fixed.c - docs/model.md §5.2-§5.7 in integers, from tables.c's tables: frames,
  * rows, and the choice of a path and of kernels.
  *
  * Design note.  A rectilinear row is rendered in chunks of RF_CHUNK pixels,
@@ -11,7 +11,7 @@
  *    The fast path (rows that tables.c admits, tables_fast) is int32
  *    arithmetic that SIMD lanes can reproduce (kernels_c.c derives it and
  *    bounds its error, about 1e-3 px).  The exact path (other rows, sphere
- *    rows, RFIXED_EXACT) follows SCENE.md per pixel in 64-bit integers
+ *    rows, RFIXED_EXACT) follows docs/model.md §5 per pixel in 64-bit integers
  *    with any slope up to FX_SLOPE_MAX (exact.c).
  * 3. Reflectance, when the scene asks for Fresnel (fresnel.c).
  *

@@ -3,7 +3,7 @@
 
     run.py --fb vesa32|vesa16|bochs[:WxH] --initramfs FILE --out DIR
            [--timeout SECS] [--boot-timeout SECS] [--host SCRIPT.py]
-           [--append KERNEL_ARGS] [--mem MB] [--kver VERSION] [-v]
+           [--append KERNEL_ARGS] [--mem MB] [--smp N] [--kver VERSION] [-v]
 
 The guest (guest/init, guest/board) talks to this script with marker lines
 on its console, ttyS0, which is logged to DIR/serial.log as it arrives:
@@ -95,7 +95,7 @@ def parse_fb(fb):
 
 class Guest:
     def __init__(self, fb, initramfs, out, timeout=120.0, boot_timeout=60.0,
-                 append="", mem=256, kver=None, verbose=False):
+                 append="", mem=256, kver=None, verbose=False, smp=1):
         self.kind, self.display_args, fb_append = parse_fb(fb)
         self.fb = fb
         self.initramfs = initramfs
@@ -105,6 +105,7 @@ class Guest:
         self.append = " ".join(a for a in (BASE_APPEND, fb_append,
                                            "board.fb=" + fb, append) if a)
         self.mem = mem
+        self.smp = smp
         self.kver = kver
         self.verbose = verbose
         self.handlers = {}          # WORD -> f(args) -> answer, for @@WORD
@@ -146,7 +147,7 @@ class Guest:
                          % (name, os.path.join(self.tmp, name))]
         cmd = (["qemu-system-x86_64", "-accel", "tcg", "-nodefaults",
                 "-no-user-config", "-no-reboot", "-display", "none",
-                "-m", str(self.mem), "-smp", "1"] + self.display_args +
+                "-m", str(self.mem), "-smp", str(self.smp)] + self.display_args +
                chardevs +
                ["-mon", "chardev=qmp,mode=control",
                 "-serial", "chardev:ser0", "-serial", "chardev:ser1",
@@ -454,6 +455,7 @@ def main():
                     "the guest is ready")
     ap.add_argument("--append", default="", help="extra kernel arguments")
     ap.add_argument("--mem", type=int, default=256, help="guest RAM, MiB")
+    ap.add_argument("--smp", type=int, default=1, help="guest CPUs")
     ap.add_argument("--kver")
     ap.add_argument("-v", "--verbose", action="store_true",
                     help="copy the guest console to stderr")
@@ -470,7 +472,7 @@ def main():
     try:
         guest = Guest(args.fb, args.initramfs, args.out, args.timeout,
                       args.boot_timeout, args.append, args.mem, args.kver,
-                      args.verbose)
+                      args.verbose, args.smp)
         guest.start()
         guest.boot()
         if host:

@@ -2,7 +2,7 @@
 """Boots one qemu board guest for fbdev.sh: run.py's Guest, plus --vga.
 
     boot.py --fb FB --initramfs FILE --out DIR [--append ARGS]
-            [--vga MODE] [--timeout SECS]
+            [--vga MODE] [--timeout SECS] [--smp N]
 
 --vga replaces the vga= that run.py passes for vesa32 (the boot code takes
 the first vga= on the command line, so --append cannot override it): with
@@ -28,11 +28,13 @@ def main():
     ap.add_argument("--append", default="")
     ap.add_argument("--vga")
     ap.add_argument("--timeout", type=float, default=150.0)
+    ap.add_argument("--smp", type=int, default=1)
     args = ap.parse_args()
     guest = None
     try:
         guest = run.Guest(args.fb, args.initramfs, args.out,
-                          timeout=args.timeout, append=args.append)
+                          timeout=args.timeout, append=args.append,
+                          smp=args.smp)
         if args.vga:
             words = [w for w in guest.append.split() if not w.startswith("vga=")]
             guest.append = " ".join(words + ["vga=" + args.vga])

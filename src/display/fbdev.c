@@ -26,6 +26,8 @@
 #include <sys/ioctl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "pixels/memfb.h"
@@ -43,7 +45,8 @@ typedef struct fbdev {
 	struct fb_var_screeninfo cur;  /* as set up (pages, offsets) */
 	struct fb_fix_screeninfo fix;
 	fbdev_layout lay;
-	uint8_t *map;
+	uint8_t *map;  /* frames are drawn through this one */
+	uint8_t *rmap; /* the same buffer, for restoring only */
 	size_t map_len;
 	memfb *pristine;
 	vt *vt;
@@ -59,33 +62,76 @@ typedef struct fbdev {
 
 /* ---- the emergency copy of what close would do ---------------------- */
 
+/*
+ * The emergency restore runs in a signal handler on whichever thread took
+ * the signal, while the other threads go on: render threads writing water
+ * rows into the pages, the opening thread panning and switching.  Copying
+ * the sky back while they do loses to them now and then.  So, before
+ * anything else, the handler puts anonymous memory in place of the mapping
+ * every frame is drawn through (mmap MAP_FIXED: one system call, which
+ * returns only once no CPU holds the old translation any more), and
+ * copies the sky through a second mapping of the device that nothing else
+ * ever writes through.  A store issued after that lands in memory nobody
+ * shows, whatever the number of threads or pages; no thread has to be
+ * stopped or told.
+ *
+ * The ioctls that move the screen (pan, mode) come from the opening thread
+ * only.  One of those already in the kernel when the handler starts would
+ * still win, so they run between em_busy = 1 and em_busy = 0 and look at
+ * em_begun first; the handler sets em_begun, then waits for em_busy to
+ * drop.  With sequentially consistent atomics one side always sees the
+ * other: either the ioctl finishes before the restore begins, or it is
+ * never issued (that thread waits for the end of the process instead).
+ */
+
 enum { EM_NONE, EM_PAN, EM_PUT };
 
+/* How long a restore waits for another thread's ioctl or restore, so that
+ * a driver that never returns cannot keep the process alive. */
+#define EM_WAIT_STEPS 1000
+#define EM_WAIT_STEP_NS 1000000L
+
 static struct {
-	volatile sig_atomic_t armed;
+	atomic_int armed;
 	/* Switched to another console: the screen and the var are its. */
 	volatile sig_atomic_t away;
 	int fd;
 	int restore; /* EM_* */
+	pid_t opener; /* the thread that issues the device's ioctls */
 	struct fb_var_screeninfo var;
-	uint8_t *dst;       /* the original page in the mapping */
+	void *draw;         /* the mapping frames are drawn through */
+	size_t draw_len;
+	uint8_t *dst;       /* the original page in the restore mapping */
 	size_t dst_stride;
 	const uint8_t *src; /* pristine */
 	size_t src_stride, row_bytes;
 	int rows;
 } em;
 
+static atomic_int em_begun; /* thread id of the restoring thread, or 0 */
+static atomic_int em_done;
+static atomic_int em_busy;  /* the opener is in a screen ioctl */
+
+_Static_assert(ATOMIC_INT_LOCK_FREE == 2, "handlers need lock-free atomics");
+
 static int em_open; /* an fbdev display is open (not touched by handlers) */
+
+static pid_t this_thread(void)
+{
+	return (pid_t)syscall(SYS_gettid);
+}
 
 static void em_arm(const fbdev *fb)
 {
-	em.armed = 0;
-	atomic_signal_fence(memory_order_seq_cst);
+	atomic_store(&em.armed, 0);
 	em.fd = fb->fd;
 	em.restore = fb->did_put ? EM_PUT : fb->panned ? EM_PAN : EM_NONE;
+	em.opener = this_thread();
 	em.var = fb->orig;
 	em.var.activate = FB_ACTIVATE_NOW;
-	em.dst = fb->map + fb->lay.visible;
+	em.draw = fb->map;
+	em.draw_len = fb->map_len;
+	em.dst = fb->rmap + fb->lay.visible;
 	em.dst_stride = fb->lay.stride;
 	em.src = fb->pristine->cv.pixels;
 	em.src_stride = fb->pristine->cv.stride;
@@ -93,38 +139,98 @@ static void em_arm(const fbdev *fb)
 		       canvas_bytes_pp(&fb->pristine->cv.fmt);
 	em.rows = fb->pristine->cv.height;
 	em.away = fb->vt && !vt_shown(fb->vt);
-	atomic_signal_fence(memory_order_seq_cst);
-	em.armed = 1;
+	atomic_store(&em.armed, 1);
 }
 
+/* The process is ending by another thread's emergency restore: never
+ * touch the device again, never exit first. */
+static void em_wait_for_the_end(void)
+{
+	for (;;)
+		pause();
+}
+
+/* 1 once the flag is set, 0 after the bound (async-signal-safe). */
+static int em_wait_while(atomic_int *flag, int until)
+{
+	struct timespec step = {0, EM_WAIT_STEP_NS};
+
+	for (int k = 0; k < EM_WAIT_STEPS; k++) {
+		if (atomic_load(flag) == until)
+			return 1;
+		nanosleep(&step, NULL);
+	}
+	return 0;
+}
+
+/* From here the restore cannot begin; if it has, this thread waits for
+ * the end. */
 static void em_disarm(void)
 {
-	em.armed = 0;
-	atomic_signal_fence(memory_order_seq_cst);
+	if (!atomic_exchange(&em.armed, 0) && atomic_load(&em_begun))
+		em_wait_for_the_end();
+}
+
+/* An ioctl of the opening thread that changes what the screen shows. */
+static int screen_ioctl(int fd, unsigned long req, void *arg)
+{
+	int r, e;
+
+	atomic_store(&em_busy, 1);
+	if (atomic_load(&em_begun))
+		em_wait_for_the_end();
+	r = ioctl(fd, req, arg);
+	e = errno;
+	atomic_store(&em_busy, 0);
+	errno = e;
+	return r;
+}
+
+/* The drawing mapping becomes anonymous memory (see above). */
+static void em_blind(void)
+{
+#ifdef SYS_mmap2
+	long nr = SYS_mmap2;
+#else
+	long nr = SYS_mmap;
+#endif
+	syscall(nr, em.draw, em.draw_len, PROT_READ | PROT_WRITE,
+		MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED, -1, 0);
 }
 
 void fbdev_emergency_restore(void)
 {
-	if (!em.armed) {
+	pid_t self = this_thread();
+	int begun;
+
+	if (!atomic_exchange(&em.armed, 0)) {
+		/* Another thread restores: this one's caller must not end
+		 * the process before it is done. */
+		begun = atomic_load(&em_begun);
+		if (begun && begun != self)
+			em_wait_while(&em_done, 1);
 		vt_emergency_restore();
 		return;
 	}
-	em.armed = 0;
-	atomic_signal_fence(memory_order_seq_cst);
+	atomic_store(&em_begun, self);
+	em_blind();
+	if (self != em.opener)
+		em_wait_while(&em_busy, 0);
 	if (em.away) {
 		vt_emergency_restore();
-		return;
+	} else {
+		if (em.restore == EM_PUT)
+			ioctl(em.fd, FBIOPUT_VSCREENINFO, &em.var);
+		else if (em.restore == EM_PAN)
+			ioctl(em.fd, FBIOPAN_DISPLAY, &em.var);
+		/* KD_TEXT makes the text console redraw the screen: the
+		 * pristine screen goes on top of it, afterwards. */
+		vt_emergency_restore();
+		canvas_copy_rows(em.dst, em.dst_stride, em.src, em.src_stride,
+				 em.row_bytes, em.rows);
+		fsync(em.fd);
 	}
-	if (em.restore == EM_PUT)
-		ioctl(em.fd, FBIOPUT_VSCREENINFO, &em.var);
-	else if (em.restore == EM_PAN)
-		ioctl(em.fd, FBIOPAN_DISPLAY, &em.var);
-	/* KD_TEXT makes the text console redraw the screen: the pristine
-	 * screen goes on top of it, afterwards. */
-	vt_emergency_restore();
-	canvas_copy_rows(em.dst, em.dst_stride, em.src, em.src_stride,
-			 em.row_bytes, em.rows);
-	fsync(em.fd);
+	atomic_store(&em_done, 1);
 }
 
 /* ---- helpers over an open device ------------------------------------- */
@@ -163,7 +269,7 @@ static int pan_to(fbdev *fb, int p)
 	pv.xoffset = fb->orig.xoffset;
 	pv.yoffset = (unsigned)p * fb->cur.yres;
 	pv.activate = FB_ACTIVATE_NOW;
-	if (ioctl(fb->fd, FBIOPAN_DISPLAY, &pv) < 0)
+	if (screen_ioctl(fb->fd, FBIOPAN_DISPLAY, &pv) < 0)
 		return -1;
 	fb->cur.xoffset = pv.xoffset;
 	fb->cur.yoffset = pv.yoffset;
@@ -176,9 +282,9 @@ static void put_orig(fbdev *fb)
 
 	v.activate = FB_ACTIVATE_NOW;
 	if (fb->did_put)
-		ioctl(fb->fd, FBIOPUT_VSCREENINFO, &v);
+		screen_ioctl(fb->fd, FBIOPUT_VSCREENINFO, &v);
 	else if (fb->panned)
-		ioctl(fb->fd, FBIOPAN_DISPLAY, &v);
+		screen_ioctl(fb->fd, FBIOPAN_DISPLAY, &v);
 }
 
 /* One page: the visible one, where it was found. */
@@ -229,7 +335,7 @@ static int setup_double(fbdev *fb)
 		v.yres_virtual = 2 * v.yres;
 		v.yoffset = 0;
 		v.activate = FB_ACTIVATE_NOW;
-		if (ioctl(fb->fd, FBIOPUT_VSCREENINFO, &v) < 0) {
+		if (screen_ioctl(fb->fd, FBIOPUT_VSCREENINFO, &v) < 0) {
 			snprintf(why, sizeof(why),
 				 "the driver refused a virtual height of %u: %s",
 				 2 * fb->orig.yres, strerror(errno));
@@ -308,7 +414,7 @@ static void reinstate(fbdev *fb)
 			struct fb_var_screeninfo want = fb->cur;
 
 			want.activate = FB_ACTIVATE_NOW;
-			if (ioctl(fb->fd, FBIOPUT_VSCREENINFO, &want) < 0 ||
+			if (screen_ioctl(fb->fd, FBIOPUT_VSCREENINFO, &want) < 0 ||
 			    ioctl(fb->fd, FBIOGET_VSCREENINFO, &v) < 0 ||
 			    v.yres_virtual < 2 * v.yres) {
 				go_single(fb, "lost the second page after a "
@@ -325,7 +431,7 @@ static void reinstate(fbdev *fb)
 	v.xoffset = fb->cur.xoffset;
 	v.yoffset = fb->cur.yoffset;
 	v.activate = FB_ACTIVATE_NOW;
-	if (ioctl(fb->fd, FBIOPAN_DISPLAY, &v) == 0)
+	if (screen_ioctl(fb->fd, FBIOPAN_DISPLAY, &v) == 0)
 		return;
 	/* It stays where the other console put it: draw there. */
 	if (ioctl(fb->fd, FBIOGET_VSCREENINFO, &v) == 0) {
@@ -348,7 +454,12 @@ static int fb_poll(display *d, int *repaint)
 	*repaint = 0;
 	if (!fb->vt)
 		return 1;
+	/* A switch acknowledged here gives the screen away. */
+	atomic_store(&em_busy, 1);
+	if (atomic_load(&em_begun))
+		em_wait_for_the_end();
 	active = vt_poll(fb->vt, &acquired);
+	atomic_store(&em_busy, 0);
 	em.away = !active;
 	if (acquired) {
 		reinstate(fb);
@@ -391,6 +502,8 @@ static void fb_close(display *d, int keep)
 
 	if (!fb)
 		return;
+	if (atomic_load(&em_begun))
+		em_wait_for_the_end();
 	/* Switched away, the screen shows another console: leave it be
 	 * (that console redraws its own, and ours is text mode again). */
 	if (fb->vt && !vt_shown(fb->vt))
@@ -425,6 +538,8 @@ static void fb_close(display *d, int keep)
 	fbdev_vsync_stop(&fb->vsync);
 	if (fb->map)
 		munmap(fb->map, fb->map_len);
+	if (fb->rmap)
+		munmap(fb->rmap, fb->map_len);
 	if (fb->fd >= 0)
 		close(fb->fd);
 	memfb_free(last);
@@ -563,7 +678,8 @@ static int read_screen_info(fbdev *fb, char *err, size_t errlen)
 	return 0;
 }
 
-/* The whole buffer mapped: 0, or -1 with errno and err. */
+/* The whole buffer mapped twice (drawing, restoring): 0, or -1 with
+ * errno and err. */
 static int map_buffer(fbdev *fb, char *err, size_t errlen)
 {
 	int e;
@@ -571,16 +687,21 @@ static int map_buffer(fbdev *fb, char *err, size_t errlen)
 	fb->map_len = fb->fix.smem_len;
 	fb->map = mmap(NULL, fb->map_len, PROT_READ | PROT_WRITE, MAP_SHARED,
 		       fb->fd, 0);
-	if (fb->map == MAP_FAILED) {
+	if (fb->map != MAP_FAILED) {
+		fb->rmap = mmap(NULL, fb->map_len, PROT_READ | PROT_WRITE,
+				MAP_SHARED, fb->fd, 0);
+		if (fb->rmap != MAP_FAILED)
+			return 0;
 		e = errno;
-		fb->map = NULL;
-		err_set(err, errlen,
-			"%s: cannot map its %zu-byte buffer (mmap: %s)",
-			fb->path, fb->map_len, strerror(e));
+		munmap(fb->map, fb->map_len);
 		errno = e;
-		return -1;
 	}
-	return 0;
+	e = errno;
+	fb->map = fb->rmap = NULL;
+	err_set(err, errlen, "%s: cannot map its %zu-byte buffer (mmap: %s)",
+		fb->path, fb->map_len, strerror(e));
+	errno = e;
+	return -1;
 }
 
 /* Two pages and a vsync if the driver can, else the one page where it
@@ -666,6 +787,7 @@ close_vt:
 	vt_close(fb->vt);
 unmap:
 	munmap(fb->map, fb->map_len);
+	munmap(fb->rmap, fb->map_len);
 close_fd:
 	close(fb->fd);
 free_fb:

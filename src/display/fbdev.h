@@ -96,12 +96,16 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen);
 int fbdev_paint(display *d, const canvas *img, char *err, size_t errlen);
 
 /*
- * Async-signal-safe (ioctl, memcpy, fsync only): puts back the original
- * var screeninfo, the console (vt_emergency_restore) and the pristine
- * screen, for a crash handler or a second signal during cleanup.  Runs at
- * most once per open; does nothing without an open fbdev display except
- * the console part.  The screen part is skipped once close has started
- * unmapping.
+ * Async-signal-safe (raw system calls, memcpy only): puts back the
+ * original var screeninfo, the console (vt_emergency_restore) and the
+ * pristine screen, for a crash handler or a second signal during cleanup,
+ * from any thread.  First the mapping frames are drawn through is replaced
+ * by anonymous memory, so no render thread can write to the screen any
+ * more; the copy goes through a second mapping.  The display is dead
+ * afterwards: the caller ends the process (its opening thread, should it
+ * touch the device again, waits for that).  Runs at most once per open; a
+ * second caller on another thread waits (bounded) for the first to finish;
+ * does nothing without an open fbdev display except the console part.
  */
 void fbdev_emergency_restore(void);
 

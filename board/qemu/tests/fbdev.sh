@@ -12,6 +12,10 @@
 #   bochs2   the same with drm_kms_helper.drm_fbdev_overalloc=200: double
 #            buffer by panning; signals, console switch, --single-buffer
 #   vesa8    vesafb 640x480 8 bpp palette: refused with a clear message
+#   race     bochs2 at 512x384 with 2 CPUs and --threads 4, double and
+#            single buffer in turn: SIGQUIT, SIGABRT, SIGSEGV and SIGTERM
+#            twice at random moments, $FBTEST_TRIES times each (20), the
+#            screen restored byte for byte every time
 # In each, the guest (fbdev/guest.sh) paints data/sky.png with reflect
 # --paint, runs reflect, and dumps the screen: after --paint (the sky,
 # clipped and black-filled), after calm water with --keep, after one frame
@@ -31,7 +35,7 @@ root=$(cd "$board/../.." && pwd)
 reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 out=$2
 shift 2
-configs=${*:-vesa32 vesa16 bochs bochs2 vesa8}
+configs=${*:-vesa32 vesa16 bochs bochs2 vesa8 race}
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 cmp_py="python3 $here/fbdev/fbcompare.py"
@@ -47,7 +51,7 @@ cc -std=c11 -O2 -Wall -Wextra -Werror -static \
 files="--file $out/fbprobe --file $out/fbtool --file $reflect:/bin/reflect --file $root/data/sky.png"
 # shellcheck disable=SC2086 # $files is a list of options
 python3 "$board/mkinitramfs.py" -o "$out/plain.cpio.gz" --script "$here/fbdev/guest.sh" $files
-case " $configs " in *" bochs2 "*)
+case " $configs " in *" bochs2 "* | *" race "*)
 	# shellcheck disable=SC2086
 	python3 "$board/mkinitramfs.py" -o "$out/overalloc.cpio.gz" --script "$here/fbdev/guest.sh" \
 		$files --module drm_kms_helper=drm_fbdev_overalloc=200 ;;
@@ -67,7 +71,7 @@ same() {
 }
 
 for cfg in $configs; do
-	sets="basic" initrd=plain vga="" fb=$cfg
+	sets="basic" initrd=plain vga="" fb=$cfg smp=1 tmo=150
 	case $cfg in
 	vesa32) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic signals vt novt baddev" ;;
 	vesa16) size=640x480 fmt=rgb565 bits=5,6,5 ;;
@@ -75,6 +79,7 @@ for cfg in $configs; do
 	bochs2) fb=bochs initrd=overalloc size=800x600 fmt=xrgb8888 bits=8,8,8
 		sets="basic signals vt single" ;;
 	vesa8) fb=vesa32 vga=0x301 size="" sets=layout ;;
+	race) fb=bochs:512x384 initrd=overalloc size="" sets=race smp=2 tmo=300 ;;
 	*) echo "fbdev: unknown configuration $cfg" >&2; exit 2 ;;
 	esac
 	dir=$out/$cfg
@@ -84,10 +89,16 @@ for cfg in $configs; do
 	status=0
 	# guest.sh reads its configuration from the kernel command line.
 	python3 "$here/fbdev/boot.py" --fb "$fb" --initramfs "$out/$initrd.cpio.gz" --out "$dir" \
-		${vga:+--vga $vga} --append "fbtest.cfg=$cfg fbtest.sets=$(echo "$sets" | tr ' ' ,)" ||
+		${vga:+--vga $vga} --smp $smp --timeout $tmo \
+		--append "fbtest.cfg=$cfg fbtest.sets=$(echo "$sets" | tr ' ' ,) fbtest.tries=${FBTEST_TRIES:-20}" ||
 		status=$?
 	grep -F "fbdev-test: FAIL" "$dir/serial.log" >&2 || true
+	grep -F "fbdev-test: race:" "$dir/serial.log" || true
 	[ $status -eq 0 ] || bad "$cfg" "the guest reported status $status (console: $dir/serial.log)"
+	if [ "$cfg" = race ]; then
+		$cmp_py pad "$root/data/sky.png" 512x384 "$dir/sky-expected.png"
+		same "$cfg" race "$dir/sky-expected.png"
+	fi
 	if [ -n "$size" ]; then
 		# The expected screens, decoded once into PPMs.
 		$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky-expected.png"

@@ -5,11 +5,12 @@
 # ..." and the exit status is the number of failures.  The host compares
 # the dumps.
 set -u
-CFG="" SETS=""
+CFG="" SETS="" TRIES=20
 for word in $(cat /proc/cmdline); do
 	case $word in
 	fbtest.cfg=*) CFG=${word#fbtest.cfg=} ;;
 	fbtest.sets=*) SETS=$(echo "${word#fbtest.sets=}" | tr , ' ') ;;
+	fbtest.tries=*) TRIES=${word#fbtest.tries=} ;;
 	esac
 done
 # What --stats must say about the pages, as measured on each driver.
@@ -93,6 +94,88 @@ stop() {
 
 note "fb=$BOARD_FB cfg=$CFG sets: $SETS"
 fbprobe info | sed 's/^/  /'
+
+# A number 0 .. N-1, from the kernel's random pool.
+random_below() {
+	echo $(($(od -An -N2 -tu2 /dev/urandom | tr -d ' ') % $1))
+}
+# sleep_ms N: N milliseconds.
+sleep_ms() {
+	sleep "$(printf '%d.%03d' $(($1 / 1000)) $(($1 % 1000)))"
+}
+# race LABEL SIGNAL WANT ARGS...: TRIES runs of reflect ARGS, every
+# second one with --single-buffer, each hit by SIGNAL (TERM2: SIGTERM
+# twice, up to a few milliseconds apart) at a random moment while its
+# render threads draw; after each the screen, the pan offset and the
+# console must be as before, byte for byte.  Prints "race: LABEL: N tries,
+# N restored byte for byte (...)".
+race() {
+	label=$1 sig=$2 want=$3
+	shift 3
+	tries=0 good=0 emergency=0
+	while [ $tries -lt "$TRIES" ]; do
+		tries=$((tries + 1))
+		buf=""
+		[ $((tries % 2)) -eq 0 ] && buf=--single-buffer
+		reflect --fb /dev/fb0 "$@" $buf >/tmp/bg.out 2>&1 &
+		pid=$!
+		i=0
+		while [ "$(fbtool vtmode 2>&1)" != "tty1 graphics process" ] && [ $i -lt 200 ]; do
+			i=$((i + 1))
+			sleep 0.05
+		done
+		sleep_ms $((100 + $(random_below 300)))
+		if [ "$sig" = TERM2 ]; then
+			# a busy wait in the shell: a sleep process would take
+			# longer than the cleanup the second signal is for
+			n=$(random_below 200) j=0
+			kill -TERM $pid
+			while [ $j -lt "$n" ]; do j=$((j + 1)); done
+			kill -TERM $pid
+		else
+			kill -"$sig" $pid
+		fi
+		wait $pid
+		rc=$?
+		why=""
+		case " $want " in *" $rc "*) ;; *) why="exit status $rc, expected $want" ;; esac
+		[ "$rc" -eq 0 ] || emergency=$((emergency + 1))
+		fbprobe save /tmp/now.raw
+		if ! cmp -s /tmp/sky.raw /tmp/now.raw; then
+			rows=$(cmp -l /tmp/sky.raw /tmp/now.raw | awk -v s="$ROW" \
+				'{ k = int(($1 - 1) / s); if (!(k in r)) { r[k] = 1; n++ } } END { print n + 0 }')
+			why="${why:+$why; }$rows rows differ from the sky"
+		fi
+		fbprobe info | grep -E 'offset|virtual' > /tmp/info.now
+		cmp -s /tmp/info.sky /tmp/info.now ||
+			why="${why:+$why; }pan offset or virtual size: $(tr '\n' ' ' < /tmp/info.now)"
+		m=$(fbtool vtmode 2>&1)
+		[ "$m" = "tty1 text auto" ] || why="${why:+$why; }console '$m'"
+		if [ -z "$why" ]; then
+			good=$((good + 1))
+		else
+			fail "$label: try $tries${buf:+ $buf}: $why"
+			sed "s/^/  $label: /" /tmp/bg.out
+			# the next try needs the sky again
+			reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none >/dev/null 2>&1
+		fi
+	done
+	note "race: $label: $tries tries, $good restored byte for byte ($emergency by the emergency restore)"
+}
+
+if has race; then
+	run 0 race-sky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	fbprobe save /tmp/sky.raw
+	fbprobe info | grep -E 'offset|virtual' > /tmp/info.sky
+	ROW=$(fbprobe info | awk -F= '$1 == "xres" { x = $2 } $1 == "bits_per_pixel" { b = $2 } END { print x * b / 8 }')
+	race QUIT QUIT 131 --threads 4 --fps 30
+	race ABRT ABRT 134 --threads 4 --fps 30
+	race SEGV SEGV 139 --threads 4 --fps 30
+	race "TERM twice" TERM2 "143 0" --threads 4 --fps 30
+	board dump race
+	echo "fbdev-test: $fails failures"
+	exit $fails
+fi
 
 if has layout; then
 	run 1 layout reflect --fb /dev/fb0 --frames 1

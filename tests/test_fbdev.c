@@ -18,6 +18,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "display/fbdev_lock.h"
 #include "pixels/memfb.h"
 
 /* A consistent 800x600 screen of the named layout, rows padded by pad
@@ -424,6 +425,34 @@ TEST(fbdev_open_bad_files)
 	}
 	unlink(plain);
 	rmdir(dir);
+}
+
+/* A second open of a locked device is refused, naming the holder; the
+ * lock goes with the holder's file. */
+TEST(fbdev_lock_names_the_holder)
+{
+	char path[] = "/tmp/fbdev-lock-XXXXXX";
+	char err[200] = "", want[64];
+	int a = mkstemp(path), b, c;
+
+	REQUIRE(a >= 0);
+	b = open(path, O_RDWR);
+	REQUIRE(b >= 0);
+	CHECK(fbdev_lock(a, path, err, sizeof(err)) == 0);
+	errno = 0;
+	CHECK(fbdev_lock(b, path, err, sizeof(err)) == -1 && errno == EBUSY);
+	snprintf(want, sizeof(want), " (pid %ld)", (long)getpid());
+	CHECKF(!strncmp(err, path, strlen(path)) && strstr(err, ": in use by ") &&
+	       strstr(err, want) && !strchr(err, '\n'),
+	       "\"%s\"", err);
+	close(a);
+	CHECK(fbdev_lock(b, path, err, sizeof(err)) == 0);
+	c = open(path, O_RDWR);
+	REQUIRE(c >= 0);
+	CHECK(fbdev_lock(c, path, err, sizeof(err)) == -1 && errno == EBUSY);
+	close(c);
+	close(b);
+	unlink(path);
 }
 
 static canvas *no_back(display *d)

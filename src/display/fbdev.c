@@ -31,6 +31,7 @@
 #include <unistd.h>
 
 #include "pixels/memfb.h"
+#include "display/fbdev_lock.h"
 #include "display/fbdev_wait.h"
 #include "display/vt.h"
 
@@ -748,7 +749,10 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 		say_open_error(path, e, err, errlen);
 		goto free_fb;
 	}
+	/* Locked once it is known to be a framebuffer: two programs
+	 * probing /dev/null at once are no conflict. */
 	if (read_screen_info(fb, err, errlen) < 0 ||
+	    fbdev_lock(fb->fd, path, err, errlen) < 0 ||
 	    map_buffer(fb, err, errlen) < 0) {
 		e = errno;
 		goto close_fd;

@@ -69,8 +69,8 @@ typedef struct fbdev_opts {
 } fbdev_opts;
 
 /*
- * Opens the device.  NULL with errno and a one-line message in err naming
- * the device:
+ * Opens the device and locks it (one reflect per display, fbdev_lock.h).
+ * NULL with errno and a one-line message in err naming the device:
  *   ENOENT        no such device (is the driver loaded?)
  *   EACCES/EPERM  permission denied (says which group to join: the
  *                 device's, usually 'video')
@@ -79,7 +79,8 @@ typedef struct fbdev_opts {
  *                 which are supported)
  *   EINVAL        inconsistent geometry, or a buffer too small for it
  *   (mmap's)      the mapping was refused
- *   EBUSY         an fbdev display is open already
+ *   EBUSY         an fbdev display is open already, or another process
+ *                 holds the device ("in use by reflect (pid 1234)")
  *   (vt_open's)   the console cannot be taken over (see vt.h; --no-vt)
  * Nothing is left changed on failure.
  */

@@ -211,6 +211,16 @@ start term --waves none --fps 10
 console_is term "tty1 graphics process"
 sleep 0.5 # margin for a slow emulator: both pages drawn
 board dump running
+# A second reflect on the same device: refused in one line naming the
+# first, which goes on undisturbed.
+fbprobe save /tmp/held.raw
+run 1 second reflect --fb /dev/fb0 --frames 1
+says second "reflect: /dev/fb0: in use by reflect (pid $pid)"
+[ "$(wc -l < /tmp/out)" -eq 1 ] || fail "second: not one line of output"
+console_is second "tty1 graphics process"
+fbprobe save /tmp/now.raw
+cmp -s /tmp/held.raw /tmp/now.raw || fail "second: the screen changed"
+kill -0 $pid 2>/dev/null || fail "second: the first reflect is gone"
 stop term TERM 0
 board dump after
 console_is term "tty1 text auto"

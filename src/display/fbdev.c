@@ -85,8 +85,6 @@ typedef struct fbdev {
  * never issued (that thread waits for the end of the process instead).
  */
 
-enum { EM_NONE, EM_PAN, EM_PUT };
-
 /* How long a restore waits for another thread's ioctl or restore, so that
  * a driver that never returns cannot keep the process alive. */
 #define EM_WAIT_STEPS 1000
@@ -97,7 +95,7 @@ static struct {
 	/* Switched to another console: the screen and the var are its. */
 	volatile sig_atomic_t away;
 	int fd;
-	int restore; /* EM_* */
+	int put; /* the var was changed: FBIOPUT the original back */
 	pid_t opener; /* the thread that issues the device's ioctls */
 	struct fb_var_screeninfo var;
 	void *draw;         /* the mapping frames are drawn through */
@@ -126,7 +124,7 @@ static void em_arm(const fbdev *fb)
 {
 	atomic_store(&em.armed, 0);
 	em.fd = fb->fd;
-	em.restore = fb->did_put ? EM_PUT : fb->panned ? EM_PAN : EM_NONE;
+	em.put = fb->did_put;
 	em.opener = this_thread();
 	em.var = fb->orig;
 	em.var.activate = FB_ACTIVATE_NOW;
@@ -217,16 +215,17 @@ void fbdev_emergency_restore(void)
 	em_blind();
 	if (self != em.opener)
 		em_wait_while(&em_busy, 0);
-	if (em.away) {
-		vt_emergency_restore();
-	} else {
-		if (em.restore == EM_PUT)
+	/* The console first, as close does (see there). */
+	vt_emergency_restore();
+	if (!em.away) {
+		struct fb_var_screeninfo now;
+
+		if (em.put)
 			ioctl(em.fd, FBIOPUT_VSCREENINFO, &em.var);
-		else if (em.restore == EM_PAN)
+		if (ioctl(em.fd, FBIOGET_VSCREENINFO, &now) == 0 &&
+		    (now.xoffset != em.var.xoffset ||
+		     now.yoffset != em.var.yoffset))
 			ioctl(em.fd, FBIOPAN_DISPLAY, &em.var);
-		/* KD_TEXT makes the text console redraw the screen: the
-		 * pristine screen goes on top of it, afterwards. */
-		vt_emergency_restore();
 		canvas_copy_rows(em.dst, em.dst_stride, em.src, em.src_stride,
 				 em.row_bytes, em.rows);
 		fsync(em.fd);
@@ -277,14 +276,17 @@ static int pan_to(fbdev *fb, int p)
 	return 0;
 }
 
+/* The var and the pan offset as found (whoever moved the offset: the
+ * text console sets its own when it comes back). */
 static void put_orig(fbdev *fb)
 {
-	struct fb_var_screeninfo v = fb->orig;
+	struct fb_var_screeninfo v = fb->orig, now;
 
 	v.activate = FB_ACTIVATE_NOW;
 	if (fb->did_put)
 		screen_ioctl(fb->fd, FBIOPUT_VSCREENINFO, &v);
-	else if (fb->panned)
+	if (ioctl(fb->fd, FBIOGET_VSCREENINFO, &now) == 0 &&
+	    (now.xoffset != v.xoffset || now.yoffset != v.yoffset))
 		screen_ioctl(fb->fd, FBIOPAN_DISPLAY, &v);
 }
 
@@ -524,9 +526,12 @@ static void fb_close(display *d, int keep)
 						 shown->stride, row_bytes(fb),
 						 shown->height);
 		}
-		put_orig(fb);
+		/* The console before the var: back in text mode the text
+		 * console redraws and pans to its own offset, and both the
+		 * offset as found and the screen go on top of that. */
 		vt_close(fb->vt);
 		fb->vt = NULL;
+		put_orig(fb);
 		put = last ? &last->cv : &fb->pristine->cv;
 		canvas_copy_rows(fb->map + fb->lay.visible, fb->lay.stride,
 				 put->pixels, put->stride, row_bytes(fb),

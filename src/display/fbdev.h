@@ -29,11 +29,12 @@
  * driver that waits uninterruptibly and forever cannot be bounded by any
  * user program; none is known (DRM's wait has a 100 ms timeout).
  *
- * Close restores, in this order: the original var screeninfo (virtual
- * height, pan offset), the console (VT_AUTO, KD_TEXT: the text console
- * redraws the whole screen at this point), then the pristine screen (or,
- * with keep, the last frame shown) into the original page, so that what
- * the screen showed before reflect is what it shows after, byte for byte.
+ * Close restores, in this order: the console (VT_AUTO and the mode as
+ * found; back in KD_TEXT the text console redraws the whole screen and
+ * sets its own var), the original var screeninfo (virtual height, then
+ * the pan offset as found), then the pristine screen (or, with keep, the
+ * last frame shown) into the original page, so that what the screen
+ * showed before reflect is what it shows after, byte for byte.
  * Switched to another console at that moment, it leaves the screen and the
  * var alone (they are that console's now) and only restores the VT.
  *

@@ -36,12 +36,14 @@ struct vt {
 	int fd;
 	int num;
 	int active;
+	int kd_mode; /* KD_TEXT or KD_GRAPHICS, as found */
 	struct sigaction old_rel, old_acq;
 };
 
 static volatile sig_atomic_t release_pending, acquire_pending;
 /* The fd vt_emergency_restore() works on; -1 when no vt is open. */
 static volatile sig_atomic_t emergency_fd = -1;
+static volatile sig_atomic_t emergency_kd_mode = KD_TEXT;
 
 static void on_switch(int sig)
 {
@@ -157,6 +159,10 @@ vt *vt_open(char *err, size_t errlen)
 	v->fd = find_vt(&v->num, err, errlen);
 	if (v->fd < 0)
 		goto free_v;
+	/* A console someone left in graphics mode stays so: its text would
+	 * not be what the screen showed. */
+	if (ioctl(v->fd, KDGETMODE, &v->kd_mode) < 0)
+		v->kd_mode = KD_TEXT;
 
 	release_pending = acquire_pending = 0;
 	memset(&sa, 0, sizeof(sa));
@@ -191,6 +197,8 @@ vt *vt_open(char *err, size_t errlen)
 	}
 	v->active = 1;
 	v->active = shown(v);
+	emergency_kd_mode = v->kd_mode;
+	atomic_signal_fence(memory_order_seq_cst);
 	emergency_fd = v->fd;
 	return v;
 
@@ -261,7 +269,7 @@ void vt_close(vt *v)
 	memset(&vm, 0, sizeof(vm));
 	vm.mode = VT_AUTO;
 	ioctl(v->fd, VT_SETMODE, &vm);
-	ioctl(v->fd, KDSETMODE, KD_TEXT);
+	ioctl(v->fd, KDSETMODE, v->kd_mode);
 	sigaction(VT_RELSIG, &v->old_rel, NULL);
 	sigaction(VT_ACQSIG, &v->old_acq, NULL);
 	close(v->fd);
@@ -276,5 +284,5 @@ void vt_emergency_restore(void)
 	if (fd < 0)
 		return;
 	ioctl(fd, VT_SETMODE, &vm);
-	ioctl(fd, KDSETMODE, KD_TEXT);
+	ioctl(fd, KDSETMODE, emergency_kd_mode);
 }

@@ -7,7 +7,8 @@
  * the kernel sends SIGUSR1 to release the screen and SIGUSR2 when it is
  * back.  The handlers only set flags; vt_poll(), called between frames,
  * acknowledges the switch (VT_RELDISP) and says whether drawing is allowed.
- * Closing puts the VT back into VT_AUTO and KD_TEXT.
+ * Closing puts the VT back into VT_AUTO and the mode it was found in
+ * (KD_TEXT, or KD_GRAPHICS when another program left it so).
  *
  * SIGUSR1 and SIGUSR2 belong to this module while a vt is open.
  *
@@ -45,14 +46,15 @@ int vt_shown(vt *v);
 /* The VT's number (1 for /dev/tty1). */
 int vt_number(const vt *v);
 
-/* VT_AUTO, KD_TEXT (the text console redraws itself), the old signal
- * handlers back.  NULL is fine. */
+/* VT_AUTO, the mode as found (KD_TEXT: the text console redraws itself,
+ * and sets its own var and pan offset), the old signal handlers back.
+ * NULL is fine. */
 void vt_close(vt *v);
 
 /*
- * Async-signal-safe: VT_AUTO and KD_TEXT on the open VT, if any, with two
- * ioctls and nothing else, for a crash handler or a second signal during
- * cleanup.  Does nothing when no vt is open.  vt_close() is still safe
+ * Async-signal-safe: VT_AUTO and the mode as found on the open VT, if
+ * any, with two ioctls and nothing else, for a crash handler or a second
+ * signal during cleanup.  Does nothing when no vt is open.  vt_close() is still safe
  * afterwards.
  */
 void vt_emergency_restore(void);

@@ -10,7 +10,8 @@
 #   vesa16   vesafb 640x480 RGB565: single buffer, the sky clipped
 #   bochs    bochs DRM fbdev emulation 800x600: one page of memory
 #   bochs2   the same with drm_kms_helper.drm_fbdev_overalloc=200: double
-#            buffer by panning; signals, console switch, --single-buffer
+#            buffer by panning; signals, console switch, --single-buffer,
+#            a console found in graphics mode on its second page
 #   vesa8    vesafb 640x480 8 bpp palette: refused with a clear message
 #   race     bochs2 at 512x384 with 2 CPUs and --threads 4, double and
 #            single buffer in turn: SIGQUIT, SIGABRT, SIGSEGV and SIGTERM
@@ -77,7 +78,7 @@ for cfg in $configs; do
 	vesa16) size=640x480 fmt=rgb565 bits=5,6,5 ;;
 	bochs) size=800x600 fmt=xrgb8888 bits=8,8,8 ;;
 	bochs2) fb=bochs initrd=overalloc size=800x600 fmt=xrgb8888 bits=8,8,8
-		sets="basic signals vt single" ;;
+		sets="basic signals vt single asfound" ;;
 	vesa8) fb=vesa32 vga=0x301 size="" sets=layout ;;
 	race) fb=bochs:512x384 initrd=overalloc size="" sets=race smp=2 tmo=300 ;;
 	*) echo "fbdev: unknown configuration $cfg" >&2; exit 2 ;;

@@ -3,6 +3,8 @@
  *
  *   fbtool vtmode                  prints the active VT's modes, e.g.
  *                                  "tty1 text auto" or "tty1 graphics process"
+ *   fbtool kdmode text|graphics    sets the active VT's mode
+ *   fbtool pan Y                   pans /dev/fb0 to line Y
  *   fbtool asuser UID GID[,GID]... -- CMD [ARG]...
  *                                  runs CMD with those ids (first GID is the
  *                                  primary group), no capabilities left
@@ -14,6 +16,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <grp.h>
+#include <linux/fb.h>
 #include <linux/kd.h>
 #include <linux/vt.h>
 #include <stdio.h>
@@ -22,29 +25,75 @@
 #include <sys/ioctl.h>
 #include <unistd.h>
 
-static int vtmode(void)
+/* The active VT, open; its number in *num. */
+static int active_vt(unsigned *num)
 {
 	struct vt_stat vs;
-	struct vt_mode vm;
 	char path[32];
-	int fd0, fd, kd = -1;
+	int fd0, fd;
 
 	fd0 = open("/dev/tty0", O_RDWR | O_NOCTTY);
 	if (fd0 < 0 || ioctl(fd0, VT_GETSTATE, &vs) < 0) {
 		perror("fbtool: /dev/tty0");
-		return 1;
+		return -1;
 	}
+	close(fd0);
 	snprintf(path, sizeof(path), "/dev/tty%u", (unsigned)vs.v_active);
 	fd = open(path, O_RDWR | O_NOCTTY);
-	if (fd < 0 || ioctl(fd, KDGETMODE, &kd) < 0 ||
-	    ioctl(fd, VT_GETMODE, &vm) < 0) {
+	if (fd < 0)
 		perror(path);
+	*num = vs.v_active;
+	return fd;
+}
+
+static int vtmode(void)
+{
+	struct vt_mode vm;
+	unsigned num;
+	int fd, kd = -1;
+
+	fd = active_vt(&num);
+	if (fd < 0)
+		return 1;
+	if (ioctl(fd, KDGETMODE, &kd) < 0 || ioctl(fd, VT_GETMODE, &vm) < 0) {
+		perror("fbtool: KDGETMODE");
 		return 1;
 	}
-	printf("tty%u %s %s\n", (unsigned)vs.v_active,
+	printf("tty%u %s %s\n", num,
 	       kd == KD_TEXT ? "text" : kd == KD_GRAPHICS ? "graphics" : "other",
 	       vm.mode == VT_AUTO ? "auto" : vm.mode == VT_PROCESS ? "process"
 							    : "other");
+	return 0;
+}
+
+static int kdmode(const char *mode)
+{
+	unsigned num;
+	int fd = active_vt(&num);
+
+	if (fd < 0)
+		return 1;
+	if (ioctl(fd, KDSETMODE, strcmp(mode, "text") ? KD_GRAPHICS : KD_TEXT) < 0) {
+		perror("fbtool: KDSETMODE");
+		return 1;
+	}
+	return 0;
+}
+
+static int pan(const char *y)
+{
+	struct fb_var_screeninfo v;
+	int fd = open("/dev/fb0", O_RDWR);
+
+	if (fd < 0 || ioctl(fd, FBIOGET_VSCREENINFO, &v) < 0) {
+		perror("fbtool: /dev/fb0");
+		return 1;
+	}
+	v.yoffset = (unsigned)strtoul(y, NULL, 10);
+	if (ioctl(fd, FBIOPAN_DISPLAY, &v) < 0) {
+		perror("fbtool: FBIOPAN_DISPLAY");
+		return 1;
+	}
 	return 0;
 }
 
@@ -78,8 +127,13 @@ int main(int argc, char **argv)
 {
 	if (argc == 2 && !strcmp(argv[1], "vtmode"))
 		return vtmode();
+	if (argc == 3 && !strcmp(argv[1], "kdmode"))
+		return kdmode(argv[2]);
+	if (argc == 3 && !strcmp(argv[1], "pan"))
+		return pan(argv[2]);
 	if (argc >= 2 && !strcmp(argv[1], "asuser"))
 		return asuser(argc - 1, argv + 1);
-	fprintf(stderr, "usage: fbtool vtmode | asuser UID GID[,GID]... -- CMD...\n");
+	fprintf(stderr, "usage: fbtool vtmode | kdmode text|graphics | pan Y | "
+			"asuser UID GID[,GID]... -- CMD...\n");
 	return 2;
 }

@@ -186,6 +186,38 @@ if has layout; then
 	exit $fails
 fi
 
+if has asfound; then
+	# A console another program left in graphics mode, panned to its
+	# second page: reflect puts it back so, after a stop and a crash.
+	# First thing after the boot: after the console switches below, the
+	# DRM emulation refuses a pan by another program (ENOSPC).  What the
+	# mapping holds is compared, not screendumps: measured on this
+	# kernel, the emulation does not bring writes to the second page to
+	# the screen (after --paint there the dump still shows the frame
+	# before).
+	yres=$(fbprobe info | awk -F= '$1 == "yres" { print $2 }')
+	fbtool kdmode graphics || fail "asfound: fbtool kdmode"
+	fbtool pan "$yres" || fail "asfound: fbtool pan"
+	run 0 asfound-sky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	console_is asfound-sky "tty1 graphics auto"
+	fbprobe info | grep -E 'offset|virtual' > /tmp/info.found
+	grep -qx "yoffset=$yres" /tmp/info.found ||
+		fail "asfound-sky: not at line $yres: $(tr '\n' ' ' < /tmp/info.found)"
+	fbprobe save /tmp/found.raw
+	for how in TERM:0 SEGV:139; do
+		start "asfound-${how%:*}" --fps 10
+		stop "asfound-${how%:*}" "${how%:*}" "${how#*:}"
+		console_is "asfound-${how%:*}" "tty1 graphics auto"
+		fbprobe info | grep -E 'offset|virtual' > /tmp/info.now
+		cmp -s /tmp/info.found /tmp/info.now ||
+			fail "asfound-${how%:*}: pan offset or virtual size: $(tr '\n' ' ' < /tmp/info.now)"
+		fbprobe save /tmp/now.raw
+		cmp -s /tmp/found.raw /tmp/now.raw || fail "asfound-${how%:*}: the screen is not as found"
+	done
+	fbtool pan 0
+	fbtool kdmode text
+fi
+
 # The sky: painted by reflect itself, restored at exit.
 run 0 sky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none --stats
 says sky "$MODE"

@@ -10,6 +10,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <png.h>
 #include <signal.h>
 #include <stdint.h>
@@ -18,6 +19,7 @@
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -687,6 +689,97 @@ TEST(image_save_failures_leave_nothing)
 	CHECK(image_load_png(path, NULL, &none, err, sizeof err) == -1 && !none);
 	CHECK(tdir_count(dir) == 0);
 
+	memfb_free(fb);
+	tdir_rm(dir);
+}
+
+/* A temporary file left by a killed run (its PID is gone) goes at the next
+ * save into its directory; a live process's, and any other name, stay. */
+TEST(image_save_removes_stale_temporaries)
+{
+	char *dir = tdir_new();
+	char path[512], err[256] = "";
+	canvas_format f;
+	pid_t dead;
+	int fd;
+	REQUIRE(dir);
+	REQUIRE(canvas_format_by_name("xrgb8888", &f) == 0);
+	memfb *fb = memfb_new(5, 4, &f, 0);
+	REQUIRE(fb);
+	fill_pattern(&fb->cv, 1);
+	dead = fork();
+	REQUIRE(dead >= 0);
+	if (dead == 0)
+		_exit(0);
+	REQUIRE(waitpid(dead, NULL, 0) == dead);
+	/* names: before, the PID, after */
+	const struct {
+		const char *before;
+		long pid;
+		const char *after;
+		int stays;
+	} files[] = {
+		{".reflect-", dead, "-3.tmp", 0},
+		{".reflect-", dead, "-12.tmp", 0},
+		{".reflect-", 1, "-3.tmp", 1},     /* init: alive */
+		{".reflect-", dead, "-3.tmpx", 1}, /* not the pattern */
+		{".reflect-", dead, ".tmp", 1},
+		{"frame.png.tmp-", dead, "-0", 1},
+		{"reflect-", dead, "-3.tmp", 1},
+	};
+	for (size_t k = 0; k < ARRAY_LEN(files); k++) {
+		char name[64];
+
+		snprintf(name, sizeof name, "%s%ld%s", files[k].before,
+			 files[k].pid, files[k].after);
+		snprintf(path, sizeof path, "%s/%s", dir, name);
+		fd = open(path, O_CREAT | O_WRONLY, 0644);
+		REQUIRE(fd >= 0);
+		close(fd);
+	}
+	snprintf(path, sizeof path, "%s/out.png", dir);
+	CHECKF(image_save_png(&fb->cv, path, err, sizeof err) == 0, "%s", err);
+	for (size_t k = 0; k < ARRAY_LEN(files); k++) {
+		char name[64];
+
+		snprintf(name, sizeof name, "%s%ld%s", files[k].before,
+			 files[k].pid, files[k].after);
+		snprintf(path, sizeof path, "%s/%s", dir, name);
+		CHECKF((access(path, F_OK) == 0) == files[k].stays, "%s %s",
+		       name, files[k].stays ? "removed" : "left");
+	}
+	CHECK(tdir_count(dir) == 6);
+	memfb_free(fb);
+	tdir_rm(dir);
+}
+
+/* Any name the file system takes can be saved to: the temporary name does
+ * not grow with it (255 characters, NAME_MAX on Linux). */
+TEST(image_save_longest_name)
+{
+	char *dir = tdir_new();
+	char path[600], name[256], err[256] = "";
+	canvas_format f;
+	memfb *back = NULL;
+	REQUIRE(dir);
+	REQUIRE(canvas_format_by_name("xrgb8888", &f) == 0);
+	memfb *fb = memfb_new(6, 3, &f, 0);
+	REQUIRE(fb);
+	fill_pattern(&fb->cv, 2);
+	for (size_t len = 240; len <= 255; len++) {
+		memset(name, 'a', len - 4);
+		memcpy(name + len - 4, ".png", 5);
+		snprintf(path, sizeof path, "%s/%s", dir, name);
+		CHECKF(image_save_png(&fb->cv, path, err, sizeof err) == 0,
+		       "%zu characters: %s", len, err);
+		REQUIRE(image_load_png(path, &f, &back, err, sizeof err) == 0);
+		for (int y = 0; y < 3; y++)
+			CHECK(!memcmp(canvas_row(&back->cv, y),
+				      canvas_row(&fb->cv, y), 6 * 4));
+		memfb_free(back);
+		back = NULL;
+	}
+	CHECK(tdir_count(dir) == 16);
 	memfb_free(fb);
 	tdir_rm(dir);
 }

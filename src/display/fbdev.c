@@ -149,13 +149,21 @@ static void em_wait_for_the_end(void)
 		pause();
 }
 
-/* 1 once the flag is set, 0 after the bound (async-signal-safe). */
-static int em_wait_while(atomic_int *flag, int until)
+/* Whether another thread's emergency restore has begun. */
+static int em_begun_elsewhere(void)
+{
+	int b = atomic_load(&em_begun);
+
+	return b && b != this_thread();
+}
+
+/* 1 once *flag == value, 0 after the bound (async-signal-safe). */
+static int em_wait_until(atomic_int *flag, int value)
 {
 	struct timespec step = {0, EM_WAIT_STEP_NS};
 
 	for (int k = 0; k < EM_WAIT_STEPS; k++) {
-		if (atomic_load(flag) == until)
+		if (atomic_load(flag) == value)
 			return 1;
 		nanosleep(&step, NULL);
 	}
@@ -166,21 +174,32 @@ static int em_wait_while(atomic_int *flag, int until)
  * the end. */
 static void em_disarm(void)
 {
-	if (!atomic_exchange(&em.armed, 0) && atomic_load(&em_begun))
+	if (!atomic_exchange(&em.armed, 0) && em_begun_elsewhere())
 		em_wait_for_the_end();
 }
 
-/* An ioctl of the opening thread that changes what the screen shows. */
+/* Around what the opening thread does that changes what the screen
+ * shows (see above). */
+static void em_enter(void)
+{
+	atomic_store(&em_busy, 1);
+	if (em_begun_elsewhere())
+		em_wait_for_the_end();
+}
+
+static void em_leave(void)
+{
+	atomic_store(&em_busy, 0);
+}
+
 static int screen_ioctl(int fd, unsigned long req, void *arg)
 {
 	int r, e;
 
-	atomic_store(&em_busy, 1);
-	if (atomic_load(&em_begun))
-		em_wait_for_the_end();
+	em_enter();
 	r = ioctl(fd, req, arg);
 	e = errno;
-	atomic_store(&em_busy, 0);
+	em_leave();
 	errno = e;
 	return r;
 }
@@ -200,21 +219,19 @@ static void em_blind(void)
 void fbdev_emergency_restore(void)
 {
 	pid_t self = this_thread();
-	int begun;
 
 	if (!atomic_exchange(&em.armed, 0)) {
 		/* Another thread restores: this one's caller must not end
 		 * the process before it is done. */
-		begun = atomic_load(&em_begun);
-		if (begun && begun != self)
-			em_wait_while(&em_done, 1);
+		if (em_begun_elsewhere())
+			em_wait_until(&em_done, 1);
 		vt_emergency_restore();
 		return;
 	}
 	atomic_store(&em_begun, self);
 	em_blind();
 	if (self != em.opener)
-		em_wait_while(&em_busy, 0);
+		em_wait_until(&em_busy, 0);
 	/* The console first, as close does (see there). */
 	vt_emergency_restore();
 	if (!em.away) {
@@ -458,11 +475,9 @@ static int fb_poll(display *d, int *repaint)
 	if (!fb->vt)
 		return 1;
 	/* A switch acknowledged here gives the screen away. */
-	atomic_store(&em_busy, 1);
-	if (atomic_load(&em_begun))
-		em_wait_for_the_end();
+	em_enter();
 	active = vt_poll(fb->vt, &acquired);
-	atomic_store(&em_busy, 0);
+	em_leave();
 	em.away = !active;
 	if (acquired) {
 		reinstate(fb);
@@ -505,7 +520,7 @@ static void fb_close(display *d, int keep)
 
 	if (!fb)
 		return;
-	if (atomic_load(&em_begun))
+	if (em_begun_elsewhere())
 		em_wait_for_the_end();
 	/* Switched away, the screen shows another console: leave it be
 	 * (that console redraws its own, and ours is text mode again). */

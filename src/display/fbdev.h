@@ -104,10 +104,11 @@ int fbdev_paint(display *d, const canvas *img, char *err, size_t errlen);
  * from any thread.  First the mapping frames are drawn through is replaced
  * by anonymous memory, so no render thread can write to the screen any
  * more; the copy goes through a second mapping.  The display is dead
- * afterwards: the caller ends the process (its opening thread, should it
- * touch the device again, waits for that).  Runs at most once per open; a
- * second caller on another thread waits (bounded) for the first to finish;
- * does nothing without an open fbdev display except the console part.
+ * afterwards: the caller ends the process (the opening thread, should it
+ * touch the device again meanwhile, waits for that).  Runs at most once
+ * per open; a second caller on another thread waits (bounded) for the
+ * first to finish; does nothing without an open fbdev display except the
+ * console part.
  */
 void fbdev_emergency_restore(void);
 

@@ -29,11 +29,12 @@
  * driver that waits uninterruptibly and forever cannot be bounded by any
  * user program; none is known (DRM's wait has a 100 ms timeout).
  *
- * Close restores, in this order: the original var screeninfo (virtual
- * height, pan offset), the console (VT_AUTO, KD_TEXT: the text console
- * redraws the whole screen at this point), then the pristine screen (or,
- * with keep, the last frame shown) into the original page, so that what
- * the screen showed before reflect is what it shows after, byte for byte.
+ * Close restores, in this order: the console (VT_AUTO and the mode as
+ * found; back in KD_TEXT the text console redraws the whole screen and
+ * sets its own var), the original var screeninfo (virtual height, then
+ * the pan offset as found), then the pristine screen (or, with keep, the
+ * last frame shown) into the original page, so that what the screen
+ * showed before reflect is what it shows after, byte for byte.
  * Switched to another console at that moment, it leaves the screen and the
  * var alone (they are that console's now) and only restores the VT.
  *
@@ -69,8 +70,8 @@ typedef struct fbdev_opts {
 } fbdev_opts;
 
 /*
- * Opens the device.  NULL with errno and a one-line message in err naming
- * the device:
+ * Opens the device and locks it (one reflect per display, fbdev_lock.h).
+ * NULL with errno and a one-line message in err naming the device:
  *   ENOENT        no such device (is the driver loaded?)
  *   EACCES/EPERM  permission denied (says which group to join: the
  *                 device's, usually 'video')
@@ -79,7 +80,8 @@ typedef struct fbdev_opts {
  *                 which are supported)
  *   EINVAL        inconsistent geometry, or a buffer too small for it
  *   (mmap's)      the mapping was refused
- *   EBUSY         an fbdev display is open already
+ *   EBUSY         an fbdev display is open already, or another process
+ *                 holds the device ("in use by reflect (pid 1234)")
  *   (vt_open's)   the console cannot be taken over (see vt.h; --no-vt)
  * Nothing is left changed on failure.
  */
@@ -96,12 +98,17 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen);
 int fbdev_paint(display *d, const canvas *img, char *err, size_t errlen);
 
 /*
- * Async-signal-safe (ioctl, memcpy, fsync only): puts back the original
- * var screeninfo, the console (vt_emergency_restore) and the pristine
- * screen, for a crash handler or a second signal during cleanup.  Runs at
- * most once per open; does nothing without an open fbdev display except
- * the console part.  The screen part is skipped once close has started
- * unmapping.
+ * Async-signal-safe (raw system calls, memcpy only): puts back the
+ * original var screeninfo, the console (vt_emergency_restore) and the
+ * pristine screen, for a crash handler or a second signal during cleanup,
+ * from any thread.  First the mapping frames are drawn through is replaced
+ * by anonymous memory, so no render thread can write to the screen any
+ * more; the copy goes through a second mapping.  The display is dead
+ * afterwards: the caller ends the process (the opening thread, should it
+ * touch the device again meanwhile, waits for that).  Runs at most once
+ * per open; a second caller on another thread waits (bounded) for the
+ * first to finish; does nothing without an open fbdev display except the
+ * console part.
  */
 void fbdev_emergency_restore(void);
 

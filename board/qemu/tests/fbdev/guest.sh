@@ -5,11 +5,12 @@
 # ..." and the exit status is the number of failures.  The host compares
 # the dumps.
 set -u
-CFG="" SETS=""
+CFG="" SETS="" TRIES=20
 for word in $(cat /proc/cmdline); do
 	case $word in
 	fbtest.cfg=*) CFG=${word#fbtest.cfg=} ;;
 	fbtest.sets=*) SETS=$(echo "${word#fbtest.sets=}" | tr , ' ') ;;
+	fbtest.tries=*) TRIES=${word#fbtest.tries=} ;;
 	esac
 done
 # What --stats must say about the pages, as measured on each driver.
@@ -94,6 +95,88 @@ stop() {
 note "fb=$BOARD_FB cfg=$CFG sets: $SETS"
 fbprobe info | sed 's/^/  /'
 
+# A number 0 .. N-1, from the kernel's random pool.
+random_below() {
+	echo $(($(od -An -N2 -tu2 /dev/urandom | tr -d ' ') % $1))
+}
+# sleep_ms N: N milliseconds.
+sleep_ms() {
+	sleep "$(printf '%d.%03d' $(($1 / 1000)) $(($1 % 1000)))"
+}
+# race LABEL SIGNAL WANT ARGS...: TRIES runs of reflect ARGS, every
+# second one with --single-buffer, each hit by SIGNAL (TERM2: SIGTERM
+# twice, up to a few milliseconds apart) at a random moment while its
+# render threads draw; after each the screen, the pan offset and the
+# console must be as before, byte for byte.  Prints "race: LABEL: N tries,
+# N restored byte for byte (...)".
+race() {
+	label=$1 sig=$2 want=$3
+	shift 3
+	tries=0 good=0 emergency=0
+	while [ $tries -lt "$TRIES" ]; do
+		tries=$((tries + 1))
+		buf=""
+		[ $((tries % 2)) -eq 0 ] && buf=--single-buffer
+		reflect --fb /dev/fb0 "$@" $buf >/tmp/bg.out 2>&1 &
+		pid=$!
+		i=0
+		while [ "$(fbtool vtmode 2>&1)" != "tty1 graphics process" ] && [ $i -lt 200 ]; do
+			i=$((i + 1))
+			sleep 0.05
+		done
+		sleep_ms $((100 + $(random_below 300)))
+		if [ "$sig" = TERM2 ]; then
+			# a busy wait in the shell: a sleep process would take
+			# longer than the cleanup the second signal is for
+			n=$(random_below 200) j=0
+			kill -TERM $pid
+			while [ $j -lt "$n" ]; do j=$((j + 1)); done
+			kill -TERM $pid
+		else
+			kill -"$sig" $pid
+		fi
+		wait $pid
+		rc=$?
+		why=""
+		case " $want " in *" $rc "*) ;; *) why="exit status $rc, expected $want" ;; esac
+		[ "$rc" -eq 0 ] || emergency=$((emergency + 1))
+		fbprobe save /tmp/now.raw
+		if ! cmp -s /tmp/sky.raw /tmp/now.raw; then
+			rows=$(cmp -l /tmp/sky.raw /tmp/now.raw | awk -v s="$ROW" \
+				'{ k = int(($1 - 1) / s); if (!(k in r)) { r[k] = 1; n++ } } END { print n + 0 }')
+			why="${why:+$why; }$rows rows differ from the sky"
+		fi
+		fbprobe info | grep -E 'offset|virtual' > /tmp/info.now
+		cmp -s /tmp/info.sky /tmp/info.now ||
+			why="${why:+$why; }pan offset or virtual size: $(tr '\n' ' ' < /tmp/info.now)"
+		m=$(fbtool vtmode 2>&1)
+		[ "$m" = "tty1 text auto" ] || why="${why:+$why; }console '$m'"
+		if [ -z "$why" ]; then
+			good=$((good + 1))
+		else
+			fail "$label: try $tries${buf:+ $buf}: $why"
+			sed "s/^/  $label: /" /tmp/bg.out
+			# the next try needs the sky again
+			reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none >/dev/null 2>&1
+		fi
+	done
+	note "race: $label: $tries tries, $good restored byte for byte ($emergency by the emergency restore)"
+}
+
+if has race; then
+	run 0 race-sky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	fbprobe save /tmp/sky.raw
+	fbprobe info | grep -E 'offset|virtual' > /tmp/info.sky
+	ROW=$(fbprobe info | awk -F= '$1 == "xres" { x = $2 } $1 == "bits_per_pixel" { b = $2 } END { print x * b / 8 }')
+	race QUIT QUIT 131 --threads 4 --fps 30
+	race ABRT ABRT 134 --threads 4 --fps 30
+	race SEGV SEGV 139 --threads 4 --fps 30
+	race "TERM twice" TERM2 "143 0" --threads 4 --fps 30
+	board dump race
+	echo "fbdev-test: $fails failures"
+	exit $fails
+fi
+
 if has layout; then
 	run 1 layout reflect --fb /dev/fb0 --frames 1
 	says layout "/dev/fb0: unsupported pixel layout (found 8 bpp, red 0/8, green 0/8, blue 0/8 as offset/length): 8 bpp (palette) is not supported"
@@ -101,6 +184,38 @@ if has layout; then
 	console_is layout "tty1 text auto"
 	echo "fbdev-test: $fails failures"
 	exit $fails
+fi
+
+if has asfound; then
+	# A console another program left in graphics mode, panned to its
+	# second page: reflect puts it back so, after a stop and a crash.
+	# First thing after the boot: after the console switches below, the
+	# DRM emulation refuses a pan by another program (ENOSPC).  What the
+	# mapping holds is compared, not screendumps: measured on this
+	# kernel, the emulation does not bring writes to the second page to
+	# the screen (after --paint there the dump still shows the frame
+	# before).
+	yres=$(fbprobe info | awk -F= '$1 == "yres" { print $2 }')
+	fbtool kdmode graphics || fail "asfound: fbtool kdmode"
+	fbtool pan "$yres" || fail "asfound: fbtool pan"
+	run 0 asfound-sky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	console_is asfound-sky "tty1 graphics auto"
+	fbprobe info | grep -E 'offset|virtual' > /tmp/info.found
+	grep -qx "yoffset=$yres" /tmp/info.found ||
+		fail "asfound-sky: not at line $yres: $(tr '\n' ' ' < /tmp/info.found)"
+	fbprobe save /tmp/found.raw
+	for how in TERM:0 SEGV:139; do
+		start "asfound-${how%:*}" --fps 10
+		stop "asfound-${how%:*}" "${how%:*}" "${how#*:}"
+		console_is "asfound-${how%:*}" "tty1 graphics auto"
+		fbprobe info | grep -E 'offset|virtual' > /tmp/info.now
+		cmp -s /tmp/info.found /tmp/info.now ||
+			fail "asfound-${how%:*}: pan offset or virtual size: $(tr '\n' ' ' < /tmp/info.now)"
+		fbprobe save /tmp/now.raw
+		cmp -s /tmp/found.raw /tmp/now.raw || fail "asfound-${how%:*}: the screen is not as found"
+	done
+	fbtool pan 0
+	fbtool kdmode text
 fi
 
 # The sky: painted by reflect itself, restored at exit.
@@ -128,6 +243,16 @@ start term --waves none --fps 10
 console_is term "tty1 graphics process"
 sleep 0.5 # margin for a slow emulator: both pages drawn
 board dump running
+# A second reflect on the same device: refused in one line naming the
+# first, which goes on undisturbed.
+fbprobe save /tmp/held.raw
+run 1 second reflect --fb /dev/fb0 --frames 1
+says second "reflect: /dev/fb0: in use by reflect (pid $pid)"
+[ "$(wc -l < /tmp/out)" -eq 1 ] || fail "second: not one line of output"
+console_is second "tty1 graphics process"
+fbprobe save /tmp/now.raw
+cmp -s /tmp/held.raw /tmp/now.raw || fail "second: the screen changed"
+kill -0 $pid 2>/dev/null || fail "second: the first reflect is gone"
 stop term TERM 0
 board dump after
 console_is term "tty1 text auto"

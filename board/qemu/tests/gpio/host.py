@@ -330,23 +330,19 @@ def scenario(t, c):
     c(lines == ["reflect: paused", "reflect: resumed"],
       "pause held 0.9 s then pressed again: paused, resumed (%r)" % lines)
 
-    # ---- B: a second reflect wants a line the first one holds ----------
+    # ---- B: an offline render beside it never touches the GPIO lines ----
+    # (a busy line is the kernel hog's case below; a second reflect on
+    # the same screen is refused by the display's lock before buttons)
     b_args = ["--image", "/data/sky.png", "--out", "/tmp/b.png", "--gpio-chip",
               "reflect-buttons", "--button", "reset=btn-reset"] + COMMON
     t.ctl("start", "b", *b_args)
     rc = t.rc("b")
     msg = t.log("b")
-    c(rc == "1" and len(msg) == 1 and
-      "btn-reset" in msg[0] and "busy, held by 'reflect'" in msg[0],
-      "line held by another reflect: exit %s, %r" % (rc, msg))
-    t.ctl("start", "b2", *(b_args + ["--buttons-optional"]))
-    rc = t.rc("b2")
-    msg = t.log("b2")
     made = t.g.run("test -s /tmp/b.png", timeout=10) == 0
-    c(rc == "0" and made and len(msg) == 1 and "busy, held by 'reflect'" in
-      msg[0] and msg[0].endswith("; carrying on without them"),
-      "the same with --buttons-optional: warning, lake rendered, exit %s "
+    c(rc == "0" and made and msg == [],
+      "--image with a held line's button: rendered, GPIO untouched, exit %s "
       "(%r)" % (rc, msg))
+    c(t.ctl("alive", "a") == 0, "... and the first reflect keeps running")
 
     # ---- the chip goes away under the running reflect -------------------
     t.g.run("echo 0 > /sys/kernel/config/gpio-sim/buttons/live", timeout=10)

@@ -50,8 +50,14 @@ STD = -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -fno-math-errno \
 OPT ?= -O2 -g
 PKGS = libpng zlib libgpiod
 PKG_CFLAGS = $(shell $(PKG_CONFIG) --cflags $(PKGS))
-CFLAGS_ALL = $(STD) $(WARN) $(OPT) $(ARCHFLAGS) $(CFLAGS) $(PKG_CFLAGS) -Isrc -MMD -MP
+# A function or table of its own section each, so that the installed
+# binary's link drops what only the tests and the benchmark call (the
+# accuracy measure, the guard checks, conditioning: tests/symbols.sh).
+SECTIONS = -ffunction-sections -fdata-sections
+CFLAGS_ALL = $(STD) $(WARN) $(OPT) $(SECTIONS) $(ARCHFLAGS) $(CFLAGS) \
+	     $(PKG_CFLAGS) -Isrc -MMD -MP
 LDFLAGS_ALL = $(OPT) $(ARCHFLAGS) $(LDFLAGS)
+GC = -Wl,--gc-sections
 LIBS = $(shell $(PKG_CONFIG) --libs $(PKGS)) -lm -lpthread
 LIBS_STATIC = $(shell $(PKG_CONFIG) --static --libs $(PKGS)) -lm -lpthread
 SAN = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all \
@@ -94,7 +100,7 @@ $(SLIB): $(SOBJ)
 	$(AR) rcs $@ $^
 
 $(B)/reflect: $(B)/obj/app/main.o $(LIB)
-	$(CC) $(LDFLAGS_ALL) $^ -o $@ $(LIBS)
+	$(CC) $(LDFLAGS_ALL) $(GC) $^ -o $@ $(LIBS)
 $(B)/reflect-san: $(B)/san/app/main.o $(SLIB)
 	$(CC) $(LDFLAGS_ALL) $(SAN) $^ -o $@ $(LIBS)
 $(B)/unit: $(TOBJ) $(LIB)
@@ -105,7 +111,7 @@ $(B)/unit-san: $(STOBJ) $(SLIB)
 # A static binary for the qemu board's initramfs and for boards without the
 # shared libraries: the same objects as build/reflect.
 $(B)/reflect-static: $(B)/obj/app/main.o $(LIB)
-	$(CC) $(LDFLAGS_ALL) -static $^ -o $@ $(LIBS_STATIC)
+	$(CC) $(LDFLAGS_ALL) $(GC) -static $^ -o $@ $(LIBS_STATIC)
 
 deps:
 	sh tests/deps.sh

@@ -4,8 +4,9 @@
 # linker takes from it only the objects main needs; this lists the
 # symbols of build/reflect and fails if the accuracy module (measure_*,
 # which compares a renderer with the reference for the tests and
-# reflect-bench) or anything defined by the unit tests' own files was
-# linked in.
+# reflect-bench), the guard checks and conditioning (in files the program
+# links, dropped function by function), or anything defined by the unit
+# tests' own files was linked in.
 #
 #   sh tests/symbols.sh BUILD_DIR
 set -u
@@ -45,6 +46,18 @@ else
 fi
 for s in $measure; do
 	if echo "$have" | grep -qx "$s"; then
+		bad "$s (test and benchmark only) is linked into $bin"
+	else
+		ok "$s is not in $bin"
+	fi
+done
+
+# The guard checks and conditioning sit in files the program links, beside
+# what it calls; the link drops them function by function (-Wl,--gc-sections).
+for s in memfb_guard_ok memfb_padding_ok memfb_poison reference_conditioning; do
+	if ! echo "$lib" | grep -qx "$s"; then
+		bad "$B/libreflect.a does not define $s: update this test"
+	elif echo "$have" | grep -qx "$s"; then
 		bad "$s (test and benchmark only) is linked into $bin"
 	else
 		ok "$s is not in $bin"

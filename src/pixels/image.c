@@ -271,15 +271,77 @@ static int load_inner(struct load *L)
 	return 0;
 }
 
+/*
+ * Opens L->m.path for reading into L->fp, a regular file whose first bytes
+ * are a PNG signature, and notes its size.  Returns 0, or -1 with the
+ * message set and nothing left open.
+ */
+static int open_png(struct load *L)
+{
+	const char *path = L->m.path;
+	uint8_t sig[PNG_SIG_LEN];
+	struct stat st;
+	size_t got;
+	int fd;
+
+	/* Non-blocking, so that a FIFO with no writer cannot hang the open;
+	 * then only a regular file is read. */
+	fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+	if (fd < 0) {
+		set_msg(&L->m, errno, "%s: %s", path, strerror(errno));
+		return -1;
+	}
+	if (fstat(fd, &st) != 0) {
+		set_msg(&L->m, errno, "%s: %s", path, strerror(errno));
+		goto close_fd;
+	}
+	if (S_ISDIR(st.st_mode)) {
+		set_msg(&L->m, EISDIR, "%s: is a directory, not a PNG file",
+			path);
+		goto close_fd;
+	}
+	if (!S_ISREG(st.st_mode)) {
+		set_msg(&L->m, EINVAL,
+			"%s: not a regular file (a FIFO, device or socket), "
+			"not a PNG file",
+			path);
+		goto close_fd;
+	}
+	L->file_size = (uint64_t)st.st_size;
+	L->fp = fdopen(fd, "rb");
+	if (!L->fp) {
+		set_msg(&L->m, errno, "%s: %s", path, strerror(errno));
+		goto close_fd;
+	}
+	got = fread(sig, 1, sizeof sig, L->fp);
+	if (got < sizeof sig && ferror(L->fp))
+		set_io_msg(&L->m, "read");
+	else if (got == 0)
+		set_msg(&L->m, EINVAL, "%s: not a PNG file (it is empty)", path);
+	else if (got < sizeof sig && png_sig_cmp(sig, 0, got) == 0)
+		set_msg(&L->m, EINVAL,
+			"%s: truncated PNG: the file ends inside the signature",
+			path);
+	else if (got < sizeof sig || png_sig_cmp(sig, 0, sizeof sig) != 0)
+		set_msg(&L->m, EINVAL,
+			"%s: not a PNG file (no PNG signature at its start)",
+			path);
+	else
+		return 0;
+	fclose(L->fp);
+	L->fp = NULL;
+	return -1;
+close_fd:
+	close(fd);
+	return -1;
+}
+
 int image_load_png(const char *path, const canvas_format *f, memfb **out,
 		   char *err, size_t errlen)
 {
 	struct load L;
-	uint8_t sig[PNG_SIG_LEN];
-	size_t got;
-	struct stat st;
 	char why[200];
-	int fd, rc = -1;
+	int rc = -1;
 
 	memset(&L, 0, sizeof L);
 	L.m.path = path;
@@ -294,58 +356,8 @@ int image_load_png(const char *path, const canvas_format *f, memfb **out,
 		set_msg(&L.m, EINVAL, "%s: %s", path, why);
 		goto fail;
 	}
-	/* Non-blocking, so that a FIFO with no writer cannot hang the open;
-	 * then only a regular file is read. */
-	fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-	if (fd < 0) {
-		set_msg(&L.m, errno, "%s: %s", path, strerror(errno));
+	if (open_png(&L) != 0)
 		goto fail;
-	}
-	if (fstat(fd, &st) != 0) {
-		set_msg(&L.m, errno, "%s: %s", path, strerror(errno));
-		close(fd);
-		goto fail;
-	}
-	if (!S_ISREG(st.st_mode)) {
-		if (S_ISDIR(st.st_mode))
-			set_msg(&L.m, EISDIR,
-				"%s: is a directory, not a PNG file", path);
-		else
-			set_msg(&L.m, EINVAL,
-				"%s: not a regular file (a FIFO, device or "
-				"socket), not a PNG file",
-				path);
-		close(fd);
-		goto fail;
-	}
-	L.file_size = (uint64_t)st.st_size;
-	L.fp = fdopen(fd, "rb");
-	if (!L.fp) {
-		set_msg(&L.m, errno, "%s: %s", path, strerror(errno));
-		close(fd);
-		goto fail;
-	}
-	got = fread(sig, 1, sizeof sig, L.fp);
-	if (got < sizeof sig && ferror(L.fp)) {
-		set_io_msg(&L.m, "read");
-		goto close_file;
-	}
-	if (got == 0) {
-		set_msg(&L.m, EINVAL, "%s: not a PNG file (it is empty)", path);
-		goto close_file;
-	}
-	if (got < sizeof sig && png_sig_cmp(sig, 0, got) == 0) {
-		set_msg(&L.m, EINVAL,
-			"%s: truncated PNG: the file ends inside the signature",
-			path);
-		goto close_file;
-	}
-	if (got < sizeof sig || png_sig_cmp(sig, 0, sizeof sig) != 0) {
-		set_msg(&L.m, EINVAL,
-			"%s: not a PNG file (no PNG signature at its start)",
-			path);
-		goto close_file;
-	}
 
 	L.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &L.m,
 				       on_png_error, on_png_warning);

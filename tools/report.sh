@@ -104,6 +104,22 @@ tests/test_render.c enforce it).  The error comes from the cosine table
 (see src/render/fixed/fx.h: about 2 F A K 2e-4 px for a wave of steepness A K on a
 screen of focal length F pixels) and from samples whose exact position lies
 within rounding of a pixel edge.
+
+## Why each fast path exists
+
+Measured once each, when the path was written, on the development machine
+(x86-64, one core); the code's comments say why a path is shaped as it is,
+and these are the figures behind them.  Rerun \`make report\` for today's.
+
+| path | scene | with it | without it |
+| --- | --- | --- | --- |
+| table engines' slopes and geometry (render/slopes.c, render/fixed/) | 1920x1080 breeze, 1.04 M water pixels | slopes 0.4 ms + geometry 1.0 ms a frame (AVX-512; geometry 1.95 ms with AVX2) | 17.7 ms, the per-pixel exact path alone |
+| Fresnel kernels (render/fixed/fresnel.c, kernels_*.c) | 800x480 breeze, 192000 water pixels | 0.29 ms AVX-512, 0.49 ms AVX2, 1.2 ms C | 10.1 ms with a 64-bit division and a 32-step square root a pixel |
+| one-by-one table loads in the AVX2 Fresnel kernel | the same | 0.49 ms | 0.60 ms with vpgather (Zen 4) |
+| float engine's Fresnel in chunks (render/float.c) | 800x480 breeze | 0.18 ms a frame (AVX2) | 0.87 ms with a call per pixel and branches |
+| tinted gather per layout (render/gather.c) | 800x480 breeze, Fresnel, 192000 pixels | xrgb8888 0.10 ms, rgb888 0.26, rgb565 0.30 (SSE2 alone 0.21, 0.30, 0.50) | 3.2-3.4 ms through canvas_get/canvas_put; the untinted gather is 0.07 ms |
+| row hash that skips unchanged rows (render/render.c) | any | about 1 ns a pixel | - |
+| stage timers (--stats, the report) | any | about 20 ns a stage per row chunk | - |
 EOF2
 } >docs/accuracy.md
 echo "wrote docs/accuracy.md"

@@ -425,6 +425,19 @@ rejects "--sky-distance -100 (behind the eye)"  1 "sky distance&-100" +sky --sky
 rejects "--scene missing file"    1 "$W/missing.scene"        +sky --scene "$W/missing.scene"
 rejects "--scene bad line"        1 "$W/badline.scene:4"      +sky --scene "$W/badline.scene"
 rejects "--scene bad value"       1 "$W/badvalue.scene:2&fov" +sky --scene "$W/badvalue.scene"
+
+# A FIFO with no writer is refused at once, never waited on (a hang would
+# end at the timeout and fail).
+mkfifo "$W/fifo.png" "$W/fifo.scene"
+for a in "--image $W/fifo.png" "--scene $W/fifo.scene"; do
+	set -- $a
+	[ "$1" = --scene ] && set -- "$@" --image "$sky"
+	timeout 20 "$bin" "$@" --out "$out" </dev/null >/dev/null 2>"$log/stderr"
+	rc=$?
+	[ "$rc" -eq 1 ] || because "exit $rc, want 1"
+	grep -q "not a regular file" "$log/stderr" || because "said: $(first_err)"
+	verdict "$1 a FIFO with no writer: refused at once"
+done
 rejects "--scene unknown key"     1 "$W/badkey.scene:1&image" +sky --scene "$W/badkey.scene"
 
 # A failed run must not touch an --out that already exists.

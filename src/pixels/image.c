@@ -10,6 +10,7 @@
  */
 #include "pixels/image.h"
 #include "base/err.h"
+#include "base/file.h"
 
 #include <ctype.h>
 #include <dirent.h>
@@ -280,34 +281,14 @@ static int open_png(struct load *L)
 {
 	const char *path = L->m.path;
 	uint8_t sig[PNG_SIG_LEN];
-	struct stat st;
 	size_t got;
 	int fd;
 
-	/* Non-blocking, so that a FIFO with no writer cannot hang the open;
-	 * then only a regular file is read. */
-	fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+	fd = file_open_regular(path, &L->file_size, L->m.msg, sizeof L->m.msg);
 	if (fd < 0) {
-		set_msg(&L->m, errno, "%s: %s", path, strerror(errno));
+		L->m.err_no = errno;
 		return -1;
 	}
-	if (fstat(fd, &st) != 0) {
-		set_msg(&L->m, errno, "%s: %s", path, strerror(errno));
-		goto close_fd;
-	}
-	if (S_ISDIR(st.st_mode)) {
-		set_msg(&L->m, EISDIR, "%s: is a directory, not a PNG file",
-			path);
-		goto close_fd;
-	}
-	if (!S_ISREG(st.st_mode)) {
-		set_msg(&L->m, EINVAL,
-			"%s: not a regular file (a FIFO, device or socket), "
-			"not a PNG file",
-			path);
-		goto close_fd;
-	}
-	L->file_size = (uint64_t)st.st_size;
 	L->fp = fdopen(fd, "rb");
 	if (!L->fp) {
 		set_msg(&L->m, errno, "%s: %s", path, strerror(errno));

@@ -1,11 +1,13 @@
 /* scenefile.c - reads `key = value` lines in place. */
 #include "scene/scenefile.h"
+#include "base/file.h"
 #include "base/err.h"
 
 #include <ctype.h>
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 static char *trim(char *s)
 {
@@ -23,12 +25,19 @@ static char *trim(char *s)
 static long slurp(const char *path, char *buf, size_t size, char *err,
 		  size_t errlen)
 {
-	FILE *fp = fopen(path, "r");
+	uint64_t bytes;
+	int fd = file_open_regular(path, &bytes, err, errlen);
+	FILE *fp;
 	size_t n;
 	long rc = -1;
 
-	if (!fp)
+	if (fd < 0)
+		return -1;
+	fp = fdopen(fd, "r");
+	if (!fp) {
+		close(fd);
 		return err_set(err, errlen, "%s: %s", path, strerror(errno));
+	}
 	n = fread(buf, 1, size - 1, fp);
 	if (ferror(fp)) {
 		err_set(err, errlen, "%s: read error", path);

@@ -425,6 +425,8 @@ rejects "--sky-distance -100 (behind the eye)"  1 "sky distance&-100" +sky --sky
 rejects "--scene missing file"    1 "$W/missing.scene"        +sky --scene "$W/missing.scene"
 rejects "--scene bad line"        1 "$W/badline.scene:4"      +sky --scene "$W/badline.scene"
 rejects "--scene bad value"       1 "$W/badvalue.scene:2&fov" +sky --scene "$W/badvalue.scene"
+rejects "--height 1e-13: no sky gap" 1 "too close to the eye"   +sky --height 1e-13 --shore 400
+rejects "--height 1e-30: Y = -H"   1 "too close to the eye"      +sky --height 1e-30 --shore 400
 
 # A FIFO with no writer is refused at once, never waited on (a hang would
 # end at the timeout and fail).

@@ -324,7 +324,7 @@ const setting scene_settings[] = {
 	{ "preset", SETTING_WORD, 0, 0, scene_preset_names,
 	  "calm, breeze or choppy", set_preset, NULL, 0, 0, "NAME",
 	  "calm (default), breeze or choppy waves" },
-	{ "time", SETTING_PARSED, 0, 0, NULL, "seconds, |t| < 9e15",
+	{ "time", SETTING_PARSED, 0, 0, NULL, "seconds, |t| <= 9e15",
 	  set_time, NULL, 0, 0, "T", "the moment to render, s (default 0)" },
 	{ "reflectance", SETTING_PARSED, 0, 0, NULL,
 	  "0 .. 1, fresnel or none", set_reflectance, NULL, 0, 0, "R",
@@ -629,6 +629,26 @@ static int shore_from_row(scene_geom *g, const scene *sc, int sky_end,
 	return 0;
 }
 
+/*
+ * The sky plane stands in front of the eye (docs/model.md §1.5) by a gap
+ * the arithmetic resolves.  Where a line of sight meets the water,
+ * y = -H + (V / -d_z) d_y carries the rounding of H (2e-16 H); a sky plane
+ * within a few of those of the eye, as a height of 1e-13 m gives, puts
+ * pixels of one row on either side of the shore at random, and Y = -H
+ * itself (a height of 1e-30 m) is no sky in front at all.  A gap of 1e-9 H
+ * leaves the rounding seven orders of magnitude below it.
+ */
+static int check_sky_gap(const scene_geom *g, char *err, size_t errlen)
+{
+	if (g->Y + g->H > SCENE_MIN_SKY_GAP * g->H)
+		return 0;
+	return err_set(err, errlen,
+		    "the sky plane y = %.17g m is too close to the eye's "
+		    "y = %g m to compute (at least %g H in front): raise "
+		    "the height or move the shore down",
+		    g->Y, -g->H, SCENE_MIN_SKY_GAP);
+}
+
 int scene_geom_init(scene_geom *g, const scene *sc, int W, int S,
 		    int sky_end, char *err, size_t errlen)
 {
@@ -639,9 +659,11 @@ int scene_geom_init(scene_geom *g, const scene *sc, int W, int S,
 	if (check_scene(sc, err, errlen) < 0)
 		return -1;
 	set_camera(g, sc, W, S);
-	if (sc->shore_mode == SCENE_SHORE_DISTANCE)
-		return shore_from_distance(g, sc, err, errlen);
-	return shore_from_row(g, sc, sky_end, err, errlen);
+	if ((sc->shore_mode == SCENE_SHORE_DISTANCE
+		     ? shore_from_distance(g, sc, err, errlen)
+		     : shore_from_row(g, sc, sky_end, err, errlen)) < 0)
+		return -1;
+	return check_sky_gap(g, err, errlen);
 }
 
 /* x rounded up to three significant figures, exactly as "%.3g" prints

@@ -122,6 +122,11 @@ typedef struct scene_geom {
 	double fov;       /* radians */
 } scene_geom;
 
+/* The least distance of the sky plane in front of the eye, relative to H
+ * (docs/model.md §9.3): closer, the water's arithmetic cannot tell the
+ * two apart. */
+#define SCENE_MIN_SKY_GAP 1e-9
+
 /*
  * Fits the scene to a screen.  `sky_end` is the shore row found by looking
  * at the screen (the first row of the blank area at the bottom, or -1 if

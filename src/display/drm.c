@@ -2,11 +2,11 @@
  * drm.c - /dev/dri/cardN: master, the console's output, two dumb buffers
  * flipped on vblank, restore on every way out (drm.h).
  *
- * What the qemu board's drivers do (Debian 6.1): vkms (tests/drm.sh) has
+ * What the qemu board's drivers do (Debian 6.1): vkms (board/qemu/tests/drm.sh) has
  * one CRTC driven by a 60 Hz timer, atomic, dumb buffers with pitch =
  * width * bytes, the fbdev emulation's framebuffer on the CRTC at boot (XR24,
  * or RG16 with video=...-16) and no shadow buffer, flip events carrying
- * the vblank counter.  bochs and virtio-gpu (tests/drm-drivers.sh) are
+ * the vblank counter.  bochs and virtio-gpu (board/qemu/tests/drm-drivers.sh) are
  * atomic without any vblank interrupt: flip events come at once and
  * CRTC_GET_SEQUENCE fails (missed vblanks are not counted); their fbdev
  * emulations draw into a shadow buffer copied to the device on fsync.
@@ -20,6 +20,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <stdatomic.h>
+#include <time.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -82,7 +83,6 @@ typedef struct drmdisp {
 /* ---- the emergency copy of what close would do ---------------------- */
 
 static struct {
-	volatile sig_atomic_t armed;
 	int fd;
 	uint32_t conn_id;
 	struct drm_mode_crtc crtc;
@@ -94,12 +94,31 @@ static struct {
 	int rows;
 } em;
 
+/*
+ * Who owns em: EM_OFF (nobody may restore), EM_ARMED (the fields are
+ * complete; the first thread to move it on restores), EM_BUSY (a thread is
+ * restoring), EM_DONE.  One atomic state, not a flag, so that of two
+ * threads that crash at once, or a crash during close, exactly one
+ * restores and the other waits for the end before its caller ends the
+ * process; the fields are written only while the state is EM_OFF.
+ */
+enum { EM_OFF, EM_ARMED, EM_BUSY, EM_DONE };
+static atomic_int em_state;
 static int em_open;
+
+/* Until another thread's restore is over, at most a second (a stuck
+ * ioctl must not keep a crashing process alive); async-signal-safe. */
+static void em_wait_for_the_end(void)
+{
+	struct timespec step = {0, 10 * 1000 * 1000};
+
+	for (int k = 0; k < 100 && atomic_load(&em_state) == EM_BUSY; k++)
+		nanosleep(&step, NULL);
+}
 
 static void em_arm(const drmdisp *dd)
 {
-	em.armed = 0;
-	atomic_signal_fence(memory_order_seq_cst);
+	atomic_store(&em_state, EM_OFF);
 	em.fd = dd->fd;
 	em.conn_id = dd->conn_id;
 	em.crtc = dd->saved;
@@ -117,33 +136,40 @@ static void em_arm(const drmdisp *dd)
 			       canvas_bytes_pp(&dd->fmt);
 		em.rows = dd->pristine->cv.height;
 	}
-	atomic_signal_fence(memory_order_seq_cst);
-	em.armed = 1;
+	atomic_store(&em_state, EM_ARMED);
 }
 
+/* From here no restore begins; one under way is waited for. */
 static void em_disarm(void)
 {
-	em.armed = 0;
-	atomic_signal_fence(memory_order_seq_cst);
+	int armed = EM_ARMED;
+
+	if (!atomic_compare_exchange_strong(&em_state, &armed, EM_OFF) &&
+	    armed == EM_BUSY)
+		em_wait_for_the_end();
+	atomic_store(&em_state, EM_OFF);
 }
 
 void drm_emergency_restore(void)
 {
-	if (em.armed) {
-		em.armed = 0;
-		atomic_signal_fence(memory_order_seq_cst);
-		ioctl(em.fd, DRM_IOCTL_MODE_SETCRTC, &em.crtc);
-		ioctl(em.fd, DRM_IOCTL_DROP_MASTER, 0);
-		/* after KD_TEXT, which redraws the console (see drm_close) */
+	int armed = EM_ARMED;
+
+	if (!atomic_compare_exchange_strong(&em_state, &armed, EM_BUSY)) {
+		if (armed == EM_BUSY)
+			em_wait_for_the_end();
 		vt_emergency_restore();
-		for (int j = 0; em.dst && j < em.rows; j++)
-			memcpy(em.dst + (size_t)j * em.dst_stride,
-			       em.src + (size_t)j * em.src_stride, em.row_bytes);
-		if (em.fbfd >= 0)
-			fsync(em.fbfd);
 		return;
 	}
+	ioctl(em.fd, DRM_IOCTL_MODE_SETCRTC, &em.crtc);
+	ioctl(em.fd, DRM_IOCTL_DROP_MASTER, 0);
+	/* after KD_TEXT, which redraws the console (see drm_close) */
 	vt_emergency_restore();
+	for (int j = 0; em.dst && j < em.rows; j++)
+		memcpy(em.dst + (size_t)j * em.dst_stride,
+		       em.src + (size_t)j * em.src_stride, em.row_bytes);
+	if (em.fbfd >= 0)
+		fsync(em.fbfd);
+	atomic_store(&em_state, EM_DONE);
 }
 
 /* ---- pixels ---------------------------------------------------------- */
@@ -395,7 +421,8 @@ static void drm_close(display *d, int keep)
 
 	if (!dd)
 		return;
-	em_disarm();
+	/* The emergency restore stays armed until the screen is back, for a
+	 * second signal while this is stuck. */
 	/* before the buffers go: removing the framebuffer a CRTC shows
 	 * turns the CRTC off */
 	if (dd->lit)
@@ -414,6 +441,7 @@ static void drm_close(display *d, int keep)
 		if (dd->fbfd >= 0)
 			fsync(dd->fbfd);
 	}
+	em_disarm();
 	em_open = 0;
 	for (int k = 0; k < 2; k++)
 		free_buf(dd, &dd->buf[k]);

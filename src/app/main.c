@@ -69,7 +69,10 @@ static void install_signals(void)
 	sigaction(SIGTERM, &sa, NULL);
 	sigaction(SIGHUP, &sa, NULL);
 	sa.sa_handler = on_crash;
-	sa.sa_flags = SA_RESETHAND;
+	/* not SA_RESETHAND: that resets the handler for every thread, so a
+	 * second thread crashing would end the process mid-restore; on_crash
+	 * sets the default itself before it raises */
+	sa.sa_flags = 0;
 	/* Ctrl-\ on the console (the keys keep ISIG), a wrong SIMD choice
 	 * (SIGILL) and every other default-core signal restore too */
 	{

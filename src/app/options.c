@@ -59,7 +59,7 @@ static int set_format(void *obj, const setting_value *v, char *why,
 		      size_t whylen)
 {
 	if (canvas_format_by_name(v->text, &OPTS(obj)->format) < 0) {
-		snprintf(why, whylen, "%s", canvas_format_names());
+		err_set(why, whylen, "%s", canvas_format_names());
 		return -1;
 	}
 	return 0;
@@ -96,7 +96,7 @@ static int set_button(void *obj, const setting_value *v, char *why,
 	options *o = obj;
 
 	if (o->nbuttons == BUTTONS_MAX) {
-		snprintf(why, whylen, "at most %d buttons", BUTTONS_MAX);
+		err_set(why, whylen, "at most %d buttons", BUTTONS_MAX);
 		return -1;
 	}
 	if (buttons_parse_spec(v->text, &o->buttons[o->nbuttons], why,
@@ -298,7 +298,7 @@ static int next_option(options *o, int argc, char **argv, int *i,
 	size_t n;
 
 	if (strncmp(arg, "--", 2) || !arg[2]) {
-		snprintf(err, errlen, "unexpected argument '%s' (see --help)",
+		err_set(err, errlen, "unexpected argument '%s' (see --help)",
 			 arg);
 		return OPT_EXIT_USAGE;
 	}
@@ -306,7 +306,7 @@ static int next_option(options *o, int argc, char **argv, int *i,
 	eq = strchr(arg, '=');
 	n = eq ? (size_t)(eq - arg) : strlen(arg);
 	if (n >= sizeof(key)) {
-		snprintf(err, errlen, "unknown option '--%s'", arg);
+		err_set(err, errlen, "unknown option '--%s'", arg);
 		return OPT_EXIT_USAGE;
 	}
 	memcpy(key, arg, n);
@@ -314,12 +314,12 @@ static int next_option(options *o, int argc, char **argv, int *i,
 	*value = NULL;
 	*row = lookup(o, key, obj);
 	if (!*row) {
-		snprintf(err, errlen, "unknown option '--%s' (see --help)", key);
+		err_set(err, errlen, "unknown option '--%s' (see --help)", key);
 		return OPT_EXIT_USAGE;
 	}
 	if ((*row)->kind == SETTING_FLAG) {
 		if (eq) {
-			snprintf(err, errlen, "option '--%s' takes no value", key);
+			err_set(err, errlen, "option '--%s' takes no value", key);
 			return OPT_EXIT_USAGE;
 		}
 		return 0;
@@ -329,7 +329,7 @@ static int next_option(options *o, int argc, char **argv, int *i,
 	} else if (*i + 1 < argc) {
 		*value = argv[++*i];
 	} else {
-		snprintf(err, errlen, "option '--%s' needs a value", key);
+		err_set(err, errlen, "option '--%s' needs a value", key);
 		return OPT_EXIT_USAGE;
 	}
 	return 0;

@@ -10,6 +10,7 @@
  * at most one frame.
  */
 #include "display/vt.h"
+#include "base/err.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -101,7 +102,7 @@ static int find_vt(int *num, char *err, size_t errlen)
 	fd0 = open_tty("/dev/tty0");
 	if (fd0 < 0) {
 		e = errno;
-		snprintf(err, errlen,
+		err_set(err, errlen,
 			 "cannot open the console /dev/tty0: %s (run reflect "
 			 "on the console or as root, or pass --no-vt)",
 			 strerror(e));
@@ -111,7 +112,7 @@ static int find_vt(int *num, char *err, size_t errlen)
 	if (ioctl(fd0, VT_GETSTATE, &vs) < 0) {
 		e = errno;
 		close(fd0);
-		snprintf(err, errlen,
+		err_set(err, errlen,
 			 "/dev/tty0 is not a virtual console (VT_GETSTATE: "
 			 "%s): pass --no-vt",
 			 strerror(e));
@@ -123,7 +124,7 @@ static int find_vt(int *num, char *err, size_t errlen)
 	fd = open_tty(path);
 	if (fd < 0) {
 		e = errno;
-		snprintf(err, errlen,
+		err_set(err, errlen,
 			 "cannot open the active console %s: %s (run reflect "
 			 "on the console or as root, or pass --no-vt)",
 			 path, strerror(e));
@@ -152,7 +153,7 @@ vt *vt_open(char *err, size_t errlen)
 
 	v = calloc(1, sizeof(*v));
 	if (!v) {
-		snprintf(err, errlen, "out of memory");
+		err_set(err, errlen, "out of memory");
 		errno = ENOMEM;
 		return NULL;
 	}
@@ -180,7 +181,7 @@ vt *vt_open(char *err, size_t errlen)
 	vm.acqsig = VT_ACQSIG;
 	if (ioctl(v->fd, VT_SETMODE, &vm) < 0) {
 		e = errno;
-		snprintf(err, errlen,
+		err_set(err, errlen,
 			 "cannot take over the console tty%d (VT_SETMODE: %s): "
 			 "this needs root or tty%d as the controlling terminal; "
 			 "or pass --no-vt",
@@ -189,7 +190,7 @@ vt *vt_open(char *err, size_t errlen)
 	}
 	if (ioctl(v->fd, KDSETMODE, KD_GRAPHICS) < 0) {
 		e = errno;
-		snprintf(err, errlen,
+		err_set(err, errlen,
 			 "cannot put the console tty%d into graphics mode "
 			 "(KDSETMODE: %s); or pass --no-vt",
 			 v->num, strerror(e));

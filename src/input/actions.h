@@ -1,7 +1,7 @@
 /*
  * actions.h - what the viewer's inputs can ask for, and a queue of requests.
  *
- * Buttons (buttons.c, buttons_gpiod.c) and keys (keys.c) turn presses into
+ * Buttons (buttons.c, buttons_gpiod.c) and keys (keys_tty.c, keys_evdev.c) turn presses into
  * action events; the frame loop drains them from an actions_queue and applies
  * them to the scene.  An auto-repeating hold yields the same action again at
  * each repeat, so every event means "one step".

@@ -11,7 +11,7 @@
  *	the fault codes, and finally removal of the chip (CONFIG_DIR/live = 0)
  *	while the lines are held.
  *   gpioprobe evdev
- *	drives keys.c's evdev reader with a uinput device standing in for a
+ *	drives keys_evdev.c's reader with a uinput device standing in for a
  *	gpio-keys board: press, repeat, release, keys held at open, a flood
  *	that overflows evdev's buffer (SYN_DROPPED), grab, unplug.
  *
@@ -30,6 +30,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "base/clock.h"
 #include "input/actions.h"
 #include "input/buttons.h"
 #include "input/buttons_gpiod.h"
@@ -50,13 +51,6 @@ static const char *sim_dir;
 		putchar('\n');                            \
 		fflush(stdout);                           \
 	} while (0)
-
-static int64_t now_ns(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
 
 static int write_file(const char *path, const char *text)
 {
@@ -109,18 +103,18 @@ static void run_for(struct buttons_gpiod *bg, int ms, struct counts *c)
 {
 	struct pollfd fds[BUTTONS_MAX];
 	struct actions_queue q;
-	int64_t end = now_ns() + (int64_t)ms * 1000000;
+	int64_t end = clock_mono_ns() + (int64_t)ms * 1000000;
 	size_t n = buttons_gpiod_fds(bg, fds, BUTTONS_MAX);
 
 	memset(c, 0, sizeof(*c));
 	actions_queue_init(&q);
-	for (int64_t t = now_ns(); t < end; t = now_ns()) {
+	for (int64_t t = clock_mono_ns(); t < end; t = clock_mono_ns()) {
 		int64_t d = buttons_gpiod_next_deadline(bg);
 		int timeout = buttons_timeout_ms(d < end ? d : end, t);
 		n = buttons_gpiod_fds(bg, fds, BUTTONS_MAX);
 		if (poll(fds, n, timeout) < 0 && errno != EINTR)
 			break;
-		t = now_ns();
+		t = clock_mono_ns();
 		if (buttons_gpiod_handle(bg, fds, n, t, &q) < 0 && !c->handle_rc) {
 			c->handle_rc = -1;
 			c->handle_errno = errno;
@@ -128,7 +122,7 @@ static void run_for(struct buttons_gpiod *bg, int ms, struct counts *c)
 		buttons_gpiod_tick(bg, t, &q);
 		for (enum action a; (a = actions_queue_pop(&q)) != ACTION_NONE;) {
 			if (!c->total)
-				c->first_ns = now_ns();
+				c->first_ns = clock_mono_ns();
 			c->n[a]++;
 			c->total++;
 		}
@@ -203,7 +197,7 @@ static int open_specs(const char *chip, const char *const *args, size_t n,
 		if (buttons_parse_spec(args[i], &specs[i], err, errlen) < 0)
 			return -1;
 	errno = 0;
-	*out = buttons_gpiod_open(chip, specs, n, NULL, now_ns(), err, errlen);
+	*out = buttons_gpiod_open(chip, specs, n, NULL, clock_mono_ns(), err, errlen);
 	return *out ? 0 : -1;
 }
 
@@ -228,7 +222,7 @@ static int cmd_buttons(const char *chipdev, const char *config_dir)
 	run_for(bg, 100, &c);
 	CHECK(c.total == 0, "idle: %d events", c.total);
 
-	t0 = now_ns();
+	t0 = clock_mono_ns();
 	pull(0, 0);
 	run_for(bg, 150, &c);
 	CHECK(c.total == 1 && c.n[ACTION_HEIGHT_UP] == 1, "press: %d events", c.total);
@@ -336,7 +330,7 @@ static int uinput_create(char *devpath, size_t size)
 		return -1;
 	ioctl(fd, UI_SET_EVBIT, EV_KEY);
 	/* The kernel's soft autorepeat (250 ms, then every 33 ms) sends value
-	 * 2 events, which keys.c must ignore. */
+	 * 2 events, which keys_evdev.c must ignore. */
 	ioctl(fd, UI_SET_EVBIT, EV_REP);
 	for (size_t i = 0; i < sizeof(keys) / sizeof(keys[0]); i++)
 		ioctl(fd, UI_SET_KEYBIT, keys[i]);
@@ -391,16 +385,16 @@ static void key(int fd, int code, int value)
 static void keys_run_for(struct keys_evdev *ke, int ms, struct counts *c)
 {
 	struct actions_queue q;
-	int64_t end = now_ns() + (int64_t)ms * 1000000;
+	int64_t end = clock_mono_ns() + (int64_t)ms * 1000000;
 
 	memset(c, 0, sizeof(*c));
 	actions_queue_init(&q);
-	for (int64_t t = now_ns(); t < end; t = now_ns()) {
+	for (int64_t t = clock_mono_ns(); t < end; t = clock_mono_ns()) {
 		int64_t d = keys_evdev_next_deadline(ke);
 		struct pollfd pf = { .fd = keys_evdev_fd(ke), .events = POLLIN };
 		if (poll(&pf, 1, buttons_timeout_ms(d < end ? d : end, t)) < 0 && errno != EINTR)
 			break;
-		t = now_ns();
+		t = clock_mono_ns();
 		if (keys_evdev_handle(ke, pf.revents, t, &q) < 0 && !c->handle_rc) {
 			c->handle_rc = -1;
 			c->handle_errno = errno;

@@ -5,7 +5,7 @@
 # configfs, checks that writing pull-up/pull-down to sim_gpioK/pull changes
 # the value libgpiod reads, and runs the buttons scenario of gpioprobe.c
 # (debounce, repeat, polarity, queue overflow, busy/out-of-range/missing
-# faults, chip removal while held); then keys.c's evdev reader on a uinput
+# faults, chip removal while held); then keys_evdev.c's reader on a uinput
 # device standing in for a gpio-keys board.
 #
 #   sh board/qemu/gpio-sim/selftest.sh [OUTDIR]

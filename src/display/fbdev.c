@@ -355,6 +355,10 @@ static int setup_double(fbdev *fb)
 		v.yres_virtual = 2 * v.yres;
 		v.yoffset = 0;
 		v.activate = FB_ACTIVATE_NOW;
+		/* Before the change, so that a crash during it or after puts
+		 * the original var back (harmless if it never took). */
+		fb->did_put = 1;
+		em_arm(fb);
 		if (screen_ioctl(fb->fd, FBIOPUT_VSCREENINFO, &v) < 0) {
 			snprintf(why, sizeof(why),
 				 "the driver refused a virtual height of %u: %s",
@@ -362,7 +366,6 @@ static int setup_double(fbdev *fb)
 			go_single(fb, why);
 			return -1;
 		}
-		fb->did_put = 1;
 		if (ioctl(fb->fd, FBIOGET_VSCREENINFO, &v) < 0 ||
 		    ioctl(fb->fd, FBIOGET_FSCREENINFO, &fix) < 0 ||
 		    v.yres_virtual < 2 * v.yres ||

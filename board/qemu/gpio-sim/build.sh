@@ -20,31 +20,9 @@ out=${1:-build/gpio-sim}
 kver=${2:-}
 here=$(cd "$(dirname "$0")" && pwd)
 
-die() { echo "gpio-sim/build.sh: $*" >&2; exit 1; }
-
-# Installs Debian packages when missing; apt may be busy with another install
-# right now, so wait for its lock rather than failing.
-need_pkgs() {
-	missing=""
-	for p in "$@"; do
-		dpkg-query -W -f='${Status}' "$p" 2>/dev/null |
-			grep -q "install ok installed" || missing="$missing $p"
-	done
-	[ -z "$missing" ] && return 0
-	[ "$(id -u)" -eq 0 ] ||
-		die "needs packages:$missing (run as root or install them)"
-	echo "gpio-sim/build.sh: installing$missing" >&2
-	DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=900 \
-		install -y -q --no-install-recommends $missing >&2 ||
-		die "apt-get install$missing failed"
-}
-
-if [ -z "$kver" ]; then
-	kver=$(dpkg-query -W -f='${Package} ${Status}\n' 'linux-image-6.1.*-amd64' \
-		2>/dev/null | awk '/install ok installed/ { sub("^linux-image-", "", $1); print $1 }' |
-		sort -V | tail -n 1)
-	[ -n "$kver" ] || die "no linux-image-6.1.*-amd64 package installed (apt-get install linux-image-amd64)"
-fi
+me=gpio-sim/build.sh
+# shellcheck source=../modbuild.sh
+. "$(dirname "$0")/../modbuild.sh"
 
 stamp="$kver $(cksum < "$0" | cut -d' ' -f1)"
 if [ -f "$out/kernel-version" ] && [ "$(cat "$out/kernel-version")" = "$stamp" ] &&

@@ -47,10 +47,10 @@ cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werror -static \
 	-I"$root/src" "$board/vkms/drmflip.c" "$root"/src/display/drm*.c \
 	"$root/src/display/vt.c" "$root/src/pixels/memfb.c" "$root/src/pixels/canvas.c" \
-	"$root/src/base/err.c" "$root/src/base/clock.c" -o "$out/drmflip"
+	"$root"/src/base/*.c -o "$out/drmflip"
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werror \
 	-I"$root/src" "$board/vkms/framehash.c" "$root/src/pixels/image.c" \
-	"$root/src/pixels/canvas.c" "$root/src/pixels/memfb.c" "$root/src/base/err.c" \
+	"$root/src/pixels/canvas.c" "$root/src/pixels/memfb.c" "$root"/src/base/*.c \
 	-lpng -lz -o "$out/framehash"
 
 failed=""

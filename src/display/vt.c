@@ -265,12 +265,16 @@ void vt_close(vt *v)
 		release_pending = 0;
 		ioctl(v->fd, VT_RELDISP, 1);
 	}
-	emergency_fd = -1;
-	atomic_signal_fence(memory_order_seq_cst);
 	memset(&vm, 0, sizeof(vm));
 	vm.mode = VT_AUTO;
 	ioctl(v->fd, VT_SETMODE, &vm);
 	ioctl(v->fd, KDSETMODE, v->kd_mode);
+	/* Only now, with the console back: a second signal that ends the
+	 * process in the middle of the two calls above finds them still to
+	 * do (doing them twice is harmless), and none can use the fd once it
+	 * is closed below. */
+	emergency_fd = -1;
+	atomic_signal_fence(memory_order_seq_cst);
 	sigaction(VT_RELSIG, &v->old_rel, NULL);
 	sigaction(VT_ACQSIG, &v->old_acq, NULL);
 	close(v->fd);

@@ -156,7 +156,9 @@ race() {
 		else
 			fail "$label: try $tries${buf:+ $buf}: $why"
 			sed "s/^/  $label: /" /tmp/bg.out
-			# the next try needs the sky again
+			# the next try needs the sky and a text console again
+			# (reflect keeps the console as it finds it)
+			fbtool kdmode text >/dev/null 2>&1
 			reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none >/dev/null 2>&1
 		fi
 	done

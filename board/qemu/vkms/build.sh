@@ -33,15 +33,7 @@ if [ -f "$out/kernel-version" ] && [ "$(cat "$out/kernel-version")" = "$stamp" ]
 	exit 0
 fi
 
-need_pkgs "linux-headers-$kver" linux-source-6.1 xz-utils make gcc
-kdir=/lib/modules/$kver/build
-[ -f "$kdir/Makefile" ] || die "$kdir/Makefile missing: linux-headers-$kver is incomplete"
-tarball=$(ls /usr/src/linux-source-6.1.tar.xz 2>/dev/null) ||
-	die "/usr/src/linux-source-6.1.tar.xz missing"
-img_ver=$(dpkg-query -W -f='${Version}' "linux-image-$kver" 2>/dev/null || true)
-src_ver=$(dpkg-query -W -f='${Version}' linux-source-6.1 2>/dev/null || true)
-[ "$img_ver" = "$src_ver" ] ||
-	echo "vkms/build.sh: warning: linux-image-$kver is $img_ver but linux-source-6.1 is $src_ver" >&2
+need_source_tree
 
 mkdir -p "$out"
 work=$(mktemp -d "${TMPDIR:-/tmp}/vkms.XXXXXX")

@@ -158,35 +158,6 @@ TEST(buttons_spec_bad)
 	CHECK(buttons_parse_spec("x", &s, tiny, 3) == -1 && strlen(tiny) == 2);
 }
 
-TEST(buttons_timing_parsers)
-{
-	static const struct { const char *s; int ok; int64_t ns; } ms[] = {
-		{ "10", 1, 10 * MS }, { "0", 1, 0 }, { "2.5", 1, 2500000 }, { "10000", 1, 10000 * MS },
-		{ "10001", 0, 0 }, { "-1", 0, 0 }, { "", 0, 0 }, { "5ms", 0, 0 }, { " 5", 0, 0 },
-		{ "nan", 0, 0 }, { "inf", 0, 0 },
-	};
-	for (size_t i = 0; i < ARRAY_LEN(ms); i++) {
-		int64_t ns = -7;
-		int rc = buttons_parse_ms(ms[i].s, &ns);
-		CHECKF(ms[i].ok ? rc == 0 && ns == ms[i].ns : rc == -1 && ns == -7,
-		       "ms '%s': rc %d ns %lld", ms[i].s, rc, (long long)ns);
-	}
-	static const struct { const char *s; int ok; int64_t ns; } rate[] = {
-		{ "10", 1, 100 * MS }, { "0", 1, 0 }, { "3", 1, 333333333 }, { "0.5", 1, 2000 * MS },
-		{ "1000", 1, MS }, { "1001", 0, 0 }, { "0.001", 0, 0 }, { "x", 0, 0 }, { "+3", 0, 0 },
-	};
-	for (size_t i = 0; i < ARRAY_LEN(rate); i++) {
-		int64_t ns = -7;
-		int rc = buttons_parse_rate(rate[i].s, &ns);
-		CHECKF(rate[i].ok ? rc == 0 && ns == rate[i].ns : rc == -1 && ns == -7,
-		       "rate '%s': rc %d ns %lld", rate[i].s, rc, (long long)ns);
-	}
-	errno = 0;
-	CHECK(buttons_parse_ms("20000", &(int64_t){ 0 }) == -1 && errno == ERANGE);
-	errno = 0;
-	CHECK(buttons_parse_ms("abc", &(int64_t){ 0 }) == -1 && errno == EINVAL);
-}
-
 /* A scripted wire: at time t_ms (relative to T0) the level becomes level. */
 struct edge {
 	double t_ms;

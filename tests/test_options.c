@@ -9,6 +9,7 @@
  * options.  Every string-valued key is checked after options_parse()
  * returned, and after the stack has been reused.
  */
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -75,5 +76,54 @@ TEST(options_scene_file_strings_outlive_the_file)
 		scribble();
 		CHECK(o.gpio_chip && !strcmp(o.gpio_chip, "gpiochip4"));
 		CHECK(o.fb && !strcmp(o.fb, "/dev/fb1"));
+	}
+}
+
+/* The button timings in milliseconds and repeats per second become the
+ * nanoseconds the buttons count in, rounded to the nearest. */
+TEST(options_button_timings_in_ns)
+{
+	static const struct {
+		const char *opt, *value;
+		int ok;
+		int64_t debounce, delay, interval;
+	} cases[] = {
+		{"--debounce", "2.5", 1, 2500000, -1, -1},
+		{"--debounce", "0", 1, 0, -1, -1},
+		{"--debounce", "10000", 1, 10000000000LL, -1, -1},
+		{"--debounce", "10001", 0, 0, 0, 0},
+		{"--repeat-delay", "400", 1, -1, 400000000, -1},
+		{"--repeat-delay", "-1", 0, 0, 0, 0},
+		{"--repeat-rate", "3", 1, -1, -1, 333333333},
+		{"--repeat-rate", "0.5", 1, -1, -1, 2000000000},
+		{"--repeat-rate", "1000", 1, -1, -1, 1000000},
+		{"--repeat-rate", "0", 1, -1, -1, 0},
+		{"--repeat-rate", "0.001", 0, 0, 0, 0},
+		{"--repeat-rate", "1001", 0, 0, 0, 0},
+	};
+	static options o;
+
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		char arg0[] = "reflect", err[256] = "";
+		char *argv[] = {arg0, (char *)(uintptr_t)cases[k].opt,
+				(char *)(uintptr_t)cases[k].value, NULL};
+		int rc = options_parse(&o, 3, argv, err, sizeof(err));
+
+		if (!cases[k].ok) {
+			CHECKF(rc == OPT_EXIT_USAGE && err[0], "%s %s: rc %d",
+			       cases[k].opt, cases[k].value, rc);
+			continue;
+		}
+		CHECKF(rc == 0, "%s %s: %s", cases[k].opt, cases[k].value, err);
+		CHECKF(cases[k].debounce < 0 || o.timing.debounce_ns == cases[k].debounce,
+		       "%s %s: debounce %lld ns", cases[k].opt, cases[k].value,
+		       (long long)o.timing.debounce_ns);
+		CHECKF(cases[k].delay < 0 || o.timing.repeat_delay_ns == cases[k].delay,
+		       "%s %s: delay %lld ns", cases[k].opt, cases[k].value,
+		       (long long)o.timing.repeat_delay_ns);
+		CHECKF(cases[k].interval < 0 ||
+			       o.timing.repeat_interval_ns == cases[k].interval,
+		       "%s %s: interval %lld ns", cases[k].opt, cases[k].value,
+		       (long long)o.timing.repeat_interval_ns);
 	}
 }

@@ -112,51 +112,6 @@ void buttons_timing_default(struct buttons_timing *t)
 	t->repeat_interval_ns = BUTTONS_REPEAT_INTERVAL_NS_DEFAULT;
 }
 
-/* A decimal number with an optional fraction; -1 EINVAL on junk. */
-static int parse_number(const char *s, double *v)
-{
-	char *end;
-
-	if (!s || !*s || *s == '-' || *s == '+' || *s == ' ')
-		goto invalid;
-	errno = 0;
-	*v = strtod(s, &end);
-	if (*end || errno || *v != *v)
-		goto invalid;
-	return 0;
-invalid:
-	errno = EINVAL;
-	return -1;
-}
-
-int buttons_parse_ms(const char *s, int64_t *ns)
-{
-	double v;
-
-	if (parse_number(s, &v))
-		return -1;
-	if (v > 10000.0) {
-		errno = ERANGE;
-		return -1;
-	}
-	*ns = (int64_t)(v * 1e6 + 0.5);
-	return 0;
-}
-
-int buttons_parse_rate(const char *s, int64_t *interval_ns)
-{
-	double v;
-
-	if (parse_number(s, &v))
-		return -1;
-	if (v > 1000.0 || (v > 0.0 && v < 0.01)) {
-		errno = ERANGE;
-		return -1;
-	}
-	*interval_ns = v > 0.0 ? (int64_t)(1e9 / v + 0.5) : 0;
-	return 0;
-}
-
 void buttons_init(struct buttons *bs, const struct buttons_timing *t)
 {
 	memset(bs, 0, sizeof(*bs));

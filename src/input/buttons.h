@@ -73,11 +73,6 @@ struct buttons_timing {
 };
 
 void buttons_timing_default(struct buttons_timing *t);
-/* "25" (milliseconds, 0..10000) to ns.  -1 with errno EINVAL or ERANGE. */
-int buttons_parse_ms(const char *s, int64_t *ns);
-/* "10" (repeats per second, 0..1000, decimals allowed; 0 = no repeat) to
- * the interval in ns.  -1 with errno EINVAL or ERANGE. */
-int buttons_parse_rate(const char *s, int64_t *interval_ns);
 
 struct buttons_button {
 	enum action action;

@@ -13,11 +13,30 @@
 
 #include "base/pi.h"
 
+/* A value each key must refuse, and what its one-line message says. */
+struct reject {
+	const char *key, *value, *msg;
+};
+
+static void check_rejects(const struct reject *cases, size_t n)
+{
+	for (size_t k = 0; k < n; k++) {
+		scene sc;
+		char err[256] = "";
+
+		scene_defaults(&sc);
+		CHECKF(scene_set(&sc, cases[k].key, cases[k].value, err,
+				 sizeof(err)) == -1,
+		       "%s=%s accepted", cases[k].key, cases[k].value);
+		CHECKF(strstr(err, cases[k].msg) != NULL,
+		       "%s=%s: message '%s' lacks '%s'", cases[k].key,
+		       cases[k].value, err, cases[k].msg);
+	}
+}
+
 TEST(scene_set_rejects_bad_values)
 {
-	static const struct {
-		const char *key, *value, *msg;
-	} cases[] = {
+	static const struct reject cases[] = {
 		{ "height", "0", "height: bad value '0' (metres, > 0" },
 		{ "height", "-1", "height: bad value '-1'" },
 		{ "height", "abc", "height: bad value 'abc'" },
@@ -43,18 +62,7 @@ TEST(scene_set_rejects_bad_values)
 		{ "water-colour", "12345", "water-colour: bad value" },
 		{ "water-color", "12345", "water-color: bad value" },
 	};
-	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
-		scene sc;
-		char err[256] = "";
-
-		scene_defaults(&sc);
-		CHECKF(scene_set(&sc, cases[k].key, cases[k].value, err,
-				 sizeof(err)) == -1,
-		       "%s=%s accepted", cases[k].key, cases[k].value);
-		CHECKF(strstr(err, cases[k].msg) != NULL,
-		       "%s=%s: message '%s' lacks '%s'", cases[k].key,
-		       cases[k].value, err, cases[k].msg);
-	}
+	check_rejects(cases, ARRAY_LEN(cases));
 }
 
 TEST(scene_set_accepts_good_values)
@@ -648,9 +656,7 @@ TEST(setting_parse_double_is_decimal_only)
 
 TEST(scene_numbers_are_strict_everywhere)
 {
-	static const struct {
-		const char *key, *value, *msg;
-	} cases[] = {
+	static const struct reject cases[] = {
 		{ "height", "0x10", "height: bad value '0x10' (metres" },
 		{ "sky-distance", "0x10", "sky-distance: bad value '0x10'" },
 		{ "time", "0x10", "time: bad value '0x10' (seconds" },
@@ -670,18 +676,7 @@ TEST(scene_numbers_are_strict_everywhere)
 		{ "wave", "0.01,1,90,6e307", "(direction and phase must be within 1e6" },
 		{ "wave", "0.01,1,-1000000.5", "(direction and phase" },
 	};
-	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
-		scene sc;
-		char err[256] = "";
-
-		scene_defaults(&sc);
-		CHECKF(scene_set(&sc, cases[k].key, cases[k].value, err,
-				 sizeof(err)) == -1,
-		       "%s=%s accepted", cases[k].key, cases[k].value);
-		CHECKF(strstr(err, cases[k].msg) != NULL,
-		       "%s=%s: message '%s' lacks '%s'", cases[k].key,
-		       cases[k].value, err, cases[k].msg);
-	}
+	check_rejects(cases, ARRAY_LEN(cases));
 }
 
 /* Directions and phases are kept modulo 360, exactly; within a turn they

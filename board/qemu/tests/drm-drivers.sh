@@ -16,8 +16,7 @@
 # host compares QEMU's screendumps: the calm frame while running must be
 # what reflect --image renders from the same sky, pixel for pixel, the
 # screen after SIGTERM the screen before, and after --keep the calm frame.
-# Exit 0 when everything passed (or, for a program without --drm, at
-# once).
+# Exit 0 when everything passed.
 set -eu
 [ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/drm-drivers.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
 here=$(cd "$(dirname "$0")" && pwd)
@@ -30,10 +29,6 @@ configs=${*:-bochs virtio}
 size=640x480
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
-if ! "$reflect" --help | grep -q -- '--drm'; then
-	echo "drm-drivers: skipped ($reflect has no --drm)"
-	exit 0
-fi
 cmp_py="python3 $here/fbdev/fbcompare.py"
 
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \

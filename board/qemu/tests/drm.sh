@@ -19,7 +19,7 @@
 # its bytes as before.  The host then checks the captures (drm/frames.py)
 # against what the same REFLECT_STATIC renders with --image for the same
 # times: every frame pixel-exact, none mixed, in order.  Exit 0 when
-# everything passed (or, for a program without --drm, at once).
+# everything passed.
 set -eu
 [ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/drm.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
 here=$(cd "$(dirname "$0")" && pwd)
@@ -32,11 +32,6 @@ configs=${*:-xrgb8888 rgb565}
 size=640x480 rows=24 frames=60
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
-# A program without the DRM display has nothing to test here.
-if ! "$reflect" --help | grep -q -- '--drm'; then
-	echo "drm: skipped ($reflect has no --drm)"
-	exit 0
-fi
 
 kver=$(cd "$board" && python3 -c 'import kernel; print(kernel.kernel_version())')
 sh "$board/vkms/build.sh" "$root/build/vkms" "$kver" >&2

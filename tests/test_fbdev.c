@@ -7,6 +7,7 @@
 #include "test.h"
 
 #include <errno.h>
+#include <dirent.h>
 #include <fcntl.h>
 #include <math.h>
 #include <poll.h>
@@ -16,8 +17,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
+#include "display/fbdev_drm.h"
 #include "display/fbdev_lock.h"
 #include "pixels/memfb.h"
 
@@ -333,6 +336,183 @@ TEST(fbdev_two_pages_exact_memory)
 	CHECK(fbdev_two_pages_fit(&v, &f, f.line_length, NULL, 0) == 1);
 	f.smem_len--;
 	CHECK(fbdev_two_pages_fit(&v, &f, f.line_length, NULL, 0) == 0);
+}
+
+/* DRM fbdev emulations are never panned; other drivers may be.  The id
+ * is 16 bytes, not always terminated. */
+TEST(fbdev_pan_trusted_table)
+{
+	static const struct {
+		const char *id; /* up to 16 bytes, copied without the NUL */
+		const char *card;
+		int trusted;
+		const char *says;
+	} cases[] = {
+		{"VESA VGA", NULL, 1, NULL},
+		{"EFI VGA", "", 1, NULL},
+		{"drmfbx", NULL, 1, NULL},
+		{"bochsdrmfb", NULL, 0,
+		 "bochsdrmfb is a DRM fbdev emulation: a pan it accepts may "
+		 "not be shown"},
+		{"bochsdrmfb", "card0", 0,
+		 "bochsdrmfb is a DRM fbdev emulation of card0: a pan it "
+		 "accepts may not be shown"},
+		{"virtio_gpudrmfb", NULL, 0, "virtio_gpudrmfb is a DRM"},
+		{"abcdefghijkdrmfb", NULL, 0, "abcdefghijkdrmfb is a DRM"},
+		{"drmfb", NULL, 0, "drmfb is a DRM"},
+		/* a long driver name cuts the suffix: the card tells */
+		{"panel-mipi-dbid", "card1", 0,
+		 "panel-mipi-dbid is a DRM fbdev emulation of card1"},
+		{"", "card0", 0, "the driver is a DRM fbdev emulation of card0"},
+	};
+
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		struct fb_fix_screeninfo f;
+		char why[200] = "";
+		int t;
+
+		memset(&f, 0, sizeof(f));
+		memcpy(f.id, cases[k].id, strlen(cases[k].id));
+		t = fbdev_pan_trusted(&f, cases[k].card, why, sizeof(why));
+		CHECKF(t == cases[k].trusted, "%s: %d (%s)", cases[k].id, t,
+		       why);
+		if (cases[k].says)
+			CHECKF(strstr(why, cases[k].says) == why, "%s: \"%s\"",
+			       cases[k].id, why);
+		else
+			CHECKF(!why[0], "%s: \"%s\"", cases[k].id, why);
+	}
+	/* No room for the reason: still the answer. */
+	{
+		struct fb_fix_screeninfo f;
+
+		memset(&f, 0, sizeof(f));
+		strcpy(f.id, "bochsdrmfb");
+		CHECK(fbdev_pan_trusted(&f, NULL, NULL, 0) == 0);
+	}
+}
+
+/* mkdir -p of root/rel; 0 or -1. */
+static int mkdirs(const char *root, const char *rel)
+{
+	char path[512];
+	int n = snprintf(path, sizeof(path), "%s/%s", root, rel);
+
+	if (n < 0 || (size_t)n >= sizeof(path))
+		return -1;
+	for (char *c = path + strlen(root) + 1; *c; c++) {
+		if (*c != '/')
+			continue;
+		*c = '\0';
+		if (mkdir(path, 0755) < 0 && errno != EEXIST)
+			return -1;
+		*c = '/';
+	}
+	return mkdir(path, 0755) < 0 && errno != EEXIST ? -1 : 0;
+}
+
+/* root/class/graphics/fbN/device -> ../../../devices/DEV, as sysfs links
+ * it; 0 or -1. */
+static int fake_fb(const char *root, int fb, const char *dev)
+{
+	char rel[128], link[512], target[160];
+
+	snprintf(rel, sizeof(rel), "class/graphics/fb%d", fb);
+	if (mkdirs(root, rel) < 0 || mkdirs(root, dev) < 0)
+		return -1;
+	snprintf(link, sizeof(link), "%s/%s/device", root, rel);
+	snprintf(target, sizeof(target), "../../../%s", dev);
+	return symlink(target, link);
+}
+
+/* rm -r path (links not followed); 0 or -1. */
+static int remove_tree(const char *path)
+{
+	struct stat st;
+	DIR *d;
+	struct dirent *e;
+	int rc = 0;
+
+	if (lstat(path, &st) < 0)
+		return -1;
+	if (S_ISDIR(st.st_mode)) {
+		d = opendir(path);
+		if (!d)
+			return -1;
+		while ((e = readdir(d)) != NULL) {
+			char sub[512];
+
+			if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+				continue;
+			snprintf(sub, sizeof(sub), "%s/%s", path, e->d_name);
+			if (remove_tree(sub) < 0)
+				rc = -1;
+		}
+		closedir(d);
+	}
+	return remove(path) < 0 ? -1 : rc;
+}
+
+/* Which framebuffers of a fake sysfs tree are DRM emulations, and of
+ * which card. */
+TEST(fbdev_drm_card_fake_sysfs)
+{
+	char root[] = "/tmp/fbdev-sysfs-XXXXXX";
+	char card[16];
+	static const struct {
+		int fb;
+		const char *dev;     /* under devices/ */
+		const char *drm[3];  /* entries of dev/drm, NULL: no drm dir */
+		int is;
+		const char *card;
+	} cases[] = {
+		{0, "devices/pci0000:00/0000:00:02.0",
+		 {"card0", "renderD128", NULL}, 1, "card0"},
+		{1, "devices/platform/vesa-framebuffer.0", {NULL}, 0, ""},
+		{2, "devices/platform/render-only", {"renderD129", NULL}, 0, ""},
+		{3, "devices/platform/two", {"card12", "card2", "controlD64"}, 1,
+		 "card2"},
+		{4, "devices/platform/odd", {"cardx", "card", NULL}, 0, ""},
+		{5, "devices/platform/empty-drm", {NULL}, 0, ""},
+	};
+
+	REQUIRE(mkdtemp(root));
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		char rel[200];
+
+		REQUIRE(fake_fb(root, cases[k].fb, cases[k].dev) == 0);
+		if (cases[k].drm[0] || cases[k].fb == 5) {
+			snprintf(rel, sizeof(rel), "%s/drm", cases[k].dev);
+			REQUIRE(mkdirs(root, rel) == 0);
+		}
+		for (int j = 0; j < 3 && cases[k].drm[j]; j++) {
+			snprintf(rel, sizeof(rel), "%s/drm/%s", cases[k].dev,
+				 cases[k].drm[j]);
+			REQUIRE(mkdirs(root, rel) == 0);
+		}
+	}
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		int is;
+
+		strcpy(card, "poison");
+		is = fbdev_drm_card(root, cases[k].fb, card, sizeof(card));
+		CHECKF(is == cases[k].is && !strcmp(card, cases[k].card),
+		       "fb%d: %d \"%s\"", cases[k].fb, is, card);
+	}
+	strcpy(card, "poison");
+	CHECK(fbdev_drm_card(root, 7, card, sizeof(card)) == 0 && !card[0]);
+	CHECK(fbdev_drm_card(root, -1, card, sizeof(card)) == 0 && !card[0]);
+	CHECK(fbdev_drm_card(root, 0, NULL, 0) == 1);
+	CHECK(fbdev_drm_card(root, 0, card, 3) == 1 && !strcmp(card, "ca"));
+	CHECK(remove_tree(root) == 0);
+}
+
+TEST(fbdev_drm_fb_index_of_device_numbers)
+{
+	CHECK(fbdev_drm_fb_index(makedev(29, 0)) == 0);
+	CHECK(fbdev_drm_fb_index(makedev(29, 3)) == 3);
+	CHECK(fbdev_drm_fb_index(makedev(1, 3)) == -1);  /* /dev/null */
+	CHECK(fbdev_drm_fb_index(makedev(4, 1)) == -1);  /* tty1 */
 }
 
 TEST(fbdev_refresh_table)

@@ -9,8 +9,9 @@
  * back, never trusted), and has no FBIO_WAITFORVSYNC (ENOTTY).  The DRM
  * fbdev emulation allocates yres_virtual = yres unless drm_kms_helper's
  * drm_fbdev_overalloc is 200, refuses a larger virtual height (EINVAL),
- * pans by an atomic commit, and answers FBIO_WAITFORVSYNC at once when the
- * CRTC has no vblank interrupt (bochs).
+ * answers FBIO_WAITFORVSYNC at once when the CRTC has no vblank interrupt,
+ * and accepts a pan that bochs never shows (the screen stays on the
+ * first page): no DRM emulation is panned (fbdev_pan_trusted).
  */
 #include "display/fbdev.h"
 #include "base/err.h"
@@ -31,6 +32,7 @@
 #include <unistd.h>
 
 #include "pixels/memfb.h"
+#include "display/fbdev_drm.h"
 #include "display/fbdev_lock.h"
 #include "display/fbdev_wait.h"
 #include "display/vt.h"
@@ -728,12 +730,30 @@ static int map_buffer(fbdev *fb, char *err, size_t errlen)
 	return -1;
 }
 
+/* Whether a pan may show what it selects (fbdev_pan_trusted): 1, or 0
+ * with why. */
+static int pan_trusted(const fbdev *fb, char *why, size_t whylen)
+{
+	struct stat st;
+	char card[32] = "";
+
+	if (fstat(fb->fd, &st) == 0 && S_ISCHR(st.st_mode))
+		fbdev_drm_card(NULL, fbdev_drm_fb_index(st.st_rdev), card,
+			       sizeof(card));
+	return fbdev_pan_trusted(&fb->fix, card, why, whylen);
+}
+
 /* Two pages and a vsync if the driver can, else the one page where it
  * was found. */
 static void setup_pages(fbdev *fb, const fbdev_opts *o)
 {
+	char why[sizeof(fb->single_why)];
+
 	if (o && o->force_single) {
 		go_single(fb, "--single-buffer");
+	} else if (!pan_trusted(fb, why, sizeof(why))) {
+		/* Nothing changed yet: the page as found. */
+		go_single(fb, why);
 	} else if (setup_double(fb) == 0) {
 		fbdev_vsync_start(&fb->vsync, fb->fd, fb->vsync_timeout_ms);
 	} else {

@@ -11,11 +11,14 @@
  * (yres_virtual >= 2 * yres, or a FBIOPUT_VSCREENINFO that makes it so, and
  * a test FBIOPAN_DISPLAY that succeeds), frames are drawn into the hidden
  * page and shown by panning, after FBIO_WAITFORVSYNC where that works.
- * Otherwise (or with force_single) there is one page, the visible one,
- * written band by band as the renderer goes.  Before every flip or frame
- * the file is fsync'ed: deferred-I/O drivers (DRM fbdev emulation, e.g.
- * bochs, and SPI panels) copy their shadow buffer to the screen then
- * instead of up to 50 ms later, so the pan never shows a stale page.
+ * Not on a DRM driver's fbdev emulation (fbdev_pan_trusted: its fix.id
+ * or, in sysfs, a DRM card of its device, fbdev_drm.h): a pan there can
+ * succeed and not be shown.  Otherwise (or with force_single) there is one
+ * page, the visible one, written band by band as the renderer goes; the
+ * describe() line says which, and why.  Before every flip or frame the
+ * file is fsync'ed: deferred-I/O drivers (DRM fbdev emulation, e.g. bochs,
+ * and SPI panels) copy their shadow buffer to the screen then instead of
+ * up to 50 ms later, so a frame is shown whole as soon as it is drawn.
  *
  * Vsync, bounded (double buffer only: a single page gains nothing from
  * it): at open, three FBIO_WAITFORVSYNC calls are timed.  An
@@ -140,6 +143,17 @@ int fbdev_check_info(const struct fb_var_screeninfo *v,
 int fbdev_two_pages_fit(const struct fb_var_screeninfo *v,
 			const struct fb_fix_screeninfo *f, size_t stride,
 			char *why, size_t whylen);
+
+/*
+ * Whether a pan may be trusted to show the page it selects, as far as the
+ * kind of driver tells: not on a DRM driver's fbdev emulation, known by
+ * its fix.id (the DRM driver's name and "drmfb", as the DRM fbdev helper
+ * names it) or by a DRM card of its device (card from fbdev_drm_card, ""
+ * or NULL for none).  1 if so; 0 with the reason in why, naming the
+ * emulation and its card.
+ */
+int fbdev_pan_trusted(const struct fb_fix_screeninfo *f, const char *card,
+		      char *why, size_t whylen);
 
 /* Frames per second from pixclock and the margins; 0 when unknown. */
 double fbdev_refresh_hz(const struct fb_var_screeninfo *v);

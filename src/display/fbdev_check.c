@@ -184,6 +184,38 @@ int fbdev_two_pages_fit(const struct fb_var_screeninfo *v,
 	return 1;
 }
 
+/*
+ * The DRM fbdev emulation answers FBIOPAN_DISPLAY with an atomic commit of
+ * the new source offset, and succeeds, but what reaches the screen is up
+ * to the DRM driver and the helper's copy of its shadow buffer: on the
+ * 6.1 kernel of the qemu board, bochs with drm_fbdev_overalloc=200 keeps
+ * showing the first page whatever the offset (board/qemu/README.md).  A
+ * program cannot read back what is scanned out, so no test pan can prove
+ * one shows; the single page drawn in place always does.  Page flips on
+ * these drivers are what --drm is for.
+ */
+int fbdev_pan_trusted(const struct fb_fix_screeninfo *f, const char *card,
+		      char *why, size_t whylen)
+{
+	static const char suffix[] = "drmfb";
+	size_t n = strnlen(f->id, sizeof(f->id)), k = sizeof(suffix) - 1;
+	int named = n >= k && !memcmp(f->id + n - k, suffix, k);
+	int carded = card && card[0];
+	char name[sizeof(f->id) + 1] = "the driver";
+
+	if (!named && !carded)
+		return 1;
+	if (n) {
+		memcpy(name, f->id, n);
+		name[n] = '\0';
+	}
+	err_set(why, whylen,
+		"%s is a DRM fbdev emulation%s%s: a pan it accepts may not "
+		"be shown",
+		name, carded ? " of " : "", carded ? card : "");
+	return 0;
+}
+
 double fbdev_refresh_hz(const struct fb_var_screeninfo *v)
 {
 	double htotal, vtotal, hz;

@@ -8,15 +8,19 @@
 #            every step: signals, crash, console switch, --no-vt, bad
 #            devices (missing, /dev/null, /dev/tty0, permissions, mmap)
 #   vesa16   vesafb 640x480 RGB565: single buffer, the sky clipped
-#   bochs    bochs DRM fbdev emulation 800x600: one page of memory
-#   bochs2   the same with drm_kms_helper.drm_fbdev_overalloc=200: double
-#            buffer by panning; signals, console switch, --single-buffer,
-#            a console found in graphics mode on its second page
+#   bochs    bochs DRM fbdev emulation 800x600: one page of memory; single
+#            buffer, as on every DRM emulation (its pans are not trusted)
+#   bochs2   the same with drm_kms_helper.drm_fbdev_overalloc=200: two
+#            pages of memory, a pan that succeeds and is not shown (the
+#            board's README), so single buffer still; signals, console
+#            switch, --single-buffer, a console found in graphics mode on
+#            its second page
 #   vesa8    vesafb 640x480 8 bpp palette: refused with a clear message
-#   race     bochs2 at 512x384 with 2 CPUs and --threads 4, double and
-#            single buffer in turn: SIGQUIT, SIGABRT, SIGSEGV and SIGTERM
-#            twice at random moments, $FBTEST_TRIES times each (20), the
-#            screen restored byte for byte every time
+#   race     bochs2 at 512x384 with 2 CPUs and --threads 4, with and
+#            without --single-buffer in turn (one page either way):
+#            SIGQUIT, SIGABRT, SIGSEGV and SIGTERM twice at random
+#            moments, $FBTEST_TRIES times each (20), the screen restored
+#            byte for byte every time
 # In each, the guest (fbdev/guest.sh) paints data/sky.png with reflect
 # --paint, runs reflect, and dumps the screen: after --paint (the sky,
 # clipped and black-filled), after calm water with --keep, after one frame

@@ -16,8 +16,7 @@ done
 # What --stats must say about the pages, as measured on each driver.
 case $CFG in
 vesa32 | vesa16) MODE="single buffer (the driver cannot pan: ypanstep is 0)" ;;
-bochs) MODE="single buffer (the buffer holds one page only" ;;
-bochs2) MODE="double buffer (pan), no vsync (the driver returns without waiting)" ;;
+bochs | bochs2) MODE="single buffer (bochs-drmdrmfb is a DRM fbdev emulation of card0: a pan it accepts may not be shown)" ;;
 *) MODE="" ;;
 esac
 fails=0

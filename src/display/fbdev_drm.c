@@ -1,0 +1,66 @@
+/*
+ * fbdev_drm.c - a framebuffer's DRM card from sysfs (fbdev_drm.h).
+ *
+ * The DRM fbdev emulation registers its framebuffer on the DRM device's
+ * parent (the PCI or platform device), and the DRM core puts the card's
+ * minors under that same device: fbN/device/drm/cardM.  A plain fbdev
+ * driver's device has no drm directory.
+ */
+#include "display/fbdev_drm.h"
+
+#include <dirent.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/sysmacros.h>
+
+#define FB_CHAR_MAJOR 29
+
+int fbdev_drm_fb_index(dev_t rdev)
+{
+	if (major(rdev) != FB_CHAR_MAJOR || minor(rdev) > 0x7fffffffu)
+		return -1;
+	return (int)minor(rdev);
+}
+
+/* M for a name "cardM" (digits only), else -1. */
+static long card_number(const char *name)
+{
+	char *end;
+	long m;
+
+	if (strncmp(name, "card", 4) || name[4] < '0' || name[4] > '9')
+		return -1;
+	m = strtol(name + 4, &end, 10);
+	return *end || m < 0 ? -1 : m;
+}
+
+int fbdev_drm_card(const char *sysfs, int fb, char *card, size_t cardlen)
+{
+	char dir[512];
+	DIR *d;
+	struct dirent *e;
+	long best = -1;
+
+	if (card && cardlen)
+		card[0] = '\0';
+	if (fb < 0)
+		return 0;
+	snprintf(dir, sizeof(dir), "%s/class/graphics/fb%d/device/drm",
+		 sysfs ? sysfs : "/sys", fb);
+	d = opendir(dir);
+	if (!d)
+		return 0;
+	while ((e = readdir(d)) != NULL) {
+		long m = card_number(e->d_name);
+
+		if (m >= 0 && (best < 0 || m < best))
+			best = m;
+	}
+	closedir(d);
+	if (best < 0)
+		return 0;
+	if (card && cardlen)
+		snprintf(card, cardlen, "card%ld", best);
+	return 1;
+}

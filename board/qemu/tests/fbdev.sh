@@ -31,7 +31,18 @@
 # screendump both widen 5/6-bit channels by bit replication).  The screen
 # after SIGTERM must equal the screen before, byte for byte.  The guest
 # checks exit statuses, messages, the console mode (fbtool vtmode) and the
-# restored pan offset itself.  Exit 0 when everything passed.
+# restored pan offset itself.
+#
+# Every frame, not only the last (vesa32, vesa16, bochs, bochs2): a bounded
+# run, --frames $FBTEST_FRAMES (4) at --fps $FBTEST_FPS (0.5) from --time
+# 2.5 with --keep, is dumped once in each wait between two frames, while
+# reflect is seen asleep in that one wait before and after the dump (so
+# the dump cannot straddle a frame), and once after its exit for the last
+# frame.  Dump I must equal frame I of reflect --image at the same --time
+# and --fps, pixel for pixel: each frame seen, whole, in order.  A pan
+# the driver accepts but does not show fails here (frames 0 0 2 3 on
+# bochs2 with a reflect that pans there), where a check of the last frame
+# alone passes.  Exit 0 when everything passed.
 set -eu
 [ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/fbdev.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
 here=$(cd "$(dirname "$0")" && pwd)
@@ -41,6 +52,9 @@ reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 out=$2
 shift 2
 configs=${*:-vesa32 vesa16 bochs bochs2 vesa8 race}
+# The frames step: N frames at FPS, slow enough that a whole frame stays
+# on the screen well beyond a dump even when TCG draws slowly.
+frames=${FBTEST_FRAMES:-4} fps=${FBTEST_FPS:-0.5}
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 cmp_py="python3 $here/fbdev/fbcompare.py"
@@ -78,11 +92,11 @@ same() {
 for cfg in $configs; do
 	sets="basic" initrd=plain vga="" fb=$cfg smp=1 tmo=150
 	case $cfg in
-	vesa32) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic signals vt novt baddev" ;;
-	vesa16) size=640x480 fmt=rgb565 bits=5,6,5 ;;
-	bochs) size=800x600 fmt=xrgb8888 bits=8,8,8 ;;
+	vesa32) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic signals vt novt baddev frames" ;;
+	vesa16) size=640x480 fmt=rgb565 bits=5,6,5 sets="basic frames" ;;
+	bochs) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic frames" ;;
 	bochs2) fb=bochs initrd=overalloc size=800x600 fmt=xrgb8888 bits=8,8,8
-		sets="basic signals vt single asfound" ;;
+		sets="basic signals vt single asfound frames" ;;
 	vesa8) fb=vesa32 vga=0x301 size="" sets=layout ;;
 	race) fb=bochs:512x384 initrd=overalloc size="" sets=race smp=2 tmo=300 ;;
 	*) echo "fbdev: unknown configuration $cfg" >&2; exit 2 ;;
@@ -95,7 +109,7 @@ for cfg in $configs; do
 	# guest.sh reads its configuration from the kernel command line.
 	python3 "$here/fbdev/boot.py" --fb "$fb" --initramfs "$out/$initrd.cpio.gz" --out "$dir" \
 		${vga:+--vga $vga} --smp $smp --timeout $tmo \
-		--append "fbtest.cfg=$cfg fbtest.sets=$(echo "$sets" | tr ' ' ,) fbtest.tries=${FBTEST_TRIES:-20}" ||
+		--append "fbtest.cfg=$cfg fbtest.sets=$(echo "$sets" | tr ' ' ,) fbtest.tries=${FBTEST_TRIES:-20} fbtest.frames=$frames fbtest.fps=$fps" ||
 		status=$?
 	grep -F "fbdev-test: FAIL" "$dir/serial.log" >&2 || true
 	grep -F "fbdev-test: race:" "$dir/serial.log" || true
@@ -129,6 +143,14 @@ for cfg in $configs; do
 		esac
 		case " $sets " in *" novt "*) same "$cfg" novt "$calm" ;; esac
 		case " $sets " in *" single "*) same "$cfg" single "$calm" ;; esac
+		case " $sets " in *" frames "*)
+			# What guest.sh's frames step runs, frame by frame.
+			mkdir -p "$dir/frames-expected"
+			"$reflect" --image "$dir/sky-expected.png" --format "$fmt" --fps "$fps" \
+				--time 2.5 --frames "$frames" --out "$dir/frames-expected/"
+			$cmp_py frames "$dir" frames "$dir/frames-expected" "$frames" ||
+				bad "$cfg" "not every frame was on the screen, whole and in order" ;;
+		esac
 		# To look at (board/raspberrypi/qemu-screen.png is bochs2's).
 		[ ! -f "$dir/waves.ppm" ] || $cmp_py png "$dir/waves.ppm" "$dir/screen.png"
 	fi

@@ -12,6 +12,13 @@
         --max-diff, up to N pixels may differ (for reporting only)
     fbcompare.py differ A B
         A and B differ in at least one pixel
+    fbcompare.py frames DIR LABEL EXPECTED_DIR N
+        every frame of a bounded run was on the screen, in order, whole:
+        DIR/LABEL-I.ppm (I < N - 1, dumped between frames I and I + 1)
+        is EXPECTED_DIR/frame-0000I.png and DIR/LABEL-kept.ppm (the last
+        frame, kept at exit) is frame N - 1; the expected frames must
+        differ from one another, else the check would prove nothing.
+        Prints which frame each dump shows
     fbcompare.py png IN.ppm OUT.png
         a screendump as PNG, to look at
     fbcompare.py ppm IN.png OUT.ppm
@@ -197,6 +204,47 @@ def cmd_differ(pa, pb):
     return 0
 
 
+def cmd_frames(d, label, expected_dir, n):
+    frames = [read_any(os.path.join(expected_dir, "frame-%05d.png" % k))
+              for k in range(n)]
+    for k in range(1, n):
+        if frames[k] == frames[k - 1]:
+            print("fbcompare: expected frames %d and %d are the same image: "
+                  "the run shows no motion to check" % (k - 1, k))
+            return 1
+    names = ["%s-%d.ppm" % (label, k) for k in range(n - 1)]
+    names.append("%s-kept.ppm" % label)
+    shown, bad = [], []
+    for k, name in enumerate(names):
+        path = os.path.join(d, name)
+        if not os.path.exists(path):
+            shown.append("-")
+            bad.append("%s: missing" % name)
+            continue
+        dump = read_any(path)
+        match = [j for j, f in enumerate(frames) if f == dump]
+        shown.append(str(match[0]) if match else "?")
+        if match == [k]:
+            continue
+        if match:
+            bad.append("%s shows frame %d, not frame %d" % (name, match[0], k))
+        elif dump[:2] != frames[k][:2]:
+            bad.append("%s is %dx%d, the frames %dx%d" % (
+                name, dump[0], dump[1], frames[k][0], frames[k][1]))
+        else:
+            diffs, _ = differences(dump[2], frames[k][2], dump[0])
+            bad.append("%s is no frame of the run (%d pixels differ from "
+                       "frame %d)" % (name, len(diffs), k))
+    print("fbcompare: %s: frames on the screen: %s (expected %s)" % (
+        label, " ".join(shown), " ".join(str(k) for k in range(n))))
+    missing = [str(k) for k in range(n) if str(k) not in shown]
+    if missing:
+        bad.append("never on the screen: frame %s" % ", ".join(missing))
+    for line in bad:
+        print("fbcompare: " + line)
+    return 1 if bad else 0
+
+
 def main(argv):
     try:
         if len(argv) == 4 and argv[0] == "pad":
@@ -212,6 +260,8 @@ def main(argv):
                     raise Bad("unknown option %s" % rest[0])
                 rest = rest[2:]
             return cmd_same(argv[1], argv[2], bits, max_diff)
+        if len(argv) == 5 and argv[0] == "frames":
+            return cmd_frames(argv[1], argv[2], argv[3], int(argv[4]))
         if len(argv) == 3 and argv[0] == "differ":
             return cmd_differ(argv[1], argv[2])
         if len(argv) == 3 and argv[0] == "ppm":

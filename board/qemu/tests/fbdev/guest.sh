@@ -1,16 +1,18 @@
 # Guest half of board/qemu/tests/fbdev.sh, run as /test.sh.  The kernel
-# command line names the configuration (fbtest.cfg=vesa32) and which groups
-# of steps to run (fbtest.sets=basic,signals,vt,novt,single,baddev or
-# layout).  Every step runs; each failed check prints "fbdev-test: FAIL:
-# ..." and the exit status is the number of failures.  The host compares
-# the dumps.
+# command line names the configuration (fbtest.cfg=vesa32), which groups
+# of steps to run (fbtest.sets=basic,signals,vt,novt,single,frames,baddev
+# or layout) and the frames step's run (fbtest.frames=4 fbtest.fps=0.5).
+# Every step runs; each failed check prints "fbdev-test: FAIL: ..." and the
+# exit status is the number of failures.  The host compares the dumps.
 set -u
-CFG="" SETS="" TRIES=20
+CFG="" SETS="" TRIES=20 FRAMES=4 FPS=0.5
 for word in $(cat /proc/cmdline); do
 	case $word in
 	fbtest.cfg=*) CFG=${word#fbtest.cfg=} ;;
 	fbtest.sets=*) SETS=$(echo "${word#fbtest.sets=}" | tr , ' ') ;;
 	fbtest.tries=*) TRIES=${word#fbtest.tries=} ;;
+	fbtest.frames=*) FRAMES=${word#fbtest.frames=} ;;
+	fbtest.fps=*) FPS=${word#fbtest.fps=} ;;
 	esac
 done
 # What --stats must say about the pages, as measured on each driver.
@@ -89,6 +91,57 @@ stop() {
 		[ "$rc" -eq "$w" ] && return 0
 	done
 	fail "$label: exit status $rc after SIG$sig, expected $*"
+}
+
+# waiting PID: one line naming the wait reflect PID is in between two
+# frames, or status 1 while it draws (or is gone): its main thread asleep
+# in clock_nanosleep (230), poll (7), ppoll (271) or nanosleep (35) (x86-64
+# numbers), and how often it has gone to sleep so far, which stays the
+# same for as long as that one sleep lasts.
+waiting() {
+	read -r _ _ st _ 2>/dev/null </proc/"$1"/stat && [ "$st" != Z ] || return 1
+	read -r nr _ 2>/dev/null </proc/"$1"/syscall || return 1
+	case $nr in 7 | 35 | 230 | 271) ;; *) return 1 ;; esac
+	echo "$nr $(grep '^voluntary_ctxt_switches' /proc/"$1"/status)"
+}
+# frames_dump LABEL N ARGS...: reflect --frames N --keep ARGS in the
+# background, and for each of the N - 1 waits between its frames one dump,
+# LABEL-I.ppm, taken while reflect stays in that one wait from before the
+# dump until after it: the screen then shows frame I whole, whatever the
+# buffering (a dump that straddles a frame is taken again, in the next
+# wait).  LABEL-kept.ppm is the last frame, kept at exit.  Slowness cannot
+# make a dump show another frame; a wait missed altogether (a dump longer
+# than a frame period) is a failure here.
+frames_dump() {
+	label=$1 n=$2
+	shift 2
+	reflect --fb /dev/fb0 --frames "$n" --keep "$@" >/tmp/bg.out 2>&1 &
+	pid=$!
+	i=0 seen="" again=0 polls=0
+	while [ $polls -lt 3000 ]; do
+		if ! read -r _ _ st _ 2>/dev/null </proc/$pid/stat || [ "$st" = Z ]; then
+			break
+		fi
+		polls=$((polls + 1))
+		if ! w=$(waiting $pid) || [ "$w" = "$seen" ]; then
+			sleep 0.02
+			continue
+		fi
+		board dump "$label-$i"
+		if [ "$(waiting $pid)" = "$w" ]; then
+			i=$((i + 1)) seen=$w
+		else
+			again=$((again + 1))
+		fi
+	done
+	wait $pid
+	rc=$?
+	sed "s/^/  $label: /" /tmp/bg.out
+	[ $rc -eq 0 ] || fail "$label: exit status $rc, expected 0"
+	board dump "$label-kept"
+	note "frames: $label: $i dumps between $n frames ($again taken again)"
+	[ $i -eq $((n - 1)) ] ||
+		fail "$label: saw $i waits between $n frames, expected $((n - 1))"
 }
 
 note "fb=$BOARD_FB cfg=$CFG sets: $SETS"
@@ -217,6 +270,17 @@ if has asfound; then
 	done
 	fbtool pan 0
 	fbtool kdmode text
+fi
+
+if has frames; then
+	# Every frame of a bounded run on the screen, not only the last:
+	# one dump per wait between two frames (see frames_dump), the last
+	# frame kept at exit.  The host compares dump I with frame I of
+	# reflect --image at the same --time and --fps.  Before the console
+	# switches below: after those the DRM emulation refuses pans (see
+	# asfound), which would hide what an accepted pan shows.
+	run 0 frames-sky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	frames_dump frames "$FRAMES" --fps "$FPS" --time 2.5 --stats
 fi
 
 # The sky: painted by reflect itself, restored at exit.

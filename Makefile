@@ -6,7 +6,8 @@
 #                   the Raspberry Pi builds under qemu-user, the qemu board
 #                   (real kernel framebuffers, gpio-sim)
 #   make arm        only the Raspberry Pi builds and their tests (tests/arm.sh)
-#   make report     docs/accuracy.md and its plot (error against run time)
+#   make report     docs/accuracy.md and its plot (error against run time),
+#                   and the accuracy claim on random scenes
 #   make install    PREFIX=/usr/local DESTDIR=
 #   make CROSS=aarch64-linux-gnu     the same for a 64-bit Raspberry Pi OS,
 #   make CROSS=arm-linux-gnueabihf   or a 32-bit one, in build/aarch64 and
@@ -139,12 +140,15 @@ qemu: $(B)/reflect-static
 
 check: deps
 	$(MAKE) $(B)/unit $(B)/unit-san $(B)/reflect $(B)/reflect-san \
-		$(B)/reflect-static $(B)/reflect-bench $(B)/fxtables.c $(SLIB)
+		$(B)/reflect-static $(B)/reflect-bench $(B)/reflect-accuracy \
+		$(B)/fxtables.c $(SLIB)
 	$(B)/reflect-bench --quick >$(B)/bench-quick.md
 	$(FUZZ_ENV) sh tests/check.sh $(B)
 
 $(B)/reflect-bench: tools/bench.c $(LIB) Makefile
 	$(CC) $(CFLAGS_ALL) $(LDFLAGS) tools/bench.c $(LIB) -o $@ $(LIBS)
+$(B)/reflect-accuracy: tools/accuracy.c $(LIB) Makefile
+	$(CC) $(CFLAGS_ALL) $(LDFLAGS) tools/accuracy.c $(LIB) -o $@ $(LIBS)
 
 # The fuzz harnesses (tests/fuzz/README.md): make check replays their
 # corpora under gcc's sanitizers; make fuzz runs each with libFuzzer (clang)
@@ -162,7 +166,7 @@ fuzz-merge:
 
 bench: $(B)/reflect-bench
 	$(B)/reflect-bench
-report: $(B)/reflect-bench
+report: $(B)/reflect-bench $(B)/reflect-accuracy
 	sh tools/report.sh $(B)
 
 install: $(B)/reflect

@@ -4,7 +4,9 @@
 #   sh tests/check.sh BUILD_DIR
 #
 # Groups: the layer check of src/, the generated tables, what the installed
-# binary links, the unit tests (plain and under ASan/UBSan), the
+# binary links, the unit tests (plain and under ASan/UBSan), the accuracy
+# claim on random scenes (tools/accuracy.c; REFLECT_ACCURACY_SEED repeats
+# a run's scenes), the
 # command-line tests, bad framebuffer devices on the host, the Raspberry Pi
 # builds under qemu-user (tests/arm.sh), and the qemu board (real kernel
 # framebuffers, simulated GPIO).  A group that fails does not stop the
@@ -66,6 +68,8 @@ group unit "$B/unit"
 tally "$B/check-unit.log"
 group unit-san "$B/unit-san"
 tally "$B/check-unit-san.log"
+group accuracy "$B/reflect-accuracy"
+tally "$B/check-accuracy.log"
 group fuzz-replay sh tests/fuzz/run.sh replay "$B"
 tally "$B/check-fuzz-replay.log"
 group cli sh tests/cli.sh "$B/reflect-san"

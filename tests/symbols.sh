@@ -54,7 +54,8 @@ done
 
 # The guard checks and conditioning sit in files the program links, beside
 # what it calls; the link drops them function by function (-Wl,--gc-sections).
-for s in memfb_guard_ok memfb_padding_ok memfb_poison reference_conditioning; do
+for s in memfb_guard_ok memfb_padding_ok memfb_poison reference_slopes_at \
+	reference_position_at condition_at condition_init; do
 	if ! echo "$lib" | grep -qx "$s"; then
 		bad "$B/libreflect.a does not define $s: update this test"
 	elif echo "$have" | grep -qx "$s"; then

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "pixels/memfb.h"
+#include "render/condition.h"
 #include "render/reference.h"
 #include "render/render.h"
 
@@ -20,8 +21,8 @@ static int cmp_double(const void *a, const void *b)
 }
 
 /* Excluded: a fallback or a clamp decided it (docs/model.md §10.2). */
-static int excluded(const reference *ref, const scene_geom *g,
-		    const reference_sample *s)
+int measure_excluded(const reference *ref, const scene_geom *g,
+		     const reference_sample *s)
 {
 	double fi, fj;
 
@@ -39,6 +40,7 @@ int measure_compare(render_engine engine, const scene *sc, int W, int S,
 {
 	canvas_format fmt;
 	scene_geom g;
+	condition cd;
 	memfb *screen = NULL;
 	render *rd = NULL;
 	reference *ref = NULL;
@@ -66,6 +68,10 @@ int measure_compare(render_engine engine, const scene *sc, int W, int S,
 	if (cos_bits)
 		render_set_cos_bits(rd, cos_bits);
 	render_samples(rd, map);
+	if (condition_init(&cd, sc, &g, ref) < 0) {
+		snprintf(err, errlen, "out of memory");
+		goto free_all;
+	}
 	for (int j = 0; j < S; j++)
 		for (int i = 0; i < W; i++) {
 			reference_sample s;
@@ -86,11 +92,11 @@ int measure_compare(render_engine engine, const scene *sc, int W, int S,
 			out->within1 += e <= 1;
 			if (e > out->max_all)
 				out->max_all = e;
-			if (excluded(ref, &g, &s)) {
+			if (measure_excluded(ref, &g, &s)) {
 				out->excluded++;
 				continue;
 			}
-			cond[n] = reference_conditioning(ref, i, j);
+			cond[n] = condition_at(&cd, i, j);
 			errs[n++] = e;
 		}
 	qsort(errs, n, sizeof(*errs), cmp_double);
@@ -104,6 +110,7 @@ int measure_compare(render_engine engine, const scene *sc, int W, int S,
 		out->cond_p99 = cond[(size_t)((double)(n - 1) * 0.99)];
 	}
 	rc = 0;
+	condition_free(&cd);
 free_all:
 	render_free(rd);
 	reference_free(ref);

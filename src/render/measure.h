@@ -13,6 +13,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "render/reference.h"
 #include "render/render.h"
 #include "scene/scene.h"
 
@@ -33,5 +34,10 @@ typedef struct measure_result {
 int measure_compare(render_engine engine, const scene *sc, int W, int S,
 		    int sky_end, unsigned cos_bits, measure_result *out,
 		    char *err, size_t errlen);
+
+/* Whether docs/model.md §10.2 excludes a water pixel of the reference:
+ * a fallback or a clamp decided its sample. */
+int measure_excluded(const reference *ref, const scene_geom *g,
+		     const reference_sample *s);
 
 #endif

@@ -86,22 +86,28 @@ int reference_sky_rows(const reference *ref)
 	return ref->sky_rows;
 }
 
-/* §5.2: n = (-dh/dx, -dh/dy, 1) / |...| for the sum of travelling waves
+/* §6.4: the slopes dh/dx, dh/dy of the sum of travelling waves
  * h = sum A sin(K (x cos a + y sin a) - w t + c). */
-static void normal_at(const reference *ref, double x, double y, double n[3])
+static void slopes_at(const reference *ref, double x, double y, double *hx,
+		      double *hy)
 {
-	double hx = 0, hy = 0, len;
-
+	*hx = *hy = 0;
 	for (int k = 0; k < ref->nwaves; k++) {
 		const scene_wave_k *w = &ref->wk[k];
 		double arg = w->K * (x * w->cos_a + y * w->sin_a) -
 			     ref->time_phase[k] + w->c;
 		double slope = ref->amp[k] * w->K * cos(arg);
 
-		hx += slope * w->cos_a;
-		hy += slope * w->sin_a;
+		*hx += slope * w->cos_a;
+		*hy += slope * w->sin_a;
 	}
-	len = sqrt(hx * hx + hy * hy + 1);
+}
+
+/* §5.2: n = (-dh/dx, -dh/dy, 1) / |...|. */
+static void normal_of(double hx, double hy, double n[3])
+{
+	double len = sqrt(hx * hx + hy * hy + 1);
+
 	n[0] = -hx / len;
 	n[1] = -hy / len;
 	n[2] = 1 / len;
@@ -169,8 +175,12 @@ reference_kind reference_sample_at(const reference *ref, int i, int j,
 	q[0] = r[0];
 	q[1] = r[1] + g->H;
 	q[2] = -g->V;
-	if (ref->nwaves)
-		normal_at(ref, r[0], r[1], n);
+	if (ref->nwaves) {
+		double hx, hy;
+
+		slopes_at(ref, r[0], r[1], &hx, &hy);
+		normal_of(hx, hy, n);
+	}
 	kind = reflect_ray(ref, r, q, n, &su, &sw);
 	if (kind == REF_FALLBACK) {
 		/* §5.4: the sample flat water would give.  If even flat
@@ -215,39 +225,42 @@ reference_kind reference_sample_at(const reference *ref, int i, int j,
 	return kind;
 }
 
-double reference_conditioning(const reference *ref, int i, int j)
+/* §5.1 for pixel (i, j): its surface point r and sight ray q; 0 for sky. */
+static int pixel_ray(const reference *ref, int i, int j, double r[3],
+		     double q[3])
 {
 	const scene_geom *g = &ref->g;
 	double u = i + 0.5 - g->W / 2.0, w = g->S / 2.0 - (j + 0.5);
-	double r[3], q[3], n[3] = { 0, 0, 1 }, su, sw, hx, hy, worst = 0;
-	const double step = 1e-6;
 
 	if (!scene_water_point(g, u, w, r))
 		return 0;
 	q[0] = r[0];
 	q[1] = r[1] + g->H;
 	q[2] = -g->V;
-	if (ref->nwaves)
-		normal_at(ref, r[0], r[1], n);
-	if (reflect_ray(ref, r, q, n, &su, &sw) != REF_WATER)
-		return 0;
-	hx = -n[0] / n[2];
-	hy = -n[1] / n[2];
-	for (int axis = 0; axis < 2; axis++) {
-		double px = hx + (axis == 0 ? step : 0);
-		double py = hy + (axis == 1 ? step : 0);
-		double len = sqrt(px * px + py * py + 1), m[3], u2, w2, d;
+	return 1;
+}
 
-		m[0] = -px / len;
-		m[1] = -py / len;
-		m[2] = 1 / len;
-		if (reflect_ray(ref, r, q, m, &u2, &w2) != REF_WATER)
-			return 0;
-		d = hypot(u2 - su, w2 - sw) / step * 1e-3;
-		if (d > worst)
-			worst = d;
-	}
-	return worst;
+int reference_slopes_at(const reference *ref, int i, int j, double q[3],
+			double *hx, double *hy)
+{
+	double r[3];
+
+	if (!pixel_ray(ref, i, j, r, q))
+		return 0;
+	slopes_at(ref, r[0], r[1], hx, hy);
+	return 1;
+}
+
+reference_kind reference_position_at(const reference *ref, int i, int j,
+				     double hx, double hy, double *su,
+				     double *sw)
+{
+	double r[3], q[3], n[3];
+
+	if (!pixel_ray(ref, i, j, r, q))
+		return REF_SKY;
+	normal_of(hx, hy, n);
+	return reflect_ray(ref, r, q, n, su, sw);
 }
 
 static canvas_rgb blend(canvas_rgb sky, canvas_rgb water, double R)

@@ -45,12 +45,17 @@ reference_kind reference_sample_at(const reference *ref, int i, int j,
 				   reference_sample *out);
 
 /*
- * Conditioning of pixel (i, j): how many pixels its sample position moves
- * when a slope changes by 1e-3 (the larger of d/dh_x and d/dh_y, by finite
- * differences).  0 for sky and for pixels whose perturbed rays leave the
- * ordinary case.
+ * For the conditioning (render/condition.h): the slopes (h_x, h_y) of the
+ * waves at pixel (i, j) and its sight ray q (docs/model.md §5.1, §6.4), 0
+ * for sky; and the pixel's kind and unclamped position (u', w') when its
+ * surface has the slopes (hx, hy) instead (§5.3 to §5.6: REF_WATER, DIVE,
+ * ABOVE or FALLBACK, the last without the flat sample; REF_SKY for sky).
  */
-double reference_conditioning(const reference *ref, int i, int j);
+int reference_slopes_at(const reference *ref, int i, int j, double q[3],
+			double *hx, double *hy);
+reference_kind reference_position_at(const reference *ref, int i, int j,
+				     double hx, double hy, double *su,
+				     double *sw);
 
 /*
  * Writes every water pixel of `out` from `sky`, a copy of the screen taken

@@ -1,0 +1,136 @@
+/*
+ * condition.c - docs/model.md §10.3: the box of slopes the table engines'
+ * rounding allows at a pixel, and how far the reference's sample moves
+ * across it.
+ */
+#include "render/condition.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+#include "base/pi.h"
+#include "render/fixed/fx.h"
+
+/* The phase's rounding, in turns: half a step of the cosine table. */
+#define COND_TABLE_TURNS ldexp(1, -(FX_COS_BITS + 1))
+/* One unit of the slopes' Q24, waves or not: the exact path reflects in
+ * Q24 (render/fixed/exact.c), flat water included. */
+#define COND_SLOPE_LSB ldexp(1, -24)
+
+/* The sphere tables scale each row's lines of sight t = d / -d_z by
+ * sigma = max(1, |t_x|, |t_y|) over its water pixels (tables.c), and keep
+ * t / sigma in Q30. */
+static void row_sigmas(const scene_geom *g, double *sigma)
+{
+	for (int j = 0; j < g->S; j++) {
+		double w = g->S / 2.0 - (j + 0.5);
+
+		sigma[j] = 1;
+		for (int i = 0; i < g->W; i++) {
+			double u = i + 0.5 - g->W / 2.0, d[3];
+
+			if (!scene_water_point(g, u, w, NULL))
+				continue;
+			scene_pixel_dir(g, u, w, d);
+			sigma[j] = fmax(sigma[j], fmax(fabs(d[0] / d[2]),
+						       fabs(d[1] / d[2])));
+		}
+	}
+}
+
+int condition_init(condition *c, const scene *sc, const scene_geom *g,
+		   const reference *ref)
+{
+	c->sigma = NULL;
+	if (g->projection == SCENE_SPHERE && sc->nwaves) {
+		c->sigma = malloc((size_t)g->S * sizeof(*c->sigma));
+		if (!c->sigma)
+			return -1;
+		row_sigmas(g, c->sigma);
+	}
+	c->ref = ref;
+	c->g = g;
+	c->nwaves = sc->nwaves;
+	c->saturated = 0;
+	for (int k = 0; k < sc->nwaves; k++) {
+		scene_wave_k wk;
+
+		scene_wave_derive(&sc->waves[k], &wk);
+		c->ak[k] = sc->waves[k].amplitude * wk.K;
+		c->kt[k] = wk.K / (2 * PI);
+		c->cos_a[k] = wk.cos_a;
+		c->sin_a[k] = wk.sin_a;
+		if (fabs(c->ak[k] * wk.cos_a) > FX_SLOPE_MAX ||
+		    fabs(c->ak[k] * wk.sin_a) > FX_SLOPE_MAX)
+			c->saturated = 1;
+	}
+	return 0;
+}
+
+void condition_free(condition *c)
+{
+	if (!c)
+		return;
+	free(c->sigma);
+	c->sigma = NULL;
+}
+
+void condition_slope_error(const condition *c, int j, const double q[3],
+			   double *ex, double *ey)
+{
+	const scene_geom *g = c->g;
+	/* The phases' own rounding, in metres of the surface point: a few
+	 * roundings of a double where tables.c computes them, and in the
+	 * sphere projection the line of sight's Q30, 2^-31 of V sigma per
+	 * component.  A rectilinear row adds up its per-pixel phase step,
+	 * truncated to 2^-32 turn, once a column. */
+	double reach = (fabs(q[0]) + fabs(q[1]) + g->H + fabs(q[2])) * ldexp(1, -50);
+	double steps = g->W * ldexp(1, -32);
+
+	if (c->sigma) {
+		reach += g->V * c->sigma[j] * ldexp(1, -30);
+		steps = 0;
+	}
+	*ex = *ey = COND_SLOPE_LSB;
+	for (int k = 0; k < c->nwaves; k++) {
+		double turns = COND_TABLE_TURNS + c->kt[k] * reach + steps;
+		/* The Q14 cosine and sine entries and the slope stage's
+		 * rotation pairs, 2^-15 each: 2^-13 of A K in all. */
+		double e = 2 * PI * turns + ldexp(1, -13);
+
+		e = c->ak[k] * (e < 2 ? e : 2);
+		/* and the wave's coefficients A K cos a, A K sin a in Q24 */
+		*ex += e * fabs(c->cos_a[k]) + COND_SLOPE_LSB;
+		*ey += e * fabs(c->sin_a[k]) + COND_SLOPE_LSB;
+	}
+}
+
+double condition_at(const condition *c, int i, int j)
+{
+	double q[3], hx, hy, ex, ey, su, sw, worst = 0;
+
+	if (!reference_slopes_at(c->ref, i, j, q, &hx, &hy))
+		return 0;
+	if (reference_position_at(c->ref, i, j, hx, hy, &su, &sw) != REF_WATER)
+		return INFINITY;
+	if (c->saturated)
+		return INFINITY;
+	condition_slope_error(c, j, q, &ex, &ey);
+	if (fabs(hx) + ex >= FX_SLOPE_MAX || fabs(hy) + ey >= FX_SLOPE_MAX)
+		return INFINITY;
+	for (int corner = 0; corner < 4; corner++) {
+		double u2, w2, d;
+
+		if (reference_position_at(c->ref, i, j,
+					  hx + (corner & 1 ? ex : -ex),
+					  hy + (corner & 2 ? ey : -ey), &u2,
+					  &w2) != REF_WATER)
+			return INFINITY;
+		d = fmax(fabs(u2 - su), fabs(w2 - sw));
+		if (isnan(d))
+			return INFINITY;
+		if (d > worst)
+			worst = d;
+	}
+	return worst;
+}

@@ -1,0 +1,172 @@
+/*
+ * The conditioning of docs/model.md §10.3 (render/condition.c): its box of
+ * slopes, and that the reference's sample moves across the box by no more
+ * than it says.
+ */
+#include <math.h>
+#include <stdlib.h>
+
+#include "base/pi.h"
+#include "render/condition.h"
+#include "render/fixed/fx.h"
+#include "render/reference.h"
+#include "test.h"
+#include "testutil.h"
+
+typedef struct fixture {
+	scene sc;
+	scene_geom g;
+	reference *ref;
+	condition c;
+} fixture;
+
+static int setup(fixture *f, const char *const *kv, int W, int S)
+{
+	char err[256];
+
+	tu_scene(&f->sc, kv);
+	if (scene_geom_init(&f->g, &f->sc, W, S, -1, err, sizeof(err)) < 0)
+		return -1;
+	f->ref = reference_new(&f->sc, &f->g);
+	if (!f->ref)
+		return -1;
+	return condition_init(&f->c, &f->sc, &f->g, f->ref);
+}
+
+static void teardown(fixture *f)
+{
+	condition_free(&f->c);
+	reference_free(f->ref);
+}
+
+/* The reference's own position, through the slopes it reports. */
+TEST(condition_position_at_own_slopes_is_the_sample)
+{
+	static const char *const kv[] = { "preset=choppy", "time=3", NULL };
+	fixture f;
+	int bad = 0, n = 0;
+
+	REQUIRE(setup(&f, kv, 64, 48) == 0);
+	for (int j = 0; j < 48; j++)
+		for (int i = 0; i < 64; i++) {
+			reference_sample s;
+			double q[3], hx, hy, u, w;
+
+			if (reference_sample_at(f.ref, i, j, &s) != REF_WATER)
+				continue;
+			REQUIRE(reference_slopes_at(f.ref, i, j, q, &hx, &hy));
+			CHECK(reference_position_at(f.ref, i, j, hx, hy, &u, &w) ==
+			      REF_WATER);
+			bad += u != s.su || w != s.sw;
+			n++;
+		}
+	CHECK(n > 500 && !bad);
+	teardown(&f);
+}
+
+/* The box: one Q24 unit, plus per wave A K times the phase's half table
+ * step and the entries' rounding, split by the wave's direction. */
+TEST(condition_slope_box_follows_the_formats)
+{
+	static const char *const kv[] = { "waves=none", "wave=0.01,2,0", NULL };
+	fixture f;
+	double q[3], hx, hy, ex, ey, ak = 0.01 * 2 * PI / 2, e;
+
+	REQUIRE(setup(&f, kv, 80, 60) == 0);
+	REQUIRE(reference_slopes_at(f.ref, 40, 50, q, &hx, &hy));
+	condition_slope_error(&f.c, 50, q, &ex, &ey);
+	e = 2 * PI * ldexp(1, -(FX_COS_BITS + 1)) + ldexp(1, -13);
+	CHECKF(fabs(ex - (ak * e + 2 * ldexp(1, -24))) < 1e-3 * ex, "ex %g", ex);
+	CHECKF(fabs(ey - 2 * ldexp(1, -24)) < 1e-12, "ey %g", ey);
+	teardown(&f);
+}
+
+/* Inside the box the sample moves no further than the corners say (the
+ * map from slopes to positions is smooth at this scale). */
+TEST(condition_bounds_moves_inside_the_box)
+{
+	static const char *const kv[] = { "preset=breeze", "projection=sphere",
+					  "fov=120", "time=7", NULL };
+	fixture f;
+	uint64_t seed = 99;
+	int bad = 0, n = 0;
+
+	REQUIRE(setup(&f, kv, 96, 64) == 0);
+	for (int j = 0; j < 64; j += 3)
+		for (int i = 0; i < 96; i += 5) {
+			double q[3], hx, hy, ex, ey, u, w, c;
+
+			c = condition_at(&f.c, i, j);
+			if (!reference_slopes_at(f.ref, i, j, q, &hx, &hy) ||
+			    isinf(c) ||
+			    reference_position_at(f.ref, i, j, hx, hy, &u, &w) !=
+				    REF_WATER)
+				continue;
+			condition_slope_error(&f.c, j, q, &ex, &ey);
+			CHECK(c > 0);
+			for (int k = 0; k < 8; k++) {
+				double a, b, u2, w2;
+
+				seed = seed * 6364136223846793005ull + 1;
+				a = (double)(seed >> 11) / 9007199254740992.0 * 2 - 1;
+				seed = seed * 6364136223846793005ull + 1;
+				b = (double)(seed >> 11) / 9007199254740992.0 * 2 - 1;
+				reference_position_at(f.ref, i, j, hx + a * ex,
+						      hy + b * ey, &u2, &w2);
+				bad += fmax(fabs(u2 - u), fabs(w2 - w)) > c * 1.001;
+				n++;
+			}
+		}
+	CHECKF(n > 500 && !bad, "%d of %d inside the box moved further", bad, n);
+	teardown(&f);
+}
+
+/* Twice the waves, twice the conditioning where the waves' terms rule. */
+TEST(condition_scales_with_the_waves)
+{
+	static const char *const one[] = { "waves=none", "wave=0.01,2,80", NULL };
+	static const char *const two[] = { "waves=none", "wave=0.02,2,80", NULL };
+	fixture a, b;
+	double c1, c2;
+
+	REQUIRE(setup(&a, one, 80, 60) == 0);
+	REQUIRE(setup(&b, two, 80, 60) == 0);
+	c1 = condition_at(&a.c, 40, 55);
+	c2 = condition_at(&b.c, 40, 55);
+	CHECKF(c1 > 0 && c2 > 1.8 * c1 && c2 < 2.2 * c1, "%g, %g", c1, c2);
+	teardown(&a);
+	teardown(&b);
+}
+
+/* Sky is 0; flat water small but not 0; a wave the fixed renderer
+ * saturates, or a pixel whose box reaches a fallback, unbounded. */
+TEST(condition_sky_flat_and_unbounded)
+{
+	static const char *const flat[] = { "waves=none", NULL };
+	static const char *const sat[] = { "waves=none", "wave=1,1,0", NULL };
+	static const char *const steep[] = { "waves=none", "wave=0.3,1,90",
+					     "wave=0.2,0.7,30", NULL };
+	fixture f;
+	int inf = 0, water = 0;
+
+	REQUIRE(setup(&f, flat, 80, 60) == 0);
+	CHECK(condition_at(&f.c, 40, 0) == 0);
+	CHECKF(condition_at(&f.c, 40, 50) > 0 && condition_at(&f.c, 40, 50) < 1e-3,
+	       "%g", condition_at(&f.c, 40, 50));
+	teardown(&f);
+	REQUIRE(setup(&f, sat, 80, 60) == 0);
+	CHECK(f.c.saturated && isinf(condition_at(&f.c, 40, 50)));
+	teardown(&f);
+	REQUIRE(setup(&f, steep, 80, 60) == 0);
+	for (int j = 30; j < 60; j++)
+		for (int i = 0; i < 80; i++) {
+			reference_sample s;
+
+			if (reference_sample_at(f.ref, i, j, &s) != REF_WATER)
+				continue;
+			water++;
+			inf += isinf(condition_at(&f.c, i, j));
+		}
+	CHECKF(water > 0 && inf > 0, "%d of %d unbounded", inf, water);
+	teardown(&f);
+}

@@ -6,7 +6,7 @@
  * and, where the case is well-conditioned, that the fast engines are
  * within the accuracy bound of the reference (at most 1 px on 99.5 % of
  * the water, 2 px outside fallbacks and clamps).  Ill-conditioned cases
- * report their conditioning instead (pixels moved per 1e-3 of slope).
+ * report their conditioning instead (docs/model.md §10.3).
  */
 #include <math.h>
 #include <stdio.h>
@@ -165,7 +165,7 @@ TEST(extreme_cases_stay_inside_and_within_bounds)
 				CHECKF((double)m.within1 >= 0.995 * (double)m.water &&
 					       m.max <= 2,
 				       "%s %s: %zu/%zu within 1 px, max %.2f px "
-				       "(cond %.2f px per 1e-3)",
+				       "(conditioning p99 %.2f px)",
 				       c->name, render_engine_name(engines[e]),
 				       m.within1, m.water, m.max, m.cond_p99);
 			}

@@ -7,17 +7,17 @@
  * Scene k of a run comes from its own generator, seeded by (seed, k), and
  * is one of: any screen from 2x2 to 2000x2000 (sizes log-uniform), either
  * projection, 0 to 8 waves of any steepness, distances and heights from
- * 1 mm to 1e7 m, sky distances up to 1e9 m, any fov and any time.  The
- * first half of the scenes use seed 1, the same every run; the second half
+ * 1 mm to 1e7 m, sky distances up to 1e9 m, any fov and any time.
+ * Even-numbered scenes use seed 1, the same every run; odd-numbered ones
  * use --seed, or REFLECT_ACCURACY_SEED, or else a seed new each run, which
  * is printed: `--seed S --only K` (or the printed options, given to
- * reflect) repeats a scene.  A scene the model refuses is counted, and its
- * reason checked; the others are drawn by the fixed and float renderers on
- * a coordinate sky, and at most P pixels of each (a fixed stride through
- * the screen) are held to the claim against the reference.  The figures
- * are Markdown; the last line is "N passed, N failed", one test a scene.
+ * reflect) repeats a scene.  Scenes are drawn until N (320) are; a scene
+ * the model refuses is counted, and its reason checked.  Each drawn scene
+ * is rendered by the fixed and float renderers on a coordinate sky, and
+ * at most P (20000) pixels of it (a fixed stride through the screen) are
+ * held to the claim against the reference.  The figures are Markdown;
+ * the last line is "N passed, N failed", one test a scene.
  */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -180,9 +180,14 @@ static int refusal_true(const scene *sc, int W, int S, const char *why)
 		return !(pitch - ts < PI / 2);
 	if (strstr(why, "too close to the vanishing line"))
 		return pitch - ts > 0 && !(sc->V / tan(pitch - ts) - sc->H <= 1e12);
+	if (strstr(why, "(the sky must be in front of the eye)"))
+		return sc->shore_mode == SCENE_SHORE_DISTANCE &&
+		       !(sc->sky_distance > -sc->H);
+	if (strstr(why, "too close to the eye's"))
+		return sc->shore_mode != SCENE_SHORE_DISTANCE ||
+		       !(sc->sky_distance + sc->H > 1e-9 * sc->H);
 	if (strstr(why, "puts the shore above the top") ||
-	    strstr(why, "puts the shore below the bottom") ||
-	    strstr(why, "too close to the eye"))
+	    strstr(why, "puts the shore below the bottom"))
 		return sc->shore_mode == SCENE_SHORE_DISTANCE;
 	return 0; /* a refusal random scenes should not meet */
 }
@@ -341,7 +346,9 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 			if (hold(&t[e], d, c, where)) {
 				if (!bad)
 					print_scene(r, k, stdout);
-				printf("FAIL %s %s\n", render_engine_name(engines[e]), where);
+				if (bad < 6)
+					printf("FAIL %s %s, conditioning %.3g px\n",
+					       render_engine_name(engines[e]), where, c);
 				bad++;
 			}
 		}

@@ -202,7 +202,7 @@ static void extreme_table(void)
 
 	printf("\n| extreme case | renderer | mean px | p99 px | max px | "
 	       "within 1 px | excluded (fallback/clamp) | conditioning p99, px "
-	       "per 1e-3 slope |\n");
+	       "(docs/model.md §10.3) |\n");
 	printf("|---|---|---|---|---|---|---|---|\n");
 	for (size_t s = 0; s < sizeof(extremes) / sizeof(extremes[0]); s++) {
 		const bscene *bs = &extremes[s];

@@ -7,6 +7,8 @@ B=${1:-build}
 cd "$(dirname "$0")/.."
 mkdir -p docs
 "$B/reflect-bench" --data "$B/bench.dat" >"$B/bench.md"
+# The claim on random scenes; its failures are figures too, not a stop.
+"$B/reflect-accuracy" >"$B/accuracy.md" || true
 
 # Error (mean and p99, px) against frame time (ms) for the 800x480 scenes.
 if command -v gnuplot >/dev/null 2>&1; then
@@ -46,9 +48,10 @@ all; pixels where the reference itself took a fallback or a clamp
 (s_y <= 0, a dive to the shore, above the screen, a position outside the
 saved sky) are *excluded* from mean/p99/max, since the model has no
 well-conditioned answer there (their share is given).  The *conditioning*
-is how far the reference's sample moves when a slope changes by 1e-3
-(p99 over the water, px): large values mark scenes where tiny normal
-changes move samples far, and where any finite precision shows.
+(docs/model.md §10.3) is how far the reference's own sample moves, per
+axis, when the slopes are off by as much as the table engines' rounding
+lets them be (p99 over the water, px): large values mark pixels where any
+finite precision shows.
 
 **Times** are the median of repeated frames; *x memcpy* and *x gather*
 divide by a plain memcpy of the water region's bytes and by a plain gather
@@ -95,15 +98,35 @@ EOF2
 	sed -n '/^| extreme case/,$p' "$B/bench.md"
 	cat <<EOF2
 
-## The bound
+## Random scenes: the claim
 
-On every scene above the fixed-point renderer's sample is within 1 px of the
-reference's on at least 99.5 % of the water pixels and within 2 px on all
-pixels outside fallbacks and clamps (tests/test_fixed.c and
-tests/test_render.c enforce it).  The error comes from the cosine table
-(see src/render/fixed/fx.h: about 2 F A K 2e-4 px for a wave of steepness A K on a
-screen of focal length F pixels) and from samples whose exact position lies
-within rounding of a pixel edge.
+The claim of docs/model.md §10.4, checked by \`make check\` (the accuracy
+group, tools/accuracy.c): at every water pixel outside the exclusions, the
+error per axis, max(|di|, |dj|), is at most 1 px where the conditioning c
+is below 1 px, and at most c + 1 px everywhere.  This run's scenes (sizes
+2 to 2000 each way, both projections, 0 to 8 waves, extreme heights,
+distances, fovs and times; scenes larger than 20000 pixels on a stride of
+20000 of them):
+
+EOF2
+	sed -n '/^Scenes until/p' "$B/accuracy.md"
+	sed -n '/^| random scenes/,$p' "$B/accuracy.md" | grep -v '^[0-9]* passed'
+	echo
+	echo "Scenes and pixels that break the claim in this run:"
+	echo
+	grep -E '^(scene|FAIL|not ok)' "$B/accuracy.md" | sed 's/^/    /'
+	cat <<EOF2
+
+## The bound on the named scenes
+
+On every named scene above the fixed-point renderer's sample is within
+1 px of the reference's on at least 99.5 % of the water pixels and within
+2 px on all pixels outside fallbacks and clamps (tests/test_fixed.c and
+tests/test_render.c enforce it there; random scenes break it at
+ill-conditioned pixels, as the claim above allows).  The error comes from
+the cosine table (see src/render/fixed/fx.h: about 2 F A K 2e-4 px for a
+wave of steepness A K on a screen of focal length F pixels) and from
+samples whose exact position lies within rounding of a pixel edge.
 
 ## Why each fast path exists
 

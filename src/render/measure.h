@@ -24,7 +24,7 @@ typedef struct measure_result {
 	size_t within1;     /* error <= 1 px (all pixels) */
 	double mean, p99, max; /* px, over pixels not excluded */
 	double max_all;        /* px, over all water pixels */
-	double cond_p99;       /* conditioning: px moved per 1e-3 of slope */
+	double cond_p99;       /* conditioning, px (docs/model.md §10.3) */
 } measure_result;
 
 /*

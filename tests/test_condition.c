@@ -7,9 +7,12 @@
 #include <stdlib.h>
 
 #include "base/pi.h"
+#include "pixels/memfb.h"
 #include "render/condition.h"
 #include "render/fixed/fx.h"
+#include "render/measure.h"
 #include "render/reference.h"
+#include "render/render.h"
 #include "test.h"
 #include "testutil.h"
 
@@ -169,4 +172,64 @@ TEST(condition_sky_flat_and_unbounded)
 		}
 	CHECKF(water > 0 && inf > 0, "%d of %d unbounded", inf, water);
 	teardown(&f);
+}
+
+/* Pixels of scene kv on a W x S screen where engine e breaks the claim of
+ * docs/model.md §10.4, or -1 if it cannot be set up. */
+static int claim_breaks(const char *const *kv, int W, int S, render_engine e)
+{
+	canvas_format fmt;
+	fixture f;
+	memfb *fb;
+	render *rd;
+	int32_t *map;
+	char err[256];
+	int bad = 0;
+
+	if (setup(&f, kv, W, S) < 0)
+		return -1;
+	canvas_format_by_name("xrgb8888", &fmt);
+	fb = memfb_new(W, S, &fmt, 0);
+	map = malloc((size_t)W * (size_t)S * sizeof(*map));
+	rd = fb ? render_new(e, &f.sc, &f.g, &fb->cv, err, sizeof(err)) : NULL;
+	if (!rd || !map) {
+		bad = -1;
+		goto free_all;
+	}
+	render_samples(rd, map);
+	for (int j = 0; j < S; j++)
+		for (int i = 0; i < W; i++) {
+			reference_sample s;
+			int32_t m = map[(size_t)j * (size_t)W + (size_t)i];
+			double c, d;
+
+			if (reference_sample_at(f.ref, i, j, &s) == REF_SKY ||
+			    measure_excluded(f.ref, &f.g, &s))
+				continue;
+			c = condition_at(&f.c, i, j);
+			d = m < 0 ? HUGE_VAL
+				  : fmax(abs(m % W - s.si), abs(m / W - s.sj));
+			bad += (c < 1 && d > 1) || d > c + 1;
+		}
+free_all:
+	render_free(rd);
+	memfb_free(fb);
+	free(map);
+	teardown(&f);
+	return bad;
+}
+
+/* Scenes of the random check that once broke the claim. */
+TEST(condition_claim_holds_where_it_once_broke)
+{
+	/* Flat water straight down from 6 km: the sight ray's s'_y t'_x
+	 * kept a few units of Q24 in the exact path, 3 to 6 px off. */
+	static const char *const down[] = { "projection=sphere", "fov=8.20479",
+					    "distance=1.61443", "height=6103.67",
+					    "waves=none", NULL };
+
+	for (int e = 0; e < 2; e++)
+		CHECKF(claim_breaks(down, 668, 14, e ? RENDER_ENGINE_FLOAT
+						     : RENDER_ENGINE_FIXED) == 0,
+		       "straight down, %s", e ? "float" : "fixed");
 }

@@ -290,7 +290,10 @@ project(const tables *t, const tables_row *row, const coefs *c, int i,
 	}
 	dn = sy * c->a1 - sz * c->a2;
 	nw = sy * c->b1 + sz * c->b2;
-	nu = ((sy * tx) >> 30) * c->g1 + sx * c->g2;
+	/* t'_x g1 first, in Q28: s'_y t'_x rounded to Q24 keeps only a few
+	 * units where both are small (a view straight down), and the sample
+	 * moved by pixels. */
+	nu = sy * ((tx * c->g1) >> 30) + sx * c->g2;
 	if (t->projection == SCENE_RECTILINEAR) {
 		if (dn <= 0) {
 			kd->kind = K_ABOVE;

@@ -10,6 +10,7 @@
 
 #include "base/pi.h"
 #include "render/fixed/fx.h"
+#include "render/tables.h"
 
 /* The phase's rounding, in turns: half a step of the cosine table. */
 #define COND_TABLE_TURNS ldexp(1, -(FX_COS_BITS + 1))
@@ -41,6 +42,9 @@ static void row_sigmas(const scene_geom *g, double *sigma)
 int condition_init(condition *c, const scene *sc, const scene_geom *g,
 		   const reference *ref)
 {
+	scene_wave_k wk[SCENE_MAX_WAVES];
+	double amp[SCENE_MAX_WAVES];
+
 	c->sigma = NULL;
 	if (g->projection == SCENE_SPHERE && sc->nwaves) {
 		c->sigma = malloc((size_t)g->S * sizeof(*c->sigma));
@@ -53,17 +57,19 @@ int condition_init(condition *c, const scene *sc, const scene_geom *g,
 	c->nwaves = sc->nwaves;
 	c->saturated = 0;
 	for (int k = 0; k < sc->nwaves; k++) {
-		scene_wave_k wk;
-
-		scene_wave_derive(&sc->waves[k], &wk);
-		c->ak[k] = sc->waves[k].amplitude * wk.K;
-		c->kt[k] = wk.K / (2 * PI);
-		c->cos_a[k] = wk.cos_a;
-		c->sin_a[k] = wk.sin_a;
-		if (fabs(c->ak[k] * wk.cos_a) > FX_SLOPE_MAX ||
-		    fabs(c->ak[k] * wk.sin_a) > FX_SLOPE_MAX)
+		scene_wave_derive(&sc->waves[k], &wk[k]);
+		amp[k] = sc->waves[k].amplitude;
+		c->ak[k] = amp[k] * wk[k].K;
+		c->kt[k] = wk[k].K / (2 * PI);
+		c->cos_a[k] = wk[k].cos_a;
+		c->sin_a[k] = wk[k].sin_a;
+		if (fabs(c->ak[k] * wk[k].cos_a) > FX_SLOPE_MAX ||
+		    fabs(c->ak[k] * wk[k].sin_a) > FX_SLOPE_MAX)
 			c->saturated = 1;
 	}
+	c->pair = g->projection == SCENE_SPHERE
+			  ? 0
+			  : ldexp(1, 14 - tables_slope_q(sc->nwaves, amp, wk));
 	return 0;
 }
 
@@ -94,14 +100,16 @@ void condition_slope_error(const condition *c, int j, const double q[3],
 	*ex = *ey = COND_SLOPE_LSB;
 	for (int k = 0; k < c->nwaves; k++) {
 		double turns = COND_TABLE_TURNS + c->kt[k] * reach + steps;
-		/* The Q14 cosine and sine entries and the slope stage's
-		 * rotation pairs, 2^-15 each: 2^-13 of A K in all. */
+		/* The Q14 cosine and sine entries, 2^-15 each, with room:
+		 * 2^-13 of A K. */
 		double e = 2 * PI * turns + ldexp(1, -13);
 
 		e = c->ak[k] * (e < 2 ? e : 2);
-		/* and the wave's coefficients A K cos a, A K sin a in Q24 */
-		*ex += e * fabs(c->cos_a[k]) + COND_SLOPE_LSB;
-		*ey += e * fabs(c->sin_a[k]) + COND_SLOPE_LSB;
+		/* and the wave's coefficients A K cos a, A K sin a in Q24;
+		 * in rectilinear rows its two rotation pairs, half a unit
+		 * each, whatever the wave's own size */
+		*ex += e * fabs(c->cos_a[k]) + COND_SLOPE_LSB + c->pair;
+		*ey += e * fabs(c->sin_a[k]) + COND_SLOPE_LSB + c->pair;
 	}
 }
 

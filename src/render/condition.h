@@ -31,6 +31,7 @@ typedef struct condition {
 	double cos_a[SCENE_MAX_WAVES], sin_a[SCENE_MAX_WAVES];
 	int saturated; /* a wave's A K cos a or A K sin a beyond FX_SLOPE_MAX */
 	double *sigma; /* sphere: per row, the tables' scale of t (tables.h) */
+	double pair;   /* rectilinear: the slope stage's rotation pairs' unit */
 } condition;
 
 /* For scene sc on geometry g with its reference ref (g and ref are kept,

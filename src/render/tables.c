@@ -404,16 +404,16 @@ static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
  * entry within int16 (|ak| 2^f <= 32767 for the sum of |A K| of either
  * component).  Every partial sum of the stage is then below 2^29.
  */
-static int slope_q(const tables *t)
+int tables_slope_q(int nwaves, const double *amp, const scene_wave_k *wk)
 {
 	double sx = 0, sy = 0, m;
 	int f;
 
-	for (int k = 0; k < t->nwaves; k++) {
-		double ak = t->amp[k] * t->wk[k].K;
+	for (int k = 0; k < nwaves; k++) {
+		double ak = amp[k] * wk[k].K;
 
-		sx += fmin(fabs(ak * t->wk[k].cos_a), FX_SLOPE_MAX);
-		sy += fmin(fabs(ak * t->wk[k].sin_a), FX_SLOPE_MAX);
+		sx += fmin(fabs(ak * wk[k].cos_a), FX_SLOPE_MAX);
+		sy += fmin(fabs(ak * wk[k].sin_a), FX_SLOPE_MAX);
 	}
 	m = maxd(sx, sy);
 	f = m > 0 ? (int)floor(log2(32767 / m)) : 30;
@@ -573,7 +573,7 @@ tables *tables_build(const scene *sc, const scene_geom *g)
 						  FX_SLOPE_MAX * FX_ONE24);
 	}
 
-	t->slope_q = slope_q(t);
+	t->slope_q = tables_slope_q(t->nwaves, t->amp, t->wk);
 	if ((g->projection == SCENE_RECTILINEAR ? build_rect_rows(t, g)
 						: build_sphere_rows(t, g)) < 0)
 		goto free_tables;

@@ -131,6 +131,11 @@ typedef struct tables {
 	size_t bytes; /* memory of everything above */
 } tables;
 
+/* The rectilinear slope stage's format for these waves (amplitudes and
+ * derived constants): raw slopes are Q(slope_q), the rotation pairs
+ * Q(slope_q - 14). */
+int tables_slope_q(int nwaves, const double *amp, const scene_wave_k *wk);
+
 /* NULL with errno (ENOMEM). */
 tables *tables_build(const scene *sc, const scene_geom *g);
 void tables_free(tables *t);

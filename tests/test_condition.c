@@ -68,19 +68,24 @@ TEST(condition_position_at_own_slopes_is_the_sample)
 }
 
 /* The box: one Q24 unit, plus per wave A K times the phase's half table
- * step and the entries' rounding, split by the wave's direction. */
+ * step and the entries' rounding, split by the wave's direction, and the
+ * rotation pairs' unit. */
 TEST(condition_slope_box_follows_the_formats)
 {
 	static const char *const kv[] = { "waves=none", "wave=0.01,2,0", NULL };
 	fixture f;
-	double q[3], hx, hy, ex, ey, ak = 0.01 * 2 * PI / 2, e;
+	double q[3], hx, hy, ex, ey, ak = 0.01 * 2 * PI / 2, e, pair;
 
 	REQUIRE(setup(&f, kv, 80, 60) == 0);
 	REQUIRE(reference_slopes_at(f.ref, 40, 50, q, &hx, &hy));
 	condition_slope_error(&f.c, 50, q, &ex, &ey);
 	e = 2 * PI * ldexp(1, -(FX_COS_BITS + 1)) + ldexp(1, -13);
-	CHECKF(fabs(ex - (ak * e + 2 * ldexp(1, -24))) < 1e-3 * ex, "ex %g", ex);
-	CHECKF(fabs(ey - 2 * ldexp(1, -24)) < 1e-12, "ey %g", ey);
+	/* the slope stage's int16 pairs: the largest unit 2^-f with
+	 * A K 2^f <= 32767 */
+	pair = ldexp(1, -(int)floor(log2(32767 / ak)));
+	CHECKF(fabs(ex - (ak * e + 2 * ldexp(1, -24) + pair)) < 1e-3 * ex, "ex %g",
+	       ex);
+	CHECKF(fabs(ey - (2 * ldexp(1, -24) + pair)) < 1e-12, "ey %g", ey);
 	teardown(&f);
 }
 
@@ -228,8 +233,19 @@ TEST(condition_claim_holds_where_it_once_broke)
 					    "distance=1.61443", "height=6103.67",
 					    "waves=none", NULL };
 
-	for (int e = 0; e < 2; e++)
-		CHECKF(claim_breaks(down, 668, 14, e ? RENDER_ENGINE_FLOAT
-						     : RENDER_ENGINE_FIXED) == 0,
-		       "straight down, %s", e ? "float" : "fixed");
+	/* 12 columns at fov 165 (F = 0.8 px): ratios Nw / Dn of 130 to 240
+	 * are rows on the screen, and were saturated at 128 to 256. */
+	static const char *const narrow[] = { "fov=164.795", "distance=88784.5",
+					      "height=43.4818",
+					      "sky-distance=-88784.339643680578",
+					      "waves=none", NULL };
+
+	for (int e = 0; e < 2; e++) {
+		render_engine en = e ? RENDER_ENGINE_FLOAT : RENDER_ENGINE_FIXED;
+
+		CHECKF(claim_breaks(down, 668, 14, en) == 0, "straight down, %s",
+		       e ? "float" : "fixed");
+		CHECKF(claim_breaks(narrow, 12, 485, en) == 0, "12x485, %s",
+		       e ? "float" : "fixed");
+	}
 }

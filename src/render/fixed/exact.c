@@ -48,14 +48,13 @@ static inline int64_t sat_slope(int64_t h)
 	return fx_clamp64(h, -FX_SLOPE_MAX * FX_ONE24, FX_SLOPE_MAX * FX_ONE24);
 }
 
-/* x << l, or +-2^31 when that would leave |x| < 2^31 (l < 64). */
-static inline int64_t shl_sat(int64_t x, int l)
+/* x << l, or +-2^b when that would leave |x| < 2^b (l < 64, b < 63). */
+static inline int64_t shl_sat(int64_t x, int l, int b)
 {
-	int64_t lim = (int64_t)1 << (31 - (l > 31 ? 31 : l));
+	int64_t lim = (int64_t)1 << (b - (l > b ? b : l));
 
-	if (l > 31 || x >= lim || x <= -lim)
-		return x > 0 ? ((int64_t)1 << 31) : x < 0 ? -((int64_t)1 << 31)
-							 : 0;
+	if (l > b || x >= lim || x <= -lim)
+		return x > 0 ? ((int64_t)1 << b) : x < 0 ? -((int64_t)1 << b) : 0;
 	return x * ((int64_t)1 << l);
 }
 
@@ -82,14 +81,15 @@ static inline int norm24(uint64_t x)
 }
 
 /*
- * Nu / Dn and Nw / Dn in Q24 for Dn > 0, saturated to +-2^32 (256).
- * Returns 1 if either saturated.
+ * Nu / Dn and Nw / Dn in Q24 for Dn > 0, saturated to about +-2^(b - 23)
+ * (b = 31: 256, at least 128; b = 42: 2^19, at least 2^18, with 4 bits
+ * fewer of the reciprocal).  Returns 1 if either saturated.
  */
 static inline __attribute__((always_inline)) int
-ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw)
+ratios_b(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw, int b)
 {
-	const int64_t lim = (int64_t)1 << 31;
-	int e = norm24((uint64_t)dn), sat = 0;
+	const int64_t lim = (int64_t)1 << b;
+	int e = norm24((uint64_t)dn), sat = 0, k;
 	int64_t inv;
 
 	if (e >= 0) {
@@ -98,8 +98,8 @@ ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw)
 		nw >>= e;
 	} else {
 		dn <<= -e;
-		nu = shl_sat(nu, -e);
-		nw = shl_sat(nw, -e);
+		nu = shl_sat(nu, -e, b);
+		nw = shl_sat(nw, -e, b);
 	}
 	if (nu >= lim || nu <= -lim) {
 		nu = nu > 0 ? lim : -lim;
@@ -109,11 +109,19 @@ ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw)
 		nw = nw > 0 ? lim : -lim;
 		sat = 1;
 	}
-	/* dn in [2^23, 2^24): inv in (2^23, 2^24], products below 2^56 */
-	inv = recip47(dn);
-	*ru = (nu * inv) >> 23;
-	*rw = (nw * inv) >> 23;
+	/* dn in [2^23, 2^24): inv in (2^23, 2^24], shifted so that the
+	 * products stay below 2^62 */
+	k = b > 38 ? b - 38 : 0;
+	inv = recip47(dn) >> k;
+	*ru = (nu * inv) >> (23 - k);
+	*rw = (nw * inv) >> (23 - k);
 	return sat;
+}
+
+static inline __attribute__((always_inline)) int
+ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw)
+{
+	return ratios_b(dn, nu, nw, ru, rw, 31);
 }
 
 /* n / d in Q24 for 0 <= n <= d, d > 0, by the reciprocal. */
@@ -299,9 +307,18 @@ project(const tables *t, const tables_row *row, const coefs *c, int i,
 			kd->kind = K_ABOVE;
 			return (uint32_t)i; /* row 0, own column */
 		}
-		ratios(dn, nu, nw, &ru, &rw);
-		u = (ru * row->fu) >> 24;
-		w = (rw * t->f_q8) >> 24;
+		if (!ratios(dn, nu, nw, &ru, &rw)) {
+			u = (ru * row->fu) >> 24;
+			w = (rw * t->f_q8) >> 24;
+		} else {
+			/* A ratio beyond 128 is still on the screen where F
+			 * is below a pixel or two (a few columns at fov 165):
+			 * take it to 2^18 or more (off any screen then), and
+			 * to Q12 for the products. */
+			ratios_b(dn, nu, nw, &ru, &rw, 42);
+			u = ((ru >> 12) * row->fu) >> 12;
+			w = ((rw >> 12) * t->f_q8) >> 12;
+		}
 	} else if (dn <= 0 || ratios(dn, nu, nw, &ru, &rw) ||
 		   sphere_fast(t, row->kappa, ru, rw, &u, &w) < 0) {
 		st->slow++;

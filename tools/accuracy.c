@@ -192,10 +192,13 @@ static int refusal_true(const scene *sc, int W, int S, const char *why)
 	return 0; /* a refusal random scenes should not meet */
 }
 
+#define EBINS 4097
+
 /* Per renderer, over every scene. */
 typedef struct tally {
 	size_t checked, excluded, ill, unbounded;
 	size_t by_err[5];       /* per-axis error 0, 1, 2, 3 .. 9, 10 or more */
+	size_t hist[EBINS];     /* per-axis error in px, the last bin beyond */
 	size_t bad_a, bad_b;    /* pixels breaking (a), (b) */
 	double max_well, max_excess, max_err;
 	char worst[320];        /* the pixel of max_err */
@@ -271,6 +274,7 @@ static int hold(tally *t, double d, double c, const char *where)
 	int bad = 0;
 
 	t->by_err[d == 0 ? 0 : d == 1 ? 1 : d == 2 ? 2 : d < 10 ? 3 : 4]++;
+	t->hist[d < EBINS - 1 ? (int)d : EBINS - 1]++;
 	if (c < 1) {
 		if (d > t->max_well)
 			t->max_well = d;
@@ -378,8 +382,28 @@ static double cond_quantile(double q)
 	return 0;
 }
 
+/* The error per axis below which a share q of the checked pixels lies
+ * ("more" past the histogram). */
+static void err_quantile(const tally *t, double q, char *out, size_t len)
+{
+	size_t run = 0;
+
+	for (int b = 0; b < EBINS; b++) {
+		run += t->hist[b];
+		if ((double)run >= q * (double)t->checked) {
+			if (b == EBINS - 1)
+				snprintf(out, len, "more");
+			else
+				snprintf(out, len, "%d", b);
+			return;
+		}
+	}
+	snprintf(out, len, "-");
+}
+
 static void summary(const tally *t, int checked, int refused)
 {
+	static const double qs[4] = { 0.99, 0.999, 0.9999, 0.99999 };
 	static const char *const err_names[5] = { "0 px", "1 px", "2 px",
 						  "3 .. 9 px", "10 px or more" };
 
@@ -394,6 +418,14 @@ static void summary(const tally *t, int checked, int refused)
 		printf("| error per axis %s | %.4f%% | %.4f%% |\n", err_names[b],
 		       100.0 * (double)t[0].by_err[b] / (double)(t[0].checked + !t[0].checked),
 		       100.0 * (double)t[1].by_err[b] / (double)(t[1].checked + !t[1].checked));
+	for (int k = 0; k < 4; k++) {
+		char a[16], b[16];
+
+		err_quantile(&t[0], qs[k], a, sizeof(a));
+		err_quantile(&t[1], qs[k], b, sizeof(b));
+		printf("| error per axis, %g %% of pixels within | %s px | %s px |\n",
+		       100 * qs[k], a, b);
+	}
 	printf("| conditioning >= 1 px | %zu | %zu |\n", t[0].ill, t[1].ill);
 	printf("| of which unbounded (a case or a saturation within reach) | %zu | %zu |\n",
 	       t[0].unbounded, t[1].unbounded);

@@ -114,7 +114,8 @@ EOF2
 	echo
 	echo "Scenes and pixels that break the claim in this run:"
 	echo
-	grep -E '^(scene|FAIL|not ok)' "$B/accuracy.md" | sed 's/^/    /'
+	grep -E '^(scene|FAIL|not ok)' "$B/accuracy.md" | sed 's/^/    /' |
+		grep . || echo "    none"
 	cat <<EOF2
 
 ## The bound on the named scenes

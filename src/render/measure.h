@@ -13,6 +13,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "render/reference.h"
 #include "render/render.h"
 #include "scene/scene.h"
 
@@ -23,7 +24,7 @@ typedef struct measure_result {
 	size_t within1;     /* error <= 1 px (all pixels) */
 	double mean, p99, max; /* px, over pixels not excluded */
 	double max_all;        /* px, over all water pixels */
-	double cond_p99;       /* conditioning: px moved per 1e-3 of slope */
+	double cond_p99;       /* conditioning, px (docs/model.md §10.3) */
 } measure_result;
 
 /*
@@ -33,5 +34,10 @@ typedef struct measure_result {
 int measure_compare(render_engine engine, const scene *sc, int W, int S,
 		    int sky_end, unsigned cos_bits, measure_result *out,
 		    char *err, size_t errlen);
+
+/* Whether docs/model.md §10.2 excludes a water pixel of the reference:
+ * a fallback or a clamp decided its sample. */
+int measure_excluded(const reference *ref, const scene_geom *g,
+		     const reference_sample *s);
 
 #endif

@@ -4,11 +4,23 @@ The guest kernel is Debian's linux-image-amd64, which is generally not the
 kernel the host runs (CI containers share whatever the host booted), so the
 version comes from the installed package's dependency, never from uname -r.
 BOARD_KVER in the environment overrides it (e.g. 6.1.0-58-amd64).
+
+The arm64 guest boots the same version's arm64 flavour (6.1.0-58-arm64),
+and its busybox is busybox-static:arm64.  Neither can be installed beside
+the amd64 ones (same paths), so both are fetched with `apt-get download`
+(arm64 is a foreign architecture of dpkg already, for the cross builds'
+libraries) and unpacked with dpkg-deb -x into BOARD_CACHE (default
+build/qemu-debs), once; depmod writes the kernel's modules.dep there,
+which the package leaves to its postinst.
 """
 
 import os
 import re
+import shutil
 import subprocess
+
+ARCHES = ("amd64", "arm64")
+HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 class KernelError(Exception):
@@ -21,8 +33,11 @@ def _installed(pkg):
     return r.returncode == 0 and "install ok installed" in r.stdout
 
 
-def kernel_version():
-    """Version string of the guest kernel, e.g. '6.1.0-58-amd64'."""
+def kernel_version(arch="amd64"):
+    """Version string of the guest kernel, e.g. '6.1.0-58-amd64', or
+    '6.1.0-58-arm64' for arch arm64 (the amd64 one's other flavour)."""
+    if arch != "amd64":
+        return re.sub(r"-amd64$", "-" + arch, kernel_version())
     env = os.environ.get("BOARD_KVER")
     if env:
         return env
@@ -39,11 +54,82 @@ def kernel_version():
                       % r.stdout.strip())
 
 
-def kernel_paths(kver=None):
+def cache_dir():
+    return os.environ.get("BOARD_CACHE") or os.path.join(
+        HERE, "..", "..", "build", "qemu-debs")
+
+
+def _check_arch(arch):
+    if arch not in ARCHES:
+        raise KernelError("unknown architecture %r (%s)"
+                          % (arch, ", ".join(ARCHES)))
+
+
+def foreign_package(pkg, arch, after=None):
+    """The root of package pkg:arch, downloaded and unpacked into the cache
+    once; after(root) runs before the tree counts as complete."""
+    base = os.path.abspath(os.path.join(cache_dir(), "%s_%s" % (pkg, arch)))
+    root = os.path.join(base, "root")
+    if os.path.exists(os.path.join(base, "complete")):
+        return root
+    tmp = base + ".tmp"
+    shutil.rmtree(tmp, ignore_errors=True)
+    shutil.rmtree(base, ignore_errors=True)
+    os.makedirs(tmp)
+    r = subprocess.run(["apt-get", "download", "%s:%s" % (pkg, arch)],
+                       cwd=tmp, capture_output=True, text=True)
+    debs = [f for f in os.listdir(tmp) if f.endswith(".deb")]
+    if r.returncode != 0 or len(debs) != 1:
+        why = (r.stderr.strip().splitlines() or ["status %d" % r.returncode])
+        raise KernelError("apt-get download %s:%s failed: %s (is %s a dpkg "
+                          "architecture, after apt-get update?  make deps)"
+                          % (pkg, arch, why[-1], arch))
+    r = subprocess.run(["dpkg-deb", "-x", debs[0], "root"], cwd=tmp,
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise KernelError("dpkg-deb -x %s failed: %s" % (debs[0],
+                                                         r.stderr.strip()))
+    os.remove(os.path.join(tmp, debs[0]))
+    if after:
+        after(os.path.join(tmp, "root"))
+    with open(os.path.join(tmp, "complete"), "w") as f:
+        f.write(debs[0] + "\n")
+    os.rename(tmp, base)
+    return root
+
+
+def _depmod(kver):
+    def run(root):
+        # /usr/sbin is not in every user's PATH
+        depmod = shutil.which("depmod") or "/usr/sbin/depmod"
+        r = subprocess.run([depmod, "-b", root, kver],
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            raise KernelError("depmod -b %s %s failed: %s"
+                              % (root, kver, r.stderr.strip()))
+    return run
+
+
+def busybox(arch="amd64"):
+    """Path of a static busybox for the guest of that architecture."""
+    _check_arch(arch)
+    if arch == "amd64":
+        return "/bin/busybox"
+    return os.path.join(foreign_package("busybox-static", arch),
+                        "bin", "busybox")
+
+
+def kernel_paths(kver=None, arch="amd64"):
     """(kver, path of vmlinuz, path of the module tree)."""
-    kver = kver or kernel_version()
-    vmlinuz = "/boot/vmlinuz-" + kver
-    moddir = "/lib/modules/" + kver
+    _check_arch(arch)
+    kver = kver or kernel_version(arch)
+    if arch == "amd64":
+        vmlinuz = "/boot/vmlinuz-" + kver
+        moddir = "/lib/modules/" + kver
+    else:
+        root = foreign_package("linux-image-" + kver, arch, _depmod(kver))
+        vmlinuz = os.path.join(root, "boot", "vmlinuz-" + kver)
+        moddir = os.path.join(root, "lib", "modules", kver)
     for p in (vmlinuz, moddir + "/modules.dep"):
         if not os.path.exists(p):
             raise KernelError("%s missing: is linux-image-%s fully installed?"

@@ -4,6 +4,7 @@
     mkinitramfs.py -o OUT.cpio.gz [--fb all|vesa32|vesa16|bochs[:WxH]|none]
                    [--script TEST.sh] [--file SRC[:DEST]]... [--ko FILE.ko]...
                    [--module NAME[=ARGS]]... [--kver VERSION]
+                   [--arch amd64|arm64]
 
 Contents: busybox (from busybox-static) with a link per applet, /init and
 /bin/board from guest/, /test.sh (--script), the kernel modules the chosen
@@ -13,6 +14,11 @@ modules.dep of the guest kernel) and --ko FILE (out-of-tree, loaded last, in
 the order given), and any --file.  A --file without DEST goes to /bin when it
 is executable, else to /data.  configfs.ko is always included and loaded
 first so gpio-sim and other configfs users work.
+
+--arch arm64 builds for run.py --arch arm64: that kernel's modules and
+busybox (kernel.py fetches both), --fb all|virtio[:WxH]|none, and the
+virtio transport and console modules the board's reply channel needs.
+Executables and modules of another architecture are refused.
 
 The archive is written by this script (no cpio(1), no fakeroot): every entry
 is owned by root, timestamps are 0, so the same inputs give the same bytes.
@@ -32,18 +38,33 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import kernel  # noqa: E402
 
-BUSYBOX = "/bin/busybox"
-
-# Modules whose probe creates /dev/fb0, by framebuffer kind.  vesafb is built
-# into Debian's kernel (CONFIG_FB_VESA=y), so vesa needs none.  Each kind's
-# list goes to /etc/board/modules.KIND, which /init loads only when run.py
-# booted that kind (board.fb=), so one initramfs serves every framebuffer.
+# Modules whose probe creates /dev/fb0, by architecture and framebuffer
+# kind.  vesafb is built into Debian's amd64 kernel (CONFIG_FB_VESA=y), so
+# vesa needs none.  Each kind's list goes to /etc/board/modules.KIND, which
+# /init loads only when run.py booted that kind (board.fb=), so one
+# initramfs serves every framebuffer of its architecture.
 FB_MODULES = {
-    "vesa32": [],
-    "vesa16": [],
-    "bochs": ["bochs"],
-    "none": [],
+    "amd64": {
+        "vesa32": [],
+        "vesa16": [],
+        "bochs": ["bochs"],
+        "none": [],
+    },
+    "arm64": {
+        "virtio": ["virtio_gpu"],
+        "none": [],
+    },
 }
+# Loaded before every other module: on arm64 the board's reply channel is
+# a virtio console (hvc0) on PCI, both modules in Debian's kernel.
+BASE_MODULES = {
+    "amd64": [],
+    "arm64": ["virtio_pci", "virtio_console"],
+}
+# ELF e_machine of each architecture, and how this machine runs one of its
+# programs (busybox --list-full).
+ELF_MACHINE = {"amd64": 62, "arm64": 183}
+RUNNER = {"amd64": [], "arm64": ["qemu-aarch64-static"]}
 
 class BuildError(Exception):
     pass
@@ -94,6 +115,22 @@ class Cpio:
     def finish(self):
         self._entry("TRAILER!!!", 0, nlink=1)
         return self.buf.getvalue()
+
+
+def elf_machine(data):
+    """e_machine of an ELF file, None if not ELF."""
+    if data[:4] != b"\x7fELF" or len(data) < 20:
+        return None
+    return struct.unpack_from("<H", data, 18)[0]
+
+
+def check_machine(src, data, arch):
+    m = elf_machine(data)
+    if m is not None and m != ELF_MACHINE[arch]:
+        other = [a for a, v in ELF_MACHINE.items() if v == m]
+        raise BuildError("%s is built for %s (ELF machine %d), not for this "
+                         "%s initramfs" % (src, other[0] if other else "another "
+                                           "architecture", m, arch))
 
 
 def elf_interpreter(data):
@@ -174,12 +211,15 @@ def resolve(names, deps):
 
 
 def build(args):
-    kver, _vmlinuz, moddir = kernel.kernel_paths(args.kver)
+    arch = args.arch
+    kver, _vmlinuz, moddir = kernel.kernel_paths(args.kver, arch)
+    fb_modules = FB_MODULES[arch]
     kind = fb_kind(args.fb)
-    if kind != "all" and kind not in FB_MODULES:
-        raise BuildError("unknown --fb %s (all, vesa32, vesa16, bochs[:WxH], "
-                         "none)" % args.fb)
-    kinds = sorted(FB_MODULES) if kind == "all" else [kind]
+    if kind != "all" and kind not in fb_modules:
+        raise BuildError("unknown --fb %s for %s (all, %s)" % (
+            args.fb, arch, ", ".join(k + ("[:WxH]" if fb_modules[k] else "")
+                                     for k in fb_modules)))
+    kinds = sorted(fb_modules) if kind == "all" else [kind]
 
     cp = Cpio()
     for d in ("bin", "sbin", "usr", "usr/bin", "usr/sbin", "dev", "proc",
@@ -190,14 +230,17 @@ def build(args):
     # The kernel opens /dev/console for init before devtmpfs is mounted.
     cp.chardev("dev/console", 5, 1)
 
-    with open(BUSYBOX, "rb") as f:
+    bbpath = kernel.busybox(arch)
+    with open(bbpath, "rb") as f:
         bb = f.read()
     if elf_interpreter(bb):
         raise BuildError("%s is dynamically linked: install busybox-static"
-                         % BUSYBOX)
+                         % bbpath)
+    check_machine(bbpath, bb, arch)
     cp.file("bin/busybox", bb, 0o755)
-    applets = subprocess.run([BUSYBOX, "--list-full"], capture_output=True,
-                             text=True, check=True).stdout.split()
+    applets = subprocess.run(RUNNER[arch] + [bbpath, "--list-full"],
+                             capture_output=True, text=True,
+                             check=True).stdout.split()
     for a in applets:
         if a != "bin/busybox" and a not in ("linuxrc",):
             cp.symlink(a, "/bin/busybox")
@@ -233,17 +276,23 @@ def build(args):
     lists = {}
     for k in kinds:
         lists["modules." + k] = [add(rel) for rel in
-                                 resolve(FB_MODULES[k], deps)]
+                                 resolve(fb_modules[k], deps)]
     common = [add(rel) for rel in resolve(
         ["configfs"] + [m.partition("=")[0] for m in args.module], deps)]
     for ko in args.ko:
         dst = "lib/modules/extra/" + os.path.basename(mod_key(ko)) + ".ko"
-        cp.file(dst, read_module(ko))
+        data = read_module(ko)
+        check_machine(ko, data, arch)
+        cp.file(dst, data)
         common.append("/" + dst)
     lists["modules"] = common
+    if BASE_MODULES[arch]:
+        lists["modules.base"] = [add(rel) for rel in
+                                 resolve(BASE_MODULES[arch], deps)]
     for name, lines in lists.items():
         cp.file("etc/board/" + name, "".join(l + "\n" for l in lines).encode())
-    load = [m for k in kinds for m in lists["modules." + k]] + common
+    load = (lists.get("modules.base", []) +
+            [m for k in kinds for m in lists["modules." + k]] + common)
 
     if args.script:
         with open(args.script, "rb") as f:
@@ -261,6 +310,7 @@ def build(args):
             raise BuildError("%s is dynamically linked (needs %s): the guest "
                              "has no shared libraries, link it -static"
                              % (src, interp))
+        check_machine(src, data, arch)
         parts = dst.strip("/").split("/")
         for i in range(1, len(parts)):
             sub = "/".join(parts[:i])
@@ -289,7 +339,9 @@ def main():
     ap.add_argument("--module", action="append", default=[],
                     metavar="NAME[=ARGS]", help="module of the guest kernel")
     ap.add_argument("--kver", help="guest kernel version (default: the one "
-                    "linux-image-amd64 depends on)")
+                    "linux-image-amd64 depends on, in the --arch flavour)")
+    ap.add_argument("--arch", default="amd64", choices=kernel.ARCHES,
+                    help="the guest's architecture (default amd64)")
     ap.add_argument("-v", "--verbose", action="store_true")
     args = ap.parse_args()
     try:

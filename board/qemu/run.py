@@ -4,6 +4,11 @@
     run.py --fb vesa32|vesa16|bochs[:WxH] --initramfs FILE --out DIR
            [--timeout SECS] [--boot-timeout SECS] [--host SCRIPT.py]
            [--append KERNEL_ARGS] [--mem MB] [--smp N] [--kver VERSION] [-v]
+           [--arch amd64|arm64]
+
+--arch arm64 boots Debian's arm64 kernel on qemu-system-aarch64 -M virt
+(a Cortex-A72) with --fb virtio[:WxH]; its console is ttyAMA0 and the
+answers go to a virtio console, hvc0 (the machine has one serial port).
 
 The guest (guest/init, guest/board) talks to this script with marker lines
 on its console, ttyS0, which is logged to DIR/serial.log as it arrives:
@@ -69,6 +74,21 @@ FRAMEBUFFERS = {
 }
 BOCHS_DEFAULT = (800, 600)
 
+# Per guest architecture: the emulator (and its Debian package), the
+# machine, the console, and the answer channel: the guest device name
+# (board.tty=, none means ttyS1) and the QEMU arguments behind chardev ser1.
+ARCH = {
+    "amd64": {"qemu": "qemu-system-x86_64", "package": "qemu-system-x86",
+              "machine": [], "console": "ttyS0", "tty": None,
+              "ser1": ["-serial", "chardev:ser1"]},
+    "arm64": {"qemu": "qemu-system-aarch64", "package": "qemu-system-arm",
+              "machine": ["-M", "virt", "-cpu", "cortex-a72"],
+              "console": "ttyAMA0", "tty": "hvc0",
+              "ser1": ["-device", "virtio-serial-pci",
+                       "-device", "virtconsole,chardev=ser1"]},
+}
+FB_KINDS = {"amd64": ("vesa32", "vesa16", "bochs"), "arm64": ("virtio",)}
+
 
 class BoardError(Exception):
     """The board failed (not the test): exit HARNESS_FAILURE."""
@@ -79,9 +99,20 @@ def parse_fb(fb):
     if fb in FRAMEBUFFERS:
         qargs, append = FRAMEBUFFERS[fb]
         return fb, list(qargs), append
+    m = re.fullmatch(r"virtio(?::(\d+)x(\d+))?", fb)
+    if m:
+        w, h = (int(m.group(1)), int(m.group(2))) if m.group(1) else BOCHS_DEFAULT
+        if not 160 <= w <= 2560 or not 120 <= h <= 1600:
+            raise BoardError("--fb %s: virtio sizes are 160..2560 x 120..1600"
+                             % fb)
+        # The guest's DRM driver takes the device's display size as its
+        # preferred mode: no kernel arguments.
+        return "virtio", ["-device", "virtio-gpu-pci,xres=%d,yres=%d"
+                          % (w, h)], ""
     m = re.fullmatch(r"bochs(?::(\d+)x(\d+))?", fb)
     if not m:
-        raise BoardError("unknown --fb %r: vesa32, vesa16, bochs[:WxH]" % fb)
+        raise BoardError("unknown --fb %r: vesa32, vesa16, bochs[:WxH], "
+                         "virtio[:WxH]" % fb)
     w, h = (int(m.group(1)), int(m.group(2))) if m.group(1) else BOCHS_DEFAULT
     # Measured: with xres=1001 the guest's fb reports 1001 columns but QEMU
     # scans out (and dumps) 1000: its VBE emulation rounds widths down to 8.
@@ -95,15 +126,23 @@ def parse_fb(fb):
 
 class Guest:
     def __init__(self, fb, initramfs, out, timeout=120.0, boot_timeout=60.0,
-                 append="", mem=256, kver=None, verbose=False, smp=1):
+                 append="", mem=256, kver=None, verbose=False, smp=1,
+                 arch="amd64"):
         self.kind, self.display_args, fb_append = parse_fb(fb)
+        if arch not in ARCH or self.kind not in FB_KINDS[arch]:
+            raise BoardError("--fb %s is not a framebuffer of --arch %s (%s)"
+                             % (fb, arch, ", ".join(FB_KINDS.get(arch, ()))))
+        self.arch = arch
         self.fb = fb
         self.initramfs = initramfs
         self.out = out
         self.timeout = timeout
         self.boot_timeout = boot_timeout
+        tty = ARCH[arch]["tty"]
         self.append = " ".join(a for a in (BASE_APPEND, fb_append,
-                                           "board.fb=" + fb, append) if a)
+                                           "board.fb=" + fb,
+                                           tty and "board.tty=" + tty,
+                                           append) if a)
         self.mem = mem
         self.smp = smp
         self.kver = kver
@@ -128,7 +167,8 @@ class Guest:
     # ---- start and stop ------------------------------------------------
 
     def start(self):
-        _kver, vmlinuz, _moddir = kernel.kernel_paths(self.kver)
+        _kver, vmlinuz, _moddir = kernel.kernel_paths(self.kver, self.arch)
+        a = ARCH[self.arch]
         os.makedirs(self.out, exist_ok=True)
         self.log = open(os.path.join(self.out, "serial.log"), "wb")
         # Unix socket paths are limited to 108 bytes: keep them short.
@@ -145,14 +185,15 @@ class Guest:
         for name in ("qmp", "ser0", "ser1"):
             chardevs += ["-chardev", "socket,id=%s,path=%s"
                          % (name, os.path.join(self.tmp, name))]
-        cmd = (["qemu-system-x86_64", "-accel", "tcg", "-nodefaults",
+        cmd = ([a["qemu"]] + a["machine"] +
+               ["-accel", "tcg", "-nodefaults",
                 "-no-user-config", "-no-reboot", "-display", "none",
                 "-m", str(self.mem), "-smp", str(self.smp)] + self.display_args +
                chardevs +
                ["-mon", "chardev=qmp,mode=control",
-                "-serial", "chardev:ser0", "-serial", "chardev:ser1",
-                "-kernel", vmlinuz, "-initrd", self.initramfs,
-                "-append", self.append + " console=ttyS0"])
+                "-serial", "chardev:ser0"] + a["ser1"] +
+               ["-kernel", vmlinuz, "-initrd", self.initramfs,
+                "-append", self.append + " console=" + a["console"]])
         with open(os.path.join(self.out, "qemu.cmd"), "w") as f:
             f.write(" ".join(cmd) + "\n")
         self.deadline = time.monotonic() + self.timeout
@@ -161,8 +202,8 @@ class Guest:
             self.proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL,
                                          stdout=qlog, stderr=subprocess.STDOUT)
         except OSError as e:
-            raise BoardError("cannot start qemu-system-x86_64: %s "
-                             "(apt-get install qemu-system-x86)" % e)
+            raise BoardError("cannot start %s: %s (apt-get install %s)"
+                             % (a["qemu"], e, a["package"]))
         finally:
             qlog.close()
         for name, s in listeners.items():
@@ -380,11 +421,12 @@ class Guest:
 
     def screendump(self, name, settle=None):
         """The screen now, into OUT/NAME.ppm; returns the path.  settle:
-        seconds to let a deferred-I/O driver flush first (bochs: 0.15)."""
+        seconds to let a deferred-I/O driver flush first (bochs, virtio:
+        0.15)."""
         if not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
             raise BoardError("bad screendump name %r" % name)
         if settle is None:
-            settle = 0.15 if self.kind == "bochs" else 0.0
+            settle = 0.15 if self.kind in ("bochs", "virtio") else 0.0
         if settle:
             time.sleep(settle)
         path = os.path.abspath(os.path.join(self.out, name + ".ppm"))
@@ -444,7 +486,8 @@ class Guest:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--fb", required=True, help="vesa32, vesa16, bochs[:WxH]")
+    ap.add_argument("--fb", required=True, help="vesa32, vesa16, bochs[:WxH]; "
+                    "virtio[:WxH] with --arch arm64")
     ap.add_argument("--initramfs", required=True)
     ap.add_argument("--out", required=True, help="directory for serial.log, "
                     "qemu.log and the screendumps")
@@ -457,6 +500,8 @@ def main():
     ap.add_argument("--mem", type=int, default=256, help="guest RAM, MiB")
     ap.add_argument("--smp", type=int, default=1, help="guest CPUs")
     ap.add_argument("--kver")
+    ap.add_argument("--arch", default="amd64", choices=sorted(ARCH),
+                    help="guest architecture (default amd64)")
     ap.add_argument("-v", "--verbose", action="store_true",
                     help="copy the guest console to stderr")
     args = ap.parse_args()
@@ -472,7 +517,7 @@ def main():
     try:
         guest = Guest(args.fb, args.initramfs, args.out, args.timeout,
                       args.boot_timeout, args.append, args.mem, args.kver,
-                      args.verbose, args.smp)
+                      args.verbose, args.smp, args.arch)
         guest.start()
         guest.boot()
         if host:

@@ -1,22 +1,23 @@
-# Guest half of board/qemu/tests/fbdev.sh, run as /test.sh.  The kernel
-# command line names the configuration (fbtest.cfg=vesa32) and which groups
-# of steps to run (fbtest.sets=basic,signals,vt,novt,single,baddev or
-# layout).  Every step runs; each failed check prints "fbdev-test: FAIL:
-# ..." and the exit status is the number of failures.  The host compares
-# the dumps.
+# Guest half of board/qemu/tests/fbdev.sh (and of arm64.sh), run as
+# /test.sh.  The kernel command line names the configuration
+# (fbtest.cfg=vesa32) and which groups of steps to run
+# (fbtest.sets=basic,signals,vt,novt,single,baddev,frames or layout).  Every
+# step runs; each failed check prints "fbdev-test: FAIL: ..." and the exit
+# status is the number of failures.  The host compares the dumps.
 set -u
-CFG="" SETS="" TRIES=20
+CFG="" SETS="" TRIES=20 FRAMES=""
 for word in $(cat /proc/cmdline); do
 	case $word in
 	fbtest.cfg=*) CFG=${word#fbtest.cfg=} ;;
 	fbtest.sets=*) SETS=$(echo "${word#fbtest.sets=}" | tr , ' ') ;;
 	fbtest.tries=*) TRIES=${word#fbtest.tries=} ;;
+	fbtest.frames=*) FRAMES=$(echo "${word#fbtest.frames=}" | tr , ' ') ;;
 	esac
 done
 # What --stats must say about the pages, as measured on each driver.
 case $CFG in
 vesa32 | vesa16) MODE="single buffer (the driver cannot pan: ypanstep is 0)" ;;
-bochs) MODE="single buffer (the buffer holds one page only" ;;
+bochs | virtio) MODE="single buffer (the buffer holds one page only" ;;
 bochs2) MODE="double buffer (pan), no vsync (the driver returns without waiting)" ;;
 *) MODE="" ;;
 esac
@@ -236,6 +237,15 @@ board dump calm
 # Waves: one frame at a fixed time.
 run 0 waves reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --time 2.5 --keep
 board dump waves
+
+if has frames; then
+	# More moments (fbtest.frames=), a run of one kept frame each: the
+	# host compares every dump with --image at that --time.
+	for t in $FRAMES; do
+		run 0 "frame-$t" reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --time "$t" --keep
+		board dump "frame-$t"
+	done
+fi
 
 # SIGTERM while running: the sky comes back byte for byte.
 run 0 resky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none

@@ -65,9 +65,11 @@ def _check_arch(arch):
                           % (arch, ", ".join(ARCHES)))
 
 
-def foreign_package(pkg, arch, after=None):
+def foreign_package(pkg, arch, keep, after=None):
     """The root of package pkg:arch, downloaded and unpacked into the cache
-    once; after(root) runs before the tree counts as complete."""
+    once, with only the paths in keep (the rest, such as busybox's
+    conf-hooks.d, would be taken for dependency files by the Makefile);
+    after(root) runs before the tree counts as complete."""
     base = os.path.abspath(os.path.join(cache_dir(), "%s_%s" % (pkg, arch)))
     root = os.path.join(base, "root")
     if os.path.exists(os.path.join(base, "complete")):
@@ -84,12 +86,20 @@ def foreign_package(pkg, arch, after=None):
         raise KernelError("apt-get download %s:%s failed: %s (is %s a dpkg "
                           "architecture, after apt-get update?  make deps)"
                           % (pkg, arch, why[-1], arch))
-    r = subprocess.run(["dpkg-deb", "-x", debs[0], "root"], cwd=tmp,
+    r = subprocess.run(["dpkg-deb", "-x", debs[0], "all"], cwd=tmp,
                        capture_output=True, text=True)
     if r.returncode != 0:
         raise KernelError("dpkg-deb -x %s failed: %s" % (debs[0],
                                                          r.stderr.strip()))
     os.remove(os.path.join(tmp, debs[0]))
+    for rel in keep:
+        dst = os.path.join(tmp, "root", rel)
+        os.makedirs(os.path.dirname(dst), exist_ok=True)
+        try:
+            os.rename(os.path.join(tmp, "all", rel), dst)
+        except FileNotFoundError:
+            raise KernelError("%s:%s has no %s" % (pkg, arch, rel))
+    shutil.rmtree(os.path.join(tmp, "all"))
     if after:
         after(os.path.join(tmp, "root"))
     with open(os.path.join(tmp, "complete"), "w") as f:
@@ -115,8 +125,8 @@ def busybox(arch="amd64"):
     _check_arch(arch)
     if arch == "amd64":
         return "/bin/busybox"
-    return os.path.join(foreign_package("busybox-static", arch),
-                        "bin", "busybox")
+    return os.path.join(foreign_package("busybox-static", arch,
+                                        ["bin/busybox"]), "bin", "busybox")
 
 
 def kernel_paths(kver=None, arch="amd64"):
@@ -127,7 +137,8 @@ def kernel_paths(kver=None, arch="amd64"):
         vmlinuz = "/boot/vmlinuz-" + kver
         moddir = "/lib/modules/" + kver
     else:
-        root = foreign_package("linux-image-" + kver, arch, _depmod(kver))
+        root = foreign_package("linux-image-" + kver, arch,
+                               ["boot", "lib/modules"], _depmod(kver))
         vmlinuz = os.path.join(root, "boot", "vmlinuz-" + kver)
         moddir = os.path.join(root, "lib", "modules", kver)
     for p in (vmlinuz, moddir + "/modules.dep"):

@@ -335,6 +335,77 @@ TEST(fbdev_two_pages_exact_memory)
 	CHECK(fbdev_two_pages_fit(&v, &f, f.line_length, NULL, 0) == 0);
 }
 
+/* The smaps lines of a mapping of /dev/fb0, as 6.1 kernels write them
+ * (vesafb's, then a DRM fbdev emulation's shadow buffer). */
+#define SMAPS_HEAD "55d0c0000000-55d0c0021000 r--p 00000000 fe:01 42 /usr/bin/x\n" \
+	"Size:                132 kB\n" \
+	"VmFlags: rd mr mw me dw sd \n"
+#define SMAPS_FB(a, flags) a "-7f7633b7d000 rw-s 00000000 00:05 96 /dev/fb0\n" \
+	"Size:               3752 kB\n" \
+	"KernelPageSize:        4 kB\n" \
+	"VmFlags: " flags "\n"
+
+static int smaps_pfnmap(const char *text, uintptr_t addr)
+{
+	FILE *f = fmemopen((void *)(uintptr_t)text, strlen(text), "r");
+	int r;
+
+	if (!f)
+		return -2;
+	r = fbdev_smaps_pfnmap(f, (const void *)addr);
+	fclose(f);
+	return r;
+}
+
+/* Deferred I/O is told from a mapping of the device's memory by the pf
+ * flag of that one mapping, not of its neighbours. */
+TEST(fbdev_smaps_table)
+{
+	/* a path longer than a line buffer, with what looks like a mapping
+	 * line where fgets cuts it */
+	static char longpath[1200];
+	static const struct {
+		const char *what, *text;
+		uintptr_t addr;
+		int want;
+	} cases[] = {
+		{ "vesafb", SMAPS_HEAD SMAPS_FB("7f76337d3000",
+		  "rd wr sh mr mw me ms pf io de ar dd sd "), 0x7f76337d3000, 1 },
+		{ "pf last, no space", SMAPS_FB("7f76337d3000", "rd wr sh pf"),
+		  0x7f76337d3000, 1 },
+		{ "shadow buffer", SMAPS_HEAD SMAPS_FB("ffffb52c9000",
+		  "rd wr sh mr mw me ms de dd "), 0xffffb52c9000, 0 },
+		{ "another mapping's pf", SMAPS_FB("7f0000000000",
+		  "rd wr sh pf io ") SMAPS_FB("7f1000000000", "rd wr sh de dd "),
+		  0x7f1000000000, 0 },
+		{ "a flag that starts with pf", SMAPS_FB("7f76337d3000",
+		  "rd wr pfx "), 0x7f76337d3000, 0 },
+		{ "not mapped", SMAPS_HEAD, 0x7f76337d3000, -1 },
+		{ "no VmFlags line", "7f76337d3000-7f7633b7d000 rw-s 0 00:05 96 /dev/fb0\n",
+		  0x7f76337d3000, -1 },
+		{ "empty", "", 0x1000, -1 },
+	};
+	char text[2048];
+	size_t n;
+
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++)
+		CHECKF(smaps_pfnmap(cases[k].text, cases[k].addr) ==
+			       cases[k].want,
+		       "%s: %d", cases[k].what,
+		       smaps_pfnmap(cases[k].text, cases[k].addr));
+
+	memset(longpath, 'a', sizeof(longpath) - 1);
+	memcpy(longpath + 511 - 5, "7f76337d3000-", 13);
+	n = (size_t)snprintf(text, sizeof(text),
+			     "7f0000000000-7f0000001000 r--p 0 00:05 7 /%s\n"
+			     "VmFlags: rd mr \n"
+			     SMAPS_FB("7f76337d4000", "rd wr sh de dd "),
+			     longpath);
+	CHECK(n < sizeof(text));
+	CHECK(smaps_pfnmap(text, 0x7f76337d3000) == -1);
+	CHECK(smaps_pfnmap(text, 0x7f76337d4000) == 0);
+}
+
 TEST(fbdev_refresh_table)
 {
 	/* 640x480 at 25.175 MHz (VESA DMT): 800 x 525 -> 59.94 Hz. */

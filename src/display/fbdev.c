@@ -10,7 +10,13 @@
  * fbdev emulation allocates yres_virtual = yres unless drm_kms_helper's
  * drm_fbdev_overalloc is 200, refuses a larger virtual height (EINVAL),
  * pans by an atomic commit, and answers FBIO_WAITFORVSYNC at once when the
- * CRTC has no vblank interrupt (bochs).
+ * CRTC has no vblank interrupt (bochs).  Where it draws into a shadow
+ * buffer (deferred I/O: bochs, virtio-gpu), it copies to the device only
+ * what is written to the rows of the first page, whatever the pan offset
+ * (drm_fb_helper_memory_range_to_clip clips to yres): a second page is
+ * never seen (virtio-gpu shows it black, bochs ignores the pan).  Such a
+ * mapping is of pages, not of the device's memory; fsync cannot tell (it
+ * succeeds on every fbdev of a kernel with deferred I/O built in).
  */
 #include "display/fbdev.h"
 #include "base/err.h"
@@ -332,6 +338,20 @@ static int same_layout(const fbdev *fb, const struct fb_var_screeninfo *v,
 	       !memcmp(&lay->fmt, &fb->lay.fmt, sizeof(lay->fmt));
 }
 
+/* Whether the mapping frames are drawn through is a shadow buffer (see
+ * the top); unknown (no /proc) counts as the device's memory. */
+static int shadowed(const fbdev *fb)
+{
+	FILE *f = fopen("/proc/self/smaps", "re");
+	int pfn;
+
+	if (!f)
+		return 0;
+	pfn = fbdev_smaps_pfnmap(f, fb->map);
+	fclose(f);
+	return pfn == 0;
+}
+
 /*
  * Two pages at y = 0 and y = yres: enlarge the virtual height if needed
  * (read back: some drivers answer with their var unchanged), copy the
@@ -347,6 +367,11 @@ static int setup_double(fbdev *fb)
 	if (!fbdev_two_pages_fit(&fb->orig, &fb->fix, fb->lay.stride, why,
 				 sizeof(why))) {
 		go_single(fb, why);
+		return -1;
+	}
+	if (shadowed(fb)) {
+		go_single(fb, "deferred I/O into a shadow buffer: a second page "
+			      "never reaches the screen");
 		return -1;
 	}
 	if (v.yres_virtual < 2 * v.yres) {

@@ -57,6 +57,7 @@
 #include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <time.h>
 
 #include "pixels/canvas.h"
@@ -140,6 +141,16 @@ int fbdev_check_info(const struct fb_var_screeninfo *v,
 int fbdev_two_pages_fit(const struct fb_var_screeninfo *v,
 			const struct fb_fix_screeninfo *f, size_t stride,
 			char *why, size_t whylen);
+
+/*
+ * Whether the mapping that starts at addr, as /proc/self/smaps (the text
+ * of smaps) describes it, maps the device's memory itself: 1 when its
+ * VmFlags has pf (a PFN map, remap_pfn_range: vesafb, a DRM driver's own
+ * buffer); 0 when it maps pages of memory that the driver copies to the
+ * device (deferred I/O into a shadow buffer); -1 when the mapping or its
+ * VmFlags line is not there.
+ */
+int fbdev_smaps_pfnmap(FILE *smaps, const void *addr);
 
 /* Frames per second from pixclock and the margins; 0 when unknown. */
 double fbdev_refresh_hz(const struct fb_var_screeninfo *v);

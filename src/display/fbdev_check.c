@@ -1,13 +1,16 @@
 /*
  * fbdev_check.c - the pure part of fbdev.h: what a driver's screeninfo
  * says about the pixel layout, the geometry, the second page and the
- * refresh rate, checked without a device (the tests feed it tables).
+ * refresh rate, and what the kernel's smaps says about the mapping,
+ * checked without a device (the tests feed it tables).
  */
 #include "display/fbdev.h"
 #include "base/err.h"
 
 #include <errno.h>
 #include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "pixels/memfb.h"
@@ -204,4 +207,33 @@ double fbdev_refresh_hz(const struct fb_var_screeninfo *v)
 		vtotal *= 2;
 	hz = 1e12 / ((double)v->pixclock * htotal * vtotal);
 	return hz;
+}
+
+int fbdev_smaps_pfnmap(FILE *smaps, const void *addr)
+{
+	char line[512], *end;
+	const char *p;
+	int at_start = 1, in = 0;
+
+	while (fgets(line, sizeof(line), smaps)) {
+		/* a long line comes in pieces: only a line's first one counts */
+		int start = at_start;
+		unsigned long long a;
+
+		at_start = strchr(line, '\n') != NULL;
+		if (!start)
+			continue;
+		if (in && !strncmp(line, "VmFlags:", 8)) {
+			for (p = line + 7; (p = strstr(p, " pf")); p += 3)
+				if (p[3] == ' ' || p[3] == '\n' || !p[3])
+					return 1;
+			return 0;
+		}
+		/* a mapping's first line: START-END PERMS OFFSET ...; no key
+		 * line ("Size:", "AnonHugePages:") has a '-' after hex digits */
+		a = strtoull(line, &end, 16);
+		if (end != line && *end == '-')
+			in = a == (unsigned long long)(uintptr_t)addr;
+	}
+	return -1;
 }

@@ -9,12 +9,14 @@
 #            devices (missing, /dev/null, /dev/tty0, permissions, mmap)
 #   vesa16   vesafb 640x480 RGB565: single buffer, the sky clipped
 #   bochs    bochs DRM fbdev emulation 800x600: one page of memory
-#   bochs2   the same with drm_kms_helper.drm_fbdev_overalloc=200: double
-#            buffer by panning; signals, console switch, --single-buffer,
-#            a console found in graphics mode on its second page
+#   bochs2   the same with drm_kms_helper.drm_fbdev_overalloc=200: two
+#            pages of memory, but a shadow buffer whose second page never
+#            reaches the screen, so still a single buffer (src/display/
+#            fbdev.c); signals, console switch, --single-buffer, a console
+#            found in graphics mode on its second page
 #   vesa8    vesafb 640x480 8 bpp palette: refused with a clear message
-#   race     bochs2 at 512x384 with 2 CPUs and --threads 4, double and
-#            single buffer in turn: SIGQUIT, SIGABRT, SIGSEGV and SIGTERM
+#   race     bochs2 at 512x384 with 2 CPUs and --threads 4, with and
+#            without --single-buffer in turn: SIGQUIT, SIGABRT, SIGSEGV and SIGTERM
 #            twice at random moments, $FBTEST_TRIES times each (20), the
 #            screen restored byte for byte every time
 # In each, the guest (fbdev/guest.sh) paints data/sky.png with reflect

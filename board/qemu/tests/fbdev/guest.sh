@@ -18,7 +18,7 @@ done
 case $CFG in
 vesa32 | vesa16) MODE="single buffer (the driver cannot pan: ypanstep is 0)" ;;
 bochs | virtio) MODE="single buffer (the buffer holds one page only" ;;
-bochs2) MODE="double buffer (pan), no vsync (the driver returns without waiting)" ;;
+bochs2 | virtio2) MODE="single buffer (deferred I/O into a shadow buffer: a second page never reaches the screen)" ;;
 *) MODE="" ;;
 esac
 fails=0

@@ -19,8 +19,8 @@
 #            the screen before
 #   probe    the same device with drm_kms_helper.drm_fbdev_overalloc=200
 #            (arm64/probe.sh): two pages, a pan to the second succeeds,
-#            and what is written there is never shown (recorded in
-#            board/qemu/README.md)
+#            and what is written there is never shown (board/qemu/README.md);
+#            then the basic steps again, reflect keeping to one page
 # Exit 0 when everything passed.
 set -eu
 [ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/arm64.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
@@ -51,6 +51,24 @@ $xcc "$board/fbprobe.c" -o "$out/fbprobe"
 $xcc "$here/fbdev/fbtool.c" -o "$out/fbtool"
 files="--file $out/fbprobe --file $out/fbtool --file $guest_reflect:/bin/reflect --file $root/data/sky.png"
 
+# basic_checks: the dumps of fbdev/guest.sh's basic and frames steps
+basic_checks() {
+	$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky-expected.png"
+	"$reflect" --image "$dir/sky-expected.png" --waves none --out "$dir/calm-expected.png"
+	"$reflect" --image "$dir/sky-expected.png" --time 2.5 --out "$dir/waves-expected.png"
+	for e in sky calm waves; do
+		$cmp_py ppm "$dir/$e-expected.png" "$dir/$e-expected.ppm"
+	done
+	sky=$dir/sky-expected.ppm calm=$dir/calm-expected.ppm
+	same "$cfg" sky "$sky"
+	same "$cfg" calm "$calm"
+	same "$cfg" waves "$dir/waves-expected.ppm"
+	same "$cfg" before "$sky"
+	same "$cfg" running "$calm"
+	[ -f "$dir/after.ppm" ] && $cmp_py same "$dir/after.ppm" "$dir/before.ppm" ||
+		bad "$cfg" "the screen after SIGTERM is not the screen before"
+}
+
 failed=""
 bad() {
 	echo "arm64: $1: FAIL: $2" >&2
@@ -61,12 +79,12 @@ same() {
 	[ -f "$dir/$2.ppm" ] || { bad "$1" "no dump $2.ppm"; return; }
 	$cmp_py same "$dir/$2.ppm" "$3" || bad "$1" "$2.ppm is not $(basename "$3")"
 }
-# boot CFG INITRAMFS APPEND...: one guest, its status in $status
+# boot INITRAMFS APPEND: one guest; its failed checks shown
 boot() {
 	status=0
-	python3 "$board/run.py" --arch arm64 --fb "virtio:$size" --initramfs "$2" \
-		--out "$dir" --timeout 240 --boot-timeout 120 --append "$3" || status=$?
-	grep -F "$1-test: FAIL" "$dir/serial.log" >&2 || true
+	python3 "$board/run.py" --arch arm64 --fb "virtio:$size" --initramfs "$1" \
+		--out "$dir" --timeout 240 --boot-timeout 120 --append "$2" || status=$?
+	grep -E "^(fbdev|probe)-test: FAIL" "$dir/serial.log" >&2 || true
 	[ $status -eq 0 ] || bad "$cfg" "the guest reported status $status (console: $dir/serial.log)"
 }
 
@@ -81,38 +99,24 @@ for cfg in $configs; do
 		# shellcheck disable=SC2086 # $files is a list of options
 		python3 "$board/mkinitramfs.py" --arch arm64 -o "$out/virtio.cpio.gz" \
 			--script "$here/fbdev/guest.sh" $files
-		boot fbdev "$out/virtio.cpio.gz" "fbtest.cfg=virtio fbtest.sets=$(echo "$sets" | tr ' ' ,) fbtest.frames=$(echo "$frames" | tr ' ' ,)"
-		$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky-expected.png"
-		"$reflect" --image "$dir/sky-expected.png" --waves none --out "$dir/calm-expected.png"
-		"$reflect" --image "$dir/sky-expected.png" --time 2.5 --out "$dir/waves-expected.png"
+		boot "$out/virtio.cpio.gz" "fbtest.cfg=virtio fbtest.sets=$(echo "$sets" | tr ' ' ,) fbtest.frames=$(echo "$frames" | tr ' ' ,)"
+		basic_checks
 		for t in $frames; do
 			"$reflect" --image "$dir/sky-expected.png" --time "$t" --out "$dir/frame-$t-expected.png"
-		done
-		for e in sky calm waves; do
-			$cmp_py ppm "$dir/$e-expected.png" "$dir/$e-expected.ppm"
-		done
-		sky=$dir/sky-expected.ppm calm=$dir/calm-expected.ppm
-		same "$cfg" sky "$sky"
-		same "$cfg" calm "$calm"
-		same "$cfg" waves "$dir/waves-expected.ppm"
-		for t in $frames; do
 			same "$cfg" "frame-$t" "$dir/frame-$t-expected.png"
 		done
-		same "$cfg" before "$sky"
-		same "$cfg" running "$calm"
-		[ -f "$dir/after.ppm" ] && $cmp_py same "$dir/after.ppm" "$dir/before.ppm" ||
-			bad "$cfg" "the screen after SIGTERM is not the screen before"
 		same "$cfg" back "$calm"
 		$cmp_py differ "$dir/away.ppm" "$calm" ||
 			bad "$cfg" "switched away, the screen still shows reflect"
 		[ ! -f "$dir/waves.ppm" ] || $cmp_py png "$dir/waves.ppm" "$dir/screen.png"
 		;;
 	probe)
+		# shellcheck disable=SC2086 # $files is a list of options
 		python3 "$board/mkinitramfs.py" --arch arm64 -o "$out/probe.cpio.gz" \
-			--script "$here/arm64/probe.sh" --file "$out/fbprobe" --file "$out/fbtool" \
-			--file "$guest_reflect:/bin/reflect" --file "$root/data/sky.png" \
-			--module drm_kms_helper=drm_fbdev_overalloc=200
-		boot probe "$out/probe.cpio.gz" ""
+			--script "$here/arm64/probe.sh" --file "$here/fbdev/guest.sh:/fbdev-guest.sh" \
+			$files --module drm_kms_helper=drm_fbdev_overalloc=200
+		boot "$out/probe.cpio.gz" "fbtest.cfg=virtio2 fbtest.sets=basic"
+		basic_checks
 		pat="python3 $board/ppmcheck.py pattern"
 		for d in page0:xy page0-again:xy; do
 			[ -f "$dir/${d%:*}.ppm" ] && $pat "$dir/${d%:*}.ppm" "$size" 8,8,8 "${d#*:}" ||

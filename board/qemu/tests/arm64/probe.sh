@@ -1,11 +1,13 @@
 # Guest half of arm64.sh's probe configuration, run as /test.sh: what
 # virtio-gpu's DRM fbdev emulation does when drm_kms_helper's
 # drm_fbdev_overalloc=200 gives it two pages (the one-page default is
-# checked by the virtio configuration).  Prints "probe-test: FAIL: ..." per
-# failed check; the exit status is their number.  The host checks the
-# dumps: page0 (fbprobe's xy pattern on the first page), page1 (after a
-# pan to the second page and painting the inverse pattern there: the
-# measured driver never shows it), page0-again (panned back).
+# checked by the virtio configuration), then fbdev/guest.sh's steps
+# (fbtest.cfg=virtio2: reflect must keep to one page).  Prints
+# "probe-test: FAIL: ..." per failed check; the exit status is their number
+# plus guest.sh's.  The host checks the dumps: page0 (fbprobe's xy
+# pattern on the first page), page1 (after a pan to the second page and
+# painting the inverse pattern there: the measured driver never shows
+# it), page0-again (panned back), and guest.sh's.
 set -u
 fails=0
 fail() {
@@ -34,8 +36,6 @@ fbtool pan 0 || fail "fbtool pan 0"
 board dump page0-again
 fbtool kdmode text
 
-# What reflect makes of it (recorded, not judged: see board/qemu/README.md).
-reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none --stats 2>&1 |
-	sed -n 's/^reflect: /  reflect: /p'
 echo "probe-test: $fails failures"
-exit $fails
+sh /fbdev-guest.sh
+exit $((fails + $?))

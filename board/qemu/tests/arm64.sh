@@ -9,8 +9,10 @@
 # (tests/arm.sh proves the two architectures render byte for byte the
 # same).  The guest runs build/aarch64/reflect-static, made here with
 # make CROSS=aarch64-linux-gnu (a no-op after tests/arm.sh), with the
-# board's probes cross-compiled beside it.  Configurations (default both):
-#   virtio   virtio-gpu 480x320, one page: fbdev/guest.sh's basic steps
+# board's probes cross-compiled beside it.  Configurations (default
+# virtio and probe):
+#   virtio   virtio-gpu 480x320, one page, 2 CPUs (so 2 render threads):
+#            fbdev/guest.sh's basic steps
 #            (sky, calm, waves, SIGTERM while running, a second reflect
 #            refused), more frames at fixed times (frames), signals
 #            (INT, HUP, SEGV, ABRT, TERM twice), console switches (vt);
@@ -21,6 +23,10 @@
 #            (arm64/probe.sh): two pages, a pan to the second succeeds,
 #            and what is written there is never shown (board/qemu/README.md);
 #            then the basic steps again, reflect keeping to one page
+#   race     fbdev/guest.sh's race set on 2 CPUs, --threads 4, with and
+#            without --single-buffer: SIGQUIT, SIGABRT, SIGSEGV, SIGTERM
+#            twice at random moments, $FBTEST_TRIES times each (default
+#            3 here), the screen restored byte for byte every time
 # Exit 0 when everything passed.
 set -eu
 [ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/arm64.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
@@ -79,11 +85,12 @@ same() {
 	[ -f "$dir/$2.ppm" ] || { bad "$1" "no dump $2.ppm"; return; }
 	$cmp_py same "$dir/$2.ppm" "$3" || bad "$1" "$2.ppm is not $(basename "$3")"
 }
-# boot INITRAMFS APPEND: one guest; its failed checks shown
+# boot INITRAMFS APPEND [CPUS]: one guest; its failed checks shown
 boot() {
 	status=0
 	python3 "$board/run.py" --arch arm64 --fb "virtio:$size" --initramfs "$1" \
-		--out "$dir" --timeout 240 --boot-timeout 120 --append "$2" || status=$?
+		--out "$dir" --timeout 300 --boot-timeout 120 --smp "${3:-1}" \
+		--append "$2" || status=$?
 	grep -E "^(fbdev|probe)-test: FAIL" "$dir/serial.log" >&2 || true
 	[ $status -eq 0 ] || bad "$cfg" "the guest reported status $status (console: $dir/serial.log)"
 }
@@ -99,7 +106,7 @@ for cfg in $configs; do
 		# shellcheck disable=SC2086 # $files is a list of options
 		python3 "$board/mkinitramfs.py" --arch arm64 -o "$out/virtio.cpio.gz" \
 			--script "$here/fbdev/guest.sh" $files
-		boot "$out/virtio.cpio.gz" "fbtest.cfg=virtio fbtest.sets=$(echo "$sets" | tr ' ' ,) fbtest.frames=$(echo "$frames" | tr ' ' ,)"
+		boot "$out/virtio.cpio.gz" "fbtest.cfg=virtio fbtest.sets=$(echo "$sets" | tr ' ' ,) fbtest.frames=$(echo "$frames" | tr ' ' ,)" 2
 		basic_checks
 		for t in $frames; do
 			"$reflect" --image "$dir/sky-expected.png" --time "$t" --out "$dir/frame-$t-expected.png"
@@ -126,6 +133,15 @@ for cfg in $configs; do
 		if [ -f "$dir/page1.ppm" ] && $pat "$dir/page1.ppm" "$size" 8,8,8 inv >/dev/null; then
 			bad "$cfg" "the second page shows what was written there: double buffering by panning could work now (board/qemu/README.md)"
 		fi
+		;;
+	race)
+		# shellcheck disable=SC2086 # $files is a list of options
+		python3 "$board/mkinitramfs.py" --arch arm64 -o "$out/race.cpio.gz" \
+			--script "$here/fbdev/guest.sh" $files
+		boot "$out/race.cpio.gz" "fbtest.cfg=race fbtest.sets=race fbtest.tries=${FBTEST_TRIES:-3}" 2
+		grep -F "fbdev-test: race:" "$dir/serial.log" || true
+		$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky-expected.png"
+		same "$cfg" race "$dir/sky-expected.png"
 		;;
 	*) echo "arm64: unknown configuration $cfg" >&2; exit 2 ;;
 	esac

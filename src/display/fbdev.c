@@ -10,8 +10,13 @@
  * fbdev emulation allocates yres_virtual = yres unless drm_kms_helper's
  * drm_fbdev_overalloc is 200, refuses a larger virtual height (EINVAL),
  * answers FBIO_WAITFORVSYNC at once when the CRTC has no vblank interrupt,
- * and accepts a pan that bochs never shows (the screen stays on the
- * first page): no DRM emulation is panned (fbdev_pan_trusted).
+ * and accepts a pan that is never shown: where it draws into a shadow
+ * buffer (deferred I/O: bochs, virtio-gpu), it copies to the device only
+ * what is written to the rows of the first page, whatever the pan offset
+ * (drm_fb_helper_memory_range_to_clip clips to yres), so bochs stays on
+ * the first page and virtio-gpu shows the second black.  Nothing the
+ * program can read tells the screen's page (fsync succeeds everywhere),
+ * so no DRM emulation is panned (fbdev_pan_trusted); --drm flips there.
  */
 #include "display/fbdev.h"
 #include "base/err.h"

@@ -1,11 +1,13 @@
-# Guest half of board/qemu/tests/fbdev.sh, run as /test.sh.  The kernel
-# command line names the configuration (fbtest.cfg=vesa32), which groups
-# of steps to run (fbtest.sets=basic,signals,vt,novt,single,frames,baddev
-# or layout) and the frames step's run (fbtest.frames=4 fbtest.fps=0.5).
-# Every step runs; each failed check prints "fbdev-test: FAIL: ..." and the
-# exit status is the number of failures.  The host compares the dumps.
+# Guest half of board/qemu/tests/fbdev.sh (and of arm64.sh), run as
+# /test.sh.  The kernel command line names the configuration
+# (fbtest.cfg=vesa32), which groups of steps to run
+# (fbtest.sets=basic,signals,vt,novt,single,frames,moments,baddev or
+# layout), the frames step's run (fbtest.frames=4 fbtest.fps=0.5) and the
+# moments step's times (fbtest.moments=0.7,4.1).  Every step runs; each
+# failed check prints "fbdev-test: FAIL: ..." and the exit status is the
+# number of failures.  The host compares the dumps.
 set -u
-CFG="" SETS="" TRIES=20 FRAMES=4 FPS=0.5
+CFG="" SETS="" TRIES=20 FRAMES=4 FPS=0.5 MOMENTS=""
 for word in $(cat /proc/cmdline); do
 	case $word in
 	fbtest.cfg=*) CFG=${word#fbtest.cfg=} ;;
@@ -13,12 +15,14 @@ for word in $(cat /proc/cmdline); do
 	fbtest.tries=*) TRIES=${word#fbtest.tries=} ;;
 	fbtest.frames=*) FRAMES=${word#fbtest.frames=} ;;
 	fbtest.fps=*) FPS=${word#fbtest.fps=} ;;
+	fbtest.moments=*) MOMENTS=$(echo "${word#fbtest.moments=}" | tr , ' ') ;;
 	esac
 done
 # What --stats must say about the pages, as measured on each driver.
 case $CFG in
 vesa32 | vesa16) MODE="single buffer (the driver cannot pan: ypanstep is 0)" ;;
 bochs | bochs2) MODE="single buffer (bochs-drmdrmfb is a DRM fbdev emulation of card0: a pan it accepts may not be shown)" ;;
+virtio | virtio2) MODE="single buffer (virtio_gpudrmfb is a DRM fbdev emulation of card0: a pan it accepts may not be shown)" ;;
 *) MODE="" ;;
 esac
 fails=0
@@ -299,6 +303,15 @@ board dump calm
 # Waves: one frame at a fixed time.
 run 0 waves reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --time 2.5 --keep
 board dump waves
+
+if has moments; then
+	# More moments (fbtest.moments=), a run of one kept frame each: the
+	# host compares every dump with --image at that --time.
+	for t in $MOMENTS; do
+		run 0 "frame-$t" reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --time "$t" --keep
+		board dump "frame-$t"
+	done
+fi
 
 # SIGTERM while running: the sky comes back byte for byte.
 run 0 resky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none

@@ -12,16 +12,11 @@
 #include "base/err.h"
 #include "base/file.h"
 
-#include <ctype.h>
-#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
 #include <png.h>
-#include <pthread.h>
-#include <signal.h>
 #include <stdarg.h>
-#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -429,137 +424,6 @@ static int save_inner(struct save *S)
 	return 0;
 }
 
-/*
- * Temporary files are ".reflect-PID-N.tmp" beside the target: a short
- * fixed-length name, so that any target name the file system takes has
- * one, and one that says which process wrote it, so that the leftovers of
- * a killed run can be told from another run's file in progress.
- */
-#define TEMP_PREFIX ".reflect-"
-#define TEMP_SUFFIX ".tmp"
-
-/* The PID in a temporary name of this module, or 0 for any other name. */
-static long temp_name_pid(const char *name)
-{
-	const char *p = name + strlen(TEMP_PREFIX);
-	char *end;
-	long pid;
-
-	if (strncmp(name, TEMP_PREFIX, strlen(TEMP_PREFIX)) ||
-	    !isdigit((unsigned char)*p))
-		return 0;
-	pid = strtol(p, &end, 10);
-	if (*end != '-' || !isdigit((unsigned char)end[1]) || pid > INT_MAX)
-		return 0;
-	(void)strtoul(end + 1, &end, 10);
-	return strcmp(end, TEMP_SUFFIX) ? 0 : pid;
-}
-
-/* Length of path's directory part, with its slash (0 without one). */
-static size_t dir_len(const char *path)
-{
-	const char *slash = strrchr(path, '/');
-
-	return slash ? (size_t)(slash - path) + 1 : 0;
-}
-
-/*
- * Removes the temporary files that runs killed before their rename left in
- * path's directory: names of this module whose process is gone (another
- * user's live process answers EPERM and keeps its file).  Once per
- * directory in a row, so that a run writing numbered frames reads the
- * directory once.
- */
-static void remove_stale_temps(const char *path)
-{
-	static pthread_mutex_t mu = PTHREAD_MUTEX_INITIALIZER;
-	static char *done;
-	size_t n = dir_len(path);
-	char *dir = n ? strndup(path, n) : strdup("./");
-	char *victim = dir ? malloc(strlen(dir) + 256) : NULL;
-	struct dirent *e;
-	DIR *d;
-
-	if (!victim)
-		goto free_dir;
-	pthread_mutex_lock(&mu);
-	if (done && !strcmp(done, dir))
-		goto unlock;
-	free(done);
-	done = strdup(dir);
-	d = opendir(dir);
-	if (!d)
-		goto unlock;
-	while ((e = readdir(d))) {
-		long pid = temp_name_pid(e->d_name);
-
-		if (pid <= 0 || pid == (long)getpid() ||
-		    kill((pid_t)pid, 0) == 0 || errno != ESRCH)
-			continue;
-		snprintf(victim, strlen(dir) + 256, "%s%s", dir, e->d_name);
-		unlink(victim);
-	}
-	closedir(d);
-unlock:
-	pthread_mutex_unlock(&mu);
-free_dir:
-	free(victim);
-	free(dir);
-}
-
-/* A fresh name beside path; O_EXCL makes a clash with another writer (or a
- * leftover) impossible, the counter makes it unlikely. */
-static int open_temp(const char *path, char **tmp_out)
-{
-	static atomic_uint counter;
-	size_t dn = dir_len(path), n = dn + 48;
-	char *tmp = malloc(n);
-	int fd = -1;
-
-	if (!tmp)
-		return -1;
-	for (int tries = 0; tries < 100; tries++) {
-		snprintf(tmp, n, "%.*s" TEMP_PREFIX "%ld-%u" TEMP_SUFFIX,
-			 (int)dn, path, (long)getpid(),
-			 atomic_fetch_add(&counter, 1u));
-		fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-		if (fd >= 0 || errno != EEXIST)
-			break;
-	}
-	if (fd < 0) {
-		int e = errno;
-		free(tmp);
-		errno = e;
-		return -1;
-	}
-	*tmp_out = tmp;
-	return fd;
-}
-
-/* Makes the rename durable; a directory that cannot be fsync'ed (some
- * file systems refuse) does not make the save fail. */
-static void sync_dir_of(const char *path)
-{
-	const char *slash = strrchr(path, '/');
-	char *dir;
-	int fd;
-
-	if (!slash) {
-		dir = strdup(".");
-	} else {
-		size_t n = slash == path ? 1 : (size_t)(slash - path);
-		dir = strndup(path, n);
-	}
-	if (!dir)
-		return;
-	fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-	if (fd >= 0) {
-		(void)fsync(fd);
-		close(fd);
-	}
-	free(dir);
-}
-
 int image_save_png(const canvas *c, const char *path, char *err,
 		   size_t errlen)
 {
@@ -589,8 +453,8 @@ int image_save_png(const canvas *c, const char *path, char *err,
 		set_msg(&S.m, ENOMEM, "%s: out of memory", path);
 		goto fail;
 	}
-	remove_stale_temps(path);
-	fd = open_temp(path, &tmp);
+	file_remove_stale_temps(path);
+	fd = file_open_temp(path, 0666, &tmp);
 	if (fd < 0) {
 		set_msg(&S.m, errno, "%s: cannot create a temporary file: %s",
 			path, strerror(errno));
@@ -631,7 +495,7 @@ int image_save_png(const canvas *c, const char *path, char *err,
 			strerror(errno));
 		goto remove_temp;
 	}
-	sync_dir_of(path);
+	file_sync_dir_of(path);
 	rc = 0;
 	goto free_tmp;
 destroy_png:

@@ -146,6 +146,17 @@ static void close_inputs(loop_inputs *in)
 	keys_evdev_close(in->evdev);
 }
 
+/* Lines a display open left for the user, one "reflect: " line each. */
+static void print_notes(const char *notes)
+{
+	while (*notes) {
+		size_t n = strcspn(notes, "\n");
+
+		fprintf(stderr, "reflect: %.*s\n", (int)n, notes);
+		notes += n + (notes[n] == '\n');
+	}
+}
+
 /* The display: a PNG in memory, or the framebuffer device. */
 static display *open_display(const options *o, int *rc)
 {
@@ -192,13 +203,17 @@ static display *open_display(const options *o, int *rc)
 		return d;
 	} else {
 		fbdev_opts fo;
+		char notes[1024] = "";
 
 		memset(&fo, 0, sizeof(fo));
 		fo.path = o->fb ? o->fb : "/dev/fb0";
 		fo.no_vt = o->no_vt;
 		fo.force_single = o->single_buffer;
 		fo.vsync_timeout_ms = 100;
+		fo.notes = notes;
+		fo.notes_len = sizeof(notes);
 		d = fbdev_open(&fo, err, sizeof(err));
+		print_notes(notes);
 		if (!d) {
 			fprintf(stderr, "reflect: %s\n", err);
 			return NULL;

@@ -17,7 +17,9 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <linux/kd.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -33,6 +35,7 @@
 #include "pixels/memfb.h"
 #include "display/fbdev_lock.h"
 #include "display/fbdev_wait.h"
+#include "display/skyrecord.h"
 #include "display/vt.h"
 
 #define DEFAULT_PATH "/dev/fb0"
@@ -59,6 +62,9 @@ typedef struct fbdev {
 	fbdev_vsync vsync;    /* double buffer only */
 	char single_why[128]; /* why there is one page */
 	char desc[320];
+	uint64_t rdev;        /* the device, naming its sky record */
+	char sky_path[512];   /* the record this run keeps, or "" */
+	int found_kd, found_vt; /* the console a restored record found */
 } fbdev;
 
 /* ---- the emergency copy of what close would do ---------------------- */
@@ -247,6 +253,7 @@ void fbdev_emergency_restore(void)
 				 em.row_bytes, em.rows);
 		fsync(em.fd);
 	}
+	skyrec_emergency_remove();
 	atomic_store(&em_done, 1);
 }
 
@@ -557,6 +564,11 @@ static void fb_close(display *d, int keep)
 		fsync(fb->fd);
 	}
 	vt_close(fb->vt);
+	/* A clean end: the next run finds the screen as this one found it
+	 * (or the last frame, with keep), nothing to put back. */
+	skyrec_emergency_arm(NULL);
+	if (fb->sky_path[0])
+		unlink(fb->sky_path);
 	em_disarm();
 	em_open = 0;
 	fbdev_vsync_stop(&fb->vsync);
@@ -728,6 +740,231 @@ static int map_buffer(fbdev *fb, char *err, size_t errlen)
 	return -1;
 }
 
+/* ---- the sky record (skyrecord.h) ------------------------------------ */
+
+/* Appends a line to the caller's notes (o->notes; none without). */
+static void note(const fbdev_opts *o, const char *fmt, ...)
+	__attribute__((format(printf, 2, 3)));
+static void note(const fbdev_opts *o, const char *fmt, ...)
+{
+	size_t used;
+	va_list ap;
+
+	if (!o || !o->notes || !o->notes_len)
+		return;
+	used = strlen(o->notes);
+	if (used && used + 1 < o->notes_len)
+		o->notes[used++] = '\n';
+	va_start(ap, fmt);
+	err_vset(o->notes + used, o->notes_len - used, fmt, ap);
+	va_end(ap);
+}
+
+/* The device as found now, as a record of this run. */
+static void sky_describe(const fbdev *fb, skyrec *r)
+{
+	memset(r, 0, sizeof(*r));
+	r->rdev = fb->rdev;
+	r->xres = fb->orig.xres;
+	r->yres = fb->orig.yres;
+	r->xres_virtual = fb->orig.xres_virtual;
+	r->yres_virtual = fb->orig.yres_virtual;
+	r->xoffset = fb->orig.xoffset;
+	r->yoffset = fb->orig.yoffset;
+	r->stride = (uint32_t)fb->lay.stride;
+	r->fmt = fb->lay.fmt;
+	r->kd_mode = SKYREC_NO_CONSOLE;
+	r->pid = (int64_t)getpid();
+	skyrec_boot_id(r->boot_id);
+}
+
+/* The virtual size and pan offset record r found, put back as put_orig
+ * would have; the screen info read again.  0, or -1 with err when it
+ * cannot be read; 1 when the device no longer has r's layout. */
+static int put_found(fbdev *fb, const skyrec *r, char *err, size_t errlen)
+{
+	struct fb_var_screeninfo v = fb->orig, now;
+	fbdev_layout was = fb->lay;
+	uint32_t smem = fb->fix.smem_len;
+
+	v.activate = FB_ACTIVATE_NOW;
+	v.xoffset = r->xoffset;
+	v.yoffset = r->yoffset;
+	if (v.xres_virtual != r->xres_virtual ||
+	    v.yres_virtual != r->yres_virtual) {
+		v.xres_virtual = r->xres_virtual;
+		v.yres_virtual = r->yres_virtual;
+		ioctl(fb->fd, FBIOPUT_VSCREENINFO, &v);
+	}
+	if (ioctl(fb->fd, FBIOGET_VSCREENINFO, &now) == 0 &&
+	    (now.xoffset != v.xoffset || now.yoffset != v.yoffset))
+		ioctl(fb->fd, FBIOPAN_DISPLAY, &v);
+	if (read_screen_info(fb, err, errlen) < 0)
+		return -1;
+	return fb->fix.smem_len != smem || fb->orig.xres != r->xres ||
+	       fb->orig.yres != r->yres || fb->lay.stride != was.stride ||
+	       memcmp(&fb->lay.fmt, &was.fmt, sizeof(was.fmt));
+}
+
+/*
+ * A record a killed run left: judged (skyrec_judge), and when that run is
+ * gone and the record fits the device, the virtual size and pan offset it
+ * found put back and its sky shown.  Called with the lock held, before
+ * the console is taken.  1 with *found and *pixels (inside *buf, to free)
+ * when restored; 0 otherwise (a record that does not count is removed,
+ * with a note); -1 with errno and err when the device cannot be read any
+ * more.
+ */
+static int sky_recover(fbdev *fb, const fbdev_opts *o, skyrec *found,
+		       uint8_t **buf, const uint8_t **pixels, char *err,
+		       size_t errlen)
+{
+	char why[256];
+	skyrec now;
+	size_t row;
+	int r;
+
+	*buf = NULL;
+	*pixels = NULL;
+	if (skyrec_path(fb->rdev, fb->sky_path, sizeof(fb->sky_path)) < 0) {
+		note(o, "%s: no sky record: the runtime directory's name is "
+		     "too long", fb->path);
+		fb->sky_path[0] = '\0';
+		return 0;
+	}
+	r = skyrec_load(fb->sky_path, found, buf, pixels, why, sizeof(why));
+	/* Another user's directory: saving there fails too, and says so. */
+	if (r == 0 || (r < 0 && (errno == EACCES || errno == EPERM)))
+		return 0;
+	if (r < 0 && errno != EINVAL) {
+		note(o, "%s: ignored: %s", fb->sky_path, why);
+		return 0;
+	}
+	if (r < 0)
+		goto remove;
+	sky_describe(fb, &now);
+	switch (skyrec_judge(found, &now, now.boot_id, skyrec_pid_alive, NULL,
+			     why, sizeof(why))) {
+	case SKYREC_LIVE:
+		note(o, "%s: left alone, and no record of this run: %s",
+		     fb->sky_path, why);
+		/* Not this run's: neither replaced nor removed. */
+		fb->sky_path[0] = '\0';
+		goto free_buf;
+	case SKYREC_STALE:
+		goto remove;
+	case SKYREC_RESTORE:
+		break;
+	}
+	r = put_found(fb, found, err, errlen);
+	if (r < 0) {
+		free(*buf);
+		*buf = NULL;
+		*pixels = NULL;
+		return -1;
+	}
+	if (r > 0) {
+		err_set(why, sizeof(why), "the device changed its layout when "
+			"its pan offset was put back");
+		goto remove;
+	}
+	row = (size_t)found->xres * canvas_bytes_pp(&found->fmt);
+	canvas_copy_rows(fb->map + fb->lay.visible, fb->lay.stride, *pixels,
+			 row, row, (int)found->yres);
+	fsync(fb->fd);
+	fb->found_kd = found->kd_mode;
+	fb->found_vt = found->vt;
+	return 1;
+
+remove:
+	if (unlink(fb->sky_path) == 0 || errno == ENOENT)
+		note(o, "%s: ignored and removed: %s", fb->sky_path, why);
+	else
+		note(o, "%s: ignored: %s (cannot remove it: %s)", fb->sky_path,
+		     why, strerror(errno));
+free_buf:
+	free(*buf);
+	*buf = NULL;
+	*pixels = NULL;
+	return 0;
+}
+
+/* After a restore, with the console taken (or not, no_vt): the console
+ * mode the killed run found is the one to put back; says so. */
+static void sky_adopt_console(fbdev *fb, const fbdev_opts *o,
+			      const skyrec *found)
+{
+	char console[96] = "";
+
+	if (found->kd_mode != SKYREC_NO_CONSOLE) {
+		const char *mode = found->kd_mode == KD_TEXT ? "text"
+							      : "graphics";
+
+		if (fb->vt && vt_number(fb->vt) == found->vt) {
+			vt_set_found_mode(fb->vt, found->kd_mode);
+			snprintf(console, sizeof(console), "; tty%d goes back "
+				 "to %s mode at exit", found->vt, mode);
+		} else {
+			snprintf(console, sizeof(console), "; tty%d stays as it "
+				 "is (it was in %s mode)", found->vt, mode);
+		}
+	}
+	note(o, "%s: put back the sky that reflect (pid %lld) left under its "
+	     "water when it was killed%s", fb->path, (long long)found->pid,
+	     console);
+}
+
+/* This run's record of what close puts back (before any water is drawn,
+ * and again after --paint).  0, or -1 with a note. */
+static int sky_keep(fbdev *fb, const fbdev_opts *o)
+{
+	char why[600];
+	skyrec r;
+
+	if (!fb->sky_path[0])
+		return 0;
+	sky_describe(fb, &r);
+	if (fb->vt) {
+		r.kd_mode = vt_found_mode(fb->vt);
+		r.vt = vt_number(fb->vt);
+	} else {
+		/* A console a killed run left is still to put back. */
+		r.kd_mode = fb->found_kd;
+		r.vt = fb->found_vt;
+	}
+	if (skyrec_save(fb->sky_path, &r, &fb->pristine->cv, why,
+			sizeof(why)) < 0) {
+		note(o, "%s: %s (a run killed by SIGKILL would leave its water "
+		     "on the screen)", fb->path, why);
+		return -1;
+	}
+	skyrec_emergency_arm(fb->sky_path);
+	return 0;
+}
+
+/* The pristine screen: the sky a restore showed, from its record (the
+ * screen's copy could only be the same bytes, read slowly), else what the
+ * screen shows.  0, or -1 with errno. */
+static int read_pristine(fbdev *fb, const uint8_t *found_sky)
+{
+	fb->pristine = memfb_new((int)fb->orig.xres, (int)fb->orig.yres,
+				 &fb->lay.fmt, 0);
+	if (!fb->pristine)
+		return -1;
+	if (found_sky)
+		canvas_copy_rows(fb->pristine->cv.pixels,
+				 fb->pristine->cv.stride, found_sky,
+				 row_bytes(fb), row_bytes(fb),
+				 fb->pristine->cv.height);
+	else
+		canvas_copy_rows(fb->pristine->cv.pixels,
+				 fb->pristine->cv.stride,
+				 fb->map + fb->lay.visible, fb->lay.stride,
+				 row_bytes(fb), fb->pristine->cv.height);
+	fb->base.pristine = &fb->pristine->cv;
+	return 0;
+}
+
 /* Two pages and a vsync if the driver can, else the one page where it
  * was found. */
 static void setup_pages(fbdev *fb, const fbdev_opts *o)
@@ -748,7 +985,11 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 	char why[400];
 	fbdev *fb;
 	const char *path = o && o->path ? o->path : DEFAULT_PATH;
-	int e;
+	struct stat st;
+	skyrec found;
+	uint8_t *found_buf = NULL;
+	const uint8_t *found_sky = NULL;
+	int e, restored;
 
 	if (em_open) {
 		err_set(err, errlen, "%s: a framebuffer is open already", path);
@@ -763,6 +1004,7 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 	}
 	fb->base.ops = &fbdev_ops;
 	fb->path = path;
+	fb->found_kd = SKYREC_NO_CONSOLE;
 	fb->vsync_timeout_ms = o && o->vsync_timeout_ms > 0
 				       ? o->vsync_timeout_ms
 				       : DEFAULT_VSYNC_TIMEOUT_MS;
@@ -780,6 +1022,13 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 		e = errno;
 		goto close_fd;
 	}
+	fb->rdev = fstat(fb->fd, &st) == 0 ? (uint64_t)st.st_rdev : 0;
+	restored = sky_recover(fb, o, &found, &found_buf, &found_sky, err,
+			       errlen);
+	if (restored < 0) {
+		e = errno;
+		goto unmap;
+	}
 	/* Graphics mode before the screen is read: a blinking text cursor
 	 * could otherwise be in the copy. */
 	if (!(o && o->no_vt)) {
@@ -790,18 +1039,18 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 			goto unmap;
 		}
 	}
-	fb->pristine = memfb_new((int)fb->orig.xres, (int)fb->orig.yres,
-				 &fb->lay.fmt, 0);
-	if (!fb->pristine) {
+	if (restored)
+		sky_adopt_console(fb, o, &found);
+	if (read_pristine(fb, found_sky) < 0) {
 		e = errno;
 		err_set(err, errlen, "out of memory for a copy of the screen");
 		goto close_vt;
 	}
-	canvas_copy_rows(fb->pristine->cv.pixels, fb->pristine->cv.stride,
-			 fb->map + fb->lay.visible, fb->lay.stride,
-			 row_bytes(fb), fb->pristine->cv.height);
-	fb->base.pristine = &fb->pristine->cv;
+	free(found_buf);
+	found_buf = NULL;
 	fb->base.refresh_hz = fbdev_refresh_hz(&fb->orig);
+	/* Before any water: a run killed from here on leaves a record. */
+	sky_keep(fb, o);
 	/* From here a crash or a second signal can put the screen back;
 	 * armed again below once the page setup is known. */
 	em_arm(fb);
@@ -813,6 +1062,7 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen)
 close_vt:
 	vt_close(fb->vt);
 unmap:
+	free(found_buf);
 	munmap(fb->map, fb->map_len);
 	munmap(fb->rmap, fb->map_len);
 close_fd:
@@ -861,5 +1111,12 @@ int fbdev_paint(display *d, const canvas *img, char *err, size_t errlen)
 	for (int k = 0; k < d->pages; k++)
 		pristine_to(fb, &fb->page[k]);
 	fsync(fb->fd);
+	/* The record follows: a run killed now should bring back img.  The
+	 * record of the old sky would be wrong, so it goes if no new one
+	 * can be had. */
+	if (sky_keep(fb, NULL) < 0) {
+		skyrec_emergency_arm(NULL);
+		unlink(fb->sky_path);
+	}
 	return 0;
 }

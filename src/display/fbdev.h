@@ -38,6 +38,19 @@
  * Switched to another console at that moment, it leaves the screen and the
  * var alone (they are that console's now) and only restores the VT.
  *
+ * The sky record (skyrecord.h): before any water is drawn, the pristine
+ * screen, the var and the console mode as found are kept in the runtime
+ * directory (e.g. /run/reflect/fb0.sky), again after fbdev_paint, and
+ * removed by close and by the emergency restore.  A run that dies without
+ * either (SIGKILL) leaves it; the next open, holding the lock, finds it:
+ * its writer gone and the geometry the same, it puts back the virtual
+ * size and pan offset, shows the recorded sky, reads the pristine screen
+ * from it (not the water on the screen) and takes the recorded console
+ * mode as the one found; a record that is damaged, of another boot or of
+ * another geometry is removed; one whose writer runs is left alone.  Each
+ * says so in a line of o->notes.  A record that cannot be written costs
+ * only that line.
+ *
  * One fbdev display may be open at a time (the emergency restore is
  * global).  present() and back() must be called from the thread that
  * opened the display (the vsync timer's signal goes to that thread).  While
@@ -67,6 +80,8 @@ typedef struct fbdev_opts {
 	int no_vt;            /* leave the console alone (no VT there) */
 	int force_single;     /* one page even if the driver could pan */
 	int vsync_timeout_ms; /* bound on one vsync wait; <= 0: 100 */
+	char *notes;          /* NULL, or lines for the user (the sky */
+	size_t notes_len;     /* record's, see above), '\n'-separated */
 } fbdev_opts;
 
 /*

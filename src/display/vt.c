@@ -253,6 +253,17 @@ int vt_number(const vt *v)
 	return v->num;
 }
 
+int vt_found_mode(const vt *v)
+{
+	return v->kd_mode;
+}
+
+void vt_set_found_mode(vt *v, int kd_mode)
+{
+	v->kd_mode = kd_mode;
+	emergency_kd_mode = kd_mode;
+}
+
 void vt_close(vt *v)
 {
 	struct vt_mode vm;

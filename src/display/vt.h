@@ -46,6 +46,14 @@ int vt_shown(vt *v);
 /* The VT's number (1 for /dev/tty1). */
 int vt_number(const vt *v);
 
+/* The mode the VT was found in: KD_TEXT or KD_GRAPHICS. */
+int vt_found_mode(const vt *v);
+
+/* Makes kd_mode (KD_TEXT or KD_GRAPHICS) the mode close and the emergency
+ * restore put back, as if found so: for a console a killed run left in
+ * graphics mode (skyrecord.h). */
+void vt_set_found_mode(vt *v, int kd_mode);
+
 /* VT_AUTO, the mode as found (KD_TEXT: the text console redraws itself,
  * and sets its own var and pan offset), the old signal handlers back.
  * NULL is fine. */

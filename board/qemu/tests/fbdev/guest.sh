@@ -287,6 +287,102 @@ if has signals; then
 	screen_is_sky twice
 fi
 
+# ---- the sky record (src/display/skyrecord.h) ---------------------------
+# A reflect killed by SIGKILL leaves its water on the screen, the console in
+# graphics mode and its record of the sky in /run/reflect; the next start
+# (no --paint) puts the sky back, draws from it, and at its end leaves the
+# sky and the text console, byte for byte.  With the signals set.
+SKYREC=/run/reflect/fb0.sky
+no_record() {
+	[ ! -e $SKYREC ] || fail "$1: $SKYREC is left after a clean end"
+	ls -a /run/reflect 2>/dev/null | grep -q '\.tmp$' &&
+		fail "$1: temporary files left: $(ls -a /run/reflect | tr '\n' ' ')"
+	return 0
+}
+# sky_kill LABEL ARGS...: reflect ARGS started on the sky and killed;
+# $killed is its PID.
+sky_kill() {
+	label=$1
+	shift
+	start "$label" "$@"
+	[ -s $SKYREC ] || fail "$label: no record while running"
+	kill -KILL $pid
+	wait $pid
+	killed=$pid
+	fbprobe save /tmp/now.raw
+	cmp -s /tmp/sky.raw /tmp/now.raw && fail "$label: the sky is on the screen after SIGKILL"
+	console_is "$label" "tty1 graphics process"
+	[ -s $SKYREC ] || fail "$label: the record went with SIGKILL"
+	# Left on the second page where there is one (the water is there
+	# too): the next start must pan back to where the killed run began.
+	yres=$(fbprobe info | awk -F= '$1 == "yres" { print $2 }')
+	vyres=$(fbprobe info | awk -F= '$1 == "yres_virtual" { print $2 }')
+	if [ "$vyres" -ge $((2 * yres)) ]; then
+		fbtool pan "$yres" || fail "$label: fbtool pan $yres"
+	fi
+}
+restored_line() {
+	echo "/dev/fb0: put back the sky that reflect (pid $1) left under its water when it was killed; tty1 goes back to text mode at exit"
+}
+if has signals; then
+	# The calm frame reflect draws from the sky, for comparison.
+	run 0 sky-calm reflect --fb /dev/fb0 --frames 4 --fps 20 --waves none --keep
+	fbprobe save /tmp/skycalm.raw
+	no_record sky-calm
+	run 0 sky-resky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	screen_is_sky sky-resky
+
+	# Killed; the next run's frames come from the sky, not the lake.
+	sky_kill sky-kill --fps 10
+	run 0 sky-frames reflect --fb /dev/fb0 --frames 4 --fps 20 --waves none --keep
+	says sky-frames "$(restored_line $killed)"
+	[ "$(wc -l < /tmp/out)" -eq 1 ] || fail "sky-frames: not one line of output"
+	fbprobe save /tmp/now.raw
+	cmp -s /tmp/skycalm.raw /tmp/now.raw || fail "sky-frames: the frames were not drawn from the sky"
+	fbprobe info | grep -E 'offset|virtual' > /tmp/info.now
+	cmp -s /tmp/info.sky /tmp/info.now ||
+		fail "sky-frames: pan offset or virtual size not restored: $(tr '\n' ' ' < /tmp/info.now)"
+	console_is sky-frames "tty1 text auto"
+	no_record sky-frames
+
+	# Killed; the next run, stopped by SIGTERM, leaves the sky.
+	run 0 sky-resky2 reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	sky_kill sky-kill2 --fps 10
+	reflect --fb /dev/fb0 --waves none --fps 10 >/tmp/bg.out 2>&1 &
+	pid=$!
+	i=0
+	until grep -qF "$(restored_line $killed)" /tmp/bg.out; do
+		i=$((i + 1))
+		if [ $i -gt 100 ] || ! kill -0 $pid 2>/dev/null; then
+			fail "sky-term: reflect did not put the sky back"
+			break
+		fi
+		sleep 0.1
+	done
+	sleep 1 # frames drawn into every page
+	fbprobe save /tmp/now.raw
+	cmp -s /tmp/skycalm.raw /tmp/now.raw || fail "sky-term: the frames shown were not drawn from the sky"
+	[ -s $SKYREC ] || fail "sky-term: no record of its own"
+	cp $SKYREC /tmp/record.sky
+	stop sky-term TERM 0
+	console_is sky-term "tty1 text auto"
+	screen_is_sky sky-term
+	no_record sky-term
+
+	# Damaged records: refused in one line, removed, the screen left be.
+	head -c 1000 /tmp/record.sky > $SKYREC
+	run 0 sky-short reflect --fb /dev/fb0 --frames 1 --waves none
+	says sky-short "reflect: $SKYREC: ignored and removed: truncated (1000 of "
+	cp /tmp/record.sky $SKYREC
+	printf '\377' | dd of=$SKYREC bs=1 seek=5000 conv=notrunc 2>/dev/null
+	run 0 sky-sum reflect --fb /dev/fb0 --frames 1 --waves none
+	says sky-sum "reflect: $SKYREC: ignored and removed: checksum mismatch"
+	[ "$(wc -l < /tmp/out)" -eq 1 ] || fail "sky-sum: not one line of output"
+	screen_is_sky sky-sum
+	no_record sky-sum
+fi
+# ---- end of the sky record ------------------------------------------------
+
 if has vt; then
 	# Switching consoles: reflect lets go, the other VT draws, and
 	# switching back repaints the calm frame.

@@ -220,6 +220,34 @@ if has asfound; then
 	fbtool kdmode text
 fi
 
+# ---- the sky record, on a console found panned (src/display/skyrecord.h)
+# A reflect killed on the console asfound leaves: the next start puts back
+# the pan offset and the graphics mode that run found, and the screen.
+if has asfound; then
+	fbtool kdmode graphics || fail "asfound-kill: fbtool kdmode"
+	fbtool pan "$yres" || fail "asfound-kill: fbtool pan"
+	fbprobe save /tmp/now.raw
+	cmp -s /tmp/found.raw /tmp/now.raw || fail "asfound-kill: the screen is not as found"
+	reflect --fb /dev/fb0 --fps 10 >/tmp/bg.out 2>&1 &
+	pid=$!
+	sleep 2
+	kill -KILL $pid
+	wait $pid
+	note "asfound-kill: killed, the screen at line $(fbprobe info | awk -F= '$1 == "yoffset" { print $2 }')"
+	run 0 asfound-restore reflect --fb /dev/fb0 --frames 2 --fps 10 --waves none
+	says asfound-restore "/dev/fb0: put back the sky that reflect (pid $pid) left under its water when it was killed; tty1 goes back to graphics mode at exit"
+	console_is asfound-restore "tty1 graphics auto"
+	fbprobe info | grep -E 'offset|virtual' > /tmp/info.now
+	cmp -s /tmp/info.found /tmp/info.now ||
+		fail "asfound-restore: pan offset or virtual size: $(tr '\n' ' ' < /tmp/info.now)"
+	fbprobe save /tmp/now.raw
+	cmp -s /tmp/found.raw /tmp/now.raw || fail "asfound-restore: the screen is not as found"
+	[ ! -e /run/reflect/fb0.sky ] || fail "asfound-restore: the record is left"
+	fbtool pan 0
+	fbtool kdmode text
+fi
+# ---- end of the sky record on a console found panned ---------------------
+
 # The sky: painted by reflect itself, restored at exit.
 run 0 sky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none --stats
 says sky "$MODE"
@@ -313,13 +341,17 @@ sky_kill() {
 	cmp -s /tmp/sky.raw /tmp/now.raw && fail "$label: the sky is on the screen after SIGKILL"
 	console_is "$label" "tty1 graphics process"
 	[ -s $SKYREC ] || fail "$label: the record went with SIGKILL"
-	# Left on the second page where there is one (the water is there
-	# too): the next start must pan back to where the killed run began.
+	# On the second page where there is one (the water is there too),
+	# the next start must pan back to where the killed run began: left
+	# there by the killed run, or panned there now if the driver lets
+	# another program pan (the DRM emulation may refuse: ENOSPC).
 	yres=$(fbprobe info | awk -F= '$1 == "yres" { print $2 }')
 	vyres=$(fbprobe info | awk -F= '$1 == "yres_virtual" { print $2 }')
-	if [ "$vyres" -ge $((2 * yres)) ]; then
-		fbtool pan "$yres" || fail "$label: fbtool pan $yres"
+	off=$(fbprobe info | awk -F= '$1 == "yoffset" { print $2 }')
+	if [ "$off" = 0 ] && [ "$vyres" -ge $((2 * yres)) ]; then
+		fbtool pan "$yres" 2>/dev/null && off=$yres
 	fi
+	note "$label: killed, the screen at line $off"
 }
 restored_line() {
 	echo "/dev/fb0: put back the sky that reflect (pid $1) left under its water when it was killed; tty1 goes back to text mode at exit"

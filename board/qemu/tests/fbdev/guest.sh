@@ -323,9 +323,9 @@ fi
 SKYREC=/run/reflect/fb0.sky
 no_record() {
 	[ ! -e $SKYREC ] || fail "$1: $SKYREC is left after a clean end"
-	ls -a /run/reflect 2>/dev/null | grep -q '\.tmp$' &&
-		fail "$1: temporary files left: $(ls -a /run/reflect | tr '\n' ' ')"
-	return 0
+	for t in /run/reflect/.reflect-*.tmp; do
+		[ ! -e "$t" ] || fail "$1: temporary file left: $t"
+	done
 }
 # sky_kill LABEL ARGS...: reflect ARGS started on the sky and killed;
 # $killed is its PID.

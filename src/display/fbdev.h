@@ -98,7 +98,9 @@ typedef struct fbdev_opts {
  *   EBUSY         an fbdev display is open already, or another process
  *                 holds the device ("in use by reflect (pid 1234)")
  *   (vt_open's)   the console cannot be taken over (see vt.h; --no-vt)
- * Nothing is left changed on failure.
+ * Nothing is left changed on failure, except what a killed run's record
+ * put back (the sky, the pan offset; the record stays for the next start
+ * to put the console back).
  */
 display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen);
 
@@ -107,6 +109,7 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen);
  * read from and what close restores): top-left aligned, clipped, the rest
  * black.  img must have the device's format (d->pristine->fmt), any size.
  * For a kiosk that starts on a blank console: reflect --paint sky.png.
+ * The sky record is written again with img (or removed if it cannot be).
  * 0, or -1 with errno EINVAL (not an fbdev display, another format) and
  * err.
  */

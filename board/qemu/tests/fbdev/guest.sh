@@ -357,6 +357,11 @@ restored_line() {
 	echo "/dev/fb0: put back the sky that reflect (pid $1) left under its water when it was killed; tty1 goes back to text mode at exit"
 }
 if has signals; then
+	# A crash's handler removes the record with the screen restored.
+	start sky-segv --fps 10
+	[ -s $SKYREC ] || fail "sky-segv: no record while running"
+	stop sky-segv SEGV 139
+	no_record sky-segv
 	# The calm frame reflect draws from the sky, for comparison.
 	run 0 sky-calm reflect --fb /dev/fb0 --frames 4 --fps 20 --waves none --keep
 	fbprobe save /tmp/skycalm.raw

@@ -41,6 +41,19 @@
  * Switched to another console at that moment, it leaves the screen and the
  * var alone (they are that console's now) and only restores the VT.
  *
+ * The sky record (skyrecord.h): before any water is drawn, the pristine
+ * screen, the var and the console mode as found are kept in the runtime
+ * directory (e.g. /run/reflect/fb0.sky), again after fbdev_paint, and
+ * removed by close and by the emergency restore.  A run that dies without
+ * either (SIGKILL) leaves it; the next open, holding the lock, finds it:
+ * its writer gone and the geometry the same, it puts back the virtual
+ * size and pan offset, shows the recorded sky, reads the pristine screen
+ * from it (not the water on the screen) and takes the recorded console
+ * mode as the one found; a record that is damaged, of another boot or of
+ * another geometry is removed; one whose writer runs is left alone.  Each
+ * says so in a line of o->notes.  A record that cannot be written costs
+ * only that line.
+ *
  * One fbdev display may be open at a time (the emergency restore is
  * global).  present() and back() must be called from the thread that
  * opened the display (the vsync timer's signal goes to that thread).  While
@@ -71,6 +84,8 @@ typedef struct fbdev_opts {
 	int no_vt;            /* leave the console alone (no VT there) */
 	int force_single;     /* one page even if the driver could pan */
 	int vsync_timeout_ms; /* bound on one vsync wait; <= 0: 100 */
+	char *notes;          /* NULL, or lines for the user (the sky */
+	size_t notes_len;     /* record's, see above), '\n'-separated */
 } fbdev_opts;
 
 /*
@@ -87,7 +102,9 @@ typedef struct fbdev_opts {
  *   EBUSY         an fbdev display is open already, or another process
  *                 holds the device ("in use by reflect (pid 1234)")
  *   (vt_open's)   the console cannot be taken over (see vt.h; --no-vt)
- * Nothing is left changed on failure.
+ * Nothing is left changed on failure, except what a killed run's record
+ * put back (the sky, the pan offset; the record stays for the next start
+ * to put the console back).
  */
 display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen);
 
@@ -96,6 +113,7 @@ display *fbdev_open(const fbdev_opts *o, char *err, size_t errlen);
  * read from and what close restores): top-left aligned, clipped, the rest
  * black.  img must have the device's format (d->pristine->fmt), any size.
  * For a kiosk that starts on a blank console: reflect --paint sky.png.
+ * The sky record is written again with img (or removed if it cannot be).
  * 0, or -1 with errno EINVAL (not an fbdev display, another format) and
  * err.
  */

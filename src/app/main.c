@@ -15,8 +15,10 @@
 
 #include "input/buttons_gpiod.h"
 #include "base/clock.h"
+#include "base/err.h"
 #include "display/display.h"
 #include "display/drm.h"
+#include "display/drm_find.h"
 #include "display/fbdev.h"
 #include "pixels/image.h"
 #include "input/keys.h"
@@ -29,6 +31,8 @@
 #include "app/view.h"
 
 #define REFLECT_VERSION "0.2"
+#define DEFAULT_FB_NAME "fb0"
+#define DEFAULT_FB "/dev/" DEFAULT_FB_NAME
 
 static volatile sig_atomic_t stop_requested;
 
@@ -146,36 +150,119 @@ static void close_inputs(loop_inputs *in)
 	keys_evdev_close(in->evdev);
 }
 
-/* The display: a PNG in memory, or the framebuffer device. */
-static display *open_display(const options *o, int *rc)
+static display *open_image(const options *o, int *rc)
+{
+	char err[512];
+	memfb *screen = NULL;
+	display *d;
+
+	if (!o->out) {
+		fprintf(stderr, "reflect: --image needs --out FILE (or "
+				"DIR/ for numbered frames)\n");
+		*rc = 2;
+		return NULL;
+	}
+	if (image_load_png(o->image, &o->format, &screen, err, sizeof(err)) < 0) {
+		fprintf(stderr, "reflect: %s\n", err);
+		return NULL;
+	}
+	d = memdisplay_new(screen, o->out);
+	if (!d) {
+		memfb_free(screen);
+		fprintf(stderr, "reflect: out of memory\n");
+	}
+	return d;
+}
+
+static display *open_drm(const options *o, const char *card, char *err,
+			 size_t errlen)
+{
+	drm_opts dro;
+
+	memset(&dro, 0, sizeof(dro));
+	dro.path = card;
+	dro.no_vt = o->no_vt;
+	return drm_open(&dro, err, errlen);
+}
+
+static display *open_fbdev(const options *o)
+{
+	char err[512];
+	fbdev_opts fo;
+	display *d;
+	memfb *img = NULL;
+
+	memset(&fo, 0, sizeof(fo));
+	fo.path = o->fb ? o->fb : DEFAULT_FB;
+	fo.no_vt = o->no_vt;
+	fo.force_single = o->single_buffer;
+	fo.vsync_timeout_ms = 100;
+	d = fbdev_open(&fo, err, sizeof(err));
+	if (!d) {
+		fprintf(stderr, "reflect: %s\n", err);
+		return NULL;
+	}
+	if (!o->paint)
+		return d;
+	if (image_load_png(o->paint, &d->pristine->fmt, &img, err,
+			   sizeof(err)) < 0 ||
+	    fbdev_paint(d, &img->cv, err, sizeof(err)) < 0) {
+		fprintf(stderr, "reflect: --paint: %s\n", err);
+		memfb_free(img);
+		display_close(d, 0);
+		return NULL;
+	}
+	memfb_free(img);
+	return d;
+}
+
+/*
+ * The display reflect takes when none is named: the DRM card behind
+ * /dev/fb0 when that is a DRM driver's fbdev emulation (which can only be
+ * drawn single-buffered, and tears), else fbdev; a card that cannot be
+ * used leaves fbdev, with a warning (drm_find.h).  Why, in why.
+ */
+static display *open_default(const options *o, char *why, size_t whylen)
+{
+	char err[512];
+	const char *reason;
+	drm_find f;
+	display *d;
+
+	drm_find_card("", DEFAULT_FB_NAME, &f);
+	reason = f.why;
+	if (f.verdict == DRM_FIND_CARD) {
+		d = open_drm(o, f.card, err, sizeof(err));
+		if (d) {
+			err_set(why, whylen, "display chosen by default: %s", reason);
+			return d;
+		}
+		reason = err;
+	}
+	if (f.verdict == DRM_FIND_FBDEV) {
+		err_set(why, whylen, "display chosen by default: %s", reason);
+	} else {
+		fprintf(stderr, "reflect: %s; using fbdev %s instead\n", reason,
+			DEFAULT_FB);
+		err_set(why, whylen, "fbdev as a fallback: %s", reason);
+	}
+	return open_fbdev(o);
+}
+
+/* The display: a PNG in memory, a DRM card or a framebuffer device, and
+ * why that one (for --stats). */
+static display *open_display(const options *o, char *why, size_t whylen,
+			     int *rc)
 {
 	char err[512];
 	display *d;
 
 	*rc = 1;
 	if (o->image) {
-		memfb *screen = NULL;
-
-		if (!o->out) {
-			fprintf(stderr, "reflect: --image needs --out FILE (or "
-					"DIR/ for numbered frames)\n");
-			*rc = 2;
-			return NULL;
-		}
-		if (image_load_png(o->image, &o->format, &screen, err,
-				   sizeof(err)) < 0) {
-			fprintf(stderr, "reflect: %s\n", err);
-			return NULL;
-		}
-		d = memdisplay_new(screen, o->out);
-		if (!d) {
-			memfb_free(screen);
-			fprintf(stderr, "reflect: out of memory\n");
-		}
-		return d;
-	} else if (o->drm) {
-		drm_opts dro;
-
+		snprintf(why, whylen, "display chosen by --image");
+		return open_image(o, rc);
+	}
+	if (o->drm) {
 		if (o->paint || o->single_buffer) {
 			fprintf(stderr, "reflect: --drm takes the sky from the "
 					"console's framebuffer: no --paint or "
@@ -183,46 +270,24 @@ static display *open_display(const options *o, int *rc)
 			*rc = 2;
 			return NULL;
 		}
-		memset(&dro, 0, sizeof(dro));
-		dro.path = o->drm;
-		dro.no_vt = o->no_vt;
-		d = drm_open(&dro, err, sizeof(err));
+		snprintf(why, whylen, "display chosen by --drm");
+		d = open_drm(o, o->drm, err, sizeof(err));
 		if (!d)
 			fprintf(stderr, "reflect: %s\n", err);
 		return d;
-	} else {
-		fbdev_opts fo;
-
-		memset(&fo, 0, sizeof(fo));
-		fo.path = o->fb ? o->fb : "/dev/fb0";
-		fo.no_vt = o->no_vt;
-		fo.force_single = o->single_buffer;
-		fo.vsync_timeout_ms = 100;
-		d = fbdev_open(&fo, err, sizeof(err));
-		if (!d) {
-			fprintf(stderr, "reflect: %s\n", err);
-			return NULL;
-		}
-		if (o->paint) {
-			memfb *img = NULL;
-
-			if (image_load_png(o->paint, &d->pristine->fmt, &img, err,
-					   sizeof(err)) < 0 ||
-			    fbdev_paint(d, &img->cv, err, sizeof(err)) < 0) {
-				fprintf(stderr, "reflect: --paint: %s\n", err);
-				memfb_free(img);
-				display_close(d, 0);
-				return NULL;
-			}
-			memfb_free(img);
-		}
-		return d;
 	}
+	/* fbdev's own options choose it */
+	if (o->fb || o->paint || o->single_buffer) {
+		snprintf(why, whylen, "display chosen by %s",
+			 o->fb ? "--fb" : o->paint ? "--paint" : "--single-buffer");
+		return open_fbdev(o);
+	}
+	return open_default(o, why, whylen);
 }
 
 int main(int argc, char **argv)
 {
-	char err[512];
+	char err[512], why[400];
 	options o;
 	display *d;
 	loop_inputs in;
@@ -257,7 +322,7 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	install_signals();
-	d = open_display(&o, &rc);
+	d = open_display(&o, why, sizeof(why), &rc);
 	if (!d)
 		return rc;
 	rc = 1;
@@ -283,9 +348,11 @@ int main(int argc, char **argv)
 	if (open_inputs(&o, &in, cfg.paced))
 		goto close_display;
 	if (o.stats)
-		fprintf(stderr, "reflect: %s, %s renderer, %d thread(s), %.3g fps\n",
+		fprintf(stderr,
+			"reflect: %s, %s renderer, %d thread(s), %.3g fps; "
+			"display %s\n",
 			display_describe(d), render_engine_name(o.renderer),
-			cfg.threads, cfg.fps);
+			cfg.threads, cfg.fps, why);
 	if (loop_run(d, &v, &cfg, &in, &stop_requested, &res, err,
 		     sizeof(err)) < 0) {
 		if (o.image && memdisplay_error(d)[0])

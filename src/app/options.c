@@ -168,11 +168,16 @@ static const setting prog_settings[] = {
 	  "NAME", "fixed (default), float or reference" },
 
 	TEXT("fb", "a path", set_fb, 0, G_DEVICE, "PATH",
-	     "the framebuffer (default /dev/fb0)"),
+	     "the framebuffer (default /dev/fb0); given, fbdev\n"
+	     "even where it is a DRM driver's emulation"),
 	TEXT("drm", "a path", set_drm, 0, G_DEVICE, "CARD",
-	     "present through this DRM/KMS card instead (e.g.\n"
+	     "present through this DRM/KMS card (e.g.\n"
 	     "/dev/dri/card0): page flips on vblank, the sky\n"
-	     "from the console's framebuffer"),
+	     "from the console's framebuffer.  Default: the\n"
+	     "card behind /dev/fb0 if that is a DRM driver's\n"
+	     "emulation and the card shows a connected output\n"
+	     "(else /dev/fb0; --paint and --single-buffer\n"
+	     "mean fbdev too)"),
 	TEXT("paint", "a PNG file", set_paint, 0, G_DEVICE, "FILE",
 	     "put this PNG on the device first, as the sky"),
 	FLAG("no-vt", set_no_vt, 0, G_DEVICE,

@@ -58,7 +58,8 @@ static int cmp_i64(const void *a, const void *b)
 typedef struct window {
 	int64_t start_wall, start_cpu;
 	int64_t times[1024];
-	int n, rendered;
+	int64_t gaps[1024]; /* between one present's end and the next's */
+	int n, rendered, ngaps;
 	int64_t dropped;
 } window;
 
@@ -76,6 +77,7 @@ typedef struct state {
 	int quit;
 	int buttons_lost;
 	int64_t paused_at, paused_total;
+	int64_t shown_at;      /* when the last present returned; 0: none */
 	int notified;          /* READY=1 sent to systemd */
 	int64_t wd_period, wd_last; /* systemd watchdog: ping each period */
 	scene_time t0;         /* the scene's time at the start */
@@ -269,24 +271,30 @@ static void print_stats(state *s, int64_t now)
 	double wall = (double)(now - w->start_wall) / 1e9;
 	double cpu = (double)(cpu_ns() - w->start_cpu) / 1e9;
 	const render_stats *rs = render_get_stats(s->rd);
-	double med = 0, max = 0;
+	double med = 0, max = 0, gmed = 0, gmax = 0;
 
 	if (w->n) {
 		qsort(w->times, (size_t)w->n, sizeof(w->times[0]), cmp_i64);
 		med = (double)w->times[w->n / 2] / 1e6;
 		max = (double)w->times[w->n - 1] / 1e6;
 	}
+	if (w->ngaps) {
+		qsort(w->gaps, (size_t)w->ngaps, sizeof(w->gaps[0]), cmp_i64);
+		gmed = (double)w->gaps[w->ngaps / 2] / 1e6;
+		gmax = (double)w->gaps[w->ngaps - 1] / 1e6;
+	}
 	fprintf(s->cfg->log,
 		"stats: %.1f fps, %d frames (%d rendered), frame ms median %.2f "
-		"max %.2f, cpu %.0f%%, dropped %lld; %s, %s x%d; fallbacks %llu\n",
+		"max %.2f, shown every ms median %.2f max %.2f, cpu %.0f%%, "
+		"dropped %lld; %s, %s x%d; fallbacks %llu\n",
 		wall > 0 ? (double)w->n / wall : 0, w->n, w->rendered, med, max,
-		wall > 0 ? 100 * cpu / wall : 0, (long long)w->dropped,
+		gmed, gmax, wall > 0 ? 100 * cpu / wall : 0, (long long)w->dropped,
 		display_describe(s->d), render_describe(s->rd),
 		pool_threads(s->pl), (unsigned long long)rs->fallback);
 	fflush(s->cfg->log);
 	w->start_wall = now;
 	w->start_cpu = cpu_ns();
-	w->n = w->rendered = 0;
+	w->n = w->rendered = w->ngaps = 0;
 	w->dropped = 0;
 }
 
@@ -320,6 +328,7 @@ static int draw(state *s, scene_time t)
 {
 	canvas *back = display_back(s->d);
 	int slot = page_slot(s, back);
+	int64_t now;
 
 	if (s->dirty[slot]) {
 		canvas_copy_rows(back->pixels, back->stride,
@@ -335,6 +344,11 @@ static int draw(state *s, scene_time t)
 	if (display_present(s->d) < 0)
 		return err_set(s->err, sizeof(s->err),
 			       "cannot show the frame: %s", strerror(errno));
+	now = clock_mono_ns();
+	if (s->shown_at && s->w.ngaps < (int)(sizeof(s->w.gaps) /
+					      sizeof(s->w.gaps[0])))
+		s->w.gaps[s->w.ngaps++] = now - s->shown_at;
+	s->shown_at = now;
 	if (!s->notified) {
 		/* the first frame is up: ready (a no-op outside a
 		 * Type=notify service) */

@@ -61,6 +61,7 @@ typedef struct drmdisp {
 	uint8_t *console_map;       /* mapped when the handle was given */
 	size_t console_len;
 	int fbfd;                   /* the console's fbdev device, or -1 */
+	const char *fbdev_path;
 	uint8_t *fbmap;
 	size_t fblen;
 	uint8_t *con_pixels;        /* the console's first visible pixel: */
@@ -77,7 +78,8 @@ typedef struct drmdisp {
 	vt *vt;
 	int away;      /* switched to another console */
 	char legacy_why[96];
-	char desc[320];
+	char sky_from[96];     /* where the sky was read, for describe() */
+	char desc[420];
 } drmdisp;
 
 /* ---- the emergency copy of what close would do ---------------------- */
@@ -392,12 +394,12 @@ static const char *drm_describe(display *d)
 			 dd->legacy_why);
 	err_set(dd->desc, sizeof(dd->desc),
 		"drm %s %s %dx%d@%.2f %s, double buffer (%s), %llu flips, "
-		"%llu missed vblanks%s, %s",
+		"%llu missed vblanks%s, %s, sky %s",
 		dd->path, dd->conn_name, dd->pristine->cv.width,
 		dd->pristine->cv.height, d->refresh_hz,
 		canvas_format_name(&dd->pristine->cv.fmt), flips,
 		(unsigned long long)dd->flips, (unsigned long long)dd->missed,
-		dd->have_seq ? "" : " (not counted)", console);
+		dd->have_seq ? "" : " (not counted)", console, dd->sky_from);
 	return dd->desc;
 }
 
@@ -615,7 +617,8 @@ static int map_console(drmdisp *dd, const char *fbdev)
 
 	if (drm_fourcc_format(dd->console.fourcc, &dd->console_fmt, NULL, 0) < 0)
 		return -1;
-	dd->fbfd = open(fbdev ? fbdev : DEFAULT_FBDEV, O_RDWR | O_CLOEXEC);
+	dd->fbdev_path = fbdev ? fbdev : DEFAULT_FBDEV;
+	dd->fbfd = open(dd->fbdev_path, O_RDWR | O_CLOEXEC);
 	if (dd->fbfd >= 0 && ioctl(dd->fbfd, FBIOGET_VSCREENINFO, &v) == 0 &&
 	    ioctl(dd->fbfd, FBIOGET_FSCREENINFO, &f) == 0 &&
 	    v.xres == dd->saved.mode.hdisplay && v.yres == dd->saved.mode.vdisplay &&
@@ -684,9 +687,17 @@ static int read_sky(drmdisp *dd, const canvas *sky, char *err, size_t errlen)
 	dd->pristine = memfb_new(w, h, &dd->fmt, 0);
 	if (!dd->pristine)
 		return err_set(err, errlen, "out of memory for a copy of the screen");
-	if (!sky) {
+	if (sky) {
+		snprintf(dd->sky_from, sizeof(dd->sky_from), "given");
+	} else {
 		con = console_canvas(dd);
 		sky = &con;
+		if (dd->fbfd >= 0)
+			snprintf(dd->sky_from, sizeof(dd->sky_from),
+				 "through %s", dd->fbdev_path);
+		else
+			snprintf(dd->sky_from, sizeof(dd->sky_from),
+				 "from the CRTC's framebuffer %u", dd->saved.fb_id);
 	}
 	copy_canvas(&dd->pristine->cv, sky);
 	return 0;

@@ -4,6 +4,7 @@
  * driver, through the atomic and the legacy page flip.
  *
  *   drmflip [-d DEV] atomic|legacy N [LATE]
+ *   drmflip [-d DEV] sky FILE [FBDEV]
  *
  * Opens the display (no console handling), then N times fills the back
  * buffer with one grey level and presents it; every LATE-th frame (0:
@@ -15,6 +16,11 @@
  * queued behind another; the margin is for an emulator whose host is
  * busy, which stalls the guest's clock now and then), or the display is
  * not using the flip asked for.
+ *
+ * sky: opens the display and writes the sky it read (its rows of pixels,
+ * no padding) into FILE, then closes it; with FBDEV, that device is the
+ * console's fbdev device (a missing one: the sky from the CRTC's
+ * framebuffer itself).  Prints the display's line.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,6 +29,37 @@
 
 #include "base/clock.h"
 #include "display/drm.h"
+
+static int sky(const char *dev, const char *file, const char *fbdev)
+{
+	drm_opts o;
+	display *d;
+	char err[512];
+	FILE *f;
+	int y, rc = 0;
+
+	memset(&o, 0, sizeof(o));
+	o.path = dev;
+	o.no_vt = 1;
+	o.fbdev = fbdev;
+	d = drm_open(&o, err, sizeof(err));
+	if (!d) {
+		fprintf(stderr, "drmflip: %s\n", err);
+		return 1;
+	}
+	f = fopen(file, "wb");
+	for (y = 0; f && y < d->pristine->height; y++)
+		if (fwrite(canvas_row(d->pristine, y), canvas_bytes_pp(&d->pristine->fmt),
+			   (size_t)d->pristine->width, f) != (size_t)d->pristine->width)
+			break;
+	if (!f || fclose(f) != 0 || y < d->pristine->height) {
+		perror(file);
+		rc = 1;
+	}
+	printf("drmflip: sky: %s\n", display_describe(d));
+	display_close(d, 0);
+	return rc;
+}
 
 int main(int argc, char **argv)
 {
@@ -38,8 +75,11 @@ int main(int argc, char **argv)
 		dev = argv[2];
 		a = 3;
 	}
+	if (argc - a >= 2 && !strcmp(argv[a], "sky"))
+		return sky(dev, argv[a + 1], argc - a > 2 ? argv[a + 2] : NULL);
 	if (argc - a < 2 || (strcmp(argv[a], "atomic") && strcmp(argv[a], "legacy"))) {
-		fprintf(stderr, "usage: drmflip [-d DEV] atomic|legacy N [LATE]\n");
+		fprintf(stderr, "usage: drmflip [-d DEV] atomic|legacy N [LATE]\n"
+				"       drmflip [-d DEV] sky FILE [FBDEV]\n");
 		return 2;
 	}
 	n = atoi(argv[a + 1]);

@@ -350,7 +350,7 @@ int main(int argc, char **argv)
 	if (o.stats)
 		fprintf(stderr,
 			"reflect: %s, %s renderer, %d thread(s), %.3g fps; "
-			"display %s\n",
+			"%s\n",
 			display_describe(d), render_engine_name(o.renderer),
 			cfg.threads, cfg.fps, why);
 	if (loop_run(d, &v, &cfg, &in, &stop_requested, &res, err,

@@ -49,7 +49,7 @@ typedef struct drm_buf {
 typedef struct drmdisp {
 	display base; /* first: display * and drmdisp * convert */
 	int fd;
-	const char *path;
+	char *path;    /* a copy: the caller's string may not outlive open */
 	char conn_name[32];
 	uint32_t conn_id, crtc_id, plane_id, fb_prop;
 	unsigned crtc_index;
@@ -457,6 +457,7 @@ static void drm_close(display *d, int keep)
 	if (dd->fd >= 0)
 		close(dd->fd);
 	memfb_free(dd->pristine);
+	free(dd->path);
 	free(dd);
 }
 
@@ -791,7 +792,13 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 	dd->base.pages = 2;
 	dd->fd = -1;
 	dd->fbfd = -1;
-	dd->path = o && o->path ? o->path : DEFAULT_PATH;
+	dd->path = strdup(o && o->path ? o->path : DEFAULT_PATH);
+	if (!dd->path) {
+		free(dd);
+		errno = ENOMEM;
+		err_set(err, errlen, "out of memory");
+		return NULL;
+	}
 	dd->timeout_ms = o && o->flip_timeout_ms > 0 ? o->flip_timeout_ms
 						     : DEFAULT_FLIP_TIMEOUT_MS;
 	if (open_card(dd, o && o->legacy, err, errlen) < 0 ||

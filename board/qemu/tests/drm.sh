@@ -13,13 +13,19 @@
 # on the console's framebuffer through /dev/fb0.  In the guest
 # (drm/guest.sh): the display's flips alone (vkms/drmflip.c: atomic and
 # legacy, at the mode's rate, a late frame not queued), reflect --drm --frames 60 --fps 60 while drmprobe hashes
-# every frame the CRTC shows after each vblank; then SIGTERM, a console
-# switch and a crash while running, another DRM master, bad devices; after
-# each, the CRTC must show the console's framebuffer in the mode it had,
-# its bytes as before.  The host then checks the captures (drm/frames.py)
-# against what the same REFLECT_STATIC renders with --image for the same
-# times: every frame pixel-exact, none mixed, in order.  Exit 0 when
-# everything passed.
+# every frame the CRTC shows after each vblank; the same without --drm
+# (the default on a DRM fbdev emulation) and with the sky read from the
+# CRTC's framebuffer (/dev/fb0 hidden; drmflip sky: the same bytes as
+# through /dev/fb0); --fb forcing fbdev; --stats figures of both paths
+# (docs/accuracy.md); then SIGTERM, a console switch and a crash while
+# running, another DRM master, bad devices, the card missing, not
+# permitted (a user without access to the card) and without a connected
+# connector (forced off through sysfs): with --drm a one-line error, by
+# default fbdev with a one-line warning.  After each, the CRTC must show
+# the console's framebuffer in the mode it had, its bytes as before.  The
+# host then checks the captures (drm/frames.py) against what the same
+# REFLECT_STATIC renders with --image for the same times: every frame
+# pixel-exact, none mixed, in order.  Exit 0 when everything passed.
 set -eu
 [ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/drm.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
 here=$(cd "$(dirname "$0")" && pwd)
@@ -39,6 +45,8 @@ cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
 	"$board/vkms/drmprobe.c" -o "$out/drmprobe"
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
 	"$board/fbprobe.c" -o "$out/fbprobe"
+cc -std=c11 -O2 -Wall -Wextra -Werror -static \
+	"$here/fbdev/fbtool.c" -o "$out/fbtool"
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werror -static \
 	-I"$root/src" "$board/vkms/drmflip.c" "$root"/src/display/drm*.c \
 	"$root/src/display/vt.c" "$root/src/pixels/memfb.c" "$root/src/pixels/canvas.c" \
@@ -67,7 +75,7 @@ for cfg in $configs; do
 	"$out/framehash" "$dir"/ref/*.png > "$dir/ref.hash"
 	python3 "$board/mkinitramfs.py" -o "$dir/initramfs.cpio.gz" --fb none --kver "$kver" \
 		--script "$here/drm/guest.sh" --file "$out/drmprobe" --file "$out/fbprobe" \
-		--file "$out/drmflip" --file "$reflect:/bin/reflect" --file "$dir/sky.ppm" \
+		--file "$out/fbtool" --file "$out/drmflip" --file "$reflect:/bin/reflect" --file "$dir/sky.ppm" \
 		--module drm_kms_helper --module drm_shmem_helper \
 		--file "$root/build/vkms/vkms.ko:/lib/modules/extra/vkms.ko"
 	status=0
@@ -78,8 +86,10 @@ for cfg in $configs; do
 	ok=yes
 	[ $status -eq 0 ] ||
 		{ echo "drm: $cfg: the guest reported status $status (console: $dir/serial.log)" >&2; ok=no; }
-	python3 "$here/drm/frames.py" "$dir/serial.log" "$dir/sky.hash" "$dir/ref.hash" "$frames" ||
-		ok=no
+	for tag in cap capdefault capnofb; do
+		python3 "$here/drm/frames.py" "$dir/serial.log" "$dir/sky.hash" "$dir/ref.hash" \
+			"$frames" $tag || ok=no
+	done
 	if [ $ok = yes ]; then
 		echo "drm: $cfg: ok"
 	else

@@ -1,10 +1,10 @@
 #!/usr/bin/python3
 """Checks the frames drmprobe captured in the guest (python3 stdlib only).
 
-    frames.py SERIAL.LOG SKY.hash REF.hash FRAMES
+    frames.py SERIAL.LOG SKY.hash REF.hash FRAMES [TAG]
 
-SERIAL.LOG holds the guest's "drm-test: cap: frame I vblank S fb F hash
-H" lines; SKY.hash the hash of the sky (framehash), REF.hash those of reflect
+SERIAL.LOG holds the guest's "drm-test: TAG: frame I vblank S fb F hash
+H" lines (TAG: one run's captures, "cap" unless given); SKY.hash the hash of the sky (framehash), REF.hash those of reflect
 --image's frames 0, 1, ... for the same --fps.  Every captured frame must
 be the sky (the console, or reflect's first buffer before any frame) or
 exactly one of the reference frames (so no capture mixes two frames), the
@@ -24,17 +24,19 @@ def hashes(path):
 
 
 def main(argv):
-    if len(argv) != 5:
+    if len(argv) not in (5, 6):
         print(__doc__, file=sys.stderr)
         return 2
     log, sky, refs, frames = argv[1], hashes(argv[2])[0], hashes(argv[3]), int(argv[4])
+    tag = argv[5] if len(argv) == 6 else "cap"
     index = {}
     for k, c in enumerate(refs):
         index.setdefault(c, k)
     cap = []
     with open(log, errors="replace") as f:
         for line in f:
-            m = re.search(r"drm-test: cap: frame (\d+) vblank (\d+) fb (\d+) hash ([0-9a-f]{16})", line)
+            m = re.search(r"drm-test: %s: frame (\d+) vblank (\d+) fb (\d+) "
+                          r"hash ([0-9a-f]{16})" % re.escape(tag), line)
             if m:
                 cap.append((int(m.group(2)), int(m.group(3)), m.group(4)))
     bad = []
@@ -55,13 +57,13 @@ def main(argv):
     gaps = {}
     for (v0, _), (v1, _) in zip(seen, seen[1:]):
         gaps[v1 - v0] = gaps.get(v1 - v0, 0) + 1
-    print("frames: %d captured, %d of reflect's (reference frames %s), "
+    print("frames: %s: %d captured, %d of reflect's (reference frames %s), "
           "vblanks between them: %s" % (
-              len(cap), len(seen),
+              tag, len(cap), len(seen),
               "%d..%d" % (seen[0][1], seen[-1][1]) if seen else "none",
               ", ".join("%d x%d" % (g, n) for g, n in sorted(gaps.items()))))
     for b in bad[:10]:
-        print("frames: FAIL: " + b)
+        print("frames: %s: FAIL: %s" % (tag, b))
     return 1 if bad else 0
 
 

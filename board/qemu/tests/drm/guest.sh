@@ -29,6 +29,22 @@ run() {
 	[ "$rc" -eq "$want" ] || fail "$label: exit status $rc, expected $want"
 }
 says() { grep -qF -- "$2" /tmp/out || fail "$1: the output lacks '$2'"; }
+# one_line LABEL: reflect said exactly one line.
+one_line() { [ "$(wc -l </tmp/out)" -eq 1 ] || fail "$1: $(wc -l </tmp/out) lines, not one"; }
+# captured TAG LABEL CMD...: CMD as run's LABEL (exit 0) while drmprobe
+# hashes every frame the CRTC shows; the captures on lines "drm-test: TAG:"
+# for the host (drm/frames.py).
+captured() {
+	tag=$1 label=$2
+	shift 2
+	drmprobe capture $((FRAMES * 2 + 8)) 60 > /tmp/cap 2>&1 &
+	cap=$!
+	sleep 0.5
+	run 0 "$label" "$@"
+	wait $cap || fail "$label: drmprobe capture failed"
+	sed "s/^/drm-test: $tag: /" /tmp/cap
+	grep -q ', restored$' /tmp/cap || fail "$label: the console's framebuffer did not come back"
+}
 # The console's framebuffer, its bytes and the CRTC's mode, as at the start.
 console_is_back() {
 	drmprobe save /tmp/now.raw > /tmp/now.info 2>&1 || fail "$1: drmprobe save failed"
@@ -59,17 +75,52 @@ run 0 flip-late drmflip atomic 60 4
 console_is_back flip
 
 # N frames by page flips, each captured after the vblank that showed it.
-drmprobe capture $((FRAMES * 2 + 8)) 60 > /tmp/cap 2>&1 &
-cap=$!
-sleep 0.5
-run 0 frames reflect --drm /dev/dri/card0 --frames "$FRAMES" --fps 60 --stats
+captured cap frames reflect --drm /dev/dri/card0 --frames "$FRAMES" --fps 60 --stats
 says frames "drm /dev/dri/card0 Virtual-1"
 says frames "640x480@59.94 $FMT, double buffer (atomic page flip)"
 says frames "$FRAMES flips"
-wait $cap || fail "drmprobe capture failed"
-sed 's/^/drm-test: cap: /' /tmp/cap
-grep -q ', restored$' /tmp/cap || fail "capture: the console's framebuffer did not come back"
+says frames "sky through /dev/fb0"
+says frames "display chosen by --drm"
 console_is_back frames
+
+# Without --drm: /dev/fb0 is vkms's fbdev emulation, so the same flips.
+captured capdefault default reflect --frames "$FRAMES" --fps 60 --stats
+says default "drm /dev/dri/card0 Virtual-1"
+says default "$FRAMES flips"
+says default "; drm /dev/dri/card0 Virtual-1 640x480"
+says default "display chosen by default: /dev/fb0 is vkms's DRM fbdev emulation (card0, Virtual-1 connected)"
+console_is_back default
+
+# --fb: fbdev on the emulation, its one page.
+run 0 forced reflect --fb /dev/fb0 --frames 3 --fps 60 --stats
+says forced "fbdev /dev/fb0 640x480 $FMT, single buffer"
+says forced "display chosen by --fb"
+console_is_back forced
+
+# The sky read through /dev/fb0 and from the CRTC's framebuffer (the
+# fbdev device missing): the same bytes, the console's.
+run 0 sky-fbdev drmflip sky /tmp/sky-fbdev.raw
+says sky-fbdev "sky through /dev/fb0"
+run 0 sky-crtc drmflip sky /tmp/sky-crtc.raw /dev/fb9
+says sky-crtc "sky from the CRTC's framebuffer $(cut -d' ' -f2 /tmp/before.info)"
+cmp -s /tmp/sky-fbdev.raw /tmp/sky-crtc.raw ||
+	fail "sky: read through /dev/fb0 and from the CRTC's framebuffer, it differs"
+cmp -s /tmp/sky-fbdev.raw /tmp/before.raw || fail "sky: not the console's framebuffer's bytes"
+console_is_back sky
+# ... and reflect's frames from that sky, by default with no /dev/fb0
+# (the emulation still in sysfs).
+mv /dev/fb0 /dev/fb0-hidden || fail "nofb: cannot hide /dev/fb0"
+captured capnofb nofb reflect --frames "$FRAMES" --fps 60 --stats
+says nofb "sky from the CRTC's framebuffer"
+says nofb "$FRAMES flips"
+mv /dev/fb0-hidden /dev/fb0 || fail "nofb: cannot put /dev/fb0 back"
+console_is_back nofb
+
+# Figures (docs/accuracy.md): the same frames by page flips and on
+# fbdev's one page; the --stats lines say how evenly they were shown.
+run 0 figures-drm reflect --frames 300 --fps 60 --stats
+run 0 figures-fbdev reflect --fb /dev/fb0 --frames 300 --fps 60 --stats
+console_is_back figures
 
 # SIGTERM while running: the console comes back.
 reflect --drm /dev/dri/card0 --fps 60 --stats >/tmp/bg.out 2>&1 &
@@ -126,6 +177,12 @@ while ! grep -q holding /tmp/hold; do
 done
 run 1 busy reflect --drm /dev/dri/card0 --frames 1
 says busy "reflect: /dev/dri/card0: another process is DRM master (a compositor?)"
+one_line busy
+# by default: fbdev instead, with a warning
+run 0 busy-default reflect --frames 1 --waves none --stats
+says busy-default "reflect: /dev/dri/card0: another process is DRM master (a compositor?); using fbdev /dev/fb0 instead"
+says busy-default "fbdev /dev/fb0 640x480"
+says busy-default "fbdev as a fallback: /dev/dri/card0: another process is DRM master"
 kill $holder
 wait $holder
 console_is_back busy
@@ -134,6 +191,53 @@ run 1 missing reflect --drm /dev/dri/card7 --frames 1
 says missing "/dev/dri/card7: no such device"
 run 1 notdrm reflect --drm /dev/null --frames 1
 says notdrm "/dev/null: not a DRM device"
+
+# The card's node missing: --drm fails; by default, fbdev.
+mv /dev/dri/card0 /dev/dri/card0-hidden || fail "nocard: cannot hide /dev/dri/card0"
+run 1 nocard reflect --drm /dev/dri/card0 --frames 1
+says nocard "reflect: /dev/dri/card0: no such device"
+one_line nocard
+run 0 nocard-default reflect --frames 1 --waves none --stats
+says nocard-default "reflect: /dev/dri/card0: no such device (is a DRM driver loaded? see ls /dev/dri); using fbdev /dev/fb0 instead"
+says nocard-default "fbdev /dev/fb0 640x480"
+mv /dev/dri/card0-hidden /dev/dri/card0 || fail "nocard: cannot put /dev/dri/card0 back"
+console_is_back nocard
+
+# Not permitted: a user of group video (44) may open /dev/fb0, not the
+# card (mode 000): --drm fails; by default, fbdev.
+cardmode=$(stat -c %a /dev/dri/card0)
+fbown=$(stat -c %u:%g /dev/fb0) fbmode=$(stat -c %a /dev/fb0)
+grep -q '^video:' /etc/group 2>/dev/null || echo "video:x:44:" >> /etc/group
+chown 0:44 /dev/fb0 && chmod 0660 /dev/fb0 && chmod 000 /dev/dri/card0 ||
+	fail "perm: cannot change the devices' modes"
+run 1 perm fbtool asuser 1000 1000,44 -- reflect --drm /dev/dri/card0 --no-vt --frames 1
+says perm "reflect: /dev/dri/card0: permission denied (mode 0000"
+one_line perm
+run 0 perm-default fbtool asuser 1000 1000,44 -- reflect --no-vt --frames 1 --waves none --stats
+says perm-default "reflect: /dev/dri/card0: permission denied (mode 0000"
+says perm-default "using fbdev /dev/fb0 instead"
+says perm-default "fbdev /dev/fb0 640x480"
+chmod "$cardmode" /dev/dri/card0
+chown "$fbown" /dev/fb0
+chmod "$fbmode" /dev/fb0
+console_is_back perm
+
+# No connected connector (the connector forced off through sysfs): --drm
+# fails; by default, fbdev.  Last: the console's output changes.
+conn=/sys/class/drm/card0-Virtual-1/status
+if echo off > $conn; then
+	sleep 1
+	note "unplugged: $conn says $(cat $conn)"
+	run 1 unplugged reflect --drm /dev/dri/card0 --frames 1
+	says unplugged "reflect: /dev/dri/card0: no connected connector"
+	one_line unplugged
+	run 0 unplugged-default reflect --frames 1 --waves none --stats
+	says unplugged-default "reflect: /dev/dri/card0: no connected connector (Virtual-1 disconnected); using fbdev /dev/fb0 instead"
+	says unplugged-default "fbdev /dev/fb0 640x480"
+	echo detect > $conn || fail "unplugged: cannot set $conn back to detect"
+else
+	fail "unplugged: cannot force $conn off"
+fi
 
 echo "drm-test: $fails failures"
 exit $fails

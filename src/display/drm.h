@@ -63,7 +63,7 @@
 #include "display/display.h"
 
 typedef struct drm_opts {
-	const char *path;    /* NULL: /dev/dri/card0 */
+	const char *path;    /* NULL: /dev/dri/card0 (copied) */
 	const canvas *sky;   /* the screen as it was, or NULL: read the CRTC's
 			      * framebuffer; at least the mode's size */
 	const char *fbdev;   /* the console's fbdev device; NULL: /dev/fb0 */

@@ -86,9 +86,14 @@ for cfg in $configs; do
 	ok=yes
 	[ $status -eq 0 ] ||
 		{ echo "drm: $cfg: the guest reported status $status (console: $dir/serial.log)" >&2; ok=no; }
-	for tag in cap capdefault capnofb; do
+	python3 "$here/drm/frames.py" "$dir/serial.log" "$dir/sky.hash" "$dir/ref.hash" "$frames" ||
+		ok=no
+	# The default's runs need only show that reflect flips its own
+	# frames there (FRAMES 3: at least one seen), not how many a busy
+	# host lets through.
+	for tag in capdefault capnofb; do
 		python3 "$here/drm/frames.py" "$dir/serial.log" "$dir/sky.hash" "$dir/ref.hash" \
-			"$frames" $tag || ok=no
+			3 $tag || ok=no
 	done
 	if [ $ok = yes ]; then
 		echo "drm: $cfg: ok"

@@ -120,6 +120,38 @@ and these are the figures behind them.  Rerun \`make report\` for today's.
 | tinted gather per layout (render/gather.c) | 800x480 breeze, Fresnel, 192000 pixels | xrgb8888 0.10 ms, rgb888 0.26, rgb565 0.30 (SSE2 alone 0.21, 0.30, 0.50) | 3.2-3.4 ms through canvas_get/canvas_put; the untinted gather is 0.07 ms |
 | row hash that skips unchanged rows (render/render.c) | any | about 1 ns a pixel | - |
 | stage timers (--stats, the report) | any | about 20 ns a stage per row chunk | - |
+
+## DRM page flips against fbdev's one page (qemu board, vkms)
+
+The emulator's figures, not a Pi's: QEMU 7.2 TCG, one vCPU, Debian's
+6.1 kernel with vkms (a 59.94 Hz vblank timer), on a host of 2 cores
+shared with other work (load average 9 to 11 during the run).  The scene
+of board/qemu/tests/drm.sh: 640x480, the sky of data/sky.png over all but
+24 rows, the default waves.  In the guest (board/qemu/tests/drm/guest.sh,
+"figures"), 300 frames at --fps 60 with --stats, once through DRM (the
+default there: /dev/fb0 is vkms's fbdev emulation; atomic page flips) and
+once with --fb /dev/fb0 (fbdev, single buffer: the emulation has one
+page).  Each --stats line covers one second: "shown every" is the time
+between the ends of two presents (for DRM, two flips), "frame" the
+render and present of one frame (for DRM it includes the wait for the
+flip), CPU time a frame is the process's CPU share over the frame rate.
+Ranges over the full seconds of each run.
+
+| console format | path | frames a second | shown every, median ms | shown every, max ms | CPU ms a frame | missed vblanks |
+| --- | --- | --- | --- | --- | --- | --- |
+| xrgb8888 | DRM, atomic flips | 52.9-56.8 | 16.6-17.0 | 33-95 | 3.7-6.6 | 16 in 300 flips |
+| xrgb8888 | fbdev, single buffer | 54.9-60.9 | 16.5-16.7 | 27-91 | 3.3-3.9 | - |
+| rgb565 | DRM, atomic flips | 35.9-53.2 | 16.8-18.3 | 43-239 | 5.7-12.8 | 74 in 300 flips |
+| rgb565 | fbdev, single buffer | 56.8-60.9 | 16.5-17.0 | 26-102 | 3.0-4.7 | - |
+
+Both paths keep the 60 Hz median; the maxima are the busy host stalling
+the emulated CPU.  What fbdev's figures do not show is that its frames are
+written into the page being scanned out (they tear), while every DRM frame
+is shown whole at a vblank (drmprobe's captures in the same test: each one
+exactly a frame of reflect --image).  A DRM frame that misses its vblank
+waits for the next one, which is why DRM loses more frames than fbdev on
+this loaded emulator; the extra CPU time a frame (the atomic commit, the
+flip event, under TCG) was not analysed further.
 EOF2
 } >docs/accuracy.md
 echo "wrote docs/accuracy.md"

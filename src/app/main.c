@@ -224,7 +224,7 @@ static display *open_fbdev(const options *o)
  */
 static display *open_default(const options *o, char *why, size_t whylen)
 {
-	char err[512];
+	char err[512], named[600];
 	const char *reason;
 	drm_find f;
 	display *d;
@@ -237,7 +237,12 @@ static display *open_default(const options *o, char *why, size_t whylen)
 			err_set(why, whylen, "display chosen by default: %s", reason);
 			return d;
 		}
+		/* the warning names the card, also for the console's errors */
 		reason = err;
+		if (strncmp(err, f.card, strlen(f.card))) {
+			err_set(named, sizeof(named), "%s: %s", f.card, err);
+			reason = named;
+		}
 	}
 	if (f.verdict == DRM_FIND_FBDEV) {
 		err_set(why, whylen, "display chosen by default: %s", reason);

@@ -10,7 +10,8 @@
 # Neither has a vblank interrupt (flip events come at once, so the frame
 # loop's own clock paces), and both fbdev emulations draw into a shadow
 # buffer.  The guest (drm/drivers-guest.sh) paints the sky on /dev/fb0,
-# runs reflect --drm for 30 frames, then with calm water until SIGTERM,
+# runs reflect --drm for 30 frames, the same without --drm (the default
+# on a DRM fbdev emulation), then with calm water until SIGTERM,
 # then with --keep, and checks that the CRTC shows the console's
 # framebuffer in its mode, its bytes as before, after the first two.  The
 # host compares QEMU's screendumps: the calm frame while running must be

@@ -49,6 +49,14 @@ says frames "double buffer (atomic page flip)"
 says frames "30 flips"
 console_is_back frames
 
+# Without --drm: /dev/fb0 is the driver's fbdev emulation, so its card.
+run 0 default reflect --frames 30 --stats
+says default "double buffer (atomic page flip)"
+says default "30 flips"
+says default "display chosen by default: /dev/fb0 is"
+says default "'s DRM fbdev emulation (card0,"
+console_is_back default
+
 reflect --drm /dev/dri/card0 --waves none --fps 10 >/tmp/bg.out 2>&1 &
 pid=$!
 sleep 3

@@ -217,6 +217,18 @@ run 0 perm-default fbtool asuser 1000 1000,44 -- reflect --no-vt --frames 1 --wa
 says perm-default "reflect: /dev/dri/card0: permission denied (mode 0000"
 says perm-default "using fbdev /dev/fb0 instead"
 says perm-default "fbdev /dev/fb0 640x480"
+# The card in group video too: DRM as a plain user (the first to open a
+# card is its master); without --no-vt and no console of its own, the
+# console is refused, the warning naming the card.
+cardown=$(stat -c %u:%g /dev/dri/card0)
+chown 0:44 /dev/dri/card0 && chmod 0660 /dev/dri/card0 || fail "perm: cannot chown the card"
+run 0 perm-video fbtool asuser 1000 1000,44 -- reflect --no-vt --frames 3 --stats
+says perm-video "drm /dev/dri/card0 Virtual-1"
+says perm-video "3 flips"
+run 1 perm-vt fbtool asuser 1000 1000,44 -- reflect --frames 1
+says perm-vt "reflect: /dev/dri/card0: cannot open the console"
+says perm-vt "using fbdev /dev/fb0 instead"
+chown "$cardown" /dev/dri/card0
 chmod "$cardmode" /dev/dri/card0
 chown "$fbown" /dev/fb0
 chmod "$fbmode" /dev/fb0

@@ -49,7 +49,7 @@ typedef struct drm_buf {
 typedef struct drmdisp {
 	display base; /* first: display * and drmdisp * convert */
 	int fd;
-	const char *path;
+	char *path;    /* a copy: the caller's string may not outlive open */
 	char conn_name[32];
 	uint32_t conn_id, crtc_id, plane_id, fb_prop;
 	unsigned crtc_index;
@@ -61,6 +61,7 @@ typedef struct drmdisp {
 	uint8_t *console_map;       /* mapped when the handle was given */
 	size_t console_len;
 	int fbfd;                   /* the console's fbdev device, or -1 */
+	const char *fbdev_path;
 	uint8_t *fbmap;
 	size_t fblen;
 	uint8_t *con_pixels;        /* the console's first visible pixel: */
@@ -77,7 +78,8 @@ typedef struct drmdisp {
 	vt *vt;
 	int away;      /* switched to another console */
 	char legacy_why[96];
-	char desc[320];
+	char sky_from[96];     /* where the sky was read, for describe() */
+	char desc[420];
 } drmdisp;
 
 /* ---- the emergency copy of what close would do ---------------------- */
@@ -392,12 +394,12 @@ static const char *drm_describe(display *d)
 			 dd->legacy_why);
 	err_set(dd->desc, sizeof(dd->desc),
 		"drm %s %s %dx%d@%.2f %s, double buffer (%s), %llu flips, "
-		"%llu missed vblanks%s, %s",
+		"%llu missed vblanks%s, %s, sky %s",
 		dd->path, dd->conn_name, dd->pristine->cv.width,
 		dd->pristine->cv.height, d->refresh_hz,
 		canvas_format_name(&dd->pristine->cv.fmt), flips,
 		(unsigned long long)dd->flips, (unsigned long long)dd->missed,
-		dd->have_seq ? "" : " (not counted)", console);
+		dd->have_seq ? "" : " (not counted)", console, dd->sky_from);
 	return dd->desc;
 }
 
@@ -455,6 +457,7 @@ static void drm_close(display *d, int keep)
 	if (dd->fd >= 0)
 		close(dd->fd);
 	memfb_free(dd->pristine);
+	free(dd->path);
 	free(dd);
 }
 
@@ -615,7 +618,8 @@ static int map_console(drmdisp *dd, const char *fbdev)
 
 	if (drm_fourcc_format(dd->console.fourcc, &dd->console_fmt, NULL, 0) < 0)
 		return -1;
-	dd->fbfd = open(fbdev ? fbdev : DEFAULT_FBDEV, O_RDWR | O_CLOEXEC);
+	dd->fbdev_path = fbdev ? fbdev : DEFAULT_FBDEV;
+	dd->fbfd = open(dd->fbdev_path, O_RDWR | O_CLOEXEC);
 	if (dd->fbfd >= 0 && ioctl(dd->fbfd, FBIOGET_VSCREENINFO, &v) == 0 &&
 	    ioctl(dd->fbfd, FBIOGET_FSCREENINFO, &f) == 0 &&
 	    v.xres == dd->saved.mode.hdisplay && v.yres == dd->saved.mode.vdisplay &&
@@ -684,9 +688,17 @@ static int read_sky(drmdisp *dd, const canvas *sky, char *err, size_t errlen)
 	dd->pristine = memfb_new(w, h, &dd->fmt, 0);
 	if (!dd->pristine)
 		return err_set(err, errlen, "out of memory for a copy of the screen");
-	if (!sky) {
+	if (sky) {
+		snprintf(dd->sky_from, sizeof(dd->sky_from), "given");
+	} else {
 		con = console_canvas(dd);
 		sky = &con;
+		if (dd->fbfd >= 0)
+			snprintf(dd->sky_from, sizeof(dd->sky_from),
+				 "through %s", dd->fbdev_path);
+		else
+			snprintf(dd->sky_from, sizeof(dd->sky_from),
+				 "from the CRTC's framebuffer %u", dd->saved.fb_id);
 	}
 	copy_canvas(&dd->pristine->cv, sky);
 	return 0;
@@ -780,7 +792,13 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 	dd->base.pages = 2;
 	dd->fd = -1;
 	dd->fbfd = -1;
-	dd->path = o && o->path ? o->path : DEFAULT_PATH;
+	dd->path = strdup(o && o->path ? o->path : DEFAULT_PATH);
+	if (!dd->path) {
+		free(dd);
+		errno = ENOMEM;
+		err_set(err, errlen, "out of memory");
+		return NULL;
+	}
 	dd->timeout_ms = o && o->flip_timeout_ms > 0 ? o->flip_timeout_ms
 						     : DEFAULT_FLIP_TIMEOUT_MS;
 	if (open_card(dd, o && o->legacy, err, errlen) < 0 ||

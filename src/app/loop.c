@@ -47,6 +47,29 @@ static scene_time add_ns(scene_time t, int64_t ns)
 	return t;
 }
 
+static int64_t real_now(void *ctx)
+{
+	(void)ctx;
+	return clock_mono_ns();
+}
+
+static int real_poll(void *ctx, struct pollfd *fds, nfds_t n, int timeout_ms)
+{
+	(void)ctx;
+	return poll(fds, n, timeout_ms);
+}
+
+static void real_sleep_until(void *ctx, int64_t t)
+{
+	struct timespec ts = { (time_t)(t / NS), (long)(t % NS) };
+
+	(void)ctx;
+	clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+}
+
+static const loop_clock real_clock = { real_now, real_poll, real_sleep_until,
+				       NULL };
+
 static int cmp_i64(const void *a, const void *b)
 {
 	int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
@@ -66,6 +89,7 @@ typedef struct state {
 	display *d;
 	view *v;
 	const loop_config *cfg;
+	const loop_clock *clk;
 	loop_inputs *in;
 	loop_result *res;
 	pool *pl;
@@ -84,6 +108,16 @@ typedef struct state {
 	window w;
 	char err[512];
 } state;
+
+static int64_t now_ns(const state *s)
+{
+	return s->clk->now(s->clk->ctx);
+}
+
+static void sleep_until(const state *s, int64_t t)
+{
+	s->clk->sleep_until(s->clk->ctx, t);
+}
 
 static void log_line(const state *s, const char *msg)
 {
@@ -211,12 +245,6 @@ static void input_read(state *s, const input_fds *f, int64_t now,
 	}
 }
 
-static void sleep_until(int64_t t)
-{
-	struct timespec ts = { (time_t)(t / NS), (long)(t % NS) };
-
-	clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
-}
 
 /* Reads whatever input is ready, then waits until deadline (paced). */
 static void wait_input(state *s, int64_t deadline, volatile sig_atomic_t *stop)
@@ -224,7 +252,7 @@ static void wait_input(state *s, int64_t deadline, volatile sig_atomic_t *stop)
 	for (;;) {
 		input_fds f;
 		int timeout = 0;
-		int64_t now = clock_mono_ns();
+		int64_t now = now_ns(s);
 		int64_t next = input_fds_fill(s, &f, deadline);
 		struct actions_queue q;
 
@@ -233,10 +261,10 @@ static void wait_input(state *s, int64_t deadline, volatile sig_atomic_t *stop)
 			 * deadline */
 			timeout = (int)((next - now + 999999) / 1000000);
 		if (f.n)
-			poll(f.fds, (nfds_t)f.n, timeout);
+			s->clk->poll(s->clk->ctx, f.fds, (nfds_t)f.n, timeout);
 		else if (s->cfg->paced && next > now)
-			sleep_until(next);
-		now = clock_mono_ns();
+			sleep_until(s, next);
+		now = now_ns(s);
 		actions_queue_init(&q);
 		input_read(s, &f, now, &q);
 		for (enum action a; (a = actions_queue_pop(&q)) != ACTION_NONE;)
@@ -244,7 +272,7 @@ static void wait_input(state *s, int64_t deadline, volatile sig_atomic_t *stop)
 		if (!s->cfg->paced || *stop || s->quit || now >= deadline)
 			return;
 		if (deadline - now < 1000000 && !f.n) {
-			sleep_until(deadline);
+			sleep_until(s, deadline);
 			return;
 		}
 	}
@@ -306,7 +334,7 @@ static int loop_start(state *s, char *err, size_t errlen)
 	s->period = (int64_t)((double)NS / s->cfg->fps);
 	if (s->period < 1)
 		s->period = 1;
-	s->start = clock_mono_ns();
+	s->start = now_ns(s);
 	s->wd_period = (int64_t)sdnotify_watchdog_usec() * 1000 / 2;
 	s->wd_last = s->start;
 	s->w.start_wall = s->start;
@@ -355,7 +383,7 @@ static int frame(state *s)
 	const loop_config *cfg = s->cfg;
 	view *v = s->v;
 	int repaint = 0, active = display_poll(s->d, &repaint);
-	int64_t now = clock_mono_ns(), elapsed, t1;
+	int64_t now = now_ns(s), elapsed, t1;
 	int animated = v->cur.nwaves > 0 && !v->paused;
 
 	if (repaint) {
@@ -372,13 +400,13 @@ static int frame(state *s)
 		elapsed = s->k * s->period;
 	if (!active)
 		return 0;
-	t1 = clock_mono_ns();
+	t1 = now_ns(s);
 	/* an image run writes every frame, changed or not */
 	if ((animated || s->fresh < s->d->pages || !cfg->paced) &&
 	    draw(s, add_ns(s->t0, elapsed)) < 0)
 		return -1;
 	if (s->w.n < (int)(sizeof(s->w.times) / sizeof(s->w.times[0])))
-		s->w.times[s->w.n++] = clock_mono_ns() - t1;
+		s->w.times[s->w.n++] = now_ns(s) - t1;
 	s->res->frames++;
 	return 0;
 }
@@ -391,7 +419,7 @@ static int64_t pace(state *s, int64_t *now)
 
 	s->k++;
 	deadline = s->start + s->k * s->period;
-	*now = clock_mono_ns();
+	*now = now_ns(s);
 	if (s->cfg->paced && *now > deadline) {
 		int64_t missed = (*now - deadline) / s->period;
 
@@ -427,6 +455,7 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 	s.d = d;
 	s.v = v;
 	s.cfg = cfg;
+	s.clk = cfg->clock ? cfg->clock : &real_clock;
 	s.in = in;
 	s.res = res;
 	if (loop_start(&s, err, errlen) < 0)
@@ -445,7 +474,7 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 		wait_input(&s, deadline, stop);
 	}
 	if (cfg->stats && s.w.n)
-		print_stats(&s, clock_mono_ns());
+		print_stats(&s, now_ns(&s));
 	rc = 0;
 free_render:
 	render_free(s.rd);

@@ -14,6 +14,7 @@
 #ifndef LOOP_H
 #define LOOP_H
 
+#include <poll.h>
 #include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -27,6 +28,21 @@ struct buttons_gpiod;
 struct keys_tty;
 struct keys_evdev;
 
+/*
+ * What the loop reads the time from and waits with: clock_mono_ns(),
+ * poll() and clock_nanosleep() on CLOCK_MONOTONIC unless a test gives its
+ * own, so that a fake clock can run months of frames in seconds.  A wait
+ * may return late (so may the real ones, on a busy machine).
+ */
+typedef struct loop_clock {
+	int64_t (*now)(void *ctx);
+	/* as poll(): timeout_ms 0 does not wait, -1 without limit */
+	int (*poll)(void *ctx, struct pollfd *fds, nfds_t n, int timeout_ms);
+	/* until the clock reads t or later */
+	void (*sleep_until)(void *ctx, int64_t t);
+	void *ctx;
+} loop_clock;
+
 typedef struct loop_config {
 	double fps;       /* frames per second (> 0) */
 	int64_t frames;   /* stop after this many; 0: until stopped */
@@ -36,6 +52,7 @@ typedef struct loop_config {
 			   * time t0 + k / fps (image output) */
 	render_engine engine;
 	FILE *log;        /* stats and action messages (stderr) */
+	const loop_clock *clock; /* NULL: the real one */
 } loop_config;
 
 typedef struct loop_inputs {

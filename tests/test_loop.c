@@ -206,6 +206,7 @@ static int run_loop(const char *const *kv, int64_t frames, int paced,
 	cfg.engine = RENDER_ENGINE_FIXED;
 	rc = loop_run(d, &v, &cfg, &in, &stop, res, err, sizeof(err));
 	display_close(d, 0);
+	memfb_free(screen);
 	return rc;
 }
 

@@ -146,30 +146,31 @@ static void close_inputs(loop_inputs *in)
 	keys_evdev_close(in->evdev);
 }
 
-/* The display: a PNG in memory, or the framebuffer device. */
-static display *open_display(const options *o, int *rc)
+/* The display: a PNG in memory (*screen, to free after the display), or
+ * the framebuffer device. */
+static display *open_display(const options *o, memfb **screen, int *rc)
 {
 	char err[512];
 	display *d;
 
 	*rc = 1;
+	*screen = NULL;
 	if (o->image) {
-		memfb *screen = NULL;
-
 		if (!o->out) {
 			fprintf(stderr, "reflect: --image needs --out FILE (or "
 					"DIR/ for numbered frames)\n");
 			*rc = 2;
 			return NULL;
 		}
-		if (image_load_png(o->image, &o->format, &screen, err,
+		if (image_load_png(o->image, &o->format, screen, err,
 				   sizeof(err)) < 0) {
 			fprintf(stderr, "reflect: %s\n", err);
 			return NULL;
 		}
-		d = memdisplay_new(screen, o->out);
+		d = memdisplay_new(*screen, o->out);
 		if (!d) {
-			memfb_free(screen);
+			memfb_free(*screen);
+			*screen = NULL;
 			fprintf(stderr, "reflect: out of memory\n");
 		}
 		return d;
@@ -225,6 +226,7 @@ int main(int argc, char **argv)
 	char err[512];
 	options o;
 	display *d;
+	memfb *screen;
 	loop_inputs in;
 	loop_config cfg;
 	loop_result res;
@@ -257,7 +259,7 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	install_signals();
-	d = open_display(&o, &rc);
+	d = open_display(&o, &screen, &rc);
 	if (!d)
 		return rc;
 	rc = 1;
@@ -299,5 +301,6 @@ close_inputs:
 	close_inputs(&in);
 close_display:
 	display_close(d, o.keep);
+	memfb_free(screen);
 	return rc;
 }

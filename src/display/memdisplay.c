@@ -53,10 +53,16 @@ static void md_close(display *d, int keep)
 {
 	memdisplay *md = (memdisplay *)(void *)d;
 
-	(void)keep;
 	if (!md)
 		return;
-	memfb_free(md->screen);
+	if (!keep) {
+		canvas *c = &md->screen->cv;
+
+		canvas_copy_rows(c->pixels, c->stride, md->pristine->cv.pixels,
+				 md->pristine->cv.stride,
+				 (size_t)c->width * canvas_bytes_pp(&c->fmt),
+				 c->height);
+	}
 	memfb_free(md->pristine);
 	free(md);
 }

@@ -9,7 +9,9 @@
 #include "pixels/memfb.h"
 
 /*
- * Takes ownership of screen.  out: a PNG path, written at each present
+ * The screen stays the caller's, to free after display_close(): close puts
+ * the pristine screen back into it (or, with keep, leaves the last frame),
+ * as a framebuffer's close does.  out: a PNG path, written at each present
  * (the last frame stays), or, ending in '/', a directory that receives
  * frame-00000.png, frame-00001.png, ...  NULL with errno ENOMEM.
  */

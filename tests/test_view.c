@@ -5,8 +5,9 @@
  * view.h repeated until it is refused (or for a long hold when it never
  * is), on odd and ordinary screens, both projections.  Measured: every
  * state reached is a valid scene whose geometry is the one stored; each
- * applied step is exactly one step (bit-exact: the same multiplications
- * the host does when it checks a screendump); a refused step changes
+ * applied step is exactly one step (bit-exact: k steps from the start are
+ * the start times the step to the k, as the host computes it when it
+ * checks a screendump, whatever steps came between); a refused step changes
  * nothing and is said once per run of refusals, and again after another
  * step succeeded; the way back works; reset restores the start; and the
  * renderers build and draw the extreme states with every water pixel
@@ -83,29 +84,61 @@ static int scene_same(const scene *a, const scene *b)
 	return 1;
 }
 
-/* prev with one step of a applied, computed here independently. */
-static scene stepped(const scene *prev, enum action a, const view_steps *st)
+/* x times f to the k (divided by f to the -k for k < 0). */
+static double power_step(double x, double f, int k)
 {
-	scene n = *prev;
+	return k < 0 ? x / pow(f, -k) : x * pow(f, k);
+}
+
+/* v's scene with one step of a applied, computed here independently: the
+ * start with each axis at its count of steps (n), a's one more. */
+static scene stepped(const view *v, enum action a, const int n[VIEW_AXES])
+{
+	const view_steps *st = &v->steps;
+	scene s = v->cur;
 
 	switch (a) {
-	case ACTION_HEIGHT_UP: n.V = prev->V * st->height; break;
-	case ACTION_HEIGHT_DOWN: n.V = prev->V / st->height; break;
-	case ACTION_NEARER: n.H = prev->H / st->distance; break;
-	case ACTION_FARTHER: n.H = prev->H * st->distance; break;
-	case ACTION_WIDER: n.fov_deg = prev->fov_deg + st->fov; break;
-	case ACTION_NARROWER: n.fov_deg = prev->fov_deg - st->fov; break;
-	case ACTION_CALMER:
-		for (int k = 0; k < n.nwaves; k++)
-			n.waves[k].amplitude = prev->waves[k].amplitude * (1 / st->waves);
+	case ACTION_HEIGHT_UP:
+	case ACTION_HEIGHT_DOWN:
+		s.V = power_step(v->base.V, st->height,
+				 n[VIEW_HEIGHT] + (a == ACTION_HEIGHT_UP ? 1 : -1));
 		break;
+	case ACTION_NEARER:
+	case ACTION_FARTHER:
+		s.H = power_step(v->base.H, st->distance,
+				 n[VIEW_DISTANCE] + (a == ACTION_FARTHER ? 1 : -1));
+		break;
+	case ACTION_WIDER:
+	case ACTION_NARROWER:
+		s.fov_deg = v->base.fov_deg +
+			    (n[VIEW_FOV] + (a == ACTION_WIDER ? 1 : -1)) * st->fov;
+		break;
+	case ACTION_CALMER:
 	case ACTION_ROUGHER:
-		for (int k = 0; k < n.nwaves; k++)
-			n.waves[k].amplitude = prev->waves[k].amplitude * st->waves;
+		for (int k = 0; k < s.nwaves; k++)
+			s.waves[k].amplitude =
+				v->base.waves[k].amplitude *
+				pow(st->waves, n[VIEW_WAVES] + (a == ACTION_ROUGHER ? 1 : -1));
 		break;
 	default: break;
 	}
-	return n;
+	return s;
+}
+
+/* The axis a steps and which way (0: none). */
+static int axis_of(enum action a, int *axis)
+{
+	switch (a) {
+	case ACTION_HEIGHT_UP: *axis = VIEW_HEIGHT; return 1;
+	case ACTION_HEIGHT_DOWN: *axis = VIEW_HEIGHT; return -1;
+	case ACTION_FARTHER: *axis = VIEW_DISTANCE; return 1;
+	case ACTION_NEARER: *axis = VIEW_DISTANCE; return -1;
+	case ACTION_WIDER: *axis = VIEW_FOV; return 1;
+	case ACTION_NARROWER: *axis = VIEW_FOV; return -1;
+	case ACTION_ROUGHER: *axis = VIEW_WAVES; return 1;
+	case ACTION_CALMER: *axis = VIEW_WAVES; return -1;
+	default: return 0;
+	}
 }
 
 static int starts_with(const char *s, const char *p)
@@ -135,18 +168,21 @@ static struct hold_result hold(view *v, enum action a, const char *tag)
 {
 	struct hold_result r;
 	char msg[512], want[64];
-	int run = 0;
+	int run = 0, counts[VIEW_AXES], axis = 0, dir = axis_of(a, &axis);
 
+	/* the counts as the hold starts; from then on kept here */
+	memcpy(counts, v->n, sizeof(counts));
 	memset(&r, 0, sizeof(r));
 	r.first_refused = -1;
 	for (int k = 0; k < HOLD_MAX && run < REFUSED_RUN; k++) {
-		scene before = v->cur, next = stepped(&v->cur, a, &v->steps);
+		scene before = v->cur, next = stepped(v, a, counts);
 		enum action was_refused = v->refused;
 		view_result res = view_apply(v, a, msg, sizeof(msg));
 
 		if (res == VIEW_CHANGED) {
 			run = 0;
 			r.applied++;
+			counts[axis] += dir;
 			snprintf(want, sizeof(want), "%s: height ", actions_name(a));
 			if (!scene_same(&v->cur, &next) && !r.bad_step++)
 				test_fail(__FILE__, __LINE__, "%s: step %d of %s is not one step",
@@ -397,7 +433,7 @@ TEST(actions_limits_height_and_distance_range)
 		{ "distance=30", ACTION_NEARER, NULL, 1e-3, 30 },
 		{ "height=2e-5", ACTION_HEIGHT_DOWN, "height at its limit", 2e-5, 2e-5 },
 		{ "distance=9e6", ACTION_FARTHER, "distance at its limit",
-		  9e6 * 1.05 * 1.05, 9e6 * 1.05 * 1.05 },
+		  9e6 * 1.1025, 9e6 * 1.1025 },
 	};
 	char err[256], msg[512];
 
@@ -444,8 +480,8 @@ TEST(actions_limits_height_and_distance_range)
 	}
 }
 
-/* Configured steps are used as given, k steps are k multiplications, and
- * the log line shows the new viewpoint (%.3g). */
+/* Configured steps are used as given, k steps are the start times the
+ * step to the k, and the log line shows the new viewpoint (%.3g). */
 TEST(actions_limits_configured_steps)
 {
 	view_steps st = { .height = 1.5, .distance = 1.25, .fov = 7, .waves = 2 };
@@ -456,10 +492,9 @@ TEST(actions_limits_configured_steps)
 
 	tu_scene(&sc, scene_breeze);
 	REQUIRE(view_init(&v, &sc, &st, 320, 200, 120, err, sizeof(err)) == 0);
-	V = sc.V;
 	for (int k = 0; k < 3; k++) {
 		CHECK(view_apply(&v, ACTION_HEIGHT_UP, msg, sizeof(msg)) == VIEW_CHANGED);
-		V *= 1.5;
+		V = sc.V * pow(1.5, k + 1);
 		CHECKF(v.cur.V == V, "height step %d: %.17g, want %.17g", k, v.cur.V, V);
 	}
 	CHECKF(!strcmp(msg, "height-up: height 5.4 m, distance 30 m, fov 60 deg"),
@@ -520,4 +555,48 @@ TEST(actions_limits_refusals_said_once_per_run)
 		said += msg[0] != '\0';
 	}
 	CHECK(said == 6);
+}
+
+/* Steps up and down in any order end where their net steps from a fresh
+ * start do, bit for bit: a viewpoint that has been walked about for a
+ * year carries no rounding of every step taken. */
+TEST(actions_limits_net_steps_not_the_path)
+{
+	static const enum action up[VIEW_AXES] = { ACTION_HEIGHT_UP, ACTION_FARTHER,
+						   ACTION_WIDER, ACTION_ROUGHER };
+	static const enum action down[VIEW_AXES] = { ACTION_HEIGHT_DOWN, ACTION_NEARER,
+						     ACTION_NARROWER, ACTION_CALMER };
+	char err[256], msg[512];
+	int net[VIEW_AXES] = { 0 };
+	uint32_t r = 12345;
+	view_steps st;
+	scene sc;
+	view v, fresh;
+
+	view_steps_default(&st);
+	tu_scene(&sc, scene_breeze);
+	REQUIRE(view_init(&v, &sc, &st, 320, 200, 120, err, sizeof(err)) == 0);
+	REQUIRE(view_init(&fresh, &sc, &st, 320, 200, 120, err, sizeof(err)) == 0);
+	for (int k = 0; k < 4000; k++) {
+		int axis, dir;
+
+		r = r * 1103515245u + 12345u;
+		axis = (int)(r >> 16) % VIEW_AXES;
+		dir = (r >> 28) & 1 ? 1 : -1;
+		/* a walk that stays near the start, away from the limits */
+		if (net[axis] * dir >= 3)
+			dir = -dir;
+		if (view_apply(&v, dir > 0 ? up[axis] : down[axis], msg,
+			       sizeof(msg)) == VIEW_CHANGED)
+			net[axis] += dir;
+	}
+	for (int axis = 0; axis < VIEW_AXES; axis++)
+		for (int k = 0; k < abs(net[axis]); k++)
+			CHECK(view_apply(&fresh, net[axis] > 0 ? up[axis] : down[axis],
+					 msg, sizeof(msg)) == VIEW_CHANGED);
+	CHECKF(scene_same(&v.cur, &fresh.cur),
+	       "after 4000 steps (net %d %d %d %d): V %.17g H %.17g amplitude "
+	       "%.17g; fresh: V %.17g H %.17g amplitude %.17g", net[0], net[1],
+	       net[2], net[3], v.cur.V, v.cur.H, v.cur.waves[0].amplitude,
+	       fresh.cur.V, fresh.cur.H, fresh.cur.waves[0].amplitude);
 }

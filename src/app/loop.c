@@ -144,7 +144,10 @@ static void apply(state *s, enum action a, int64_t now)
 {
 	scene was = s->v->cur;
 	scene_geom was_g = s->v->g;
+	int was_n[VIEW_AXES];
 	char msg[512];
+
+	memcpy(was_n, s->v->n, sizeof(was_n));
 
 	switch (view_apply(s->v, a, msg, sizeof(msg))) {
 	case VIEW_CHANGED:
@@ -152,6 +155,7 @@ static void apply(state *s, enum action a, int64_t now)
 			/* the picture still shows the old view: keep it */
 			s->v->cur = was;
 			s->v->g = was_g;
+			memcpy(s->v->n, was_n, sizeof(was_n));
 			log_line(s, s->err);
 			return;
 		}

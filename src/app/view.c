@@ -4,6 +4,7 @@
 #include "app/view.h"
 #include "base/pi.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -100,36 +101,76 @@ static void at_limit(const view *v, const scene *next, enum action a,
 			 VIEW_MIN_M, VIEW_MAX_M);
 }
 
+/* x times f to the n, by dividing for n < 0: one step is x * f or x / f
+ * exactly. */
+static double times_power(double x, double f, int n)
+{
+	return n < 0 ? x / pow(f, -n) : x * pow(f, n);
+}
+
+/* The scene n steps from the base, at the time shown now. */
+static scene stepped(const view *v, const int n[VIEW_AXES])
+{
+	scene sc = v->base;
+
+	sc.time = v->cur.time;
+	sc.V = times_power(sc.V, v->steps.height, n[VIEW_HEIGHT]);
+	sc.H = times_power(sc.H, v->steps.distance, n[VIEW_DISTANCE]);
+	sc.fov_deg += n[VIEW_FOV] * v->steps.fov;
+	if (n[VIEW_WAVES])
+		scale_waves(&sc, pow(v->steps.waves, n[VIEW_WAVES]));
+	return sc;
+}
+
+/* The axis an action steps and which way; 0 for an action that steps
+ * none. */
+static int step_of(enum action a, int *axis)
+{
+	static const struct {
+		enum action a;
+		int axis, dir;
+	} map[] = {
+		{ ACTION_HEIGHT_UP, VIEW_HEIGHT, 1 },
+		{ ACTION_HEIGHT_DOWN, VIEW_HEIGHT, -1 },
+		{ ACTION_FARTHER, VIEW_DISTANCE, 1 },
+		{ ACTION_NEARER, VIEW_DISTANCE, -1 },
+		{ ACTION_WIDER, VIEW_FOV, 1 },
+		{ ACTION_NARROWER, VIEW_FOV, -1 },
+		{ ACTION_ROUGHER, VIEW_WAVES, 1 },
+		{ ACTION_CALMER, VIEW_WAVES, -1 },
+	};
+
+	for (size_t k = 0; k < sizeof(map) / sizeof(map[0]); k++)
+		if (map[k].a == a) {
+			*axis = map[k].axis;
+			return map[k].dir;
+		}
+	return 0;
+}
+
 view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
 {
-	scene next = v->cur;
+	scene next;
 	scene_geom g;
 	char why[256];
+	int n[VIEW_AXES], axis = 0, dir = step_of(a, &axis);
 
 	if (msglen)
 		msg[0] = '\0';
+	memcpy(n, v->n, sizeof(n));
 	switch (a) {
 	case ACTION_HEIGHT_UP:
-		next.V *= v->steps.height;
-		break;
 	case ACTION_HEIGHT_DOWN:
-		next.V /= v->steps.height;
-		break;
 	case ACTION_NEARER:
-		next.H /= v->steps.distance;
-		break;
 	case ACTION_FARTHER:
-		next.H *= v->steps.distance;
-		break;
 	case ACTION_WIDER:
-		next.fov_deg += v->steps.fov;
-		break;
 	case ACTION_NARROWER:
-		next.fov_deg -= v->steps.fov;
+		n[axis] += dir;
+		next = stepped(v, n);
 		break;
 	case ACTION_CALMER:
 	case ACTION_ROUGHER:
-		if (!next.nwaves) {
+		if (!v->cur.nwaves) {
 			/* calm water has nothing to scale: no rebuild */
 			if (v->refused != a)
 				snprintf(msg, msglen, "%s: the water has no waves",
@@ -137,16 +178,16 @@ view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
 			v->refused = a;
 			return VIEW_REFUSED;
 		}
-		scale_waves(&next, a == ACTION_CALMER ? 1 / v->steps.waves
-						      : v->steps.waves);
+		n[axis] += dir;
+		next = stepped(v, n);
 		break;
 	case ACTION_PAUSE:
 		v->paused = !v->paused;
 		snprintf(msg, msglen, "%s", v->paused ? "paused" : "resumed");
 		return VIEW_PAUSE;
 	case ACTION_RESET:
-		next = v->base;
-		next.time = v->cur.time;
+		memset(n, 0, sizeof(n));
+		next = stepped(v, n);
 		break;
 	case ACTION_QUIT:
 		return VIEW_QUIT;
@@ -162,6 +203,7 @@ view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
 		return VIEW_REFUSED;
 	}
 	v->refused = ACTION_NONE;
+	memcpy(v->n, n, sizeof(n));
 	v->cur = next;
 	v->g = g;
 	snprintf(msg, msglen, "%s: height %.3g m, distance %.3g m, fov %.3g deg",

@@ -7,7 +7,10 @@
  * scene on this screen (scene_geom_init) with the height and distance
  * within 1 mm .. 1e7 m, so a held button can never push the view into an
  * impossible one; a refused step is reported once until some other step
- * succeeds.
+ * succeeds.  The view keeps how many steps each axis is from the reset
+ * target and computes the scene from those counts, so that any presses
+ * with the same net steps, over a year or a second, give the same scene,
+ * bit for bit, rather than one off by the rounding of every step.
  */
 #ifndef VIEW_H
 #define VIEW_H
@@ -26,9 +29,12 @@ typedef struct view_steps {
 
 void view_steps_default(view_steps *s);
 
+enum { VIEW_HEIGHT, VIEW_DISTANCE, VIEW_FOV, VIEW_WAVES, VIEW_AXES };
+
 typedef struct view {
 	scene base;    /* reset target */
-	scene cur;     /* what is shown */
+	scene cur;     /* what is shown: base, n[] steps away */
+	int n[VIEW_AXES]; /* steps up (or down, < 0) from base, per axis */
 	scene_geom g;  /* cur on this screen */
 	view_steps steps;
 	int W, S, sky_end;

@@ -8,7 +8,8 @@ Boots the qemu board once with irq_sim and gpio-sim loaded and two simulated
 chips (guest.sh), starts reflect on the real /dev/fb0 with its buttons on the
 simulated lines, presses them through sysfs (ctl.sh), and checks each effect
 twice: in reflect's log (one line per applied step, the heights 1.6 * 1.05^k
-as reflect prints them) and on the screen (a QMP screendump equal, pixel for
+as reflect prints them, k the steps taken: reflect computes each from the
+count, not from the last) and on the screen (a QMP screendump equal, pixel for
 pixel, to what the same binary renders on this host with --image for the
 viewpoint the log says).  The water is calm (--waves none), so the screen
 depends on the viewpoint only.
@@ -95,8 +96,8 @@ class Lake:
         self.cache = {}
 
     def args(self, height, distance, fov):
-        # repr() round-trips: the guest's double after k multiplications is
-        # the host's, exactly.
+        # repr() round-trips: the guest's double k steps up, 1.6 * pow(1.05,
+        # k), is the host's 1.6 * 1.05 ** k, exactly.
         return ["--height", repr(height), "--distance", repr(distance),
                 "--fov", repr(fov)]
 
@@ -207,6 +208,11 @@ class Test:
                           % (what, path, w, h, name, detail))
 
 
+def up_steps(k):
+    """The height k steps of height-up from the start."""
+    return BASE["height"] * 1.05 ** k
+
+
 def step_fields(line):
     m = STEP_LINE.match(line)
     return m.groups() if m else None
@@ -236,10 +242,12 @@ def scenario(t, c):
 
     # Three presses, 0.2 s each: shorter than the repeat delay.
     heights = []
+    ups = 0
     for _ in range(3):
         t.ctl("press", str(LINE["btn-up"]), "0.2")
         time.sleep(0.2)
-        v["height"] *= 1.05
+        ups += 1
+        v["height"] = up_steps(ups)
         heights.append(v["height"])
     lines = t.wait_lines("a", lambda l: len(l) >= 3, 10, settle=0.5)
     want = ["reflect: height-up: height %s m, distance 30 m, fov 60 deg" % g3(x)
@@ -255,7 +263,8 @@ def scenario(t, c):
     c(ts[1] - ts[0] <= 0.02 and ts[3] - ts[2] <= 0.02,
       "each chatter took %.2f s and %.2f s by the guest's uptime (10 ms "
       "steps): within the debounce" % (ts[1] - ts[0], ts[3] - ts[2]))
-    v["height"] *= 1.05
+    ups += 1
+    v["height"] = up_steps(ups)
     lines = t.wait_lines("a", lambda l: len(l) >= 1, 10, settle=0.6)
     c(lines == ["reflect: height-up: height %s m, distance 30 m, fov 60 deg"
                 % g3(v["height"])],
@@ -281,7 +290,8 @@ def scenario(t, c):
     expect = []
     h0 = v["height"]
     for _ in range(n):
-        v["height"] *= 1.05
+        ups += 1
+        v["height"] = up_steps(ups)
         expect.append(v["height"])
     c(ok and 3 <= n <= nominal, "height-up held %.2f s repeats: %d steps "
       "(on time: %d; want 3..%d)" % (held_ms / 1000, n, ideal, nominal))

@@ -428,6 +428,28 @@ rejects "--scene bad value"       1 "$W/badvalue.scene:2&fov" +sky --scene "$W/b
 rejects "--height 1e-13: no sky gap" 1 "too close to the eye"   +sky --height 1e-13 --shore 400
 rejects "--height 1e-30: Y = -H"   1 "too close to the eye"      +sky --height 1e-30 --shore 400
 
+# Names of 4000 bytes: the message keeps the start of the name and its
+# end, with the reason after it (err_set leaves out the middle instead).
+pad() { printf "%0${2}d" 0 | tr 0 "$1"; }
+deep=$W/deep
+while [ $((${#deep} + 251)) -le 3780 ]; do deep=$deep/$(pad n 250); done
+[ ${#deep} -lt 3779 ] && deep=$deep/$(pad n $((3779 - ${#deep})))
+mkdir -p "$deep"
+z=$(pad z 211) # $deep/$z.png is 4000 bytes
+head="reflect: $W/deep/nnnnnnnnnn"
+rejects "--image, a 4000-byte name: the reason survives" 1 \
+	"$head&zzzzzzzzzz.png: No such file or directory" +out --image "$deep/$z.png"
+rejects "--scene, a 4000-byte name: the reason survives" 1 \
+	"$head&zzzzzzzzzz.scene: No such file or directory" +sky --scene "$deep/$z.scene"
+rejects "--out, a 4000-byte name: the reason survives" 1 \
+	"$head&zzzzzzzzzz.png: cannot create a temporary file: No such file or directory" \
+	--image "$sky" --out "$deep/missing/$z.png"
+printf 'fov = 60\nheight = -1\n' >"$deep/$z.scene"
+rejects "scene file with a 4000-byte name: FILE:LINE and the reason" 1 \
+	"$head&zzzzzzzzzz.scene:2: height: bad value '-1' (" +sky --scene "$deep/$z.scene"
+rm -f "$deep/$z.scene"
+rm -rf "$W/deep"
+
 # A FIFO with no writer is refused at once, never waited on (a hang would
 # end at the timeout and fail).
 mkfifo "$W/fifo.png" "$W/fifo.scene"

@@ -12,8 +12,11 @@
 
 /*
  * Formats a message into err[errlen] (nothing when err is NULL or errlen
- * is 0; a long message is cut, always terminated).  Returns -1, so that a
- * failing path can end with `return err_set(...)`.
+ * is 0), always terminated.  A message too long for err loses its middle,
+ * not its end: "/very/long/pa...th/sky.png: No such file or directory",
+ * so that the reason after a long file name survives any buffer.  errno
+ * is left as it was.  Returns -1, so that a failing path can end with
+ * `return err_set(...)`.
  */
 int err_set(char *err, size_t errlen, const char *fmt, ...)
 	__attribute__((format(printf, 3, 4)));

@@ -448,6 +448,12 @@ printf 'fov = 60\nheight = -1\n' >"$deep/$z.scene"
 rejects "scene file with a 4000-byte name: FILE:LINE and the reason" 1 \
 	"$head&zzzzzzzzzz.scene:2: height: bad value '-1' (" +sky --scene "$deep/$z.scene"
 rm -f "$deep/$z.scene"
+# DIR/ plus a frame's name past PATH_MAX names the frame, not a cut name
+long=$deep/$(pad y 250)/$(pad y $((4084 - ${#deep} - 252)))
+mkdir -p "$long"
+rejects "--out DIR/ whose frame names are too long" 1 \
+	"$head&yyyy/frame-00000.png: File name too long" \
+	--image "$sky" --out "$long/" --frames 1
 rm -rf "$W/deep"
 
 # A FIFO with no writer is refused at once, never waited on (a hang would

@@ -2,8 +2,10 @@
  * memdisplay.c - PNG frames from an in-memory screen.
  */
 #include "display/memdisplay.h"
+#include "base/err.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,16 +31,21 @@ static canvas *md_back(display *d)
 static int md_present(display *d)
 {
 	memdisplay *md = (memdisplay *)(void *)d;
-	char path[4096];
+	char path[PATH_MAX], name[32] = "";
+	int n;
 
 	if (!md->out)
 		return 0;
 	if (md->dir)
-		snprintf(path, sizeof(path), "%sframe-%05lu.png", md->out,
-			 md->frame);
-	else
-		snprintf(path, sizeof(path), "%s", md->out);
+		snprintf(name, sizeof(name), "frame-%05lu.png", md->frame);
+	n = snprintf(path, sizeof(path), "%s%s", md->out, name);
 	md->frame++;
+	if (n < 0 || (size_t)n >= sizeof(path)) {
+		/* cut, it would name another file */
+		errno = ENAMETOOLONG;
+		return err_set(md->err, sizeof(md->err), "%s%s: %s", md->out,
+			       name, strerror(ENAMETOOLONG));
+	}
 	return image_save_png(&md->screen->cv, path, md->err, sizeof(md->err));
 }
 

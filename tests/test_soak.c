@@ -492,7 +492,7 @@ static void check_run(const world *w, const loop_result *res)
 	CHECKF(w->away_presents == 0, "%lld frames shown while switched away",
 	       (long long)w->away_presents);
 	/* a few chunks' worth of rounding in the count; a leak of 32 bytes
-	 * per console switch would be four times as much */
+	 * per console switch would be several times as much */
 	CHECKF(w->heap_max <= w->heap_warm + 4096,
 	       "heap in use %zu bytes after a day, up to %zu later",
 	       w->heap_warm, w->heap_max);

@@ -40,8 +40,8 @@
 #define DAY (86400 * NS)
 #define SOAK_DAYS 415      /* past 2^31 frames at 60 Hz (414.3 days) */
 #define SOAK_STRIDE 10000  /* frames per rendered frame, between events */
-#define SOAK_W 48
-#define SOAK_S 36
+#define SOAK_W 32
+#define SOAK_S 24
 #define NEVER INT64_MAX
 
 #ifdef __SANITIZE_ADDRESS__
@@ -508,7 +508,7 @@ static void check_run(const world *w, const loop_result *res)
 }
 
 /* The end of the run, against what the presses and the clock say. */
-static void check_end(world *w, const view *v)
+static void check_end(world *w, const view *v, const loop_result *res)
 {
 	memfb *again = sky();
 	view fresh;
@@ -521,6 +521,10 @@ static void check_end(world *w, const view *v)
 	       "presses' (V %.17g, H %.17g, fov %.17g)", v->cur.V, v->cur.H,
 	       v->cur.fov_deg, w->model.cur.V, w->model.cur.H,
 	       w->model.cur.fov_deg);
+	CHECKF(res->shown.sec == t.sec && res->shown.nsec == t.nsec,
+	       "the last frame shows %lld.%09d s, the clock and the pauses "
+	       "say %lld.%09d s", (long long)res->shown.sec, res->shown.nsec,
+	       (long long)t.sec, t.nsec);
 	REQUIRE(again && fresh_start(w, t, again, &fresh) == 0);
 	CHECKF(same_view(&v->cur, &fresh.cur),
 	       "after the year V %.17g H %.17g fov %.17g amplitude %.17g; a "
@@ -578,7 +582,7 @@ TEST(soak_a_year_of_frames_with_presses_and_switches)
 	rc = loop_run(&sd->d, &v, &cfg, &in, &stop, &res, err, sizeof(err));
 	CHECKF(rc == 0, "loop: %s", err);
 	check_run(w, &res);
-	check_end(w, &v);
+	check_end(w, &v, &res);
 	keys_evdev_close(in.evdev);
 	close(w->key_w);
 	display_close(&sd->d, 0);

@@ -374,6 +374,7 @@ static int draw(state *s, scene_time t)
 		s->notified = 1;
 	}
 	s->res->normals += render_get_stats(s->rd)->normals;
+	s->res->shown = t;
 	s->res->rendered++;
 	s->w.rendered++;
 	s->fresh++;

@@ -68,6 +68,7 @@ typedef struct loop_result {
 	int64_t dropped;    /* deadlines skipped */
 	int64_t rebuilds;    /* table rebuilds (viewpoint changes) */
 	uint64_t normals; /* pixels whose normal was computed, in all */
+	scene_time shown;  /* the scene's time in the last frame drawn */
 } loop_result;
 
 /*

@@ -489,8 +489,10 @@ static void check_run(const world *w, const loop_result *res)
 	       "console switches", (long long)res->frames,
 	       (long long)res->dropped, (long long)w->presses,
 	       (long long)w->holds, (long long)w->switches);
-	CHECKF(w->away_presents == 0, "%lld frames shown while switched away",
-	       (long long)w->away_presents);
+	CHECKF(w->away_presents == 0 && w->presents == res->rendered,
+	       "%lld frames shown, %lld of them while switched away; %lld "
+	       "drawn", (long long)w->presents, (long long)w->away_presents,
+	       (long long)res->rendered);
 	/* a few chunks' worth of rounding in the count; a leak of 32 bytes
 	 * per console switch would be several times as much */
 	CHECKF(w->heap_max <= w->heap_warm + 4096,

@@ -148,7 +148,6 @@ static void apply(state *s, enum action a, int64_t now)
 	char msg[512];
 
 	memcpy(was_n, s->v->n, sizeof(was_n));
-
 	switch (view_apply(s->v, a, msg, sizeof(msg))) {
 	case VIEW_CHANGED:
 		if (rebuild(s) < 0) {
@@ -248,7 +247,6 @@ static void input_read(state *s, const input_fds *f, int64_t now,
 		}
 	}
 }
-
 
 /* Reads whatever input is ready, then waits until deadline (paced). */
 static void wait_input(state *s, int64_t deadline, volatile sig_atomic_t *stop)

@@ -161,10 +161,11 @@ static void print_notes(const char *notes)
 	}
 }
 
-static display *open_image(const options *o, int *rc)
+/* The display of --image; *screen is its PNG in memory, to free after
+ * the display. */
+static display *open_image(const options *o, memfb **screen, int *rc)
 {
 	char err[512];
-	memfb *screen = NULL;
 	display *d;
 
 	if (!o->out) {
@@ -173,13 +174,14 @@ static display *open_image(const options *o, int *rc)
 		*rc = 2;
 		return NULL;
 	}
-	if (image_load_png(o->image, &o->format, &screen, err, sizeof(err)) < 0) {
+	if (image_load_png(o->image, &o->format, screen, err, sizeof(err)) < 0) {
 		fprintf(stderr, "reflect: %s\n", err);
 		return NULL;
 	}
-	d = memdisplay_new(screen, o->out);
+	d = memdisplay_new(*screen, o->out);
 	if (!d) {
-		memfb_free(screen);
+		memfb_free(*screen);
+		*screen = NULL;
 		fprintf(stderr, "reflect: out of memory\n");
 	}
 	return d;
@@ -270,16 +272,17 @@ static display *open_default(const options *o, char *why, size_t whylen)
 
 /* The display: a PNG in memory, a DRM card or a framebuffer device, and
  * why that one (for --stats). */
-static display *open_display(const options *o, char *why, size_t whylen,
-			     int *rc)
+static display *open_display(const options *o, memfb **screen, char *why,
+			     size_t whylen, int *rc)
 {
 	char err[512];
 	display *d;
 
 	*rc = 1;
+	*screen = NULL;
 	if (o->image) {
 		snprintf(why, whylen, "display chosen by --image");
-		return open_image(o, rc);
+		return open_image(o, screen, rc);
 	}
 	if (o->drm) {
 		if (o->paint || o->single_buffer) {
@@ -309,6 +312,7 @@ int main(int argc, char **argv)
 	char err[512], why[400];
 	options o;
 	display *d;
+	memfb *screen;
 	loop_inputs in;
 	loop_config cfg;
 	loop_result res;
@@ -341,7 +345,7 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	install_signals();
-	d = open_display(&o, why, sizeof(why), &rc);
+	d = open_display(&o, &screen, why, sizeof(why), &rc);
 	if (!d)
 		return rc;
 	rc = 1;
@@ -385,5 +389,6 @@ close_inputs:
 	close_inputs(&in);
 close_display:
 	display_close(d, o.keep);
+	memfb_free(screen);
 	return rc;
 }

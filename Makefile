@@ -187,7 +187,10 @@ clean:
 sky:
 	python3 tools/mksky.py data/sky.png
 
--include $(shell find $(B) -name '*.d' 2>/dev/null)
+# Not in the Debian trees of the qemu board's systemd test (rc2.d/,
+# invoke-rc.d).
+-include $(shell find $(B) -name debian-rootfs -prune -o -name '*.d' -type f -print \
+	2>/dev/null)
 
 # Regenerates the constant tables of src/render/fixed/fx.h (the output is
 # committed; make check compares it with a fresh build/fxtables.c).  The

@@ -55,6 +55,9 @@ cp -a "$tree" "$img"
 # Not a first boot (which would ask for settings on the console).
 echo 5265666c656374426f617264546573ff > "$img/etc/machine-id"
 echo reflect-board > "$img/etc/hostname"
+# udev's compiled hardware database (13 MB to unpack at every boot) names
+# USB and PCI devices; the guest has none it needs named.
+rm -f "$img/usr/lib/udev/hwdb.bin"
 python3 - "$board" "$kver" "$img" <<'PY'
 import os, shutil, sys
 sys.path.insert(0, sys.argv[1])
@@ -80,9 +83,15 @@ install -m 0755 "$board/guest/board" "$img/usr/local/bin/board"
 install -D -m 0755 "$here/systemd/guest.sh" "$img/usr/local/libexec/reflect-test/guest.sh"
 install -m 0644 "$here/systemd/board-test.service" "$img/etc/systemd/system/"
 install -m 0644 "$here/systemd/default-reflect" "$img/etc/default/reflect"
+install -D -m 0644 "$here/systemd/freeze.conf" "$img/etc/systemd/system/reflect.service.d/freeze.conf"
 chroot "$img" systemctl enable --quiet board-test.service
 # The serial console is the board's protocol line, not a login prompt.
-chroot "$img" systemctl mask --quiet serial-getty@ttyS0.service
+# What reflect.service neither needs nor is ordered against, off: the
+# emulated boot is CPU-bound (getty-static starts gettys on tty2-6).
+chroot "$img" systemctl mask --quiet serial-getty@ttyS0.service getty-static.service \
+	systemd-pstore.service systemd-random-seed.service dpkg-db-backup.timer \
+	fstrim.timer dev-hugepages.mount dev-mqueue.mount sys-kernel-debug.mount \
+	sys-kernel-tracing.mount
 (cd "$img" && find . -mindepth 1 | LC_ALL=C sort |
 	cpio -o -H newc --reproducible --quiet) > "$out/rootfs.cpio"
 rm -rf "$img"
@@ -129,6 +138,15 @@ for cfg in $configs; do
 	) &
 	pids="$pids $!"
 done
+# Meanwhile, what the screens must show: the sky padded to the screen
+# (--paint), and the calm lake reflect renders from it.
+for cfg in $configs; do
+	setup
+	$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky.png"
+	"$reflect" --image "$dir/sky.png" --format xrgb8888 --waves none --out "$dir/calm.png" 2>/dev/null
+	$cmp_py ppm "$dir/sky.png" "$dir/sky.ppm"
+	$cmp_py ppm "$dir/calm.png" "$dir/calm.ppm"
+done
 # shellcheck disable=SC2086 # one argument per process
 wait $pids
 for cfg in $configs; do
@@ -145,12 +163,6 @@ for cfg in $configs; do
 	if [ "$status" -ne 0 ] && [ "$n" -eq 0 ]; then
 		fail guest "run.py exit status $status: $(cat "$dir/run.err") (console: $dir/serial.log)"
 	fi
-	# What the screen must show: the sky padded to the screen (--paint),
-	# and the calm lake reflect renders from it.
-	$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky.png"
-	"$reflect" --image "$dir/sky.png" --format xrgb8888 --waves none --out "$dir/calm.png"
-	$cmp_py ppm "$dir/sky.png" "$dir/sky.ppm"
-	$cmp_py ppm "$dir/calm.png" "$dir/calm.ppm"
 	same "boot screen is the lake" boot "$dir/calm.ppm"
 	same "stopped: the painted sky stays" stopped "$dir/sky.ppm"
 	if [ "$cfg" = bochs ]; then

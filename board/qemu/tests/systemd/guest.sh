@@ -57,6 +57,18 @@ wait_for() {
 		sleep 0.5
 	done
 }
+# What reflect wrote (stderr, into the journal) this boot: one line each.
+journal_check() {
+	journalctl -q --no-pager -o cat -b _SYSTEMD_UNIT=reflect.service _TRANSPORT=stdout >/tmp/msgs
+	note "reflect's messages this boot: $(wc -l </tmp/msgs)"
+	sort /tmp/msgs | uniq -c | sed 's/^/  /'
+	case $CFG in
+	bochs) check "journal: the failed starts' messages" grep -q "^reflect: --paint: /nonexistent/sky.png: " /tmp/msgs ;;
+	hd) check "journal: the height chosen for 1080p" grep -q "^reflect: .*using height 5.37 m" /tmp/msgs ;;
+	*) check "journal: nothing but one-line messages" true ;;
+	esac
+	check "journal: each a line 'reflect: ...'" test "$(grep -vc '^reflect: ' /tmp/msgs)" -eq 0
+}
 # The status to the host, then off (no need to stop the services).
 finish() {
 	sync
@@ -124,7 +136,10 @@ sctl stop reflect.service
 check "stop: inactive, exit status 0" test "$(state) $(prop Result)" = "inactive/dead success"
 check "stop: the console is back in text mode" test "$(fbtool vtmode 2>&1)" = "tty1 text auto"
 board dump stopped
-[ "$CFG" = bochs ] || finish
+if [ "$CFG" != bochs ]; then
+	journal_check
+	finish
+fi
 
 console_state /tmp/before
 board dump before
@@ -161,26 +176,23 @@ cp /tmp/default /etc/default/reflect
 
 # ---- READY=1 -------------------------------------------------------------
 step READY
-# systemd runs ExecStartPost= once READY=1 has arrived: stopping reflect
-# there freezes the screen as it was at that moment, which must show the
-# first frame.
-mkdir -p /run/systemd/system/reflect.service.d
-cat >/run/systemd/system/reflect.service.d/freeze.conf <<'UNIT'
-[Service]
-ExecStartPost=+/bin/sh -c 'kill -STOP $MAINPID'
-UNIT
-systemctl daemon-reload
+# systemd runs ExecStartPost= once READY=1 has arrived: the test's drop-in
+# (freeze.conf) stops reflect there while /run/reflect-test-freeze exists,
+# which freezes the screen as it was at that moment: the first frame.
+touch /run/reflect-test-freeze
 sctl start reflect.service
+rm /run/reflect-test-freeze
 pid=$(prop MainPID)
 st=$(awk '{ print $3 }' "/proc/$pid/stat" 2>/dev/null)
 check "READY=1: active (running), frozen at READY" test "$(state) $st" = "active/running T"
 board dump ready
 kill -CONT "$pid"
-rm /run/systemd/system/reflect.service.d/freeze.conf
-systemctl daemon-reload
 
 # ---- SIGSEGV: restarted after RestartSec ------------------------------------
 step SIGSEGV
+# Every start counts towards StartLimitBurst=5 in 120 s, the test's own
+# too: a clean count for the restart to come.
+systemctl reset-failed reflect.service
 n0=$(prop NRestarts) pid0=$(prop MainPID) t0=$(now)
 systemctl kill -s SEGV reflect.service
 fbprobe save /tmp/crashed.raw
@@ -207,6 +219,7 @@ fi
 step watchdog
 # reflect pings every WatchdogSec / 2 = 15 s: systemd's time of the last
 # ping moves on ...
+systemctl reset-failed reflect.service
 pid0=$(prop MainPID) c0=$(cursor)
 w0=$(prop WatchdogTimestampMonotonic)
 pinged() { [ "$(prop WatchdogTimestampMonotonic)" != "$w0" ]; }
@@ -233,7 +246,6 @@ check "SIGSTOP: killed by SIGABRT (its cleanup ran)" grep -q "status=6/ABRT" /tm
 
 # ---- a crash loop ends at the start limit ------------------------------------
 step crash loop
-# The starts so far count towards StartLimitBurst too: reset the counter.
 systemctl reset-failed reflect.service
 c0=$(cursor)
 echo "REFLECT_PAINT=--paint /nonexistent/sky.png" >>/etc/default/reflect
@@ -257,11 +269,7 @@ check "after reset-failed: active (running) again" running
 
 # ---- the journal -------------------------------------------------------------
 step journal
-journalctl -q --no-pager -o cat -b _SYSTEMD_UNIT=reflect.service _TRANSPORT=stdout >/tmp/msgs
-note "reflect's messages this boot: $(wc -l </tmp/msgs)"
-sort /tmp/msgs | uniq -c | sed 's/^/  /'
-check "journal: reflect's messages are there" test -s /tmp/msgs
-check "journal: each a line 'reflect: ...'" test "$(grep -vc '^reflect: ' /tmp/msgs)" -eq 0
+journal_check
 step done
 # For the log: what systemd did with the unit, and when.
 journalctl -q --no-pager -o short-monotonic -b -u reflect.service | sed 's/^/  journal: /'

@@ -17,13 +17,17 @@ cache=$1
 STAMP=1
 SUITE=bookworm
 PACKAGES=systemd-sysv,udev
-# Documentation and translations are of no use to a test guest and a
-# third of what the initramfs would carry.
+# Left out, as of no use to the test guest and a third of what its
+# initramfs would carry (the kernel unpacks every byte, emulated): the
+# documentation, translations, iconv's converters and udev's hardware
+# database (which only names USB and PCI devices).
 OPTS="--variant=essential --hook-dir=/usr/share/mmdebstrap/hooks/merged-usr
 --include=$PACKAGES --dpkgopt=path-exclude=/usr/share/doc/*
 --dpkgopt=path-exclude=/usr/share/man/*
 --dpkgopt=path-exclude=/usr/share/locale/*
---dpkgopt=path-exclude=/usr/share/info/*"
+--dpkgopt=path-exclude=/usr/share/info/*
+--dpkgopt=path-exclude=/usr/lib/x86_64-linux-gnu/gconv/*
+--dpkgopt=path-exclude=/usr/lib/udev/hwdb.d/*"
 
 [ "$(id -u)" -eq 0 ] ||
 	{ echo "rootfs.sh: needs root (mmdebstrap writes a tree owned by root)" >&2; exit 1; }

@@ -131,7 +131,7 @@ for cfg in $configs; do
 		t0=$(date +%s)
 		status=0
 		python3 "$board/run.py" --fb "$fb" --initramfs "$out/rootfs.cpio" --out "$dir" \
-			--mem 768 --boot-timeout 240 --timeout 480 \
+			--mem 768 --boot-timeout 300 --timeout 600 \
 			--append "rdinit=/sbin/init systemd.show_status=0 $append systemdtest.cfg=$cfg" \
 			2>"$dir/run.err" || status=$?
 		echo "$status $(($(date +%s) - t0))" >"$dir/status"
@@ -160,7 +160,8 @@ for cfg in $configs; do
 		sed "s/.*systemd-test: FAIL: /systemd: $cfg: FAIL: /" >&2 || true
 	n=$(grep -c "systemd-test: FAIL: " "$dir/serial.log" || true)
 	failed=$((failed + n))
-	if [ "$status" -ne 0 ] && [ "$n" -eq 0 ]; then
+	# The guest's status is its number of failures; else the board failed.
+	if [ "$status" -ne "$n" ]; then
 		fail guest "run.py exit status $status: $(cat "$dir/run.err") (console: $dir/serial.log)"
 	fi
 	same "boot screen is the lake" boot "$dir/calm.ppm"

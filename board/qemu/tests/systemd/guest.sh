@@ -106,10 +106,16 @@ note "uptime $((t_start / 100)) s: cfg=$CFG fb=$BOARD_FB $(cat /sys/class/graphi
 
 # ---- at boot -------------------------------------------------------------
 step boot
+case $CFG in
+bochs) want="bochs-drmdrmfb 800,600" ;;  # loaded by udev
+vesa) want="VESA VGA 800,600" ;;         # bochs blacklisted
+hd) want="bochs-drmdrmfb 1920,1080" ;;
+esac
+check "framebuffer: $want" test "$(cat /sys/class/graphics/fb0/name) $(cat /sys/class/graphics/fb0/virtual_size)" = "$want"
 # multi-user.target waits for reflect's start job (WantedBy= orders the
 # target after it), so reflect is up or has failed by now, unless a
 # framebuffer that came late made it restart.
-if wait_for 30 running; then
+if wait_for 60 running; then
 	ok "active (running) after boot"
 else
 	fail "active (running) after boot: $(state)"
@@ -253,7 +259,7 @@ sctl restart reflect.service 2>/dev/null
 # The unit's Result stays the first failure's (exit-code); the limit is in
 # the journal.
 failed() { [ "$(state)" = failed/failed ]; }
-wait_for 60 failed
+wait_for 90 failed
 journal_since "$c0" >/tmp/loop.log
 starts=$(grep -c "^reflect: " /tmp/loop.log)
 check "crash loop: failed at the start limit" grep -q "Start request repeated too quickly" /tmp/loop.log

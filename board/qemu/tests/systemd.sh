@@ -88,10 +88,14 @@ chroot "$img" systemctl enable --quiet board-test.service
 # The serial console is the board's protocol line, not a login prompt.
 # What reflect.service neither needs nor is ordered against, off: the
 # emulated boot is CPU-bound (getty-static starts gettys on tty2-6).
+# The journal stays in /run (no flush to /var); the users exist already.
 chroot "$img" systemctl mask --quiet serial-getty@ttyS0.service getty-static.service \
 	systemd-pstore.service systemd-random-seed.service dpkg-db-backup.timer \
 	fstrim.timer dev-hugepages.mount dev-mqueue.mount sys-kernel-debug.mount \
-	sys-kernel-tracing.mount
+	sys-kernel-tracing.mount sys-fs-fuse-connections.mount systemd-journal-flush.service \
+	systemd-sysusers.service systemd-update-utmp.service systemd-update-utmp-runlevel.service \
+	modprobe@loop.service modprobe@dm_mod.service modprobe@efi_pstore.service \
+	modprobe@fuse.service systemd-modules-load.service
 (cd "$img" && find . -mindepth 1 | LC_ALL=C sort |
 	cpio -o -H newc --reproducible --quiet) > "$out/rootfs.cpio"
 rm -rf "$img"
@@ -179,10 +183,15 @@ for cfg in $configs; do
 			fail "a picture found on the screen (REFLECT_PAINT=) is restored byte for byte" \
 				"found.ppm and found-after.ppm differ"
 		fi
-		if [ -f "$dir/found-lake.ppm" ] && $cmp_py differ "$dir/found-lake.ppm" "$dir/found.ppm" >/dev/null; then
-			pass "a picture found on the screen is mirrored"
+		# The picture reflect found is what the screendump shows.
+		if [ -f "$dir/found.ppm" ]; then
+			$cmp_py png "$dir/found.ppm" "$dir/found.png"
+			"$reflect" --image "$dir/found.png" --format xrgb8888 --waves none \
+				--out "$dir/found-lake.png" 2>/dev/null
+			$cmp_py ppm "$dir/found-lake.png" "$dir/found-lake-expected.ppm"
+			same "a picture found on the screen is mirrored" found-lake "$dir/found-lake-expected.ppm"
 		else
-			fail "a picture found on the screen is mirrored" "found-lake.ppm shows the picture unchanged"
+			fail "a picture found on the screen is mirrored" "no screendump found.ppm"
 		fi
 	fi
 	echo "systemd: $cfg: boot and checks took $secs s"

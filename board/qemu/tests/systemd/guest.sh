@@ -127,7 +127,8 @@ check "getty@tty1 gave way" test "$(systemctl is-active getty@tty1.service)" != 
 pid=$(prop MainPID)
 uid=$(awk '$1 == "Uid:" { print $2 }' "/proc/$pid/status" 2>/dev/null)
 video=$(getent group video | cut -d: -f3)
-if [ -n "$uid" ] && [ "$uid" -ne 0 ] &&
+# DynamicUser= takes its ids from 61184-65519.
+if [ -n "$uid" ] && [ "$uid" -ge 61184 ] && [ "$uid" -le 65519 ] &&
 	awk -v g="$video" '$1 == "Groups:" { for (i = 2; i <= NF; i++) if ($i == g) f = 1 } END { exit !f }' "/proc/$pid/status"; then
 	ok "runs as a dynamic user ($uid) in group video"
 else

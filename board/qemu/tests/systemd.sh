@@ -96,6 +96,14 @@ chroot "$img" systemctl mask --quiet serial-getty@ttyS0.service getty-static.ser
 	systemd-sysusers.service systemd-update-utmp.service systemd-update-utmp-runlevel.service \
 	modprobe@loop.service modprobe@dm_mod.service modprobe@efi_pstore.service \
 	modprobe@fuse.service systemd-modules-load.service
+# Generators for what the guest has not (encrypted, verity or GPT disks,
+# hibernation, SysV scripts, rc.local): each is a process systemd waits
+# for before it loads a unit; a link to /dev/null in /etc turns one off.
+mkdir -p "$img/etc/systemd/system-generators"
+for g in cryptsetup gpt-auto hibernate-resume integritysetup rc-local \
+	sysv veritysetup debug run system-update; do
+	ln -s /dev/null "$img/etc/systemd/system-generators/systemd-$g-generator"
+done
 (cd "$img" && find . -mindepth 1 | LC_ALL=C sort |
 	cpio -o -H newc --reproducible --quiet) > "$out/rootfs.cpio"
 rm -rf "$img"

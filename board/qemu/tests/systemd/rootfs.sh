@@ -43,7 +43,7 @@ fi
 mkdir -p "$cache"
 rm -rf "$dir.tmp"
 mkdir -p "$dir.tmp"
-echo "rootfs.sh: building a Debian $SUITE tree with $PACKAGES (about a minute)" >&2
+echo "rootfs.sh: building a Debian $SUITE tree with $PACKAGES (once: it is cached)" >&2
 # shellcheck disable=SC2086 # $OPTS is a list of options
 if ! printf '%s\n' "$sources" |
 	mmdebstrap $OPTS "$SUITE" "$dir.tmp/root" - >"$dir.tmp/mmdebstrap.log" 2>&1; then

@@ -38,11 +38,12 @@ group() {
 	shift
 	log="$B/check-$name.log"
 	echo "== $name"
+	t0=$(date +%s)
 	"$@" >"$log" 2>&1
 	rc=$?
 	cat "$log"
 	[ $rc -eq 0 ] || status=1
-	echo "== $name: exit $rc"
+	echo "== $name: exit $rc, $(($(date +%s) - t0)) s"
 }
 
 # The committed fixed-point tables against the generator's output now.

@@ -24,12 +24,14 @@ failed=""
 for t in "$here"/tests/*.sh; do
 	[ -f "$t" ] || continue
 	name=$(basename "$t" .sh)
+	t0=$(date +%s)
 	if sh "$t" "$reflect" "$build/qemu/$name"; then
 		echo "qemu: $name: ok"
 	else
 		echo "qemu: $name: FAILED" >&2
 		failed="$failed $name"
 	fi
+	echo "qemu: $name took $(($(date +%s) - t0)) s"
 done
 [ -z "$failed" ] || { echo "qemu: failed:$failed" >&2; exit 1; }
 echo "qemu: all passed"

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Builds the qemu board's initramfs (cpio newc, gzip), without root.
 
-    mkinitramfs.py -o OUT.cpio.gz [--fb all|vesa32|vesa16|bochs[:WxH]|none]
+    mkinitramfs.py -o OUT.cpio.gz [--fb all|vesa32|vesa16|cirrus|bochs[:WxH]|none]
                    [--script TEST.sh] [--file SRC[:DEST]]... [--ko FILE.ko]...
                    [--module NAME[=ARGS]]... [--kver VERSION]
 
@@ -38,9 +38,13 @@ BUSYBOX = "/bin/busybox"
 # into Debian's kernel (CONFIG_FB_VESA=y), so vesa needs none.  Each kind's
 # list goes to /etc/board/modules.KIND, which /init loads only when run.py
 # booted that kind (board.fb=), so one initramfs serves every framebuffer.
+# Entries are NAME[=ARGS] as for --module.  cirrusfb comes up in 640x400 at
+# 8 bpp unless told a mode; it refuses 32 bpp on QEMU's CL-GD5446 (EINVAL),
+# so RGB565: two 800x600 pages fit its 4 MB.
 FB_MODULES = {
     "vesa32": [],
     "vesa16": [],
+    "cirrus": ["cirrusfb=mode_option=800x600-16@60"],
     "bochs": ["bochs"],
     "none": [],
 }
@@ -177,8 +181,8 @@ def build(args):
     kver, _vmlinuz, moddir = kernel.kernel_paths(args.kver)
     kind = fb_kind(args.fb)
     if kind != "all" and kind not in FB_MODULES:
-        raise BuildError("unknown --fb %s (all, vesa32, vesa16, bochs[:WxH], "
-                         "none)" % args.fb)
+        raise BuildError("unknown --fb %s (all, vesa32, vesa16, cirrus, "
+                         "bochs[:WxH], none)" % args.fb)
     kinds = sorted(FB_MODULES) if kind == "all" else [kind]
 
     cp = Cpio()
@@ -210,7 +214,7 @@ def build(args):
     # /etc/board/modules.KIND (the framebuffer's, loaded first).
     deps = load_modules_dep(moddir)
     margs = {}
-    for m in args.module:
+    for m in [m for k in kinds for m in FB_MODULES[k]] + args.module:
         n, _, a = m.partition("=")
         margs[mod_key(n)] = a
     added = set()
@@ -232,8 +236,8 @@ def build(args):
 
     lists = {}
     for k in kinds:
-        lists["modules." + k] = [add(rel) for rel in
-                                 resolve(FB_MODULES[k], deps)]
+        lists["modules." + k] = [add(rel) for rel in resolve(
+            [m.partition("=")[0] for m in FB_MODULES[k]], deps)]
     common = [add(rel) for rel in resolve(
         ["configfs"] + [m.partition("=")[0] for m in args.module], deps)]
     for ko in args.ko:

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Boots one qemu board guest and serves its requests (python3 stdlib only).
 
-    run.py --fb vesa32|vesa16|bochs[:WxH] --initramfs FILE --out DIR
+    run.py --fb vesa32|vesa16|cirrus|bochs[:WxH] --initramfs FILE --out DIR
            [--timeout SECS] [--boot-timeout SECS] [--host SCRIPT.py]
            [--append KERNEL_ARGS] [--mem MB] [--smp N] [--kver VERSION] [-v]
 
@@ -63,9 +63,13 @@ BASE_APPEND = "loglevel=3 vt.global_cursor_default=0 consoleblank=0 panic=-1"
 # vga= values are VESA mode numbers + 0x200: QEMU's VGA BIOS has 0x143 =
 # 800x600x32 and 0x111 = 640x480x16 (RGB565).  vesafb is built into Debian's
 # kernel and binds to the mode the boot code set: nothing else is needed.
+# cirrus: no vga=, so the boot stays in text mode and no vesafb takes the
+# device; cirrusfb (a module, its mode in mkinitramfs.py) is the one
+# framebuffer of the board whose pans the screen shows.
 FRAMEBUFFERS = {
     "vesa32": (["-vga", "std"], "vga=0x343"),
     "vesa16": (["-vga", "std"], "vga=0x311"),
+    "cirrus": (["-vga", "cirrus"], ""),
 }
 BOCHS_DEFAULT = (800, 600)
 
@@ -81,7 +85,8 @@ def parse_fb(fb):
         return fb, list(qargs), append
     m = re.fullmatch(r"bochs(?::(\d+)x(\d+))?", fb)
     if not m:
-        raise BoardError("unknown --fb %r: vesa32, vesa16, bochs[:WxH]" % fb)
+        raise BoardError("unknown --fb %r: vesa32, vesa16, cirrus, "
+                         "bochs[:WxH]" % fb)
     w, h = (int(m.group(1)), int(m.group(2))) if m.group(1) else BOCHS_DEFAULT
     # Measured: with xres=1001 the guest's fb reports 1001 columns but QEMU
     # scans out (and dumps) 1000: its VBE emulation rounds widths down to 8.
@@ -444,7 +449,8 @@ class Guest:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--fb", required=True, help="vesa32, vesa16, bochs[:WxH]")
+    ap.add_argument("--fb", required=True, help="vesa32, vesa16, cirrus, "
+                    "bochs[:WxH]")
     ap.add_argument("--initramfs", required=True)
     ap.add_argument("--out", required=True, help="directory for serial.log, "
                     "qemu.log and the screendumps")

@@ -15,6 +15,13 @@
 #            board's README), so single buffer still; signals, console
 #            switch, --single-buffer, a console found in graphics mode on
 #            its second page
+#   cirrus   cirrusfb 800x600 RGB565 on QEMU's Cirrus VGA, 2 CPUs: the
+#            one driver here whose pans are shown, so double buffered by
+#            panning (reflect doubles the virtual height, puts it back at
+#            exit); every step of bochs2, plus the race step with
+#            --threads 4 (each try of it restores the one-page virtual
+#            height, also after a crash), every frame of a panned run
+#            seen, and a console found panned to its second page
 #   vesa8    vesafb 640x480 8 bpp palette: refused with a clear message
 #   race     bochs2 at 512x384 with 2 CPUs and --threads 4, with and
 #            without --single-buffer in turn (one page either way):
@@ -33,7 +40,7 @@
 # checks exit statuses, messages, the console mode (fbtool vtmode) and the
 # restored pan offset itself.
 #
-# Every frame, not only the last (vesa32, vesa16, bochs, bochs2): a bounded
+# Every frame, not only the last (vesa32, vesa16, cirrus, bochs, bochs2): a bounded
 # run, --frames $FBTEST_FRAMES (4) at --fps $FBTEST_FPS (0.5) from --time
 # 2.5 with --keep, is dumped once in each wait between two frames, while
 # reflect is seen asleep in that one wait before and after the dump (so
@@ -51,7 +58,7 @@ root=$(cd "$board/../.." && pwd)
 reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 out=$2
 shift 2
-configs=${*:-vesa32 vesa16 bochs bochs2 vesa8 race}
+configs=${*:-vesa32 vesa16 cirrus bochs bochs2 vesa8 race}
 # The frames step: N frames at FPS, slow enough that a whole frame stays
 # on the screen well beyond a dump even when TCG draws slowly.
 frames=${FBTEST_FRAMES:-4} fps=${FBTEST_FPS:-0.5}
@@ -90,15 +97,17 @@ same() {
 }
 
 for cfg in $configs; do
-	sets="basic" initrd=plain vga="" fb=$cfg smp=1 tmo=150
+	sets="basic" initrd=plain vga="" fb=$cfg smp=1 tmo=150 bits="" rsize=""
 	case $cfg in
 	vesa32) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic signals vt novt baddev frames" ;;
 	vesa16) size=640x480 fmt=rgb565 bits=5,6,5 sets="basic frames" ;;
+	cirrus) size=800x600 fmt=rgb565 bits=5,6,5 rsize=$size smp=2 tmo=300
+		sets="basic signals vt single asfound frames race" ;;
 	bochs) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic frames" ;;
 	bochs2) fb=bochs initrd=overalloc size=800x600 fmt=xrgb8888 bits=8,8,8
 		sets="basic signals vt single asfound frames" ;;
 	vesa8) fb=vesa32 vga=0x301 size="" sets=layout ;;
-	race) fb=bochs:512x384 initrd=overalloc size="" sets=race smp=2 tmo=300 ;;
+	race) fb=bochs:512x384 initrd=overalloc size="" rsize=512x384 sets=race smp=2 tmo=300 ;;
 	*) echo "fbdev: unknown configuration $cfg" >&2; exit 2 ;;
 	esac
 	dir=$out/$cfg
@@ -114,9 +123,10 @@ for cfg in $configs; do
 	grep -F "fbdev-test: FAIL" "$dir/serial.log" >&2 || true
 	grep -F "fbdev-test: race:" "$dir/serial.log" || true
 	[ $status -eq 0 ] || bad "$cfg" "the guest reported status $status (console: $dir/serial.log)"
-	if [ "$cfg" = race ]; then
-		$cmp_py pad "$root/data/sky.png" 512x384 "$dir/sky-expected.png"
-		same "$cfg" race "$dir/sky-expected.png"
+	if [ -n "$rsize" ]; then
+		# The sky the race step leaves, at that configuration's size.
+		$cmp_py pad "$root/data/sky.png" "$rsize" "$dir/race-expected.png"
+		same "$cfg" race "$dir/race-expected.png" ${bits:+--bits "$bits"}
 	fi
 	if [ -n "$size" ]; then
 		# The expected screens, decoded once into PPMs.

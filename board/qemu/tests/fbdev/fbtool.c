@@ -5,6 +5,7 @@
  *                                  "tty1 text auto" or "tty1 graphics process"
  *   fbtool kdmode text|graphics    sets the active VT's mode
  *   fbtool pan Y                   pans /dev/fb0 to line Y
+ *   fbtool virtual H               sets /dev/fb0's virtual height to H
  *   fbtool asuser UID GID[,GID]... -- CMD [ARG]...
  *                                  runs CMD with those ids (first GID is the
  *                                  primary group), no capabilities left
@@ -97,6 +98,34 @@ static int pan(const char *y)
 	return 0;
 }
 
+/* A console panned to a second page needs a virtual screen that has one
+ * (cirrusfb starts with one page); the height set is checked by reading
+ * it back. */
+static int virtual_height(const char *h)
+{
+	struct fb_var_screeninfo v;
+	unsigned want = (unsigned)strtoul(h, NULL, 10);
+	int fd = open("/dev/fb0", O_RDWR);
+
+	if (fd < 0 || ioctl(fd, FBIOGET_VSCREENINFO, &v) < 0) {
+		perror("fbtool: /dev/fb0");
+		return 1;
+	}
+	v.yres_virtual = want;
+	v.activate = FB_ACTIVATE_NOW;
+	if (ioctl(fd, FBIOPUT_VSCREENINFO, &v) < 0 ||
+	    ioctl(fd, FBIOGET_VSCREENINFO, &v) < 0) {
+		perror("fbtool: FBIOPUT_VSCREENINFO");
+		return 1;
+	}
+	if (v.yres_virtual != want) {
+		fprintf(stderr, "fbtool: virtual height %u, not %u\n",
+			v.yres_virtual, want);
+		return 1;
+	}
+	return 0;
+}
+
 static int asuser(int argc, char **argv)
 {
 	gid_t groups[16];
@@ -131,9 +160,11 @@ int main(int argc, char **argv)
 		return kdmode(argv[2]);
 	if (argc == 3 && !strcmp(argv[1], "pan"))
 		return pan(argv[2]);
+	if (argc == 3 && !strcmp(argv[1], "virtual"))
+		return virtual_height(argv[2]);
 	if (argc >= 2 && !strcmp(argv[1], "asuser"))
 		return asuser(argc - 1, argv + 1);
 	fprintf(stderr, "usage: fbtool vtmode | kdmode text|graphics | pan Y | "
-			"asuser UID GID[,GID]... -- CMD...\n");
+			"virtual H | asuser UID GID[,GID]... -- CMD...\n");
 	return 2;
 }

@@ -19,6 +19,7 @@ done
 case $CFG in
 vesa32 | vesa16) MODE="single buffer (the driver cannot pan: ypanstep is 0)" ;;
 bochs | bochs2) MODE="single buffer (bochs-drmdrmfb is a DRM fbdev emulation of card0: a pan it accepts may not be shown)" ;;
+cirrus) MODE="fbdev /dev/fb0 800x600 rgb565, double buffer (pan)" ;;
 *) MODE="" ;;
 esac
 fails=0
@@ -160,11 +161,12 @@ sleep_ms() {
 # twice, up to a few milliseconds apart) at a random moment while its
 # render threads draw; after each the screen, the pan offset and the
 # console must be as before, byte for byte.  Prints "race: LABEL: N tries,
-# N restored byte for byte (...)".
+# N restored byte for byte (...)".  ARGS have --stats: the startup line
+# tells which tries were double buffered.
 race() {
 	label=$1 sig=$2 want=$3
 	shift 3
-	tries=0 good=0 emergency=0
+	tries=0 good=0 emergency=0 double=0
 	while [ $tries -lt "$TRIES" ]; do
 		tries=$((tries + 1))
 		buf=""
@@ -203,6 +205,12 @@ race() {
 			why="${why:+$why; }pan offset or virtual size: $(tr '\n' ' ' < /tmp/info.now)"
 		m=$(fbtool vtmode 2>&1)
 		[ "$m" = "tty1 text auto" ] || why="${why:+$why; }console '$m'"
+		# Which pages this try had, from its startup line (--stats;
+		# a try stopped before printing it says nothing).
+		if grep -qF "double buffer (pan)" /tmp/bg.out; then
+			[ -z "$buf" ] || why="${why:+$why; }double buffered with $buf"
+			double=$((double + 1))
+		fi
 		if [ -z "$why" ]; then
 			good=$((good + 1))
 		else
@@ -214,7 +222,12 @@ race() {
 			reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none >/dev/null 2>&1
 		fi
 	done
-	note "race: $label: $tries tries, $good restored byte for byte ($emergency by the emergency restore)"
+	note "race: $label: $tries tries, $good restored byte for byte ($emergency by the emergency restore, $double seen double buffered)"
+	# Where the driver pans, the race is for the double buffer's restore
+	# paths: some tries must have been seen in it.
+	case $MODE in *"double buffer (pan)"*)
+		[ $double -gt 0 ] || fail "$label: no try was seen double buffered" ;;
+	esac
 }
 
 if has race; then
@@ -222,13 +235,15 @@ if has race; then
 	fbprobe save /tmp/sky.raw
 	fbprobe info | grep -E 'offset|virtual' > /tmp/info.sky
 	ROW=$(fbprobe info | awk -F= '$1 == "xres" { x = $2 } $1 == "bits_per_pixel" { b = $2 } END { print x * b / 8 }')
-	race QUIT QUIT 131 --threads 4 --fps 30
-	race ABRT ABRT 134 --threads 4 --fps 30
-	race SEGV SEGV 139 --threads 4 --fps 30
-	race "TERM twice" TERM2 "143 0" --threads 4 --fps 30
+	race QUIT QUIT 131 --threads 4 --fps 30 --stats
+	race ABRT ABRT 134 --threads 4 --fps 30 --stats
+	race SEGV SEGV 139 --threads 4 --fps 30 --stats
+	race "TERM twice" TERM2 "143 0" --threads 4 --fps 30 --stats
 	board dump race
-	echo "fbdev-test: $fails failures"
-	exit $fails
+	if ! has basic; then
+		echo "fbdev-test: $fails failures"
+		exit $fails
+	fi
 fi
 
 if has layout; then
@@ -248,8 +263,13 @@ if has asfound; then
 	# mapping holds is compared, not screendumps: measured on this
 	# kernel, the emulation does not bring writes to the second page to
 	# the screen (after --paint there the dump still shows the frame
-	# before).
+	# before).  cirrusfb starts with one page: the virtual height is
+	# doubled first (and put back after), as the other program would.
 	yres=$(fbprobe info | awk -F= '$1 == "yres" { print $2 }')
+	vyres=$(fbprobe info | awk -F= '$1 == "yres_virtual" { print $2 }')
+	if [ "$vyres" -lt $((2 * yres)) ]; then
+		fbtool virtual $((2 * yres)) || fail "asfound: fbtool virtual"
+	fi
 	fbtool kdmode graphics || fail "asfound: fbtool kdmode"
 	fbtool pan "$yres" || fail "asfound: fbtool pan"
 	run 0 asfound-sky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
@@ -270,6 +290,8 @@ if has asfound; then
 	done
 	fbtool pan 0
 	fbtool kdmode text
+	[ "$vyres" -ge $((2 * yres)) ] || fbtool virtual "$vyres" ||
+		fail "asfound: fbtool virtual $vyres"
 fi
 
 if has frames; then

@@ -3,10 +3,12 @@
  * way out (the checks: fbdev_check.c; the bounded vsync: fbdev_wait.c).
  *
  * What the drivers in the qemu board do (Debian 6.1, board/qemu):
- * vesafb cannot pan unless booted with video=vesafb:ypan and a VBE BIOS
- * with a protected-mode interface, answers FBIOPUT_VSCREENINFO without a
- * check_var by returning its current var unchanged (so the result is read
- * back, never trusted), and has no FBIO_WAITFORVSYNC (ENOTTY).  The DRM
+ * vesafb cannot pan on x86-64 (it has the VBE protected-mode interface on
+ * 32-bit x86 only: video=vesafb:ypan falls back to redraw), answers
+ * FBIOPUT_VSCREENINFO without a check_var by returning its current var
+ * unchanged (so the result is read back, never trusted), and has no
+ * FBIO_WAITFORVSYNC (ENOTTY).  cirrusfb starts with one page, accepts a
+ * doubled virtual height and pans what the screen shows.  The DRM
  * fbdev emulation allocates yres_virtual = yres unless drm_kms_helper's
  * drm_fbdev_overalloc is 200, refuses a larger virtual height (EINVAL),
  * answers FBIO_WAITFORVSYNC at once when the CRTC has no vblank interrupt,

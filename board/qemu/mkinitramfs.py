@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Builds the qemu board's initramfs (cpio newc, gzip), without root.
 
-    mkinitramfs.py -o OUT.cpio.gz [--fb all|vesa32|vesa16|bochs[:WxH]|none]
+    mkinitramfs.py -o OUT.cpio.gz [--fb all|vesa32|vesa16|cirrus|bochs[:WxH]|none]
                    [--script TEST.sh] [--file SRC[:DEST]]... [--ko FILE.ko]...
                    [--module NAME[=ARGS]]... [--kver VERSION]
                    [--arch amd64|arm64]
@@ -42,11 +42,15 @@ import kernel  # noqa: E402
 # kind.  vesafb is built into Debian's amd64 kernel (CONFIG_FB_VESA=y), so
 # vesa needs none.  Each kind's list goes to /etc/board/modules.KIND, which
 # /init loads only when run.py booted that kind (board.fb=), so one
-# initramfs serves every framebuffer of its architecture.
+# initramfs serves every framebuffer of its architecture.  Entries are
+# NAME[=ARGS] as for --module.  cirrusfb comes up in 640x400 at 8 bpp
+# unless told a mode; it refuses 32 bpp on QEMU's CL-GD5446 (EINVAL), so
+# RGB565: two 800x600 pages fit its 4 MB.
 FB_MODULES = {
     "amd64": {
         "vesa32": [],
         "vesa16": [],
+        "cirrus": ["cirrusfb=mode_option=800x600-16@60"],
         "bochs": ["bochs"],
         "none": [],
     },
@@ -253,7 +257,7 @@ def build(args):
     # /etc/board/modules.KIND (the framebuffer's, loaded first).
     deps = load_modules_dep(moddir)
     margs = {}
-    for m in args.module:
+    for m in [m for k in kinds for m in fb_modules[k]] + args.module:
         n, _, a = m.partition("=")
         margs[mod_key(n)] = a
     added = set()
@@ -275,8 +279,8 @@ def build(args):
 
     lists = {}
     for k in kinds:
-        lists["modules." + k] = [add(rel) for rel in
-                                 resolve(fb_modules[k], deps)]
+        lists["modules." + k] = [add(rel) for rel in resolve(
+            [m.partition("=")[0] for m in fb_modules[k]], deps)]
     common = [add(rel) for rel in resolve(
         ["configfs"] + [m.partition("=")[0] for m in args.module], deps)]
     for ko in args.ko:

@@ -91,7 +91,7 @@ ARCH = {
               "ser1": ["-device", "virtio-serial-pci",
                        "-device", "virtconsole,chardev=ser1"]},
 }
-FB_KINDS = {"amd64": ("vesa32", "vesa16", "bochs"), "arm64": ("virtio",)}
+FB_KINDS = {"amd64": ("vesa32", "vesa16", "cirrus", "bochs"), "arm64": ("virtio",)}
 
 
 class BoardError(Exception):

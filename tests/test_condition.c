@@ -23,11 +23,14 @@ typedef struct fixture {
 	condition c;
 } fixture;
 
+/* Scene kv on a W x S screen, its height chosen by docs/model.md §4.7
+ * if kv gives none. */
 static int setup(fixture *f, const char *const *kv, int W, int S)
 {
 	char err[256];
 
 	tu_scene(&f->sc, kv);
+	scene_choose_eye(&f->sc, W, S, -1, err, sizeof(err));
 	if (scene_geom_init(&f->g, &f->sc, W, S, -1, err, sizeof(err)) < 0)
 		return -1;
 	f->ref = reference_new(&f->sc, &f->g);
@@ -240,6 +243,14 @@ TEST(condition_claim_holds_where_it_once_broke)
 					      "sky-distance=-88784.339643680578",
 					      "waves=none", NULL };
 
+	/* 4 columns at fov 161 (F = 0.34 px): rows 200 px from the centre
+	 * are ratios Nw / Dn of 650, and F in Q8 (0.340 for 0.342) put the
+	 * float engine's samples 2 rows off. */
+	static const char *const fq8[] = { "fov=160.616", "distance=0.161576",
+					   "shore=278", "waves=none",
+					   "wave=7.33377e-11,3.81602e-05,358.9,37.36",
+					   NULL };
+
 	for (int e = 0; e < 2; e++) {
 		render_engine en = e ? RENDER_ENGINE_FLOAT : RENDER_ENGINE_FIXED;
 
@@ -247,5 +258,8 @@ TEST(condition_claim_holds_where_it_once_broke)
 		       e ? "float" : "fixed");
 		CHECKF(claim_breaks(narrow, 12, 485, en) == 0, "12x485, %s",
 		       e ? "float" : "fixed");
+		CHECKF(claim_breaks(fq8, 4, 892, en) == 0, "4x892, %s",
+		       e ? "float" : "fixed");
 	}
 }
+

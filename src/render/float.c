@@ -49,7 +49,7 @@ static void row_coefs(const tables_row *row, float ty, frow *c)
 	c->b2 = Q(row->b2_0, 28) - Q(row->b2_1, 28) * ty;
 	c->g2 = Q(row->g2_0, 28) - Q(row->g2_1, 28) * ty;
 	c->inv_sigma = Q(row->inv_sigma, 30);
-	c->fu = Q(row->fu, 8);
+	c->fu = (float)row->fu_f;
 	c->kappa = Q(row->kappa, 16);
 }
 
@@ -129,7 +129,7 @@ static uint32_t project(const tables *t, const frow *c, int i, float tx,
 		}
 		inv = 1.0f / dn;
 		u = c->fu * nu * inv;
-		w = Q(t->f_q8, 8) * nw * inv;
+		w = (float)t->f * nw * inv;
 	} else {
 		sphere_pos(t, c, dn, nu, nw, &u, &w, st);
 	}
@@ -396,7 +396,7 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 	c.g1 = co.g1;
 	c.g2 = co.g2;
 	c.fu = co.fu;
-	c.F = Q(t->f_q8, 8);
+	c.F = (float)t->f;
 	c.hscale = 1.0f / (float)(1ull << t->slope_q);
 	c.W2 = (float)t->W * 0.5f;
 	c.S2 = (float)t->S * 0.5f;

@@ -157,8 +157,8 @@ static void row_coefficients(tables_row *row, const scene_geom *g,
 		row->g2_0 = coef(dY / lamu);
 		row->a2_1 = row->b2_1 = row->g2_1 = 0;
 	}
-	row->fu = fx_from_double(g->F * g->L * lamu / lam, 8, 0,
-				 (int64_t)1 << 30);
+	row->fu_f = g->F * g->L * lamu / lam;
+	row->fu = fx_from_double(row->fu_f, 8, 0, (int64_t)1 << 30);
 	row->kappa = fx_from_double(g->L * lamu / lam, 16, 0, (int64_t)1 << 30);
 }
 
@@ -551,6 +551,7 @@ tables *tables_build(const scene *sc, const scene_geom *g)
 	if (t->sky_rows < 1)
 		t->sky_rows = 1;
 	t->f_q8 = fx_from_double(g->F, 8, 0, (int64_t)1 << 40);
+	t->f = g->F;
 	t->fturn_q8 = fx_from_double(g->F * 2 * PI, 8, 0, (int64_t)1 << 40);
 
 	t->first_const = t->first_row[0];

@@ -251,6 +251,18 @@ TEST(condition_claim_holds_where_it_once_broke)
 					   "wave=7.33377e-11,3.81602e-05,358.9,37.36",
 					   NULL };
 
+	/* Steep water in a wide sphere view: the row reaches the eye's
+	 * horizon (sigma 6e4), its middle pixels' t' are 1e-5 and s' in
+	 * Q24 kept hundreds of units, the fixed engine's samples 2 rows
+	 * off along the row. */
+	static const char *const wide[] = { "projection=sphere", "fov=164.427",
+					    "distance=0.430909", "waves=none",
+					    "wave=0.00160008,1927.87,99.43,30.58",
+					    "wave=46.2859,10136.7,154.6,317.3",
+					    "wave=8.67047,40.4172,263.9,13.68",
+					    "wave=7.37432e-09,0.00569391,347.1,232.6",
+					    NULL };
+
 	for (int e = 0; e < 2; e++) {
 		render_engine en = e ? RENDER_ENGINE_FLOAT : RENDER_ENGINE_FIXED;
 
@@ -259,6 +271,8 @@ TEST(condition_claim_holds_where_it_once_broke)
 		CHECKF(claim_breaks(narrow, 12, 485, en) == 0, "12x485, %s",
 		       e ? "float" : "fixed");
 		CHECKF(claim_breaks(fq8, 4, 892, en) == 0, "4x892, %s",
+		       e ? "float" : "fixed");
+		CHECKF(claim_breaks(wide, 920, 822, en) == 0, "920x822, %s",
 		       e ? "float" : "fixed");
 	}
 }

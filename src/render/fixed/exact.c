@@ -338,20 +338,44 @@ project(const tables *t, const tables_row *row, const coefs *c, int i,
 	return (uint32_t)(jj * t->W + ii);
 }
 
+/*
+ * The shift that brings the largest of |t'_x|, |t'_y| and 1/sigma (Q30)
+ * to [2^29, 2^30].  s' is linear in (t', 1/sigma) for given slopes, and
+ * scaling it does not move the sample (tables.c), so the reflection may
+ * take all three scaled by 2^k: where the row's sigma is large and the
+ * pixel's own t' small (a sphere row reaching the eye's horizon), s' in
+ * Q24 would keep only hundreds of units and move the sample by pixels.
+ */
+static inline int ray_shift(q30_t tx, q30_t ty, q30_t is)
+{
+	uint32_t m = (uint32_t)is, ax = tx < 0 ? -(uint32_t)tx : (uint32_t)tx,
+		 ay = ty < 0 ? -(uint32_t)ty : (uint32_t)ty;
+
+	m = ax > m ? ax : m;
+	m = ay > m ? ay : m;
+	if (m == 0)
+		return 0;
+	return m >= (1u << 29) ? 0 : __builtin_clz(m) - 2;
+}
+
 /* Steps 3-7 for slopes (hx, hy), Q24; the flat-water fallback for
- * s_y <= 0. */
+ * s_y <= 0.  The ray s' is taken scaled by 2^ray_shift. */
 static inline __attribute__((always_inline)) uint32_t
 pixel(const tables *t, const tables_row *row, const coefs *c, int i,
       q30_t tx, q30_t ty, int64_t hx, int64_t hy, kinds *kd,
       engine_stats *st)
 {
-	int64_t is24 = row->inv_sigma >> 6;
+	int k = ray_shift(tx, ty, row->inv_sigma);
+	int64_t txk = (int64_t)tx * ((int64_t)1 << k),
+		tyk = (int64_t)ty * ((int64_t)1 << k),
+		isk = (int64_t)row->inv_sigma * ((int64_t)1 << k);
+	int64_t is24 = isk >> 6;
 	int64_t h2 = (hx * hx + hy * hy) >> 24;
-	int64_t P = ((int64_t)tx * hx + (int64_t)ty * hy) >> 30;
+	int64_t P = (txk * hx + tyk * hy) >> 30;
 	int64_t B = P + is24, M2 = FX_ONE24 + h2;
-	int64_t sx = ((M2 * tx) >> 30) - 2 * ((B * hx) >> 24);
-	int64_t sy = ((M2 * ty) >> 30) - 2 * ((B * hy) >> 24);
-	int64_t sz = (((FX_ONE24 - h2) * row->inv_sigma) >> 30) + 2 * P;
+	int64_t sx = ((M2 * txk) >> 30) - 2 * ((B * hx) >> 24);
+	int64_t sy = ((M2 * tyk) >> 30) - 2 * ((B * hy) >> 24);
+	int64_t sz = (((FX_ONE24 - h2) * isk) >> 30) + 2 * P;
 	uint32_t idx;
 
 	kd->clamped = 0;
@@ -362,8 +386,7 @@ pixel(const tables *t, const tables_row *row, const coefs *c, int i,
 		kd->kind = K_FALLBACK;
 		return (uint32_t)i;
 	}
-	idx = project(t, row, c, i, tx, (int64_t)tx >> 6, (int64_t)ty >> 6,
-		      is24, kd, st);
+	idx = project(t, row, c, i, tx, txk >> 6, tyk >> 6, is24, kd, st);
 	kd->kind = K_FALLBACK;
 	return idx;
 }

@@ -263,6 +263,18 @@ TEST(condition_claim_holds_where_it_once_broke)
 					    "wave=7.37432e-09,0.00569391,347.1,232.6",
 					    NULL };
 
+	/* A sphere view whose shore line falls steeply at the side: the
+	 * reference samples row 35 of column 35, the renderers, 2 columns
+	 * on (conditioning 3 px), a column whose sky ends above row 1, and
+	 * show its row 0.  The conditioning now covers that clamp. */
+	static const char *const curved[] = { "projection=sphere", "fov=155.188",
+					      "distance=80230.1", "waves=none",
+					      "wave=1.42784e-07,1.53506e-05,295.1,342.6",
+					      "wave=1.04854e-11,4.73788e-05,208.7,139.1",
+					      "wave=0.00688218,0.0473813,337.3,79.9",
+					      "wave=9.62134e-05,0.0446487,291.2,289.2",
+					      NULL };
+
 	for (int e = 0; e < 2; e++) {
 		render_engine en = e ? RENDER_ENGINE_FLOAT : RENDER_ENGINE_FIXED;
 
@@ -273,6 +285,8 @@ TEST(condition_claim_holds_where_it_once_broke)
 		CHECKF(claim_breaks(fq8, 4, 892, en) == 0, "4x892, %s",
 		       e ? "float" : "fixed");
 		CHECKF(claim_breaks(wide, 920, 822, en) == 0, "920x822, %s",
+		       e ? "float" : "fixed");
+		CHECKF(claim_breaks(curved, 40, 93, en) == 0, "40x93, %s",
 		       e ? "float" : "fixed");
 	}
 }

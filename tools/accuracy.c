@@ -336,7 +336,10 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 		for (int e = 0; e < 2; e++) {
 			uint32_t v = map[e][p];
 			int si = (int)(v % (uint32_t)g->W), sj = (int)(v / (uint32_t)g->W);
-			double d = v >= n || sj >= reference_first_water_row(ref, si)
+			/* a column without sky (R = 0) has its row 0 as its
+			 * clamped sample, as in the reference (§5.7) */
+			int top = reference_first_water_row(ref, si);
+			double d = v >= n || sj >= (top > 1 ? top : 1)
 					   ? HUGE_VAL
 					   : fmax(abs(si - s.si), abs(sj - s.sj));
 			char where[200];

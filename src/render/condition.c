@@ -113,6 +113,30 @@ void condition_slope_error(const condition *c, int j, const double q[3],
 	}
 }
 
+/*
+ * The clamp of docs/model.md §5.7 within reach: a renderer's position
+ * within d of the reference's (u', w') may fall in a column i' whose first
+ * water row R(i') it is below, and shows row R(i') - 1 there, y - R(i') + 1
+ * rows from the reference's y = S/2 - w'.  In the rectilinear projection
+ * R is the same for every column and that is below 1; where the shore
+ * line is curved (sphere views) it can be tens of rows.  The clamps to
+ * the top row and to the edge columns only bring the sample nearer.
+ */
+static double clamp_reach(const condition *c, double su, double sw, double d)
+{
+	const scene_geom *g = c->g;
+	double x = su + g->W / 2.0, y = g->S / 2.0 - sw, worst = d;
+	int lo = (int)fmax(0, floor(x - d)), hi = (int)fmin(g->W - 1, floor(x + d));
+
+	for (int i = lo; i <= hi; i++) {
+		double R = fmax(1, reference_first_water_row(c->ref, i));
+
+		if (R <= y + d && y - R + 1 > worst)
+			worst = y - R + 1;
+	}
+	return worst;
+}
+
 double condition_at(const condition *c, int i, int j)
 {
 	double q[3], hx, hy, ex, ey, su, sw, worst = 0;
@@ -140,5 +164,5 @@ double condition_at(const condition *c, int i, int j)
 		if (d > worst)
 			worst = d;
 	}
-	return worst;
+	return clamp_reach(c, su, sw, worst);
 }

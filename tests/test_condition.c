@@ -275,6 +275,14 @@ TEST(condition_claim_holds_where_it_once_broke)
 					      "wave=9.62134e-05,0.0446487,291.2,289.2",
 					      NULL };
 
+	/* 12 columns at fov 158 (F = 1.18 px) with a wave the fast path
+	 * does not admit: the exact path's F in Q8 put samples 770 px out
+	 * 2 rows off (conditioning 0.2 px). */
+	static const char *const fexact[] = { "fov=157.726", "distance=40659",
+					      "waves=none",
+					      "wave=4.65818e-06,0.0996606,276.2,323.4",
+					      NULL };
+
 	for (int e = 0; e < 2; e++) {
 		render_engine en = e ? RENDER_ENGINE_FLOAT : RENDER_ENGINE_FIXED;
 
@@ -287,6 +295,8 @@ TEST(condition_claim_holds_where_it_once_broke)
 		CHECKF(claim_breaks(wide, 920, 822, en) == 0, "920x822, %s",
 		       e ? "float" : "fixed");
 		CHECKF(claim_breaks(curved, 40, 93, en) == 0, "40x93, %s",
+		       e ? "float" : "fixed");
+		CHECKF(claim_breaks(fexact, 12, 1824, en) == 0, "12x1824, %s",
 		       e ? "float" : "fixed");
 	}
 }

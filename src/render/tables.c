@@ -107,6 +107,17 @@ static q28_t coef(double x)
 	return (q28_t)fx_from_double(x, 28, -INT32_MAX, INT32_MAX);
 }
 
+/* The fraction bits for a screen factor x >= 0 (F, fu): as many as keep
+ * x below 2^30, from 8 to 24. */
+static int factor_bits(double x)
+{
+	int b = 24;
+
+	while (b > 8 && !(ldexp(x, b) < 1073741824.0))
+		b--;
+	return b;
+}
+
 static double maxd(double a, double b)
 {
 	return a > b ? a : b;
@@ -158,7 +169,8 @@ static void row_coefficients(tables_row *row, const scene_geom *g,
 		row->a2_1 = row->b2_1 = row->g2_1 = 0;
 	}
 	row->fu_f = g->F * g->L * lamu / lam;
-	row->fu = fx_from_double(row->fu_f, 8, 0, (int64_t)1 << 30);
+	row->fu_bits = factor_bits(row->fu_f);
+	row->fu = fx_from_double(row->fu_f, row->fu_bits, 0, (int64_t)1 << 30);
 	row->kappa = fx_from_double(g->L * lamu / lam, 16, 0, (int64_t)1 << 30);
 }
 
@@ -552,6 +564,8 @@ tables *tables_build(const scene *sc, const scene_geom *g)
 		t->sky_rows = 1;
 	t->f_q8 = fx_from_double(g->F, 8, 0, (int64_t)1 << 40);
 	t->f = g->F;
+	t->f_bits = factor_bits(g->F);
+	t->f_q = fx_from_double(g->F, t->f_bits, 0, (int64_t)1 << 30);
 	t->fturn_q8 = fx_from_double(g->F * 2 * PI, 8, 0, (int64_t)1 << 40);
 
 	t->first_const = t->first_row[0];

@@ -71,7 +71,9 @@ typedef struct tables_row {
 	q28_t b2_0, b2_1; /* H dY / lambda = b2_0 - b2_1 t'_y */
 	q28_t g1;         /* V sigma / lambda_u */
 	q28_t g2_0, g2_1; /* dY / lambda_u = g2_0 - g2_1 t'_y */
-	q8w_t fu;         /* rectilinear: u' = fu * Nu / Dn, F L lambda_u / lambda */
+	int64_t fu;       /* rectilinear: u' = fu * Nu / Dn, F L lambda_u / lambda,
+			   * Q(fu_bits) */
+	int fu_bits;      /* 8 .. 24, the most that keep fu below 2^30 */
 	double fu_f;      /* fu itself, for the float engine */
 	int64_t kappa;    /* sphere: x = kappa Nu / Dn, L lambda_u / lambda, Q16 */
 	/* Waves: the spatial part of each wave's phase, in turns.
@@ -106,10 +108,12 @@ typedef struct tables {
 	int shore_row;       /* R of the centre column */
 	int sky_rows;        /* rows 0 .. sky_rows-1 may be sampled */
 	int16_t *first_row;  /* R(i) per column, clamped to >= 1 */
-	q8w_t f_q8;          /* F, Q8: w' = F Nw / Dn (rectilinear) */
-	double f;            /* F itself, for the float engine (a Q8 F below a
-			      * pixel or two is off by a share of a percent,
-			      * pixels at a ratio of hundreds) */
+	q8w_t f_q8;          /* F, Q8 (sphere positions) */
+	int64_t f_q;         /* F in Q(f_bits): w' = F Nw / Dn (rectilinear) */
+	int f_bits;          /* 8 .. 24, the most that keep f_q below 2^30 (a
+			      * Q8 F below a pixel or two is off by a share of
+			      * a percent, pixels at a ratio of hundreds) */
+	double f;            /* F itself, for the float engine */
 	q8w_t fturn_q8;      /* sphere: F * 2 pi, pixels per turn, Q8 */
 	int nrows;
 	tables_row *rows;

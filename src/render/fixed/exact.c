@@ -17,7 +17,8 @@
  *            comes from a reciprocal table and one Newton step (relative
  *            error < 2^-23, no division); two products give the ratios
  *            Nu / Dn and Nw / Dn in Q24, saturated at 256 (far off
- *            screen).  u' = fu Nu / Dn, w' = F Nw / Dn, in Q8 pixels.
+ *            screen).  u' = fu Nu / Dn, w' = F Nw / Dn, in Q8 pixels,
+ *            fu and F with 8 to 24 fraction bits (tables.h).
  *   sample   i' = floor(u' + W/2), j' = floor(S/2 - w'), clamped.
  *
  * Its error (docs/accuracy.md): the cosine table dominates, ~2 F |A K|
@@ -308,16 +309,16 @@ project(const tables *t, const tables_row *row, const coefs *c, int i,
 			return (uint32_t)i; /* row 0, own column */
 		}
 		if (!ratios(dn, nu, nw, &ru, &rw)) {
-			u = (ru * row->fu) >> 24;
-			w = (rw * t->f_q8) >> 24;
+			u = (ru * row->fu) >> (16 + row->fu_bits);
+			w = (rw * t->f_q) >> (16 + t->f_bits);
 		} else {
 			/* A ratio beyond 128 is still on the screen where F
 			 * is below a pixel or two (a few columns at fov 165):
 			 * take it to 2^18 or more (off any screen then), and
 			 * to Q12 for the products. */
 			ratios_b(dn, nu, nw, &ru, &rw, 42);
-			u = ((ru >> 12) * row->fu) >> 12;
-			w = ((rw >> 12) * t->f_q8) >> 12;
+			u = ((ru >> 12) * row->fu) >> (4 + row->fu_bits);
+			w = ((rw >> 12) * t->f_q) >> (4 + t->f_bits);
 		}
 	} else if (dn <= 0 || ratios(dn, nu, nw, &ru, &rw) ||
 		   sphere_fast(t, row->kappa, ru, rw, &u, &w) < 0) {

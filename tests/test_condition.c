@@ -23,11 +23,14 @@ typedef struct fixture {
 	condition c;
 } fixture;
 
+/* Scene kv on a W x S screen, its height chosen by docs/model.md §4.7
+ * if kv gives none. */
 static int setup(fixture *f, const char *const *kv, int W, int S)
 {
 	char err[256];
 
 	tu_scene(&f->sc, kv);
+	scene_choose_eye(&f->sc, W, S, -1, err, sizeof(err));
 	if (scene_geom_init(&f->g, &f->sc, W, S, -1, err, sizeof(err)) < 0)
 		return -1;
 	f->ref = reference_new(&f->sc, &f->g);
@@ -240,6 +243,46 @@ TEST(condition_claim_holds_where_it_once_broke)
 					      "sky-distance=-88784.339643680578",
 					      "waves=none", NULL };
 
+	/* 4 columns at fov 161 (F = 0.34 px): rows 200 px from the centre
+	 * are ratios Nw / Dn of 650, and F in Q8 (0.340 for 0.342) put the
+	 * float engine's samples 2 rows off. */
+	static const char *const fq8[] = { "fov=160.616", "distance=0.161576",
+					   "shore=278", "waves=none",
+					   "wave=7.33377e-11,3.81602e-05,358.9,37.36",
+					   NULL };
+
+	/* Steep water in a wide sphere view: the row reaches the eye's
+	 * horizon (sigma 6e4), its middle pixels' t' are 1e-5 and s' in
+	 * Q24 kept hundreds of units, the fixed engine's samples 2 rows
+	 * off along the row. */
+	static const char *const wide[] = { "projection=sphere", "fov=164.427",
+					    "distance=0.430909", "waves=none",
+					    "wave=0.00160008,1927.87,99.43,30.58",
+					    "wave=46.2859,10136.7,154.6,317.3",
+					    "wave=8.67047,40.4172,263.9,13.68",
+					    "wave=7.37432e-09,0.00569391,347.1,232.6",
+					    NULL };
+
+	/* A sphere view whose shore line falls steeply at the side: the
+	 * reference samples row 35 of column 35, the renderers, 2 columns
+	 * on (conditioning 3 px), a column whose sky ends above row 1, and
+	 * show its row 0.  The conditioning now covers that clamp. */
+	static const char *const curved[] = { "projection=sphere", "fov=155.188",
+					      "distance=80230.1", "waves=none",
+					      "wave=1.42784e-07,1.53506e-05,295.1,342.6",
+					      "wave=1.04854e-11,4.73788e-05,208.7,139.1",
+					      "wave=0.00688218,0.0473813,337.3,79.9",
+					      "wave=9.62134e-05,0.0446487,291.2,289.2",
+					      NULL };
+
+	/* 12 columns at fov 158 (F = 1.18 px) with a wave the fast path
+	 * does not admit: the exact path's F in Q8 put samples 770 px out
+	 * 2 rows off (conditioning 0.2 px). */
+	static const char *const fexact[] = { "fov=157.726", "distance=40659",
+					      "waves=none",
+					      "wave=4.65818e-06,0.0996606,276.2,323.4",
+					      NULL };
+
 	for (int e = 0; e < 2; e++) {
 		render_engine en = e ? RENDER_ENGINE_FLOAT : RENDER_ENGINE_FIXED;
 
@@ -247,5 +290,14 @@ TEST(condition_claim_holds_where_it_once_broke)
 		       e ? "float" : "fixed");
 		CHECKF(claim_breaks(narrow, 12, 485, en) == 0, "12x485, %s",
 		       e ? "float" : "fixed");
+		CHECKF(claim_breaks(fq8, 4, 892, en) == 0, "4x892, %s",
+		       e ? "float" : "fixed");
+		CHECKF(claim_breaks(wide, 920, 822, en) == 0, "920x822, %s",
+		       e ? "float" : "fixed");
+		CHECKF(claim_breaks(curved, 40, 93, en) == 0, "40x93, %s",
+		       e ? "float" : "fixed");
+		CHECKF(claim_breaks(fexact, 12, 1824, en) == 0, "12x1824, %s",
+		       e ? "float" : "fixed");
 	}
 }
+

@@ -1,8 +1,10 @@
 /*
  * drm_find.c - the DRM card behind the console's fbdev device, from sysfs
- * (drm_find.h).
+ * (drm_find.h).  Which card an fbdev device belongs to is fbdev_drm.h's
+ * answer, the one fbdev's pan check takes too.
  */
 #include "display/drm_find.h"
+#include "display/fbdev_drm.h"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -34,18 +36,6 @@ static int read_line(const char *path, char *buf, size_t len)
 	return 0;
 }
 
-/* The number of a "cardN" entry (not "cardN-CONNECTOR"), or -1. */
-static int card_number(const char *name)
-{
-	char *end;
-	long n;
-
-	if (strncmp(name, "card", 4) || name[4] < '0' || name[4] > '9')
-		return -1;
-	n = strtol(name + 4, &end, 10);
-	return *end || n > 9999 ? -1 : (int)n;
-}
-
 static int cmp_int(const void *a, const void *b)
 {
 	return *(const int *)a - *(const int *)b;
@@ -61,8 +51,8 @@ static size_t list_cards(const char *dir, int *cards, size_t max)
 	if (!d)
 		return 0;
 	while ((e = readdir(d)) && n < max)
-		if (card_number(e->d_name) >= 0)
-			cards[n++] = card_number(e->d_name);
+		if (fbdev_drm_card_number(e->d_name) >= 0)
+			cards[n++] = fbdev_drm_card_number(e->d_name);
 	closedir(d);
 	qsort(cards, n, sizeof(cards[0]), cmp_int);
 	return n;
@@ -137,6 +127,18 @@ static void without_fbdev(const char *root, const char *fb, drm_find *f)
 		 fb);
 }
 
+/* N for a device name "fbN", else -1 (then it has no card). */
+static int fb_index(const char *fb)
+{
+	char *end;
+	long n;
+
+	if (strncmp(fb, "fb", 2) || fb[2] < '0' || fb[2] > '9')
+		return -1;
+	n = strtol(fb + 2, &end, 10);
+	return *end || n > 9999 ? -1 : (int)n;
+}
+
 static void not_drm(drm_find *f, const char *fb, const char *id)
 {
 	f->verdict = DRM_FIND_FBDEV;
@@ -147,9 +149,9 @@ static void not_drm(drm_find *f, const char *fb, const char *id)
 
 void drm_find_card(const char *root, const char *fb, drm_find *f)
 {
-	char path[512], id[64], conn[160];
+	char path[512], id[64], conn[160], sysfs[512], card[16];
 	size_t n;
-	int cards[MAX_CARDS];
+	int m;
 
 	memset(f, 0, sizeof(*f));
 	f->verdict = DRM_FIND_FBDEV;
@@ -166,9 +168,8 @@ void drm_find_card(const char *root, const char *fb, drm_find *f)
 		return;
 	}
 	snprintf(f->driver, sizeof(f->driver), "%.*s", (int)n, id);
-	snprintf(path, sizeof(path), "%s/sys/class/graphics/%s/device/drm", root,
-		 fb);
-	if (!list_cards(path, cards, MAX_CARDS)) {
+	snprintf(sysfs, sizeof(sysfs), "%s/sys", root);
+	if (!fbdev_drm_card(sysfs, fb_index(fb), card, sizeof(card))) {
 		/* a cut name without a card is some other driver's */
 		if (n == strlen(id)) {
 			not_drm(f, fb, id);
@@ -181,8 +182,9 @@ void drm_find_card(const char *root, const char *fb, drm_find *f)
 			 fb, f->driver);
 		return;
 	}
-	snprintf(f->card, sizeof(f->card), "/dev/dri/card%d", cards[0]);
-	if (!connected(root, cards[0], conn, sizeof(conn))) {
+	m = fbdev_drm_card_number(card);
+	snprintf(f->card, sizeof(f->card), "/dev/dri/%s", card);
+	if (!connected(root, m, conn, sizeof(conn))) {
 		f->verdict = DRM_FIND_FALLBACK;
 		snprintf(f->why, sizeof(f->why),
 			 "%s: no connected connector%s%s%s", f->card,
@@ -191,6 +193,6 @@ void drm_find_card(const char *root, const char *fb, drm_find *f)
 	}
 	f->verdict = DRM_FIND_CARD;
 	snprintf(f->why, sizeof(f->why),
-		 "/dev/%s is %s's DRM fbdev emulation (card%d, %s connected)", fb,
-		 f->driver, cards[0], conn);
+		 "/dev/%s is %s's DRM fbdev emulation (%s, %s connected)", fb,
+		 f->driver, card, conn);
 }

@@ -23,8 +23,7 @@ int fbdev_drm_fb_index(dev_t rdev)
 	return (int)minor(rdev);
 }
 
-/* M for a name "cardM" (digits only), else -1. */
-static long card_number(const char *name)
+int fbdev_drm_card_number(const char *name)
 {
 	char *end;
 	long m;
@@ -32,7 +31,7 @@ static long card_number(const char *name)
 	if (strncmp(name, "card", 4) || name[4] < '0' || name[4] > '9')
 		return -1;
 	m = strtol(name + 4, &end, 10);
-	return *end || m < 0 ? -1 : m;
+	return *end || m > 9999 ? -1 : (int)m;
 }
 
 int fbdev_drm_card(const char *sysfs, int fb, char *card, size_t cardlen)
@@ -40,7 +39,7 @@ int fbdev_drm_card(const char *sysfs, int fb, char *card, size_t cardlen)
 	char dir[512];
 	DIR *d;
 	struct dirent *e;
-	long best = -1;
+	int best = -1;
 
 	if (card && cardlen)
 		card[0] = '\0';
@@ -52,7 +51,7 @@ int fbdev_drm_card(const char *sysfs, int fb, char *card, size_t cardlen)
 	if (!d)
 		return 0;
 	while ((e = readdir(d)) != NULL) {
-		long m = card_number(e->d_name);
+		int m = fbdev_drm_card_number(e->d_name);
 
 		if (m >= 0 && (best < 0 || m < best))
 			best = m;
@@ -61,6 +60,6 @@ int fbdev_drm_card(const char *sysfs, int fb, char *card, size_t cardlen)
 	if (best < 0)
 		return 0;
 	if (card && cardlen)
-		snprintf(card, cardlen, "card%ld", best);
+		snprintf(card, cardlen, "card%d", best);
 	return 1;
 }

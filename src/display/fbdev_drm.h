@@ -12,6 +12,10 @@
 /* N for the device number of /dev/fbN (character major 29), else -1. */
 int fbdev_drm_fb_index(dev_t rdev);
 
+/* M for a DRM card's name "cardM" (digits only: not "cardM-CONNECTOR",
+ * not "renderD128"), else -1. */
+int fbdev_drm_card_number(const char *name);
+
 /*
  * 1 when SYSFS/class/graphics/fbN/device/drm holds a DRM card (an entry
  * cardM): fbN belongs to a device a DRM driver drives, so it is that

@@ -172,3 +172,25 @@ TEST(drm_open_refuses_what_is_not_a_card)
 	/* nothing was armed: the emergency restore has nothing to do */
 	drm_emergency_restore();
 }
+
+static canvas *no_back(display *d)
+{
+	(void)d;
+	return NULL;
+}
+
+/* drm_paint paints DRM displays only (the painting itself: drm.sh). */
+TEST(drm_paint_refuses_others)
+{
+	static const display_ops ops = {.back = no_back};
+	display other = {.ops = &ops};
+	uint8_t px[16] = {0};
+	canvas img = {.width = 2, .height = 2, .stride = 8,
+		      .fmt = {32, {16, 8}, {8, 8}, {0, 8}}, .pixels = px};
+	char err[200] = "";
+
+	errno = 0;
+	CHECK(drm_paint(&other, &img, err, sizeof(err)) == -1 &&
+	      errno == EINVAL && strstr(err, "not a DRM display"));
+	CHECK(drm_paint(NULL, &img, err, sizeof(err)) == -1);
+}

@@ -187,6 +187,28 @@ static display *open_image(const options *o, memfb **screen, int *rc)
 	return d;
 }
 
+/* d with the PNG of --paint on it as its sky (paint: fbdev_paint or
+ * drm_paint); without --paint, d.  NULL, said, when that fails. */
+static display *painted(const options *o, display *d,
+			int (*paint)(display *, const canvas *, char *, size_t))
+{
+	char err[512];
+	memfb *img = NULL;
+
+	if (!d || !o->paint)
+		return d;
+	if (image_load_png(o->paint, &d->pristine->fmt, &img, err,
+			   sizeof(err)) < 0 ||
+	    paint(d, &img->cv, err, sizeof(err)) < 0) {
+		fprintf(stderr, "reflect: --paint: %s\n", err);
+		memfb_free(img);
+		display_close(d, 0);
+		return NULL;
+	}
+	memfb_free(img);
+	return d;
+}
+
 static display *open_drm(const options *o, const char *card, char *err,
 			 size_t errlen)
 {
@@ -203,7 +225,6 @@ static display *open_fbdev(const options *o)
 	char err[512], notes[1024] = "";
 	fbdev_opts fo;
 	display *d;
-	memfb *img = NULL;
 
 	memset(&fo, 0, sizeof(fo));
 	fo.path = o->fb ? o->fb : DEFAULT_FB;
@@ -214,22 +235,9 @@ static display *open_fbdev(const options *o)
 	fo.notes_len = sizeof(notes);
 	d = fbdev_open(&fo, err, sizeof(err));
 	print_notes(notes);
-	if (!d) {
+	if (!d)
 		fprintf(stderr, "reflect: %s\n", err);
-		return NULL;
-	}
-	if (!o->paint)
-		return d;
-	if (image_load_png(o->paint, &d->pristine->fmt, &img, err,
-			   sizeof(err)) < 0 ||
-	    fbdev_paint(d, &img->cv, err, sizeof(err)) < 0) {
-		fprintf(stderr, "reflect: --paint: %s\n", err);
-		memfb_free(img);
-		display_close(d, 0);
-		return NULL;
-	}
-	memfb_free(img);
-	return d;
+	return painted(o, d, fbdev_paint);
 }
 
 /*
@@ -251,7 +259,7 @@ static display *open_default(const options *o, char *why, size_t whylen)
 		d = open_drm(o, f.card, err, sizeof(err));
 		if (d) {
 			err_set(why, whylen, "display chosen by default: %s", reason);
-			return d;
+			return painted(o, d, drm_paint);
 		}
 		/* the warning names the card, also for the console's errors */
 		reason = err;
@@ -285,10 +293,9 @@ static display *open_display(const options *o, memfb **screen, char *why,
 		return open_image(o, screen, rc);
 	}
 	if (o->drm) {
-		if (o->paint || o->single_buffer) {
-			fprintf(stderr, "reflect: --drm takes the sky from the "
-					"console's framebuffer: no --paint or "
-					"--single-buffer\n");
+		if (o->single_buffer) {
+			fprintf(stderr, "reflect: --drm flips between two "
+					"buffers: no --single-buffer\n");
 			*rc = 2;
 			return NULL;
 		}
@@ -296,12 +303,12 @@ static display *open_display(const options *o, memfb **screen, char *why,
 		d = open_drm(o, o->drm, err, sizeof(err));
 		if (!d)
 			fprintf(stderr, "reflect: %s\n", err);
-		return d;
+		return painted(o, d, drm_paint);
 	}
 	/* fbdev's own options choose it */
-	if (o->fb || o->paint || o->single_buffer) {
+	if (o->fb || o->single_buffer) {
 		snprintf(why, whylen, "display chosen by %s",
-			 o->fb ? "--fb" : o->paint ? "--paint" : "--single-buffer");
+			 o->fb ? "--fb" : "--single-buffer");
 		return open_fbdev(o);
 	}
 	return open_default(o, why, whylen);

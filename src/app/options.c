@@ -176,8 +176,8 @@ static const setting prog_settings[] = {
 	     "from the console's framebuffer.  Default: the\n"
 	     "card behind /dev/fb0 if that is a DRM driver's\n"
 	     "emulation and the card shows a connected output\n"
-	     "(else /dev/fb0; --paint and --single-buffer\n"
-	     "mean fbdev too)"),
+	     "(else /dev/fb0; --single-buffer means fbdev\n"
+	     "too)"),
 	TEXT("paint", "a PNG file", set_paint, 0, G_DEVICE, "FILE",
 	     "put this PNG on the device first, as the sky"),
 	FLAG("no-vt", set_no_vt, 0, G_DEVICE,

@@ -469,6 +469,52 @@ static const display_ops drm_ops = {
 	.describe = drm_describe,
 };
 
+int drm_paint(display *d, const canvas *img, char *err, size_t errlen)
+{
+	drmdisp *dd = (drmdisp *)d;
+	canvas *p, con;
+	size_t w, row;
+	int rows;
+
+	if (!d || d->ops != &drm_ops) {
+		errno = EINVAL;
+		return err_set(err, errlen, "not a DRM display");
+	}
+	p = &dd->pristine->cv;
+	if (memcmp(&img->fmt, &p->fmt, sizeof(p->fmt))) {
+		errno = EINVAL;
+		return err_set(err, errlen,
+			       "the image is in format %s, the display in %s",
+			       canvas_format_name(&img->fmt),
+			       canvas_format_name(&p->fmt));
+	}
+	row = (size_t)p->width * canvas_bytes_pp(&p->fmt);
+	w = (size_t)(img->width < p->width ? img->width : p->width) *
+	    canvas_bytes_pp(&p->fmt);
+	rows = img->height < p->height ? img->height : p->height;
+	/* Native 0 is black in both of reflect's formats. */
+	for (int j = 0; j < p->height; j++) {
+		uint8_t *r = canvas_row(p, j);
+
+		if (j < rows) {
+			memcpy(r, canvas_row(img, j), w);
+			memset(r + w, 0, row - w);
+		} else {
+			memset(r, 0, row);
+		}
+	}
+	for (int k = 0; k < 2; k++)
+		copy_canvas(&dd->buf[k].cv, p);
+	if (dd->con_pixels) {
+		con = console_canvas(dd);
+		copy_canvas(&con, p);
+		if (dd->fbfd >= 0)
+			fsync(dd->fbfd);
+	}
+	snprintf(dd->sky_from, sizeof(dd->sky_from), "painted");
+	return 0;
+}
+
 /* ---- open ------------------------------------------------------------ */
 
 static int say_open_error(const char *path, int e, char *err, size_t errlen)

@@ -88,6 +88,17 @@ typedef struct drm_opts {
 display *drm_open(const drm_opts *o, char *err, size_t errlen);
 
 /*
+ * Puts img on the screen as the console's picture and makes it the sky
+ * (what reflect draws from and what close restores), as fbdev_paint does:
+ * top-left aligned, clipped, the rest black, into the sky, both of
+ * reflect's buffers and the console's framebuffer, so that a run that is
+ * killed leaves it too.  img must have the display's format
+ * (d->pristine->fmt), any size.  0, or -1 with errno EINVAL (not a DRM
+ * display, another format) and err.
+ */
+int drm_paint(display *d, const canvas *img, char *err, size_t errlen);
+
+/*
  * Async-signal-safe (ioctl and memcpy only): puts the saved framebuffer and
  * mode back on the CRTC, drops master, the console part (vt.h), then the
  * sky into the console's framebuffer (when mapped and of reflect's format).  Runs at

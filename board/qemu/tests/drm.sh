@@ -14,7 +14,10 @@
 # (drm/guest.sh): the display's flips alone (vkms/drmflip.c: atomic and
 # legacy, at the mode's rate, a late frame not queued), reflect --drm --frames 60 --fps 60 while drmprobe hashes
 # every frame the CRTC shows after each vblank; the same without --drm
-# (the default on a DRM fbdev emulation) and with the sky read from the
+# (the default on a DRM fbdev emulation), by default and with --drm after
+# --paint of another sky (drm/sky.py with more water: the frames those of
+# that sky, the painted sky left at exit and after SIGTERM), with the sky
+# read from the
 # CRTC's framebuffer (/dev/fb0 hidden; drmflip sky: the same bytes as
 # through /dev/fb0); --fb forcing fbdev; --stats figures of both paths
 # (docs/accuracy.md); then SIGTERM, a console switch and a crash while
@@ -73,9 +76,18 @@ for cfg in $configs; do
 		--fps 60 --out "$dir/ref/"
 	"$out/framehash" "$dir/sky.png" > "$dir/sky.hash"
 	"$out/framehash" "$dir"/ref/*.png > "$dir/ref.hash"
+	# The sky --paint puts on the console, and its frames.
+	mkdir -p "$dir/ref-paint"
+	python3 "$here/drm/sky.py" "$root/data/sky.png" "$size" $((rows + 8)) "$dir/paint.png" $bits
+	python3 "$here/fbdev/fbcompare.py" ppm "$dir/paint.png" "$dir/paint.ppm"
+	"$reflect" --image "$dir/paint.png" --format "$cfg" --frames $((frames * 4)) \
+		--fps 60 --out "$dir/ref-paint/"
+	"$out/framehash" "$dir/sky.png" "$dir/paint.png" > "$dir/paint.hash"
+	"$out/framehash" "$dir"/ref-paint/*.png > "$dir/ref-paint.hash"
 	python3 "$board/mkinitramfs.py" -o "$dir/initramfs.cpio.gz" --fb none --kver "$kver" \
 		--script "$here/drm/guest.sh" --file "$out/drmprobe" --file "$out/fbprobe" \
 		--file "$out/fbtool" --file "$out/drmflip" --file "$reflect:/bin/reflect" --file "$dir/sky.ppm" \
+		--file "$dir/paint.png" --file "$dir/paint.ppm" \
 		--module drm_kms_helper --module drm_shmem_helper \
 		--file "$root/build/vkms/vkms.ko:/lib/modules/extra/vkms.ko"
 	status=0
@@ -95,6 +107,10 @@ for cfg in $configs; do
 		python3 "$here/drm/frames.py" "$dir/serial.log" "$dir/sky.hash" "$dir/ref.hash" \
 			3 $tag || ok=no
 	done
+	# after --paint: the painted sky's frames (before them, the console's
+	# sky or the painted one)
+	python3 "$here/drm/frames.py" "$dir/serial.log" "$dir/paint.hash" \
+		"$dir/ref-paint.hash" 3 cappaint || ok=no
 	if [ $ok = yes ]; then
 		echo "drm: $cfg: ok"
 	else

@@ -4,7 +4,8 @@
     frames.py SERIAL.LOG SKY.hash REF.hash FRAMES [TAG]
 
 SERIAL.LOG holds the guest's "drm-test: TAG: frame I vblank S fb F hash
-H" lines (TAG: one run's captures, "cap" unless given); SKY.hash the hash of the sky (framehash), REF.hash those of reflect
+H" lines (TAG: one run's captures, "cap" unless given); SKY.hash the hash of the sky (framehash; one a line when several pictures count
+as the sky: the console's and the one --paint puts there), REF.hash those of reflect
 --image's frames 0, 1, ... for the same --fps.  Every captured frame must
 be the sky (the console, or reflect's first buffer before any frame) or
 exactly one of the reference frames (so no capture mixes two frames), the
@@ -27,7 +28,7 @@ def main(argv):
     if len(argv) not in (5, 6):
         print(__doc__, file=sys.stderr)
         return 2
-    log, sky, refs, frames = argv[1], hashes(argv[2])[0], hashes(argv[3]), int(argv[4])
+    log, sky, refs, frames = argv[1], set(hashes(argv[2])), hashes(argv[3]), int(argv[4])
     tag = argv[5] if len(argv) == 6 else "cap"
     index = {}
     for k, c in enumerate(refs):
@@ -42,7 +43,7 @@ def main(argv):
     bad = []
     seen = []  # (vblank, reference index)
     for vb, fb, c in cap:
-        if c == sky:
+        if c in sky:
             continue
         if c not in index:
             bad.append("fb %d at vblank %d (hash %s) is neither the sky nor a "

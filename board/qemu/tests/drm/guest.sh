@@ -116,6 +116,47 @@ says nofb "$FRAMES flips"
 mv /dev/fb0-hidden /dev/fb0 || fail "nofb: cannot put /dev/fb0 back"
 console_is_back nofb
 
+# --paint: another sky on the console, then reflect's frames of it, by
+# default and with --drm; at exit, and after SIGTERM, the CRTC shows the
+# console's framebuffer with the painted sky, as fbprobe would paint it.
+fbprobe show /data/paint.ppm || fail "paint: fbprobe show failed"
+drmprobe save /tmp/paint.raw > /tmp/paint.info || fail "paint: drmprobe save failed"
+fbprobe show /data/sky.ppm || fail "paint: fbprobe show failed"
+console_is_back paint-ref
+painted_is_shown() {
+	drmprobe save /tmp/now.raw > /tmp/now.info 2>&1 || fail "$1: drmprobe save failed"
+	cmp -s /tmp/paint.info /tmp/now.info ||
+		fail "$1: the CRTC shows $(cat /tmp/now.info), not $(cat /tmp/paint.info)"
+	cmp -s /tmp/paint.raw /tmp/now.raw || fail "$1: the console's framebuffer is not the painted sky"
+}
+captured cappaint paint reflect --paint /data/paint.png --frames "$FRAMES" --fps 60 --stats
+says paint "drm /dev/dri/card0 Virtual-1"
+says paint "$FRAMES flips"
+says paint "sky painted"
+says paint "display chosen by default"
+painted_is_shown paint
+fbprobe show /data/sky.ppm || fail "paint: fbprobe show failed"
+run 0 paint-drm reflect --drm /dev/dri/card0 --paint /data/paint.png --frames 3 --fps 60 --stats
+says paint-drm "3 flips"
+says paint-drm "sky painted"
+says paint-drm "display chosen by --drm"
+painted_is_shown paint-drm
+fbprobe show /data/sky.ppm || fail "paint: fbprobe show failed"
+reflect --paint /data/paint.png --fps 60 >/tmp/bg.out 2>&1 &
+pid=$!
+sleep 3
+kill -TERM $pid
+wait $pid
+rc=$?
+sed 's/^/  paint-term: /' /tmp/bg.out
+[ $rc -eq 0 ] || fail "paint-term: exit status $rc after SIGTERM"
+painted_is_shown paint-term
+fbprobe show /data/sky.ppm || fail "paint: fbprobe show failed"
+run 2 paint-single reflect --drm /dev/dri/card0 --single-buffer --frames 1
+says paint-single "reflect: --drm flips between two buffers: no --single-buffer"
+one_line paint-single
+console_is_back paint
+
 # Figures (docs/accuracy.md): the same frames by page flips and on
 # fbdev's one page; the --stats lines say how evenly they were shown.
 run 0 figures-drm reflect --frames 300 --fps 60 --stats

@@ -12,14 +12,16 @@
 # /etc/default/reflect (calm water, --fps 5) and the test itself,
 # systemd/guest.sh, run by systemd/board-test.service once multi-user.target
 # is reached.  One boot per CONFIG (default all three):
-#   bochs  bochs DRM 800x600, loaded by udev: the service is up at boot,
+#   bochs  bochs DRM 800x600, loaded by udev (fb0 its fbdev emulation, so
+#          the unit presents through DRM/KMS): the service is up at boot,
 #          active only once its first frame is on the screen (READY=1),
 #          stop restores the screen and the console byte for byte (also
 #          a picture found on the screen), SIGSEGV is restarted after
 #          RestartSec, SIGSTOP by the watchdog, a crash loop ends at the
 #          start limit, the journal holds reflect's one-line messages
-#   vesa   vesafb 800x600 (bochs blacklisted): up at boot, stop restores
-#   hd     bochs 1920x1080: up at boot, stop restores
+#   vesa   vesafb 800x600 (bochs blacklisted; fbdev): up at boot, stop
+#          restores
+#   hd     bochs 1920x1080 (DRM): up at boot, stop restores
 # The guest prints "systemd-test: ok: CHECK" or "systemd-test: FAIL:
 # CHECK: why"; the host adds the screendump checks against what the same
 # REFLECT_STATIC renders with --image.  Each check is one line here, then

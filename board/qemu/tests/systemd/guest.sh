@@ -135,6 +135,13 @@ else
 	fail "runs as a dynamic user in group video: uid '$uid', $(grep Groups: "/proc/$pid/status" 2>/dev/null)"
 fi
 check "tty1 is in graphics mode, reflect's" test "$(fbtool vtmode 2>&1)" = "tty1 graphics process"
+# The display the unit leaves to reflect: the DRM card behind bochs's fbdev
+# emulation, page flips; on vesafb, fbdev.
+holds() { ls -l "/proc/$pid/fd" 2>/dev/null | grep -q " -> $1\$"; }
+case $CFG in
+vesa) check "display: fbdev /dev/fb0 (vesafb), no DRM card" eval 'holds /dev/fb0 && ! holds "/dev/dri/card.*"' ;;
+*) check "display: DRM /dev/dri/card0 (behind bochs's fbdev emulation)" holds /dev/dri/card0 ;;
+esac
 board dump boot
 
 # ---- stop, start, stop: the screen and the console -------------------------

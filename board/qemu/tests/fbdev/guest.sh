@@ -313,6 +313,10 @@ fi
 # A reflect killed on the console asfound leaves: the next start puts back
 # the pan offset and the graphics mode that run found, and the screen.
 if has asfound; then
+	# as above: cirrusfb's virtual height is doubled for the second page
+	if [ "$vyres" -lt $((2 * yres)) ]; then
+		fbtool virtual $((2 * yres)) || fail "asfound-kill: fbtool virtual"
+	fi
 	fbtool kdmode graphics || fail "asfound-kill: fbtool kdmode"
 	fbtool pan "$yres" || fail "asfound-kill: fbtool pan"
 	fbprobe save /tmp/now.raw
@@ -334,6 +338,8 @@ if has asfound; then
 	[ ! -e /run/reflect/fb0.sky ] || fail "asfound-restore: the record is left"
 	fbtool pan 0
 	fbtool kdmode text
+	[ "$vyres" -ge $((2 * yres)) ] || fbtool virtual "$vyres" ||
+		fail "asfound-kill: fbtool virtual $vyres"
 fi
 # ---- end of the sky record on a console found panned ---------------------
 

@@ -12,7 +12,9 @@
  *                                    bits with R,G,B bits per channel
  *   fbprobe [-d DEV] paint PATTERN   PATTERN: xy or inv (see pattern_channel)
  *   fbprobe [-d DEV] check PATTERN   exit 1 unless the screen shows PATTERN
- *   fbprobe [-d DEV] save FILE       visible pixels, row by row, raw
+ *   fbprobe [-d DEV] save FILE       the first page's pixels, row by row, raw
+ *   fbprobe [-d DEV] shown FILE      the same from the pan offset: the page
+ *                                    the screen shows where pans are shown
  *   fbprobe [-d DEV] load FILE       the inverse of save
  *   fbprobe [-d DEV] show FILE.ppm   an 8-bit P6 image at the top-left corner
  *                                    (clipped), each channel cut to its top
@@ -252,16 +254,25 @@ static int cmd_check(const struct fb *fb, int pat)
 	return 0;
 }
 
-static int cmd_save(const struct fb *fb, const char *path)
+/* The screen's rows from line `first`, column `left`. */
+static int cmd_save(const struct fb *fb, const char *path, unsigned first,
+		    unsigned left)
 {
 	size_t row = (size_t)fb->var.xres * fb->bytes_pp;
+	const unsigned char *base = fb->mem + (size_t)first * fb->fix.line_length +
+				    (size_t)left * fb->bytes_pp;
 	FILE *f = fopen(path, "wb");
 	unsigned y;
 
 	if (f == NULL)
 		goto fail;
+	if (((size_t)first + fb->var.yres) * fb->fix.line_length > fb->fix.smem_len) {
+		fprintf(stderr, "fbprobe: line %u is past the buffer\n", first);
+		fclose(f);
+		return 1;
+	}
 	for (y = 0; y < fb->var.yres; y++)
-		if (fwrite(fb->mem + (size_t)y * fb->fix.line_length, 1, row, f) != row)
+		if (fwrite(base + (size_t)y * fb->fix.line_length, 1, row, f) != row)
 			goto close_file;
 	if (fclose(f) != 0)
 		goto fail;
@@ -367,7 +378,8 @@ fail:
 static int usage(void)
 {
 	fprintf(stderr, "usage: fbprobe [-d DEV] info | expect W H BPP R G B | "
-		"paint xy|inv | check xy|inv | save FILE | load FILE | show FILE.ppm\n");
+		"paint xy|inv | check xy|inv | save FILE | shown FILE | load FILE | "
+		"show FILE.ppm\n");
 	return 2;
 }
 
@@ -389,7 +401,7 @@ int main(int argc, char **argv)
 		if (argi + 1 != argc || (pat = parse_pattern(argv[argi])) < 0)
 			return usage();
 	} else if (strcmp(cmd, "save") == 0 || strcmp(cmd, "load") == 0 ||
-		   strcmp(cmd, "show") == 0) {
+		   strcmp(cmd, "show") == 0 || strcmp(cmd, "shown") == 0) {
 		if (argi + 1 != argc)
 			return usage();
 	} else if (strcmp(cmd, "expect") == 0) {
@@ -413,7 +425,9 @@ int main(int argc, char **argv)
 	else if (strcmp(cmd, "check") == 0)
 		rc = cmd_check(&fb, pat);
 	else if (strcmp(cmd, "save") == 0)
-		rc = cmd_save(&fb, argv[argi]);
+		rc = cmd_save(&fb, argv[argi], 0, 0);
+	else if (strcmp(cmd, "shown") == 0)
+		rc = cmd_save(&fb, argv[argi], fb.var.yoffset, fb.var.xoffset);
 	else if (strcmp(cmd, "show") == 0)
 		rc = cmd_show(&fb, argv[argi]);
 	else

@@ -443,7 +443,8 @@ sky_kill() {
 	kill -KILL $pid
 	wait $pid
 	killed=$pid
-	fbprobe save /tmp/now.raw
+	# the page shown: with two pages the first may still hold the sky
+	fbprobe shown /tmp/now.raw
 	cmp -s /tmp/sky.raw /tmp/now.raw && fail "$label: the sky is on the screen after SIGKILL"
 	console_is "$label" "tty1 graphics process"
 	[ -s $SKYREC ] || fail "$label: the record went with SIGKILL"

@@ -127,18 +127,6 @@ static void without_fbdev(const char *root, const char *fb, drm_find *f)
 		 fb);
 }
 
-/* N for a device name "fbN", else -1 (then it has no card). */
-static int fb_index(const char *fb)
-{
-	char *end;
-	long n;
-
-	if (strncmp(fb, "fb", 2) || fb[2] < '0' || fb[2] > '9')
-		return -1;
-	n = strtol(fb + 2, &end, 10);
-	return *end || n > 9999 ? -1 : (int)n;
-}
-
 static void not_drm(drm_find *f, const char *fb, const char *id)
 {
 	f->verdict = DRM_FIND_FBDEV;
@@ -169,7 +157,7 @@ void drm_find_card(const char *root, const char *fb, drm_find *f)
 	}
 	snprintf(f->driver, sizeof(f->driver), "%.*s", (int)n, id);
 	snprintf(sysfs, sizeof(sysfs), "%s/sys", root);
-	if (!fbdev_drm_card(sysfs, fb_index(fb), card, sizeof(card))) {
+	if (!fbdev_drm_card(sysfs, fbdev_drm_numbered(fb, "fb"), card, sizeof(card))) {
 		/* a cut name without a card is some other driver's */
 		if (n == strlen(id)) {
 			not_drm(f, fb, id);

@@ -23,15 +23,21 @@ int fbdev_drm_fb_index(dev_t rdev)
 	return (int)minor(rdev);
 }
 
-int fbdev_drm_card_number(const char *name)
+int fbdev_drm_numbered(const char *name, const char *prefix)
 {
+	size_t len = strlen(prefix);
 	char *end;
 	long m;
 
-	if (strncmp(name, "card", 4) || name[4] < '0' || name[4] > '9')
+	if (strncmp(name, prefix, len) || name[len] < '0' || name[len] > '9')
 		return -1;
-	m = strtol(name + 4, &end, 10);
+	m = strtol(name + len, &end, 10);
 	return *end || m > 9999 ? -1 : (int)m;
+}
+
+int fbdev_drm_card_number(const char *name)
+{
+	return fbdev_drm_numbered(name, "card");
 }
 
 int fbdev_drm_card(const char *sysfs, int fb, char *card, size_t cardlen)

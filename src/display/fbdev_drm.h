@@ -12,6 +12,10 @@
 /* N for the device number of /dev/fbN (character major 29), else -1. */
 int fbdev_drm_fb_index(dev_t rdev);
 
+/* N for a name PREFIX followed by digits alone (at most 9999), else -1:
+ * "fb0" with "fb", "card1" with "card". */
+int fbdev_drm_numbered(const char *name, const char *prefix);
+
 /* M for a DRM card's name "cardM" (digits only: not "cardM-CONNECTOR",
  * not "renderD128"), else -1. */
 int fbdev_drm_card_number(const char *name);

@@ -17,6 +17,7 @@ B=${1:-build}
 passed=0
 failed=0
 status=0
+failed_groups=""
 
 # Adds a runner's "N passed, N failed" closing line to the totals; a runner
 # that died without one counts as one failure.
@@ -42,7 +43,7 @@ group() {
 	"$@" >"$log" 2>&1
 	rc=$?
 	cat "$log"
-	[ $rc -eq 0 ] || status=1
+	[ $rc -eq 0 ] || { status=1; failed_groups="$failed_groups $name"; }
 	echo "== $name: exit $rc, $(($(date +%s) - t0)) s"
 }
 
@@ -95,5 +96,11 @@ if [ $rc -ne 0 ] && [ "$q_bad" -eq 0 ]; then
 	failed=$((failed + 1))
 fi
 
+# The failures again, just above the closing line, where a CI log's tail
+# shows them.
+for name in $failed_groups; do
+	grep -E 'FAIL|not ok|failed:' "$B/check-$name.log" |
+		grep -v -E '^[0-9]+ passed, [0-9]+ failed' | head -n 12 | sed "s/^/failed in $name: /"
+done
 echo "$passed passed, $failed failed"
 [ $status -eq 0 ] && [ $failed -eq 0 ]

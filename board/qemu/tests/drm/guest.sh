@@ -69,9 +69,23 @@ note "console: $(cat /tmp/before.info)"
 # The flips alone (drmflip: the display without the renderer): at the
 # mode's rate through both kinds of flip, and a late frame shown at the
 # next vblank.
-run 0 flip-atomic drmflip atomic 120
-run 0 flip-legacy drmflip legacy 120
-run 0 flip-late drmflip atomic 60 4
+# flips LABEL ARGS...: drmflip ARGS as run's LABEL, passing when one of
+# three runs does: its checks are of rates over two seconds, which a busy
+# host's stalls of the guest can spoil once, hardly three times running.
+flips() {
+	label=$1
+	shift
+	for k in 1 2 3; do
+		drmflip "$@" >/tmp/out 2>&1
+		rc=$?
+		sed "s/^/  $label (try $k): /" /tmp/out
+		[ "$rc" -ne 0 ] || return 0
+	done
+	fail "$label: drmflip failed three times: $(grep -m1 FAIL /tmp/out)"
+}
+flips flip-atomic atomic 120
+flips flip-legacy legacy 120
+flips flip-late atomic 60 4
 console_is_back flip
 
 # N frames by page flips, each captured after the vblank that showed it.

@@ -1,5 +1,6 @@
 /* keys_evdev.c - keyboard actions from an input device: key codes (keys.h). */
 #include "input/keys.h"
+#include "input/evdev.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -45,15 +46,12 @@ enum action keys_evdev_action(unsigned code)
 }
 
 #define KEYBITS_BYTES ((KEY_MAX + 1 + 7) / 8)
-#define EV_BATCH 64
 
 struct keys_evdev {
-	int fd;			/* -1 once the device is gone */
+	struct evdev_reader rd;	/* fd -1 once the device is gone */
 	int dropping;		/* after SYN_DROPPED, until the next SYN_REPORT */
 	struct buttons sm;	/* one button per action, index action - 1 */
 	unsigned char held[KEYBITS_BYTES];
-	size_t partial;		/* bytes of an incomplete record (pipes) */
-	unsigned char pbuf[sizeof(struct input_event)];
 };
 
 static int bit(const unsigned char *bits, unsigned code)
@@ -75,7 +73,7 @@ static int action_held(const struct keys_evdev *ke, enum action a)
 static void query_held(struct keys_evdev *ke)
 {
 	memset(ke->held, 0, sizeof(ke->held));
-	if (ioctl(ke->fd, EVIOCGKEY(sizeof(ke->held)), ke->held) < 0)
+	if (ioctl(ke->rd.fd, EVIOCGKEY(sizeof(ke->held)), ke->held) < 0)
 		memset(ke->held, 0, sizeof(ke->held));
 }
 
@@ -125,7 +123,7 @@ struct keys_evdev *keys_evdev_adopt(int fd, const struct buttons_timing *t)
 	fl = fcntl(fd, F_GETFL);
 	if (fl < 0 || fcntl(fd, F_SETFL, fl | O_NONBLOCK) < 0)
 		goto free_ke;
-	ke->fd = fd;
+	ke->rd.fd = fd;
 	if (t)
 		tm = *t;
 	else
@@ -148,31 +146,9 @@ close_fd:
 
 struct keys_evdev *keys_evdev_open(const char *path, const struct buttons_timing *t, int grab)
 {
-	int fd, version, e;
+	int fd = evdev_open(path, grab);
 
-	fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-	if (fd < 0)
-		return NULL;
-	if (ioctl(fd, EVIOCGVERSION, &version) < 0) {
-		errno = ENOTTY;
-		goto close_fd;
-	}
-	if (grab && ioctl(fd, EVIOCGRAB, 1) < 0)
-		goto close_fd;
-	return keys_evdev_adopt(fd, t);
-close_fd:
-	e = errno;
-	close(fd);
-	errno = e;
-	return NULL;
-}
-
-/* An ioctl refused by what is not an input device: drivers answer
- * ENOTTY or EINVAL, a kernel or emulator without the call ENOSYS; all
- * mean "not an input device". */
-static int not_input_errno(int e)
-{
-	return e == EINVAL || e == ENOSYS ? ENOTTY : e;
+	return fd < 0 ? NULL : keys_evdev_adopt(fd, t);
 }
 
 int keys_evdev_probe(const char *path)
@@ -185,7 +161,7 @@ int keys_evdev_probe(const char *path)
 		return -1;
 	memset(bits, 0, sizeof(bits));
 	if (ioctl(fd, EVIOCGBIT(EV_KEY, sizeof(bits)), bits) < 0) {
-		e = not_input_errno(errno);
+		e = evdev_not_input_errno(errno);
 		close(fd);
 		errno = e;
 		return -1;
@@ -198,7 +174,7 @@ int keys_evdev_probe(const char *path)
 
 int keys_evdev_fd(const struct keys_evdev *ke)
 {
-	return ke ? ke->fd : -1;
+	return ke ? ke->rd.fd : -1;
 }
 
 static int lose_device(struct keys_evdev *ke, int64_t now)
@@ -206,45 +182,33 @@ static int lose_device(struct keys_evdev *ke, int64_t now)
 	for (size_t i = 0; i < ke->sm.n; i++)
 		buttons_release(&ke->sm, i, now);
 	memset(ke->held, 0, sizeof(ke->held));
-	close(ke->fd);
-	ke->fd = -1;
+	close(ke->rd.fd);
+	ke->rd.fd = -1;
 	errno = ENODEV;
 	return -1;
+}
+
+struct key_batch {
+	struct keys_evdev *ke;
+	int64_t now;
+	struct actions_queue *q;
+};
+
+static void key_record(void *ctx, const struct input_event *ev)
+{
+	struct key_batch *b = ctx;
+
+	key_event(b->ke, ev, b->now, b->q);
 }
 
 int keys_evdev_handle(struct keys_evdev *ke, short revents, int64_t now,
 		      struct actions_queue *q)
 {
-	const size_t rec = sizeof(struct input_event);
-	unsigned char buf[EV_BATCH * sizeof(struct input_event)];
+	struct key_batch b = { ke, now, q };
 
-	if (!ke || ke->fd < 0 || !(revents & (POLLIN | POLLHUP | POLLERR | POLLNVAL)))
+	if (!ke || ke->rd.fd < 0 || !(revents & (POLLIN | POLLHUP | POLLERR | POLLNVAL)))
 		return 0;
-	for (int k = 0; k < 4; k++) {
-		ssize_t n;
-		size_t total, whole;
-
-		memcpy(buf, ke->pbuf, ke->partial);
-		n = read(ke->fd, buf + ke->partial, sizeof(buf) - ke->partial);
-		if (n < 0 && errno == EINTR)
-			continue;
-		if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
-			break;
-		if (n <= 0)	/* ENODEV when unplugged; end of file on a pipe */
-			return lose_device(ke, now);
-		total = ke->partial + (size_t)n;
-		whole = total / rec;
-		for (size_t i = 0; i < whole; i++) {
-			struct input_event ev;
-			memcpy(&ev, buf + i * rec, rec);
-			key_event(ke, &ev, now, q);
-		}
-		ke->partial = total - whole * rec;
-		memcpy(ke->pbuf, buf + whole * rec, ke->partial);
-		if (total < sizeof(buf))
-			break;
-	}
-	if (revents & (POLLERR | POLLNVAL))
+	if (evdev_read(&ke->rd, revents, key_record, &b) < 0)
 		return lose_device(ke, now);
 	return 0;
 }
@@ -264,7 +228,7 @@ void keys_evdev_close(struct keys_evdev *ke)
 {
 	if (!ke)
 		return;
-	if (ke->fd >= 0)
-		close(ke->fd);
+	if (ke->rd.fd >= 0)
+		close(ke->rd.fd);
 	free(ke);
 }

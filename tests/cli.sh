@@ -53,6 +53,7 @@ repeat-delay -1
 repeat-rate 1001
 keys EMPTY
 input EMPTY
+touch EMPTY
 step-height 1
 step-distance 11
 step-fov 91

@@ -171,7 +171,8 @@ static struct hold_result hold(view *v, enum action a, const char *tag)
 	int run = 0, counts[VIEW_AXES], axis = 0, dir = axis_of(a, &axis);
 
 	/* the counts as the hold starts; from then on kept here */
-	memcpy(counts, v->n, sizeof(counts));
+	for (int x = 0; x < VIEW_AXES; x++)
+		counts[x] = (int)v->n[x];
 	memset(&r, 0, sizeof(r));
 	r.first_refused = -1;
 	for (int k = 0; k < HOLD_MAX && run < REFUSED_RUN; k++) {

@@ -19,12 +19,13 @@
 
 #include "input/buttons_gpiod.h"
 #include "input/keys.h"
+#include "input/touch.h"
 #include "render/pool.h"
 #include "render/render.h"
 #include "app/sdnotify.h"
 
 #define NS CLOCK_NS_PER_S
-#define MAX_FDS (BUTTONS_MAX + 2)
+#define MAX_FDS (BUTTONS_MAX + 3)
 
 static int64_t cpu_ns(void)
 {
@@ -100,6 +101,7 @@ typedef struct state {
 	int fresh;        /* pages drawn since the picture last changed */
 	int quit;
 	int buttons_lost;
+	int touch_moved;       /* the gesture under way changed the view */
 	int64_t paused_at, paused_total;
 	int64_t shown_at;      /* when the last present returned; 0: none */
 	int notified;          /* READY=1 sent to systemd */
@@ -142,24 +144,44 @@ static int rebuild(state *s)
 	return 0;
 }
 
+/* The view as it was before a change, to go back to when the renderer
+ * cannot be rebuilt for the new one. */
+typedef struct view_was {
+	scene cur;
+	scene_geom g;
+	double n[VIEW_AXES];
+} view_was;
+
+static void view_save(const view *v, view_was *w)
+{
+	w->cur = v->cur;
+	w->g = v->g;
+	memcpy(w->n, v->n, sizeof(w->n));
+}
+
+/* Rebuilds for the view's new scene: 0, or -1 (logged) with the view put
+ * back as w, since the picture still shows that one. */
+static int rebuild_or_restore(state *s, const view_was *w)
+{
+	if (rebuild(s) == 0)
+		return 0;
+	s->v->cur = w->cur;
+	s->v->g = w->g;
+	memcpy(s->v->n, w->n, sizeof(w->n));
+	log_line(s, s->err);
+	return -1;
+}
+
 static void apply(state *s, enum action a, int64_t now)
 {
-	scene was = s->v->cur;
-	scene_geom was_g = s->v->g;
-	int was_n[VIEW_AXES];
+	view_was was;
 	char msg[512];
 
-	memcpy(was_n, s->v->n, sizeof(was_n));
+	view_save(s->v, &was);
 	switch (view_apply(s->v, a, msg, sizeof(msg))) {
 	case VIEW_CHANGED:
-		if (rebuild(s) < 0) {
-			/* the picture still shows the old view: keep it */
-			s->v->cur = was;
-			s->v->g = was_g;
-			memcpy(s->v->n, was_n, sizeof(was_n));
-			log_line(s, s->err);
+		if (rebuild_or_restore(s, &was) < 0)
 			return;
-		}
 		break;
 	case VIEW_PAUSE:
 		if (s->v->paused)
@@ -177,11 +199,57 @@ static void apply(state *s, enum action a, int64_t now)
 	log_line(s, msg);
 }
 
+/* The touch panel's motion since the last frame, applied as one change
+ * of the view (one rebuild); a refusal is logged as a button's is, and
+ * the view once when the gesture ends. */
+static void apply_touch(state *s)
+{
+	struct touch_motion m;
+	const struct {
+		double steps;
+		enum action up, down;
+	} axes[3] = {
+		{ 0, ACTION_HEIGHT_UP, ACTION_HEIGHT_DOWN },
+		{ 0, ACTION_FARTHER, ACTION_NEARER },
+		{ 0, ACTION_WIDER, ACTION_NARROWER },
+	};
+	double steps[3];
+	view_was was;
+	char msg[512];
+	int changed = 0;
+
+	if (!s->in->touch)
+		return;
+	touch_evdev_take(s->in->touch, &m);
+	steps[0] = m.height;
+	steps[1] = m.distance;
+	steps[2] = m.fov;
+	view_save(s->v, &was);
+	for (int k = 0; k < 3; k++) {
+		enum action a = steps[k] > 0 ? axes[k].up : axes[k].down;
+		view_result r = view_move(s->v, a, steps[k] > 0 ? steps[k] : -steps[k],
+					  msg, sizeof(msg));
+
+		if (r == VIEW_CHANGED)
+			changed = 1;
+		else if (r == VIEW_REFUSED)
+			log_line(s, msg);
+	}
+	if (changed && rebuild_or_restore(s, &was) == 0)
+		s->touch_moved = 1;
+	if (m.ended && s->touch_moved) {
+		snprintf(msg, sizeof(msg), "touch: height %.3g m, distance %.3g m, "
+			 "fov %.3g deg", s->v->cur.V, s->v->cur.H, s->v->cur.fov_deg);
+		log_line(s, msg);
+		s->touch_moved = 0;
+	}
+}
+
 /* The pollfds of the inputs that are open, and where each sits. */
 typedef struct input_fds {
 	struct pollfd fds[MAX_FDS];
 	size_t nb, n; /* buttons' fds first, then the keyboards' */
-	int tty_at, ev_at;
+	int tty_at, ev_at, touch_at;
 } input_fds;
 
 /* Fills f; returns the time to wake at: deadline, or a repeat due
@@ -192,7 +260,7 @@ static int64_t input_fds_fill(const state *s, input_fds *f, int64_t deadline)
 	int64_t next = deadline;
 
 	f->nb = f->n = 0;
-	f->tty_at = f->ev_at = -1;
+	f->tty_at = f->ev_at = f->touch_at = -1;
 	if (in->buttons) {
 		f->nb = buttons_gpiod_fds(in->buttons, f->fds, BUTTONS_MAX);
 		f->n = f->nb;
@@ -210,6 +278,13 @@ static int64_t input_fds_fill(const state *s, input_fds *f, int64_t deadline)
 		f->fds[f->n++].events = POLLIN;
 		if (keys_evdev_next_deadline(in->evdev) < next)
 			next = keys_evdev_next_deadline(in->evdev);
+	}
+	if (in->touch) {
+		f->touch_at = (int)f->n;
+		f->fds[f->n].fd = touch_evdev_fd(in->touch);
+		f->fds[f->n++].events = POLLIN;
+		if (touch_evdev_next_deadline(in->touch) < next)
+			next = touch_evdev_next_deadline(in->touch);
 	}
 	return next;
 }
@@ -246,6 +321,19 @@ static void input_read(state *s, const input_fds *f, int64_t now,
 			in->evdev = NULL;
 		} else {
 			keys_evdev_tick(in->evdev, now, q);
+		}
+	}
+	if (f->touch_at >= 0) {
+		if (f->fds[f->touch_at].revents &&
+		    touch_evdev_handle(in->touch, f->fds[f->touch_at].revents,
+				       now, q) < 0) {
+			/* what it moved before it went stays */
+			apply_touch(s);
+			log_line(s, "touch panel lost: carrying on without it");
+			touch_evdev_close(in->touch);
+			in->touch = NULL;
+		} else {
+			touch_evdev_tick(in->touch, now, q);
 		}
 	}
 }
@@ -480,6 +568,7 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 	while (!*stop && !s.quit && (cfg->frames == 0 || res->frames < cfg->frames)) {
 		int64_t now, deadline;
 
+		apply_touch(&s);
 		if (frame(&s) < 0) {
 			err_set(err, errlen, "%s", s.err);
 			goto free_render;

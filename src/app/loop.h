@@ -9,7 +9,9 @@
  * images), as whole seconds and nanoseconds (scene_time), so the motion is the same
  * after a year as after a second.  Input (buttons, keys) is read from
  * poll() while waiting for the next deadline: a press costs nothing between
- * frames and never blocks a frame.
+ * frames and never blocks a frame.  A touch panel's drags and pinches are
+ * added up between frames and move the view once per frame, by the sum;
+ * the view is logged once when the gesture ends.
  */
 #ifndef LOOP_H
 #define LOOP_H
@@ -27,6 +29,7 @@
 struct buttons_gpiod;
 struct keys_tty;
 struct keys_evdev;
+struct touch_evdev;
 
 /*
  * What the loop reads the time from and waits with: clock_mono_ns(),
@@ -59,6 +62,7 @@ typedef struct loop_inputs {
 	struct buttons_gpiod *buttons;
 	struct keys_tty *tty;
 	struct keys_evdev *evdev;
+	struct touch_evdev *touch;
 } loop_inputs;
 
 /* Counters the loop keeps, for tests and the final --stats line. */

@@ -22,6 +22,7 @@
 #include "display/fbdev.h"
 #include "pixels/image.h"
 #include "input/keys.h"
+#include "input/touch.h"
 #include "app/loop.h"
 #include "display/memdisplay.h"
 #include "pixels/memfb.h"
@@ -98,11 +99,44 @@ static int online_cpus(void)
 }
 
 /*
- * Inputs: GPIO buttons and the keyboard.  1 (exit code) on a fatal fault.
- * An unpaced run (--image) has no viewer to press anything: it opens
- * neither, so a kiosk's scene file with its buttons renders anywhere.
+ * The touch panel: --touch's, or the one touchscreen there is; two or
+ * more are said once and none is taken.  A panel that cannot be had is a
+ * warning: the lake runs without it.  Why this one, in why (for --stats).
  */
-static int open_inputs(const options *o, loop_inputs *in, int paced)
+static void open_touch(const options *o, loop_inputs *in, char *why,
+		       size_t whylen)
+{
+	char err[512], first[512], all[1024];
+	const char *path = o->touch;
+	int n;
+
+	if (path && !strcmp(path, "none"))
+		return;
+	if (!path) {
+		n = touch_evdev_find(NULL, first, sizeof(first), all, sizeof(all));
+		if (n > 1)
+			fprintf(stderr, "reflect: %d touchscreens (%s): none chosen "
+				"by default, give --touch\n", n, all);
+		if (n != 1)
+			return;
+		path = first;
+	}
+	in->touch = touch_evdev_open(path, err, sizeof(err));
+	if (!in->touch)
+		fprintf(stderr, "reflect: %s; carrying on without it\n", err);
+	else
+		snprintf(why, whylen, "touch panel %s%s", path,
+			 o->touch ? "" : ", chosen by default");
+}
+
+/*
+ * Inputs: GPIO buttons, the keyboard and a touch panel.  1 (exit code) on
+ * a fatal fault.  An unpaced run (--image) has no viewer to press
+ * anything: it opens none, so a kiosk's scene file with its buttons
+ * renders anywhere.
+ */
+static int open_inputs(const options *o, loop_inputs *in, int paced,
+		       char *touch_why, size_t whylen)
 {
 	char err[512];
 
@@ -127,6 +161,7 @@ static int open_inputs(const options *o, loop_inputs *in, int paced)
 				err);
 		}
 	}
+	open_touch(o, in, touch_why, whylen);
 	if (o->keys && !strcmp(o->keys, "none"))
 		return 0;
 	if (o->keys && strcmp(o->keys, "tty")) {
@@ -148,6 +183,7 @@ static void close_inputs(loop_inputs *in)
 	buttons_gpiod_close(in->buttons);
 	keys_tty_close(in->tty);
 	keys_evdev_close(in->evdev);
+	touch_evdev_close(in->touch);
 }
 
 /* Lines a display open left for the user, one "reflect: " line each. */
@@ -316,7 +352,7 @@ static display *open_display(const options *o, memfb **screen, char *why,
 
 int main(int argc, char **argv)
 {
-	char err[512], why[400];
+	char err[512], why[400], touch_why[600] = "";
 	options o;
 	display *d;
 	memfb *screen;
@@ -375,7 +411,7 @@ int main(int argc, char **argv)
 	cfg.threads = o.threads ? o.threads : online_cpus();
 	cfg.engine = o.renderer;
 	cfg.log = stderr;
-	if (open_inputs(&o, &in, cfg.paced))
+	if (open_inputs(&o, &in, cfg.paced, touch_why, sizeof(touch_why)))
 		goto close_display;
 	if (o.stats)
 		fprintf(stderr,
@@ -383,6 +419,8 @@ int main(int argc, char **argv)
 			"%s\n",
 			display_describe(d), render_engine_name(o.renderer),
 			cfg.threads, cfg.fps, why);
+	if (o.stats && touch_why[0])
+		fprintf(stderr, "reflect: %s\n", touch_why);
 	if (loop_run(d, &v, &cfg, &in, &stop_requested, &res, err,
 		     sizeof(err)) < 0) {
 		if (o.image && memdisplay_error(d)[0])

@@ -132,6 +132,7 @@ static int set_repeat_rate(void *obj, const setting_value *v, char *why,
 }
 
 SETTER(set_keys, keys, v->text)
+SETTER(set_touch, touch, v->text)
 SETTER(set_step_height, steps.height, v->num)
 SETTER(set_step_distance, steps.distance, v->num)
 SETTER(set_step_fov, steps.fov, v->num)
@@ -226,6 +227,9 @@ static const setting prog_settings[] = {
 	     "if standard input is a terminal)"),
 	TEXT("input", "tty, none or a device path", set_keys, 0, G_INPUT,
 	     "DEV", "the same as --keys DEV"),
+	TEXT("touch", "none or a device path", set_touch, 0, G_INPUT, "DEV",
+	     "a touch panel, /dev/input/eventN, or none\n"
+	     "(default: the touchscreen, if there is one)"),
 	NUMBER("step-height", 1.0001, 10, STEP_FACTOR, set_step_height,
 	       G_INPUT, "F", "factor per step (default 1.05)"),
 	NUMBER("step-distance", 1.0001, 10, STEP_FACTOR, set_step_distance,

@@ -45,6 +45,8 @@ typedef struct options {
 	struct buttons_timing timing;
 	const char *keys;   /* --keys tty|none|/dev/input/eventN; NULL: tty
 			     * when standard input is a terminal */
+	const char *touch;  /* --touch none|/dev/input/eventN; NULL: the one
+			     * touchscreen, if there is exactly one */
 	view_steps steps;
 	scene sc;
 	/* The scene file's text: its string values (fb, paint, gpio-chip,

@@ -103,13 +103,13 @@ static void at_limit(const view *v, const scene *next, enum action a,
 
 /* x times f to the n, by dividing for n < 0: one step is x * f or x / f
  * exactly. */
-static double times_power(double x, double f, int n)
+static double times_power(double x, double f, double n)
 {
 	return n < 0 ? x / pow(f, -n) : x * pow(f, n);
 }
 
 /* The scene n steps from the base, at the time shown now. */
-static scene stepped(const view *v, const int n[VIEW_AXES])
+static scene stepped(const view *v, const double n[VIEW_AXES])
 {
 	scene sc = v->base;
 
@@ -148,52 +148,16 @@ static int step_of(enum action a, int *axis)
 	return 0;
 }
 
-view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
+/* Shows the scene n steps from the base, if it is within the limits and
+ * valid on this screen; a is what asked for it (for the messages). */
+static view_result try_steps(view *v, enum action a,
+			     const double n[VIEW_AXES], char *msg,
+			     size_t msglen)
 {
-	scene next;
+	scene next = stepped(v, n);
 	scene_geom g;
 	char why[256];
-	int n[VIEW_AXES], axis = 0, dir = step_of(a, &axis);
 
-	if (msglen)
-		msg[0] = '\0';
-	memcpy(n, v->n, sizeof(n));
-	switch (a) {
-	case ACTION_HEIGHT_UP:
-	case ACTION_HEIGHT_DOWN:
-	case ACTION_NEARER:
-	case ACTION_FARTHER:
-	case ACTION_WIDER:
-	case ACTION_NARROWER:
-		n[axis] += dir;
-		next = stepped(v, n);
-		break;
-	case ACTION_CALMER:
-	case ACTION_ROUGHER:
-		if (!v->cur.nwaves) {
-			/* calm water has nothing to scale: no rebuild */
-			if (v->refused != a)
-				snprintf(msg, msglen, "%s: the water has no waves",
-					 actions_name(a));
-			v->refused = a;
-			return VIEW_REFUSED;
-		}
-		n[axis] += dir;
-		next = stepped(v, n);
-		break;
-	case ACTION_PAUSE:
-		v->paused = !v->paused;
-		snprintf(msg, msglen, "%s", v->paused ? "paused" : "resumed");
-		return VIEW_PAUSE;
-	case ACTION_RESET:
-		memset(n, 0, sizeof(n));
-		next = stepped(v, n);
-		break;
-	case ACTION_QUIT:
-		return VIEW_QUIT;
-	default:
-		return VIEW_SAME;
-	}
 	at_limit(v, &next, a, why, sizeof(why));
 	if (why[0] || scene_geom_init(&g, &next, v->W, v->S, v->sky_end, why,
 				      sizeof(why)) < 0) {
@@ -203,10 +167,63 @@ view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
 		return VIEW_REFUSED;
 	}
 	v->refused = ACTION_NONE;
-	memcpy(v->n, n, sizeof(n));
+	memcpy(v->n, n, sizeof(v->n));
 	v->cur = next;
 	v->g = g;
 	snprintf(msg, msglen, "%s: height %.3g m, distance %.3g m, fov %.3g deg",
 		 actions_name(a), next.V, next.H, next.fov_deg);
 	return VIEW_CHANGED;
+}
+
+view_result view_move(view *v, enum action a, double steps, char *msg,
+		      size_t msglen)
+{
+	double n[VIEW_AXES];
+	int axis = 0, dir = step_of(a, &axis);
+
+	if (msglen)
+		msg[0] = '\0';
+	if (!dir || !(steps > 0))
+		return VIEW_SAME;
+	if (axis == VIEW_WAVES && !v->cur.nwaves) {
+		/* calm water has nothing to scale: no rebuild */
+		if (v->refused != a)
+			snprintf(msg, msglen, "%s: the water has no waves",
+				 actions_name(a));
+		v->refused = a;
+		return VIEW_REFUSED;
+	}
+	memcpy(n, v->n, sizeof(n));
+	n[axis] += dir * steps;
+	return try_steps(v, a, n, msg, msglen);
+}
+
+view_result view_apply(view *v, enum action a, char *msg, size_t msglen)
+{
+	double n[VIEW_AXES];
+
+	if (msglen)
+		msg[0] = '\0';
+	switch (a) {
+	case ACTION_HEIGHT_UP:
+	case ACTION_HEIGHT_DOWN:
+	case ACTION_NEARER:
+	case ACTION_FARTHER:
+	case ACTION_WIDER:
+	case ACTION_NARROWER:
+	case ACTION_CALMER:
+	case ACTION_ROUGHER:
+		return view_move(v, a, 1, msg, msglen);
+	case ACTION_PAUSE:
+		v->paused = !v->paused;
+		snprintf(msg, msglen, "%s", v->paused ? "paused" : "resumed");
+		return VIEW_PAUSE;
+	case ACTION_RESET:
+		memset(n, 0, sizeof(n));
+		return try_steps(v, a, n, msg, msglen);
+	case ACTION_QUIT:
+		return VIEW_QUIT;
+	default:
+		return VIEW_SAME;
+	}
 }

@@ -34,7 +34,8 @@ enum { VIEW_HEIGHT, VIEW_DISTANCE, VIEW_FOV, VIEW_WAVES, VIEW_AXES };
 typedef struct view {
 	scene base;    /* reset target */
 	scene cur;     /* what is shown: base, n[] steps away */
-	int n[VIEW_AXES]; /* steps up (or down, < 0) from base, per axis */
+	double n[VIEW_AXES]; /* steps up (or down, < 0) from base, per axis:
+			      * whole for the buttons, any for a touch panel */
 	scene_geom g;  /* cur on this screen */
 	view_steps steps;
 	int W, S, sky_end;
@@ -61,5 +62,12 @@ typedef enum view_result {
 
 /* Applies one action; msg (may be empty) is a line for the log. */
 view_result view_apply(view *v, enum action a, char *msg, size_t msglen);
+
+/* The same for a part of a step or several: `steps` (> 0) of a stepping
+ * action's (height-up .. rougher) at once, for a touch panel's drag; the
+ * same limits and the same refusal, reported once.  VIEW_SAME for any
+ * other action or steps <= 0. */
+view_result view_move(view *v, enum action a, double steps, char *msg,
+		      size_t msglen);
 
 #endif

@@ -95,5 +95,5 @@ if [ "$failed" != 0 ]; then
 	echo "touch test: reflect's log:"
 	sed 's/^/  /' /tmp/r.log | grep -v '^  stats:'
 fi
-echo "touch test: $([ "$failed" = 0 ] && echo passed || echo FAILED)"
+echo "touch test: $([ "$failed" = 0 ] && echo "every check passed" || echo FAILED)"
 exit "$failed"

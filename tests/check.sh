@@ -3,7 +3,8 @@
 #
 #   sh tests/check.sh BUILD_DIR
 #
-# Groups: the layer check of src/, the generated tables, what the installed
+# Groups: the layer check of src/, the generated tables, no merge
+# conflict markers left in the tree, what the installed
 # binary links, the unit tests (plain and under ASan/UBSan), the accuracy
 # claim on random scenes (tools/accuracy.c; REFLECT_ACCURACY_SEED draws
 # other ones), the
@@ -60,10 +61,23 @@ tables() {
 	fi
 }
 
+# No file of the tree keeps a merge's conflict markers.
+merged() {
+	if git ls-files -z 2>/dev/null | xargs -0 grep -n -E '^(<<<<<<< |>>>>>>> )' -- 2>/dev/null; then
+		echo "FAIL conflict markers in the files above"
+		echo "0 passed, 1 failed"
+		return 1
+	fi
+	echo "ok no conflict markers in the tracked files"
+	echo "1 passed, 0 failed"
+}
+
 group layers sh tests/layers.sh src
 tally "$B/check-layers.log"
 group tables tables
 tally "$B/check-tables.log"
+group merged merged
+tally "$B/check-merged.log"
 group symbols sh tests/symbols.sh "$B"
 tally "$B/check-symbols.log"
 group unit "$B/unit"

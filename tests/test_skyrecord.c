@@ -331,6 +331,25 @@ TEST(skyrecord_path_names_the_device)
 	      errno == ENAMETOOLONG);
 }
 
+/* A DRM display without an fbdev device names its record itself. */
+TEST(skyrecord_path_named)
+{
+	char path[64];
+
+	setenv("RUNTIME_DIRECTORY", "/run/reflect-test", 1);
+	CHECK(skyrec_path_named("card0-Virtual-1", path, sizeof(path)) == 0);
+	CHECK(!strcmp(path, "/run/reflect-test/card0-Virtual-1.sky"));
+	errno = 0;
+	CHECK(skyrec_path_named("", path, sizeof(path)) < 0 && errno == EINVAL);
+	errno = 0;
+	CHECK(skyrec_path_named("../fb0", path, sizeof(path)) < 0 &&
+	      errno == EINVAL);
+	errno = 0;
+	CHECK(skyrec_path_named("card0-Virtual-1", path, 30) < 0 &&
+	      errno == ENAMETOOLONG);
+	unsetenv("RUNTIME_DIRECTORY");
+}
+
 /* A dead process's PID, for leftovers of a killed run. */
 static pid_t dead_pid(void)
 {

@@ -3,9 +3,14 @@
  * that a run that died without its cleanup (SIGKILL, the OOM killer, a
  * hung process killed by the watchdog) can be undone by the next one.
  *
- * While an fbdev display is open, DIR/fbN.sky holds the screen as found
- * (what close would put back), the geometry and pan offset as found, the
- * console mode as found and the writer's PID.  DIR is the runtime
+ * While a display is open, DIR/NAME.sky holds the screen as found (what
+ * close would put back), the geometry and pan offset as found, the
+ * console mode as found and the writer's PID.  NAME is the screen's: the
+ * fbdev device whose pixels are shown, fbN, for an fbdev display and for
+ * a DRM display that reads the console through that device (its fbdev
+ * emulation), so that fbdev and DRM runs on one screen find each other's
+ * record; cardM-CONNECTOR (as sysfs names the output) for a DRM display
+ * without one (drm.h).  DIR is the runtime
  * directory: $RUNTIME_DIRECTORY when systemd sets it (RuntimeDirectory=),
  * else /run/reflect (made 0700 when missing).  /run is a tmpfs, so no
  * record outlives a reboot, and the boot ID in the record keeps one from
@@ -99,6 +104,10 @@ skyrec_verdict skyrec_judge(const skyrec *r, const skyrec *dev,
  * 0, or -1 with errno ENAMETOOLONG.
  */
 int skyrec_path(uint64_t rdev, char *path, size_t len);
+
+/* DIR/NAME.sky (NAME as above): 0, or -1 with errno ENAMETOOLONG, or
+ * EINVAL for a NAME that is empty or has a '/'. */
+int skyrec_path_named(const char *name, char *path, size_t len);
 
 /*
  * Writes r and the sky (a canvas of r's geometry) to path atomically,

@@ -39,15 +39,27 @@ static void runtime_dir(char *dir, size_t len)
 
 int skyrec_path(uint64_t rdev, char *path, size_t len)
 {
-	char dir[PATH_MAX];
+	char name[40];
 	unsigned maj = major((dev_t)rdev), min = minor((dev_t)rdev);
+
+	if (maj == FB_MAJOR)
+		snprintf(name, sizeof(name), "fb%u", min);
+	else
+		snprintf(name, sizeof(name), "dev-%u-%u", maj, min);
+	return skyrec_path_named(name, path, len);
+}
+
+int skyrec_path_named(const char *name, char *path, size_t len)
+{
+	char dir[PATH_MAX];
 	int n;
 
+	if (!name[0] || strchr(name, '/')) {
+		errno = EINVAL;
+		return -1;
+	}
 	runtime_dir(dir, sizeof(dir));
-	if (maj == FB_MAJOR)
-		n = snprintf(path, len, "%s/fb%u.sky", dir, min);
-	else
-		n = snprintf(path, len, "%s/dev-%u-%u.sky", dir, maj, min);
+	n = snprintf(path, len, "%s/%s.sky", dir, name);
 	if (n < 0 || (size_t)n >= len) {
 		errno = ENAMETOOLONG;
 		return -1;

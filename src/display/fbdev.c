@@ -785,17 +785,7 @@ static void note(const fbdev_opts *o, const char *fmt, ...)
 /* The device as found now, as a record of this run. */
 static void sky_describe(const fbdev *fb, skyrec *r)
 {
-	memset(r, 0, sizeof(*r));
-	r->rdev = fb->rdev;
-	r->xres = fb->orig.xres;
-	r->yres = fb->orig.yres;
-	r->xres_virtual = fb->orig.xres_virtual;
-	r->yres_virtual = fb->orig.yres_virtual;
-	r->xoffset = fb->orig.xoffset;
-	r->yoffset = fb->orig.yoffset;
-	r->stride = (uint32_t)fb->lay.stride;
-	r->fmt = fb->lay.fmt;
-	r->kd_mode = SKYREC_NO_CONSOLE;
+	fbdev_sky_screen(&fb->orig, &fb->lay, fb->rdev, r);
 	r->pid = (int64_t)getpid();
 	skyrec_boot_id(r->boot_id);
 }

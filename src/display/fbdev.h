@@ -78,6 +78,7 @@
 
 #include "pixels/canvas.h"
 #include "display/display.h"
+#include "display/skyrecord.h"
 
 typedef struct fbdev_opts {
 	const char *path;     /* NULL: /dev/fb0 */
@@ -173,6 +174,16 @@ int fbdev_two_pages_fit(const struct fb_var_screeninfo *v,
  */
 int fbdev_pan_trusted(const struct fb_fix_screeninfo *f, const char *card,
 		      char *why, size_t whylen);
+
+/*
+ * The screen as its sky record describes it (skyrecord.h): the device
+ * rdev, v's visible and virtual size and pan offset, lay's stride and
+ * format; no console, PID or boot ID (the caller's).  A DRM display that
+ * reads the console through the fbdev device describes it so too (drm.h),
+ * so that either finds the other's record.
+ */
+void fbdev_sky_screen(const struct fb_var_screeninfo *v,
+		      const fbdev_layout *lay, uint64_t rdev, skyrec *r);
 
 /* Frames per second from pixclock and the margins; 0 when unknown. */
 double fbdev_refresh_hz(const struct fb_var_screeninfo *v);

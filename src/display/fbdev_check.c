@@ -237,3 +237,19 @@ double fbdev_refresh_hz(const struct fb_var_screeninfo *v)
 	hz = 1e12 / ((double)v->pixclock * htotal * vtotal);
 	return hz;
 }
+
+void fbdev_sky_screen(const struct fb_var_screeninfo *v,
+		      const fbdev_layout *lay, uint64_t rdev, skyrec *r)
+{
+	memset(r, 0, sizeof(*r));
+	r->rdev = rdev;
+	r->xres = v->xres;
+	r->yres = v->yres;
+	r->xres_virtual = v->xres_virtual;
+	r->yres_virtual = v->yres_virtual;
+	r->xoffset = v->xoffset;
+	r->yoffset = v->yoffset;
+	r->stride = (uint32_t)lay->stride;
+	r->fmt = lay->fmt;
+	r->kd_mode = SKYREC_NO_CONSOLE;
+}

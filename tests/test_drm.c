@@ -1,14 +1,17 @@
 /*
  * test_drm.c - the DRM display's choices as pure functions (which output,
- * which format, whether a buffer fits, the refresh rate, missed vblanks),
- * and opening a device that is not there or not DRM (the device cases run
+ * which format, whether a buffer fits, the refresh rate, missed vblanks,
+ * the screen its sky record describes), and opening a device that is not there or not DRM (the device cases run
  * on vkms: board/qemu/tests/drm.sh).
  */
 #include "display/drm.h"
+#include "display/fbdev.h"
 #include "test.h"
 
 #include <errno.h>
+#include <linux/kd.h>
 #include <string.h>
+#include <sys/sysmacros.h>
 
 static drm_conn_info conn(uint32_t id, uint32_t enc, int connected,
 			  const char *name)
@@ -193,4 +196,100 @@ TEST(drm_paint_refuses_others)
 	CHECK(drm_paint(&other, &img, err, sizeof(err)) == -1 &&
 	      errno == EINVAL && strstr(err, "not a DRM display"));
 	CHECK(drm_paint(NULL, &img, err, sizeof(err)) == -1);
+}
+
+static int never_alive(int64_t pid, void *ctx)
+{
+	(void)pid;
+	(void)ctx;
+	return 0;
+}
+
+/* vkms's fbdev emulation at boot, 640x480 XR24, as FBIOGET_*SCREENINFO
+ * report it. */
+static void emulation(struct fb_var_screeninfo *v, struct fb_fix_screeninfo *f)
+{
+	memset(v, 0, sizeof(*v));
+	memset(f, 0, sizeof(*f));
+	v->xres = v->xres_virtual = 640;
+	v->yres = v->yres_virtual = 480;
+	v->bits_per_pixel = 32;
+	v->red = (struct fb_bitfield){16, 8, 0};
+	v->green = (struct fb_bitfield){8, 8, 0};
+	v->blue = (struct fb_bitfield){0, 8, 0};
+	f->type = FB_TYPE_PACKED_PIXELS;
+	f->visual = FB_VISUAL_TRUECOLOR;
+	f->line_length = 2560;
+	f->smem_len = 2560 * 480;
+}
+
+/* Read through the fbdev emulation, the DRM display describes the screen
+ * as the fbdev display does (fbdev_sky_screen): so a record either
+ * leaves is the other's to put back; a record of the card, by the same
+ * reasoning, is not the fbdev device's. */
+TEST(drm_sky_record_is_the_screens)
+{
+	struct fb_var_screeninfo v;
+	struct fb_fix_screeninfo f;
+	fbdev_layout lay;
+	skyrec byfb, bycard, killed;
+	drm_screen s;
+	char name[64], why[200];
+
+	emulation(&v, &f);
+	REQUIRE(fbdev_check_info(&v, &f, &lay, why, sizeof(why)) == 0);
+	fbdev_sky_screen(&v, &lay, makedev(29, 0), &byfb);
+	CHECK(byfb.rdev == makedev(29, 0) && byfb.xres == 640 &&
+	      byfb.yres == 480 && byfb.stride == 2560 &&
+	      byfb.kd_mode == SKYREC_NO_CONSOLE);
+	CHECK(!strcmp(canvas_format_name(&byfb.fmt), "xrgb8888"));
+
+	/* The card's: the mode at the CRTC's position in the console's
+	 * framebuffer. */
+	memset(&s, 0, sizeof(s));
+	s.card_rdev = makedev(226, 0);
+	s.conn = "Virtual-1";
+	s.x = 0;
+	s.y = 0;
+	s.w = 640;
+	s.h = 480;
+	s.fb_w = 640;
+	s.fb_h = 480;
+	s.pitch = 2560;
+	REQUIRE(drm_fourcc_format(DRM_FOURCC_XRGB8888, &s.fmt, NULL, 0) == 0);
+	CHECK(drm_sky_screen(&s, &bycard, name, sizeof(name)) == 0);
+	CHECKF(!strcmp(name, "card0-Virtual-1"), "%s", name);
+	CHECK(bycard.rdev == makedev(226, 0) && bycard.xres == 640 &&
+	      bycard.yres == 480 && bycard.xres_virtual == 640 &&
+	      bycard.yres_virtual == 480 && bycard.stride == 2560 &&
+	      !memcmp(&bycard.fmt, &byfb.fmt, sizeof(byfb.fmt)));
+	s.card_rdev = makedev(226, 1);
+	s.conn = "HDMI-A-1";
+	s.x = 100;
+	s.y = 20;
+	s.fb_w = 1024;
+	s.fb_h = 768;
+	s.pitch = 4096;
+	CHECK(drm_sky_screen(&s, &bycard, name, sizeof(name)) == 0);
+	CHECKF(!strcmp(name, "card1-HDMI-A-1"), "%s", name);
+	CHECK(bycard.xoffset == 100 && bycard.yoffset == 20 &&
+	      bycard.xres_virtual == 1024 && bycard.yres_virtual == 768 &&
+	      bycard.stride == 4096);
+	errno = 0;
+	CHECK(drm_sky_screen(&s, &bycard, name, 8) < 0 &&
+	      errno == ENAMETOOLONG);
+
+	/* A killed run's record of /dev/fb0, DRM or fbdev, on that screen:
+	 * put back; the card's record on the fbdev device: not its own. */
+	killed = byfb;
+	killed.kd_mode = KD_TEXT;
+	killed.vt = 1;
+	killed.pid = 1;
+	CHECK(skyrec_judge(&killed, &byfb, "", never_alive, NULL, why,
+			   sizeof(why)) == SKYREC_RESTORE);
+	killed = bycard;
+	killed.pid = 1;
+	CHECK(skyrec_judge(&killed, &byfb, "", never_alive, NULL, why,
+			   sizeof(why)) == SKYREC_STALE);
+	CHECKF(!strcmp(why, "written for another device"), "%s", why);
 }

@@ -212,12 +212,18 @@ static display *painted(const options *o, display *d,
 static display *open_drm(const options *o, const char *card, char *err,
 			 size_t errlen)
 {
+	char notes[1024] = "";
 	drm_opts dro;
+	display *d;
 
 	memset(&dro, 0, sizeof(dro));
 	dro.path = card;
 	dro.no_vt = o->no_vt;
-	return drm_open(&dro, err, errlen);
+	dro.notes = notes;
+	dro.notes_len = sizeof(notes);
+	d = drm_open(&dro, err, errlen);
+	print_notes(notes);
+	return d;
 }
 
 static display *open_fbdev(const options *o)

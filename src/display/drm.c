@@ -17,8 +17,10 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <linux/fb.h>
+#include <linux/kd.h>
 #include <poll.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdatomic.h>
 #include <time.h>
 #include <stdint.h>
@@ -32,6 +34,8 @@
 
 #include "base/clock.h"
 #include "display/drm_kms.h"
+#include "display/fbdev.h"
+#include "display/skyrecord.h"
 #include "display/vt.h"
 #include "pixels/memfb.h"
 
@@ -62,6 +66,8 @@ typedef struct drmdisp {
 	size_t console_len;
 	int fbfd;                   /* the console's fbdev device, or -1 */
 	const char *fbdev_path;
+	struct fb_var_screeninfo fbvar; /* as found, when fbfd >= 0 */
+	struct fb_fix_screeninfo fbfix;
 	uint8_t *fbmap;
 	size_t fblen;
 	uint8_t *con_pixels;        /* the console's first visible pixel: */
@@ -79,6 +85,12 @@ typedef struct drmdisp {
 	int away;      /* switched to another console */
 	char legacy_why[96];
 	char sky_from[96];     /* where the sky was read, for describe() */
+	char *notes;           /* the caller's lines (drm_opts) */
+	size_t notes_len;
+	skyrec screen;         /* the screen as its sky record says it */
+	char sky_path[512];    /* the record this run may keep, or "" */
+	int sky_kept;          /* it is this run's: removed at close */
+	int found_kd, found_vt; /* the console a restored record found */
 	char desc[420];
 } drmdisp;
 
@@ -171,6 +183,7 @@ void drm_emergency_restore(void)
 		       em.src + (size_t)j * em.src_stride, em.row_bytes);
 	if (em.fbfd >= 0)
 		fsync(em.fbfd);
+	skyrec_emergency_remove();
 	atomic_store(&em_state, EM_DONE);
 }
 
@@ -443,6 +456,13 @@ static void drm_close(display *d, int keep)
 		if (dd->fbfd >= 0)
 			fsync(dd->fbfd);
 	}
+	/* A clean end, or an open that failed before any water: the next
+	 * run finds the screen as this one found it.  A killed run's record
+	 * that this one did not replace stays, for its console. */
+	if (dd->sky_kept) {
+		skyrec_emergency_arm(NULL);
+		unlink(dd->sky_path);
+	}
 	em_disarm();
 	em_open = 0;
 	for (int k = 0; k < 2; k++)
@@ -468,6 +488,208 @@ static const display_ops drm_ops = {
 	.close = drm_close,
 	.describe = drm_describe,
 };
+
+/* ---- the sky record (skyrecord.h) ------------------------------------ */
+
+/* Appends a line to the caller's notes (drm_opts; none without). */
+static void note(drmdisp *dd, const char *fmt, ...)
+	__attribute__((format(printf, 2, 3)));
+static void note(drmdisp *dd, const char *fmt, ...)
+{
+	size_t used;
+	va_list ap;
+
+	if (!dd->notes || !dd->notes_len)
+		return;
+	used = strlen(dd->notes);
+	if (used && used + 1 < dd->notes_len)
+		dd->notes[used++] = '\n';
+	va_start(ap, fmt);
+	err_vset(dd->notes + used, dd->notes_len - used, fmt, ap);
+	va_end(ap);
+}
+
+/*
+ * The screen as its record describes it and the record's path: the fbdev
+ * device's (fbdev_sky_screen) when the console is read through it, so
+ * that an fbdev run on the same screen finds this run's record and this
+ * run an fbdev run's; else the card's and connector's (drm_sky_screen).
+ * 0, or -1 when no record can be named.
+ */
+static int sky_screen(drmdisp *dd)
+{
+	char name[64];
+	struct stat st;
+	fbdev_layout lay;
+	drm_screen s;
+
+	if (dd->fbfd >= 0 && fstat(dd->fbfd, &st) == 0 &&
+	    fbdev_check_info(&dd->fbvar, &dd->fbfix, &lay, NULL, 0) == 0) {
+		fbdev_sky_screen(&dd->fbvar, &lay, (uint64_t)st.st_rdev,
+				 &dd->screen);
+		if (skyrec_path((uint64_t)st.st_rdev, dd->sky_path,
+				sizeof(dd->sky_path)) < 0)
+			return -1;
+	} else {
+		memset(&s, 0, sizeof(s));
+		s.card_rdev = fstat(dd->fd, &st) == 0 ? (uint64_t)st.st_rdev : 0;
+		s.conn = dd->conn_name;
+		s.x = dd->saved.x;
+		s.y = dd->saved.y;
+		s.w = dd->saved.mode.hdisplay;
+		s.h = dd->saved.mode.vdisplay;
+		s.fb_w = dd->console.width;
+		s.fb_h = dd->console.height;
+		s.pitch = (unsigned)dd->con_stride;
+		s.fmt = dd->console_fmt;
+		if (drm_sky_screen(&s, &dd->screen, name, sizeof(name)) < 0 ||
+		    skyrec_path_named(name, dd->sky_path,
+				      sizeof(dd->sky_path)) < 0)
+			return -1;
+	}
+	dd->screen.pid = (int64_t)getpid();
+	skyrec_boot_id(dd->screen.boot_id);
+	return 0;
+}
+
+/* Removes the record at dd->sky_path that does not count, saying why. */
+static void sky_remove(drmdisp *dd, const char *why)
+{
+	if (unlink(dd->sky_path) == 0 || errno == ENOENT)
+		note(dd, "%s: ignored and removed: %s", dd->sky_path, why);
+	else
+		note(dd, "%s: ignored: %s (cannot remove it: %s)", dd->sky_path,
+		     why, strerror(errno));
+}
+
+/*
+ * A record a killed run (DRM or fbdev) left on this screen: judged
+ * (skyrec_judge) and, when that run is gone and the record fits, its sky
+ * put into the console's framebuffer, in the page the CRTC shows (a DRM
+ * master cannot pan the fbdev emulation back: it refuses a pan while a
+ * master holds the card).  Called as master (the lock), before the
+ * console is taken.  1 with *found and *pixels (inside *buf, to free)
+ * when restored; 0 otherwise (a record that does not count is removed,
+ * with a note).
+ */
+static int sky_recover(drmdisp *dd, skyrec *found, uint8_t **buf,
+		       const uint8_t **pixels)
+{
+	char why[256];
+	int r;
+
+	*buf = NULL;
+	*pixels = NULL;
+	if (!dd->con_pixels || sky_screen(dd) < 0) {
+		dd->sky_path[0] = '\0';
+		return 0;
+	}
+	r = skyrec_load(dd->sky_path, found, buf, pixels, why, sizeof(why));
+	/* Another user's directory: saving there fails too, and says so. */
+	if (r == 0 || (r < 0 && (errno == EACCES || errno == EPERM)))
+		return 0;
+	if (r < 0 && errno != EINVAL) {
+		note(dd, "%s: ignored: %s", dd->sky_path, why);
+		return 0;
+	}
+	if (r < 0) {
+		sky_remove(dd, why);
+		return 0;
+	}
+	switch (skyrec_judge(found, &dd->screen, dd->screen.boot_id,
+			     skyrec_pid_alive, NULL, why, sizeof(why))) {
+	case SKYREC_LIVE:
+		note(dd, "%s: left alone, and no record of this run: %s",
+		     dd->sky_path, why);
+		dd->sky_path[0] = '\0';
+		break;
+	case SKYREC_STALE:
+		sky_remove(dd, why);
+		break;
+	case SKYREC_RESTORE: {
+		size_t row = (size_t)found->xres * canvas_bytes_pp(&found->fmt);
+
+		canvas_copy_rows(dd->con_pixels, dd->con_stride, *pixels, row,
+				 row, (int)found->yres);
+		if (dd->fbfd >= 0)
+			fsync(dd->fbfd);
+		dd->found_kd = found->kd_mode;
+		dd->found_vt = found->vt;
+		return 1;
+	}
+	}
+	free(*buf);
+	*buf = NULL;
+	*pixels = NULL;
+	return 0;
+}
+
+/* After a restore, with the console taken (or not, no_vt): the console
+ * mode the killed run found is the one to put back; says so. */
+static void sky_adopt_console(drmdisp *dd, const skyrec *found)
+{
+	char console[96] = "";
+
+	if (found->kd_mode != SKYREC_NO_CONSOLE) {
+		const char *mode = found->kd_mode == KD_TEXT ? "text"
+							      : "graphics";
+
+		if (dd->vt && vt_number(dd->vt) == found->vt) {
+			vt_set_found_mode(dd->vt, found->kd_mode);
+			snprintf(console, sizeof(console), "; tty%d goes back "
+				 "to %s mode at exit", found->vt, mode);
+		} else {
+			snprintf(console, sizeof(console), "; tty%d stays as it "
+				 "is (it was in %s mode)", found->vt, mode);
+		}
+	}
+	note(dd, "%s: put back the sky that reflect (pid %lld) left under its "
+	     "water when it was killed%s", dd->path, (long long)found->pid,
+	     console);
+}
+
+/* This run's record of what close puts back: the sky in the screen's
+ * format (before any water is drawn, and again after drm_paint).  0, or
+ * -1 with a note. */
+static int sky_keep(drmdisp *dd)
+{
+	char why[600];
+	skyrec r = dd->screen;
+	const canvas *sky = &dd->pristine->cv;
+	memfb *conv = NULL;
+	int rc;
+
+	if (!dd->sky_path[0])
+		return 0;
+	if (dd->vt) {
+		r.kd_mode = vt_found_mode(dd->vt);
+		r.vt = vt_number(dd->vt);
+	} else {
+		/* A console a killed run left is still to put back. */
+		r.kd_mode = dd->found_kd;
+		r.vt = dd->found_vt;
+	}
+	if (memcmp(&r.fmt, &sky->fmt, sizeof(r.fmt))) {
+		conv = memfb_new((int)r.xres, (int)r.yres, &r.fmt, 0);
+		if (!conv) {
+			note(dd, "%s: out of memory for its sky record",
+			     dd->path);
+			return -1;
+		}
+		copy_canvas(&conv->cv, sky);
+		sky = &conv->cv;
+	}
+	rc = skyrec_save(dd->sky_path, &r, sky, why, sizeof(why));
+	memfb_free(conv);
+	if (rc < 0) {
+		note(dd, "%s: %s (a run killed by SIGKILL would leave its water "
+		     "on the screen)", dd->path, why);
+		return -1;
+	}
+	dd->sky_kept = 1;
+	skyrec_emergency_arm(dd->sky_path);
+	return 0;
+}
 
 int drm_paint(display *d, const canvas *img, char *err, size_t errlen)
 {
@@ -512,6 +734,12 @@ int drm_paint(display *d, const canvas *img, char *err, size_t errlen)
 			fsync(dd->fbfd);
 	}
 	snprintf(dd->sky_from, sizeof(dd->sky_from), "painted");
+	/* The record follows, as fbdev_paint's does (fbdev.h). */
+	if (sky_keep(dd) < 0 && dd->sky_kept) {
+		skyrec_emergency_arm(NULL);
+		unlink(dd->sky_path);
+		dd->sky_kept = 0;
+	}
 	return 0;
 }
 
@@ -674,6 +902,8 @@ static int map_console(drmdisp *dd, const char *fbdev)
 		dd->fbmap = mmap(NULL, f.smem_len, PROT_READ | PROT_WRITE,
 				 MAP_SHARED, dd->fbfd, 0);
 		if (dd->fbmap != MAP_FAILED) {
+			dd->fbvar = v;
+			dd->fbfix = f;
 			dd->fblen = f.smem_len;
 			dd->con_stride = f.line_length;
 			dd->con_pixels = dd->fbmap + (size_t)v.yoffset * f.line_length +
@@ -700,11 +930,13 @@ static int map_console(drmdisp *dd, const char *fbdev)
 	return 0;
 }
 
-/* The sky: the caller's, or the console's framebuffer.  0, or -1. */
-static int read_sky(drmdisp *dd, const canvas *sky, char *err, size_t errlen)
+/* The sky: the caller's, or a killed run's record (found, its pixels),
+ * or the console's framebuffer.  0, or -1. */
+static int read_sky(drmdisp *dd, const canvas *sky, const skyrec *found,
+		    uint8_t *found_px, char *err, size_t errlen)
 {
 	int w = dd->saved.mode.hdisplay, h = dd->saved.mode.vdisplay;
-	canvas con;
+	canvas con, rec;
 
 	if (sky && (sky->width < w || sky->height < h)) {
 		errno = EINVAL;
@@ -736,6 +968,18 @@ static int read_sky(drmdisp *dd, const canvas *sky, char *err, size_t errlen)
 		return err_set(err, errlen, "out of memory for a copy of the screen");
 	if (sky) {
 		snprintf(dd->sky_from, sizeof(dd->sky_from), "given");
+	} else if (found_px) {
+		/* the bytes just put on the console, without reading them
+		 * back from the device */
+		rec.width = (int)found->xres;
+		rec.height = (int)found->yres;
+		rec.stride = (size_t)found->xres * canvas_bytes_pp(&found->fmt);
+		rec.fmt = found->fmt;
+		rec.pixels = found_px;
+		sky = &rec;
+		snprintf(dd->sky_from, sizeof(dd->sky_from),
+			 "from the record of reflect (pid %lld)",
+			 (long long)found->pid);
 	} else {
 		con = console_canvas(dd);
 		sky = &con;
@@ -820,7 +1064,10 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 {
 	const struct drm_mode_modeinfo *m;
 	drmdisp *dd;
-	int e;
+	skyrec found;
+	uint8_t *found_buf = NULL;
+	const uint8_t *found_sky = NULL;
+	int e, restored;
 
 	if (em_open) {
 		errno = EBUSY;
@@ -838,6 +1085,9 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 	dd->base.pages = 2;
 	dd->fd = -1;
 	dd->fbfd = -1;
+	dd->found_kd = SKYREC_NO_CONSOLE;
+	dd->notes = o ? o->notes : NULL;
+	dd->notes_len = o ? o->notes_len : 0;
 	dd->path = strdup(o && o->path ? o->path : DEFAULT_PATH);
 	if (!dd->path) {
 		free(dd);
@@ -858,6 +1108,7 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 		errno = e;
 		goto fail;
 	}
+	restored = sky_recover(dd, &found, &found_buf, &found_sky);
 	/* Graphics mode before the screen is read: a blinking text cursor
 	 * could otherwise be in the copy. */
 	if (!(o && o->no_vt)) {
@@ -871,16 +1122,25 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 			goto fail;
 		}
 	}
-	if (read_sky(dd, o ? o->sky : NULL, err, errlen) < 0 ||
+	if (restored)
+		sky_adopt_console(dd, &found);
+	/* the record's pixels, inside found_buf */
+	if (read_sky(dd, o ? o->sky : NULL, &found,
+		     found_sky ? found_buf + (found_sky - found_buf) : NULL,
+		     err, errlen) < 0 ||
 	    make_buf(dd, &dd->buf[0], err, errlen) < 0 ||
 	    make_buf(dd, &dd->buf[1], err, errlen) < 0)
 		goto fail;
+	free(found_buf);
+	found_buf = NULL;
 	dd->base.pristine = &dd->pristine->cv;
 	m = &dd->saved.mode;
 	dd->base.refresh_hz = drm_mode_hz(m->clock, m->htotal, m->vtotal,
 					  !!(m->flags & DRM_MODE_FLAG_INTERLACE),
 					  !!(m->flags & DRM_MODE_FLAG_DBLSCAN));
 	setup_flips(dd);
+	/* Before any water: a run killed from here on leaves a record. */
+	sky_keep(dd);
 	em_arm(dd);
 	em_open = 1;
 	if (set_crtc(dd, dd->buf[0].fb_id) < 0) {
@@ -895,6 +1155,7 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 	return &dd->base;
 fail:
 	e = errno;
+	free(found_buf);
 	drm_close(&dd->base, 0);
 	errno = e;
 	return NULL;

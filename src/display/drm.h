@@ -61,6 +61,7 @@
 
 #include "pixels/canvas.h"
 #include "display/display.h"
+#include "display/skyrecord.h"
 
 typedef struct drm_opts {
 	const char *path;    /* NULL: /dev/dri/card0 (copied) */
@@ -70,6 +71,8 @@ typedef struct drm_opts {
 	int no_vt;           /* leave the console alone (no VT there) */
 	int legacy;          /* the legacy page flip even where atomic works */
 	int flip_timeout_ms; /* bound on one flip; <= 0: 100 */
+	char *notes;         /* NULL, or lines for the user (the sky */
+	size_t notes_len;    /* record's, see above), '\n'-separated */
 } drm_opts;
 
 /*
@@ -139,6 +142,27 @@ int drm_pick_output(const drm_conn_info *conns, size_t nconns,
 		    const drm_enc_info *encs, size_t nencs,
 		    const drm_crtc_info *crtcs, size_t ncrtcs, size_t *conn,
 		    size_t *crtc, char *why, size_t whylen);
+
+/* The console as the CRTC shows it, for its sky record. */
+typedef struct drm_screen {
+	uint64_t card_rdev;
+	const char *conn;           /* the connector's name */
+	unsigned x, y, w, h;        /* the CRTC's position and mode size */
+	unsigned fb_w, fb_h, pitch; /* the console's framebuffer */
+	canvas_format fmt;          /* its pixels */
+} drm_screen;
+
+/*
+ * The screen as its sky record describes it (skyrecord.h) where no fbdev
+ * device shows the console (where one does, it is that device's:
+ * fbdev_sky_screen): the card, the mode's size as the visible one, the
+ * console's framebuffer's as the virtual one, the CRTC's position in it
+ * as the pan offset, its pitch and format; no console, PID or boot ID;
+ * and the record's name, "cardM-CONNECTOR" (M the card's minor), as
+ * sysfs names the output.  0, or -1 with errno ENAMETOOLONG.
+ */
+int drm_sky_screen(const drm_screen *s, skyrec *r, char *name,
+		   size_t namelen);
 
 /* fourcc codes as the kernel's drm_fourcc.h defines them */
 #define DRM_FOURCC_OF(a, b, c, d)                                          \

@@ -8,6 +8,8 @@
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/sysmacros.h>
+#include <sys/types.h>
 
 static const drm_enc_info *find_enc(const drm_enc_info *encs, size_t n,
 				    uint32_t id)
@@ -154,4 +156,29 @@ uint32_t drm_missed(uint32_t expected, uint32_t got)
 	uint32_t d = got - expected;
 
 	return d < 0x80000000u ? d : 0;
+}
+
+int drm_sky_screen(const drm_screen *s, skyrec *r, char *name,
+		   size_t namelen)
+{
+	int n;
+
+	memset(r, 0, sizeof(*r));
+	r->rdev = s->card_rdev;
+	r->xres = s->w;
+	r->yres = s->h;
+	r->xres_virtual = s->fb_w;
+	r->yres_virtual = s->fb_h;
+	r->xoffset = s->x;
+	r->yoffset = s->y;
+	r->stride = s->pitch;
+	r->fmt = s->fmt;
+	r->kd_mode = SKYREC_NO_CONSOLE;
+	n = snprintf(name, namelen, "card%u-%s",
+		     minor((dev_t)s->card_rdev), s->conn);
+	if (n < 0 || (size_t)n >= namelen) {
+		errno = ENAMETOOLONG;
+		return -1;
+	}
+	return 0;
 }

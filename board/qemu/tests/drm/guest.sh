@@ -207,6 +207,61 @@ rc=$?
 [ $rc -eq 139 ] || fail "segv: exit status $rc, expected 139"
 console_is_back segv
 
+# SIGKILL: no cleanup, so the record of the sky (src/display/skyrecord.h),
+# named after /dev/fb0 whose sky the DRM display reads, stays, and the
+# console in graphics mode.  The next run, DRM or fbdev, puts the sky back
+# on the console's framebuffer (painted over here, as a killed fbdev run
+# leaves its water there), says so in one line, draws from it, and at its
+# end the CRTC shows the console's framebuffer with the sky and the
+# console is in text mode again; a killed fbdev run's record serves a DRM
+# run alike.
+SKYREC=/run/reflect/fb0.sky
+# sky_kill LABEL ARGS...: reflect ARGS killed by SIGKILL while running,
+# its record checked, the console's framebuffer painted over; $killed is
+# its PID.
+sky_kill() {
+	label=$1
+	shift
+	reflect "$@" --fps 60 >/tmp/bg.out 2>&1 &
+	killed=$!
+	i=0
+	until [ -s $SKYREC ]; do
+		i=$((i + 1))
+		[ $i -le 100 ] || { fail "$label: no record while running"; break; }
+		sleep 0.1
+	done
+	sleep 1
+	kill -KILL $killed
+	wait $killed
+	[ -s $SKYREC ] || fail "$label: the record went with SIGKILL"
+	m=$(fbtool vtmode 2>&1)
+	[ "$m" = "tty1 graphics process" ] || fail "$label: console is '$m' after SIGKILL"
+	fbprobe show /data/paint.ppm || fail "$label: fbprobe show failed"
+}
+# sky_restored LABEL DEVICE: what the run after sky_kill said and left.
+sky_restored() {
+	says "$1" "reflect: $2: put back the sky that reflect (pid $killed) left under its water when it was killed; tty1 goes back to text mode at exit"
+	one_line "$1"
+	console_is_back "$1"
+	m=$(fbtool vtmode 2>&1)
+	[ "$m" = "tty1 text auto" ] || fail "$1: console is '$m', not 'tty1 text auto'"
+	[ ! -e $SKYREC ] || fail "$1: $SKYREC is left after a clean end"
+}
+sky_kill drm-kill --drm /dev/dri/card0
+run 0 drm-restore reflect --drm /dev/dri/card0 --frames 3 --fps 60
+sky_restored drm-restore /dev/dri/card0
+sky_kill drm-kill-fbdev --drm /dev/dri/card0
+run 0 drm-restore-fbdev reflect --fb /dev/fb0 --frames 3 --fps 60
+sky_restored drm-restore-fbdev /dev/fb0
+sky_kill fbdev-kill-drm --fb /dev/fb0
+run 0 fbdev-restore-drm reflect --drm /dev/dri/card0 --frames 3 --fps 60
+sky_restored fbdev-restore-drm /dev/dri/card0
+# The frames come from the record's sky, not from the paint over it.
+sky_kill drm-kill-stats --drm /dev/dri/card0
+run 0 drm-restore-stats reflect --frames 3 --fps 60 --stats
+says drm-restore-stats "sky from the record of reflect (pid $killed)"
+console_is_back drm-restore-stats
+
 # Another process is master: a one-line refusal, nothing changed.
 drmprobe hold 6 > /tmp/hold 2>&1 &
 holder=$!

@@ -823,6 +823,48 @@ static int open_card(drmdisp *dd, int legacy, char *err, size_t errlen)
 	return 0;
 }
 
+/*
+ * After a run killed by SIGKILL while another process kept the card open,
+ * the CRTC is dark: removing that run's framebuffers turned it off, and
+ * the kernel puts the console back only when the card's last file closes.
+ * Where such a run left a record of the fbdev device (skyrecord.h), its
+ * fbdev emulation is asked to show the console again: a pan to where it
+ * is, on which the DRM fbdev helper commits its whole configuration, and
+ * only while no process is master; so master is dropped for it and taken
+ * again.  1 when asked, 0 when there was nothing to ask; -1 with errno
+ * EBUSY and err when another process took master meanwhile.
+ */
+static int relight(drmdisp *dd, const char *fbdev, char *err, size_t errlen)
+{
+	char path[512];
+	struct fb_var_screeninfo v;
+	struct stat st;
+	int fd, asked;
+
+	fd = open(fbdev ? fbdev : DEFAULT_FBDEV, O_RDWR | O_CLOEXEC);
+	if (fd < 0)
+		return 0;
+	asked = fstat(fd, &st) == 0 && S_ISCHR(st.st_mode) &&
+		skyrec_path((uint64_t)st.st_rdev, path, sizeof(path)) == 0 &&
+		access(path, F_OK) == 0 &&
+		ioctl(fd, FBIOGET_VSCREENINFO, &v) == 0 &&
+		drm_kms_ioctl(dd->fd, DRM_IOCTL_DROP_MASTER, NULL) == 0;
+	if (asked) {
+		ioctl(fd, FBIOPAN_DISPLAY, &v);
+		if (drm_kms_ioctl(dd->fd, DRM_IOCTL_SET_MASTER, NULL) < 0) {
+			dd->master = 0;
+			close(fd);
+			errno = EBUSY;
+			return err_set(err, errlen,
+				       "%s: another process became DRM master "
+				       "while the console was put back on the "
+				       "CRTC", dd->path);
+		}
+	}
+	close(fd);
+	return asked;
+}
+
 /* The output showing the console, its CRTC as found, its framebuffer
  * (mapped when possible) and reflect's format.  0, or -1 with errno. */
 static int find_output(drmdisp *dd, char *err, size_t errlen)
@@ -1044,6 +1086,30 @@ static int make_buf(drmdisp *dd, drm_buf *b, char *err, size_t errlen)
 	return 0;
 }
 
+/* The card, master, and the output showing the console, put back on its
+ * CRTC first where a killed run left it dark (relight).  0, or -1 with
+ * errno and err. */
+static int open_output(drmdisp *dd, const drm_opts *o, char *err,
+		       size_t errlen)
+{
+	int e, r;
+
+	if (open_card(dd, o && o->legacy, err, errlen) < 0)
+		return -1;
+	if (find_output(dd, err, errlen) == 0)
+		return 0;
+	e = errno;
+	if (e != ENODEV)
+		return -1;
+	r = relight(dd, o ? o->fbdev : NULL, err, errlen);
+	if (r <= 0) {
+		if (r == 0)
+			errno = e;
+		return -1;
+	}
+	return find_output(dd, err, errlen);
+}
+
 /* Atomic flips need the primary plane and its FB_ID property. */
 static void setup_flips(drmdisp *dd)
 {
@@ -1097,8 +1163,7 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 	}
 	dd->timeout_ms = o && o->flip_timeout_ms > 0 ? o->flip_timeout_ms
 						     : DEFAULT_FLIP_TIMEOUT_MS;
-	if (open_card(dd, o && o->legacy, err, errlen) < 0 ||
-	    find_output(dd, err, errlen) < 0)
+	if (open_output(dd, o, err, errlen) < 0)
 		goto fail;
 	if (map_console(dd, o ? o->fbdev : NULL) < 0 && !(o && o->sky)) {
 		e = errno;
@@ -1152,6 +1217,8 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 	}
 	dd->lit = 1;
 	dd->front = 0;
+	/* the caller's lines are for open only (drm_paint has none) */
+	dd->notes = NULL;
 	return &dd->base;
 fail:
 	e = errno;

@@ -42,6 +42,31 @@
  * with keep, the last frame) is copied into the console's framebuffer, so
  * that the screen shows what it showed before, byte for byte.
  *
+ * The sky record (skyrecord.h), as fbdev's (fbdev.h): before any water is
+ * drawn, the sky, the console's geometry and the console mode as found are
+ * kept in the runtime directory, again after drm_paint, and removed by
+ * close and by the emergency restore.  The record names the screen, not
+ * the card: where the console is read through its fbdev device, it is
+ * that device's (fb0.sky), described as an fbdev display describes it
+ * (fbdev_sky_screen), so that a DRM run puts back what a killed fbdev run
+ * on that screen left and the other way round; without one it is the
+ * card's and connector's (card0-Virtual-1.sky, drm_sky_screen).  The lock
+ * is DRM master.  A run killed by SIGKILL leaves the console in graphics
+ * mode and the record; the kernel puts the console's framebuffer back on
+ * the CRTC when the card's last file closes, and where another process
+ * keeps the card open it leaves the CRTC dark: an open that finds no lit
+ * CRTC but a record of the fbdev device has the fbdev emulation show the
+ * console again (a pan to where it is, with master dropped for it), then
+ * looks again.  Then, as master, before the console is taken, the open
+ * finds the record: its writer gone and the geometry the same, it copies
+ * the recorded sky into the console's framebuffer in the page the CRTC
+ * shows (no pan: the fbdev emulation refuses one while a master holds the
+ * card), draws from that sky and takes the recorded console mode as the
+ * one found, so that close leaves the console's framebuffer with the sky
+ * on the CRTC and the console in the mode the killed run found; a damaged
+ * record, one of another boot or geometry is removed, one whose writer
+ * runs left alone, each said in a line of o->notes.
+ *
  * One DRM display may be open at a time (the emergency restore is global).
  * While open, the display owns SIGUSR1 and SIGUSR2 (console switches,
  * vt.h).  Switched to another console, the console's framebuffer goes back
@@ -86,7 +111,9 @@ typedef struct drm_opts {
  *   ENOTSUP       no dumb buffers, or an unsupported console format
  *   EINVAL        the sky is smaller than the mode
  *   (others)      a failing ioctl or mmap, named in the message
- * Nothing is left changed on failure.
+ * Nothing is left changed on failure, except what a killed run's record
+ * put back (the sky; the record stays for the next start to put the
+ * console back).
  */
 display *drm_open(const drm_opts *o, char *err, size_t errlen);
 
@@ -95,7 +122,8 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen);
  * (what reflect draws from and what close restores), as fbdev_paint does:
  * top-left aligned, clipped, the rest black, into the sky, both of
  * reflect's buffers and the console's framebuffer, so that a run that is
- * killed leaves it too.  img must have the display's format
+ * killed leaves it too; the sky record is written again with img (or
+ * removed if it cannot be).  img must have the display's format
  * (d->pristine->fmt), any size.  0, or -1 with errno EINVAL (not a DRM
  * display, another format) and err.
  */
@@ -104,9 +132,9 @@ int drm_paint(display *d, const canvas *img, char *err, size_t errlen);
 /*
  * Async-signal-safe (ioctl and memcpy only): puts the saved framebuffer and
  * mode back on the CRTC, drops master, the console part (vt.h), then the
- * sky into the console's framebuffer (when mapped and of reflect's format).  Runs at
- * most once per open; does nothing without an open DRM display except the
- * console part.
+ * sky into the console's framebuffer (when mapped and of reflect's format),
+ * and removes the sky record.  Runs at most once per open; does nothing
+ * without an open DRM display except the console part.
  */
 void drm_emergency_restore(void);
 

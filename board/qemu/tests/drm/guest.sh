@@ -231,6 +231,8 @@ sky_kill() {
 		sleep 0.1
 	done
 	sleep 1
+	# HOLD: another process keeps the card open (fd 3) from here
+	[ -z "${HOLD:-}" ] || exec 3</dev/dri/card0
 	kill -KILL $killed
 	wait $killed
 	[ -s $SKYREC ] || fail "$label: the record went with SIGKILL"
@@ -261,6 +263,19 @@ sky_kill drm-kill-stats --drm /dev/dri/card0
 run 0 drm-restore-stats reflect --frames 3 --fps 60 --stats
 says drm-restore-stats "sky from the record of reflect (pid $killed)"
 console_is_back drm-restore-stats
+# Killed while another process keeps the card open: removing the killed
+# run's framebuffers turns the CRTC off, and the kernel puts the console
+# back only when the card's last file closes; the next --drm run has the
+# fbdev emulation show it again first.
+HOLD=yes
+sky_kill drm-kill-held --drm /dev/dri/card0
+HOLD=
+drmprobe save /tmp/now.raw > /tmp/now.info 2>&1
+note "drm-kill-held: the CRTC after SIGKILL: $(cat /tmp/now.info)"
+run 0 drm-restore-held reflect --drm /dev/dri/card0 --frames 3 --fps 60
+sky_restored drm-restore-held /dev/dri/card0
+exec 3<&-
+console_is_back drm-restore-held-closed
 
 # Another process is master: a one-line refusal, nothing changed.
 drmprobe hold 6 > /tmp/hold 2>&1 &

@@ -1,8 +1,8 @@
 /*
  * test_drm.c - the DRM display's choices as pure functions (which output,
  * which format, whether a buffer fits, the refresh rate, missed vblanks,
- * the screen its sky record describes), and opening a device that is not there or not DRM (the device cases run
- * on vkms: board/qemu/tests/drm.sh).
+ * the screen its sky record describes), and opening a device that is not
+ * there or not DRM (the device cases run on vkms: board/qemu/tests/drm.sh).
  */
 #include "display/drm.h"
 #include "display/fbdev.h"

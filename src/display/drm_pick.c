@@ -1,6 +1,7 @@
 /*
  * drm_pick.c - the DRM display's choices, as pure functions (drm.h): which
- * output, which format, whether a buffer fits, the refresh rate.
+ * output, which format, whether a buffer fits, the refresh rate, the
+ * screen a sky record of the card describes.
  */
 #include "display/drm.h"
 #include "base/err.h"

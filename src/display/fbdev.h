@@ -44,8 +44,11 @@
  * The sky record (skyrecord.h): before any water is drawn, the pristine
  * screen, the var and the console mode as found are kept in the runtime
  * directory (e.g. /run/reflect/fb0.sky), again after fbdev_paint, and
- * removed by close and by the emergency restore.  A run that dies without
- * either (SIGKILL) leaves it; the next open, holding the lock, finds it:
+ * removed by close and by the emergency restore; a DRM display that reads
+ * the console through this device keeps the same record (drm.h), so the
+ * next run of either kind puts back what the other left.  A run that dies
+ * without either (SIGKILL) leaves it; the next open, holding the lock,
+ * finds it:
  * its writer gone and the geometry the same, it puts back the virtual
  * size and pan offset, shows the recorded sky, reads the pristine screen
  * from it (not the water on the screen) and takes the recorded console

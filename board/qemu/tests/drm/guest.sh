@@ -173,6 +173,7 @@ rc=$?
 sed 's/^/  term: /' /tmp/bg.out
 [ $rc -eq 0 ] || fail "term: exit status $rc after SIGTERM"
 console_is_back term
+[ ! -e /run/reflect/fb0.sky ] || fail "term: /run/reflect/fb0.sky is left after a clean end"
 
 # Console switches: away, the CRTC shows the console's framebuffer (the
 # other console's text now); back, reflect's frames again.
@@ -206,6 +207,7 @@ wait $pid
 rc=$?
 [ $rc -eq 139 ] || fail "segv: exit status $rc, expected 139"
 console_is_back segv
+[ ! -e /run/reflect/fb0.sky ] || fail "segv: the crash handler left /run/reflect/fb0.sky"
 
 # SIGKILL: no cleanup, so the record of the sky (src/display/skyrecord.h),
 # named after /dev/fb0 whose sky the DRM display reads, stays, and the

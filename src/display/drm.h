@@ -42,6 +42,31 @@
  * with keep, the last frame) is copied into the console's framebuffer, so
  * that the screen shows what it showed before, byte for byte.
  *
+ * The sky record (skyrecord.h), as fbdev's (fbdev.h): before any water is
+ * drawn, the sky, the console's geometry and the console mode as found are
+ * kept in the runtime directory, again after drm_paint, and removed by
+ * close and by the emergency restore.  The record names the screen, not
+ * the card: where the console is read through its fbdev device, it is
+ * that device's (fb0.sky), described as an fbdev display describes it
+ * (fbdev_sky_screen), so that a DRM run puts back what a killed fbdev run
+ * on that screen left and the other way round; without one it is the
+ * card's and connector's (card0-Virtual-1.sky, drm_sky_screen).  The lock
+ * is DRM master.  A run killed by SIGKILL leaves the console in graphics
+ * mode and the record; the kernel puts the console's framebuffer back on
+ * the CRTC when the card's last file closes, and where another process
+ * keeps the card open it leaves the CRTC dark: an open that finds no lit
+ * CRTC but a record of the fbdev device has the fbdev emulation show the
+ * console again (a pan to where it is, with master dropped for it), then
+ * looks again.  Then, as master, before the console is taken, the open
+ * finds the record: its writer gone and the geometry the same, it copies
+ * the recorded sky into the console's framebuffer in the page the CRTC
+ * shows (no pan: the fbdev emulation refuses one while a master holds the
+ * card), draws from that sky and takes the recorded console mode as the
+ * one found, so that close leaves the console's framebuffer with the sky
+ * on the CRTC and the console in the mode the killed run found; a damaged
+ * record, one of another boot or geometry is removed, one whose writer
+ * runs left alone, each said in a line of o->notes.
+ *
  * One DRM display may be open at a time (the emergency restore is global).
  * While open, the display owns SIGUSR1 and SIGUSR2 (console switches,
  * vt.h).  Switched to another console, the console's framebuffer goes back
@@ -61,6 +86,7 @@
 
 #include "pixels/canvas.h"
 #include "display/display.h"
+#include "display/skyrecord.h"
 
 typedef struct drm_opts {
 	const char *path;    /* NULL: /dev/dri/card0 (copied) */
@@ -70,6 +96,8 @@ typedef struct drm_opts {
 	int no_vt;           /* leave the console alone (no VT there) */
 	int legacy;          /* the legacy page flip even where atomic works */
 	int flip_timeout_ms; /* bound on one flip; <= 0: 100 */
+	char *notes;         /* NULL, or lines for the user (the sky */
+	size_t notes_len;    /* record's, see above), '\n'-separated */
 } drm_opts;
 
 /*
@@ -83,7 +111,9 @@ typedef struct drm_opts {
  *   ENOTSUP       no dumb buffers, or an unsupported console format
  *   EINVAL        the sky is smaller than the mode
  *   (others)      a failing ioctl or mmap, named in the message
- * Nothing is left changed on failure.
+ * Nothing is left changed on failure, except what a killed run's record
+ * put back (the sky; the record stays for the next start to put the
+ * console back).
  */
 display *drm_open(const drm_opts *o, char *err, size_t errlen);
 
@@ -92,7 +122,8 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen);
  * (what reflect draws from and what close restores), as fbdev_paint does:
  * top-left aligned, clipped, the rest black, into the sky, both of
  * reflect's buffers and the console's framebuffer, so that a run that is
- * killed leaves it too.  img must have the display's format
+ * killed leaves it too; the sky record is written again with img (or
+ * removed if it cannot be).  img must have the display's format
  * (d->pristine->fmt), any size.  0, or -1 with errno EINVAL (not a DRM
  * display, another format) and err.
  */
@@ -101,9 +132,9 @@ int drm_paint(display *d, const canvas *img, char *err, size_t errlen);
 /*
  * Async-signal-safe (ioctl and memcpy only): puts the saved framebuffer and
  * mode back on the CRTC, drops master, the console part (vt.h), then the
- * sky into the console's framebuffer (when mapped and of reflect's format).  Runs at
- * most once per open; does nothing without an open DRM display except the
- * console part.
+ * sky into the console's framebuffer (when mapped and of reflect's format),
+ * and removes the sky record.  Runs at most once per open; does nothing
+ * without an open DRM display except the console part.
  */
 void drm_emergency_restore(void);
 
@@ -139,6 +170,27 @@ int drm_pick_output(const drm_conn_info *conns, size_t nconns,
 		    const drm_enc_info *encs, size_t nencs,
 		    const drm_crtc_info *crtcs, size_t ncrtcs, size_t *conn,
 		    size_t *crtc, char *why, size_t whylen);
+
+/* The console as the CRTC shows it, for its sky record. */
+typedef struct drm_screen {
+	uint64_t card_rdev;
+	const char *conn;           /* the connector's name */
+	unsigned x, y, w, h;        /* the CRTC's position and mode size */
+	unsigned fb_w, fb_h, pitch; /* the console's framebuffer */
+	canvas_format fmt;          /* its pixels */
+} drm_screen;
+
+/*
+ * The screen as its sky record describes it (skyrecord.h) where no fbdev
+ * device shows the console (where one does, it is that device's:
+ * fbdev_sky_screen): the card, the mode's size as the visible one, the
+ * console's framebuffer's as the virtual one, the CRTC's position in it
+ * as the pan offset, its pitch and format; no console, PID or boot ID;
+ * and the record's name, "cardM-CONNECTOR" (M the card's minor), as
+ * sysfs names the output.  0, or -1 with errno ENAMETOOLONG.
+ */
+int drm_sky_screen(const drm_screen *s, skyrec *r, char *name,
+		   size_t namelen);
 
 /* fourcc codes as the kernel's drm_fourcc.h defines them */
 #define DRM_FOURCC_OF(a, b, c, d)                                          \

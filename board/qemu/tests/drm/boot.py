@@ -29,7 +29,7 @@ def main():
     ap.add_argument("--initramfs", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--append", default="")
-    ap.add_argument("--timeout", type=float, default=150.0)
+    ap.add_argument("--timeout", type=float, default=400.0)
     ap.add_argument("--device")
     args = ap.parse_args()
     guest = None

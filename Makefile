@@ -7,7 +7,8 @@
 #                   (real kernel framebuffers, gpio-sim)
 #   make arm        only the Raspberry Pi builds and their tests (tests/arm.sh)
 #   make report     docs/accuracy.md and its plot (error against run time),
-#                   and the accuracy claim on random scenes
+#                   the accuracy claim on random scenes, and the Pi builds'
+#                   instructions per water pixel under qemu-user
 #   make install    PREFIX=/usr/local DESTDIR=
 #   make CROSS=aarch64-linux-gnu     the same for a 64-bit Raspberry Pi OS,
 #   make CROSS=arm-linux-gnueabihf   or a 32-bit one, in build/aarch64 and
@@ -149,6 +150,17 @@ $(B)/reflect-bench: tools/bench.c $(LIB) Makefile
 	$(CC) $(CFLAGS_ALL) $(LDFLAGS) tools/bench.c $(LIB) -o $@ $(LIBS)
 $(B)/reflect-accuracy: tools/accuracy.c $(LIB) Makefile
 	$(CC) $(CFLAGS_ALL) $(LDFLAGS) tools/accuracy.c $(LIB) -o $@ $(LIBS)
+# Instruction counts of the Raspberry Pi builds under qemu-user
+# (tools/icount.sh): the tool that renders, static so that its code runs at
+# the addresses nm gives, and the plugin that counts, a library of this
+# machine's (HOST_CC) whatever CROSS is.
+$(B)/reflect-icount: tools/icount.c $(LIB) Makefile
+	$(CC) $(CFLAGS_ALL) $(LDFLAGS_ALL) -static tools/icount.c $(LIB) -o $@ \
+		$(LIBS_STATIC)
+HOST_CC ?= cc
+build/icount.so: tools/icount/plugin.c tools/icount/qemu_plugin_api.h Makefile
+	@mkdir -p $(@D)
+	$(HOST_CC) $(STD) $(WARN) -O2 -shared -fPIC $< -o $@
 
 # The fuzz harnesses (tests/fuzz/README.md): make check replays their
 # corpora under gcc's sanitizers; make fuzz runs each with libFuzzer (clang)

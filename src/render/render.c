@@ -238,9 +238,10 @@ void render_invalidate(render *rd)
  * A 64-bit hash of a row's indices (and reflectances), in four independent
  * lanes so that the multiplies overlap (a one-lane hash is a chain of
  * multiply latencies); a changed row keeps its old hash with
- * probability ~2^-64.
+ * probability ~2^-64.  Not inlined, so that a profile or an instruction
+ * count by function (tools/icount.sh) sees it apart from the row loop.
  */
-static uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)
+static __attribute__((noinline)) uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)
 {
 	const uint64_t m = 0x9e3779b97f4a7c15ull;
 	uint64_t h[4] = { 1, 2, 3, 4 }, r;

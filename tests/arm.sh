@@ -9,7 +9,9 @@
 # command-line tests (tests/cli.sh through a wrapper that starts the ARM
 # binary under qemu), and a set of scenes rendered from coordinate skies
 # (tests/coordsky.py) that must be byte for byte the PNGs BUILD_DIR/reflect
-# renders on this machine.  The two architectures run side by side, one
+# renders on this machine, and one instruction count under qemu-user's
+# plugin (tools/icount.sh): that it loads and counts the same twice, with
+# no budget.  The two architectures run side by side, one
 # job each.  Failed cases are shown; each step's whole output stays in
 # BUILD_DIR/arm/ARCH/*.log.  The last line is "N passed, N failed".
 set -u
@@ -78,7 +80,7 @@ arch() {
 		return
 	fi
 	if MAKEFLAGS="" make -j1 CROSS="$cross" "$bd/reflect" "$bd/unit" \
-		"$bd/reflect-static" >"$out/build.log" 2>&1; then
+		"$bd/reflect-static" "$bd/reflect-icount" >"$out/build.log" 2>&1; then
 		echo "ok   $dir: make CROSS=$cross"
 		p=$((p + 1))
 	else
@@ -102,6 +104,8 @@ arch() {
 	timeout 1200 sh tests/cli.sh "$out/reflect" >"$out/cli.log" 2>&1
 	count "$dir: cli" "$out/cli.log"
 
+	icount_twice "$cross" "$3" "$cpu" "$bd" "$out"
+
 	mkdir -p "$out/scenes"
 	broken=$(render_all "$out/scenes" "$qemu" -cpu "$cpu" "$bd/reflect")
 	same=0 all=0
@@ -121,6 +125,44 @@ arch() {
 	echo "$p passed, $f failed"
 }
 
+# Counts a small scene's instructions twice under the dynamic qemu-user
+# (the -static one loads no plugins): the counts must be the same, and the
+# renderer's functions among them.
+#   icount_twice TRIPLET QEMU-ARCH CPU BUILD OUT
+icount_twice() {
+	iq=qemu-$2 what="$(basename "$4"): instruction count"
+	if [ ! -f build/icount.so ]; then
+		echo "FAIL $what: the plugin did not build: $(tail -n 1 "$W/icount.log")"
+		f=$((f + 1))
+		return
+	fi
+	if ! command -v "$iq" >/dev/null 2>&1; then
+		echo "FAIL $what: no $iq (sh tests/deps.sh installs qemu-user)"
+		f=$((f + 1))
+		return
+	fi
+	"$1-nm" -S --defined-only "$4/reflect-icount" >"$5/icount.syms"
+	for k in 1 2; do
+		if ! "$iq" -cpu "$3" -plugin "build/icount.so,syms=$5/icount.syms,out=$5/icount$k.count" \
+			"$4/reflect-icount" --size 160x120 --preset breeze --frames 2 \
+			>"$5/icount$k.log" 2>&1; then
+			echo "FAIL $what: $(tail -n 1 "$5/icount$k.log")"
+			f=$((f + 1))
+			return
+		fi
+	done
+	if ! cmp -s "$5/icount1.count" "$5/icount2.count"; then
+		echo "FAIL $what: two runs counted differently: $(head -n 1 "$5/icount1.count"), $(head -n 1 "$5/icount2.count")"
+		f=$((f + 1))
+	elif ! grep -q ' gather_row$' "$5/icount1.count"; then
+		echo "FAIL $what: no count for gather_row in $5/icount1.count"
+		f=$((f + 1))
+	else
+		echo "ok   $what: $(sed -n 's/^total //p' "$5/icount1.count") instructions, twice the same"
+		p=$((p + 1))
+	fi
+}
+
 # A runner's closing line added to arch's counts; its failed cases shown.
 count() {
 	line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$2" | tail -n 1)
@@ -138,6 +180,8 @@ count() {
 }
 
 python3 tests/coordsky.py "$W" 1920x1080 480x320 || exit 1
+# the plugin is a library of this machine's, for both architectures
+MAKEFLAGS="" make build/icount.so >"$W/icount.log" 2>&1 || rm -f build/icount.so
 broken=$(render_all "$W/x86" "$B/reflect")
 if [ -n "$broken" ]; then
 	echo "FAIL this machine's renders: $broken"

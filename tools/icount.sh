@@ -115,16 +115,22 @@ arch() {
 	done
 }
 
+# The section without figures, and why (make report goes on).
+not_measured() {
+	echo "## Instructions per water pixel on the Raspberry Pi builds"
+	echo
+	echo "Not measured: $1"
+	exit 0
+}
+
 for q in aarch64 arm; do
 	if ! command -v "qemu-$q" >/dev/null 2>&1 ||
 		! "qemu-$q" -h 2>/dev/null | grep -q -- '^-plugin'; then
-		echo "Not measured: no qemu-$q that loads plugins (Debian's qemu-user; the -static one does not)."
-		exit 0
+		not_measured "no qemu-$q that loads plugins (Debian's qemu-user; the -static one does not)."
 	fi
 done
 if ! MAKEFLAGS="" make build/icount.so >"$W/plugin.log" 2>&1; then
-	echo "Not measured: the plugin does not build ($W/plugin.log)."
-	exit 0
+	not_measured "the plugin does not build ($W/plugin.log)."
 fi
 arch aarch64-linux-gnu aarch64 aarch64 cortex-a72 >"$W/aarch64.dat" &
 a=$!
@@ -134,15 +140,46 @@ ok=0
 wait $a || ok=1
 wait $h || ok=1
 if [ $ok -ne 0 ]; then
-	echo "Not measured: a run failed (see $W/)."
-	exit 0
+	not_measured "a run failed (see $W/)."
 fi
 
 cat "$W/aarch64.dat" "$W/armhf.dat" >"$W/all.dat"
+cat <<EOF2
+## Instructions per water pixel on the Raspberry Pi builds
+
+Counted $(date -u +%Y-%m-%d) by \`sh tools/icount.sh\` (which \`make report\` runs),
+$(qemu-aarch64 --version | head -n 1).
+
+The Pi builds (\`make CROSS=aarch64-linux-gnu\`,
+\`make CROSS=arm-linux-gnueabihf\`, static)
+under Debian's qemu-user as a Cortex-A72 (\`-cpu cortex-a72\`, a Pi 4)
+and a Cortex-A7 (\`-cpu cortex-a7\`, a Pi 2), with the
+instruction-counting plugin of tools/icount/, one thread.
+\`build/ARCH/reflect-icount\` renders 1 frame, then 3 frames, each 1/60 s
+after the one before and every row written (no row left as it was for
+being unchanged, as reflect-bench times them, so the row hash runs on
+every row: what it costs in the first frames after a row starts changing,
+and every 32nd frame after); the second count less the first, over 2
+frames and W x (S - shore row) water pixels, is one frame's executed
+instructions per water pixel.  Each function's count goes to a stage by
+its name: geometry the fixed engine's rfixed_* and rect_row, slopes
+slopes_*, Fresnel *fresnel*, gather gather_* (with the blend), row hash
+row_hash, other the row loop, the dispatch and the C library.  *plain
+gather* and *memcpy* are reflect-bench's baselines, counted the same way
+on the same pixels; *x gather* is the total over the plain gather.
+default-calm is the default preset (calm, small waves); waves-none has
+no waves; steep is waves-none plus the two waves 0.015,1.0,80 and
+0.008,0.5,130.  The counts are the same on every run (the tool reads no
+clock); an emulated instruction is not a cycle, so they say how much work
+each stage asks of the core, not how fast it goes.
+
+EOF2
 echo "| build | scene | water px | geometry | slopes | Fresnel | gather | row hash | other | total | plain gather | memcpy | x gather |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 awk '{ printf "| %s | %s %s | %d | %s | %s | %s | %s | %s | %s | **%s** | %s | %s | %.2f |\n",
 	$1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13, $11 / $12 }' "$W/all.dat"
+echo
+echo "The goals, against these figures:"
 echo
 echo "| goal (instructions per water pixel, 1920x1080) | measured | |"
 echo "|---|---|---|"

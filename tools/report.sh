@@ -87,37 +87,7 @@ lanes), whether anything was blended, and how many rows a second render of
 the same frame left untouched (their pixels were already right).
 EOF2
 	sed -n '/^| scene (fixed renderer)/,/^$/p' "$B/bench.md"
-	cat <<EOF2
-
-## Instructions per water pixel on the Raspberry Pi builds
-
-The Pi builds (\`make CROSS=aarch64-linux-gnu\`, \`make
-CROSS=arm-linux-gnueabihf\`, static) under Debian's qemu-user, as a
-Cortex-A72 (\`-cpu cortex-a72\`, a Pi 4) and a Cortex-A7 (\`-cpu
-cortex-a7\`, a Pi 2), with the instruction-counting plugin of
-tools/icount/ (tools/icount.sh; one thread).  \`build/ARCH/reflect-icount\`
-renders 1 frame, then 3 frames, each frame 1/60 s after the one before
-and every row written (no row left as it was for being unchanged, as in
-the tables above, so the row hash runs on every row, as it does in the
-first frames after a row starts changing and every 32nd frame after
-that); the second count less the first, over 2 frames and W x (S - shore
-row) water pixels, is one frame's executed instructions per water pixel.
-Each function's count goes to a stage by its name (geometry: the fixed
-engine's rfixed_*, rect_row; slopes: slopes_*; Fresnel: *fresnel*;
-gather: gather_*, including the blend; row hash: row_hash; other: the
-row loop, dispatch and the C library).  *plain gather* and *memcpy* are
-the baselines above, counted the same way on the same pixels; *x gather*
-is total over plain gather.  The counts are the same on every run (the
-tool reads no clock); an emulated instruction is not a cycle, so these
-say how much work each stage asks of the core, not its speed.
-
-EOF2
-	sed -n '1,/^$/p' "$B/icount.md"
-	cat <<EOF2
-The goals, against this run's figures:
-
-EOF2
-	sed -n '/^| goal/,$p' "$B/icount.md"
+	cat "$B/icount.md"
 	cat <<EOF2
 
 ## Stiff and extreme cases

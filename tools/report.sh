@@ -1,12 +1,14 @@
 #!/bin/sh
 # make report: runs reflect-bench and writes docs/accuracy.md with a plot
-# of error against time per frame (docs/accuracy.png, by gnuplot).
+# of error against time per frame (docs/accuracy.png, by gnuplot), and the
+# instruction counts of the Raspberry Pi builds (tools/icount.sh).
 # Usage: sh tools/report.sh BUILD_DIR
 set -eu
 B=${1:-build}
 cd "$(dirname "$0")/.."
 mkdir -p docs
 "$B/reflect-bench" --data "$B/bench.dat" >"$B/bench.md"
+sh tools/icount.sh "$B" >"$B/icount.md"
 # The claim on random scenes; its failures are figures too, not a stop.
 "$B/reflect-accuracy" >"$B/accuracy.md" || true
 
@@ -85,6 +87,7 @@ lanes), whether anything was blended, and how many rows a second render of
 the same frame left untouched (their pixels were already right).
 EOF2
 	sed -n '/^| scene (fixed renderer)/,/^$/p' "$B/bench.md"
+	cat "$B/icount.md"
 	cat <<EOF2
 
 ## Stiff and extreme cases

@@ -385,8 +385,9 @@ static const char *sd_describe(display *d)
 	return display_describe(sd_of(d)->md);
 }
 
-static const display_ops sd_ops = { sd_back, sd_present, sd_poll, sd_close,
-				    sd_describe };
+static const display_ops sd_ops = { sd_back,	sd_present,  sd_poll,
+				    sd_close,	sd_describe, NULL,
+				    NULL };
 
 static memfb *sky(void)
 {

@@ -21,6 +21,22 @@ void tu_coord_fill(canvas *c)
 						  (((uint32_t)j & mask) << b));
 }
 
+void tu_coord_fill_tag(canvas *c, unsigned tag)
+{
+	uint32_t bit = (uint32_t)(tag & 1) << (coord_bits(c) - 1);
+
+	tu_coord_fill(c);
+	for (int j = 0; j < c->height; j++)
+		for (int i = 0; i < c->width; i++)
+			canvas_put_native(c, i, j,
+					  canvas_get_native(c, i, j) | bit);
+}
+
+unsigned tu_coord_tag(const canvas *c, uint32_t v)
+{
+	return (v >> (coord_bits(c) - 1)) & 1;
+}
+
 void tu_coord_decode(const canvas *c, uint32_t v, int *i, int *j)
 {
 	unsigned b = coord_bits(c);

@@ -18,6 +18,12 @@ void tu_coord_fill(canvas *c);
 /* Decodes a native value written by tu_coord_fill. */
 void tu_coord_decode(const canvas *c, uint32_t v, int *i, int *j);
 
+/* A coordinate sky with a tag (0 or 1) in the top bit of the i field, to
+ * tell two skies apart; widths up to half the field (128 at 16 bpp). */
+void tu_coord_fill_tag(canvas *c, unsigned tag);
+/* The tag of a native value written by tu_coord_fill_tag. */
+unsigned tu_coord_tag(const canvas *c, uint32_t v);
+
 /* A scene from defaults and "key=value" strings, NULL-terminated. */
 void tu_scene(scene *sc, const char *const *kv);
 

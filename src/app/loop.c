@@ -5,6 +5,9 @@
  * changed (calm water or paused, the viewpoint unchanged, every page
  * already drawn) is not rendered again, only counted; a viewpoint change
  * rebuilds the tables once and redraws every page from the pristine screen.
+ * With --follow-sky, a sampled check per frame (display/skywatch.h) of a
+ * page's sky; a new sky is taken between two frames, so that each frame
+ * is drawn from one sky, and goes into every page before its next frame.
  */
 #include "app/loop.h"
 #include "base/clock.h"
@@ -97,6 +100,10 @@ typedef struct state {
 	render *rd;
 	void *page[2];    /* pixels of the pages seen */
 	int dirty[2];     /* page needs the pristine screen copied back */
+	int stale[2];     /* page needs the pristine sky copied back */
+	skywatch watch;   /* --follow-sky, while `following` */
+	int following;
+	int seen_next;    /* the display's canvas the next check looks at */
 	int fresh;        /* pages drawn since the picture last changed */
 	int quit;
 	int buttons_lost;
@@ -127,13 +134,40 @@ static void log_line(const state *s, const char *msg)
 		fprintf(s->cfg->log, "reflect: %s\n", msg);
 }
 
+/* The sky of the viewpoint g: in column i, the rows above its water. */
+static int watch_new(skywatch *w, const scene_geom *g, const canvas *screen)
+{
+	int *top = malloc((size_t)g->W * sizeof(*top));
+	int rc;
+
+	if (!top)
+		return -1;
+	for (int i = 0; i < g->W; i++)
+		top[i] = scene_first_water_row(g, i);
+	rc = skywatch_init(w, top, g->W, g->S, canvas_bytes_pp(&screen->fmt),
+			   SKYWATCH_SAMPLES, SKYWATCH_GAP);
+	free(top);
+	return rc;
+}
+
 static int rebuild(state *s)
 {
 	render *rd = render_new(s->cfg->engine, &s->v->cur, &s->v->g,
 				s->d->pristine, s->err, sizeof(s->err));
+	skywatch w;
 
 	if (!rd)
 		return -1;
+	if (s->following) {
+		if (watch_new(&w, &s->v->g, s->d->pristine) < 0) {
+			render_free(rd);
+			return err_set(s->err, sizeof(s->err),
+				       "cannot set up the renderer: %s",
+				       strerror(ENOMEM));
+		}
+		skywatch_fini(&s->watch);
+		s->watch = w;
+	}
 	render_free(s->rd);
 	s->rd = rd;
 	s->dirty[0] = s->dirty[1] = 1;
@@ -332,6 +366,10 @@ static void print_stats(state *s, int64_t now)
  * (the threads: with err). */
 static int loop_start(state *s, char *err, size_t errlen)
 {
+	if (s->cfg->follow_sky && !display_can_follow(s->d))
+		log_line(s, "--follow-sky: this display cannot follow its sky "
+			    "(a DRM card: see README): the sky stays as found");
+	s->following = s->cfg->follow_sky && display_can_follow(s->d);
 	s->pl = pool_new(s->cfg->threads);
 	if (!s->pl)
 		return err_set(err, errlen, "cannot start render threads: %s",
@@ -367,6 +405,11 @@ static int draw(state *s, scene_time t)
 				 back->height);
 		render_invalidate(s->rd);
 		s->dirty[slot] = 0;
+		s->stale[slot] = 0;
+	}
+	if (s->stale[slot]) {
+		skywatch_copy(&s->watch, back, s->d->pristine);
+		s->stale[slot] = 0;
 	}
 	render_set_time(s->rd, t);
 	if (pool_frame(s->pl, s->rd, back) < 0)
@@ -391,6 +434,50 @@ static int draw(state *s, scene_time t)
 	s->w.rendered++;
 	s->fresh++;
 	return 0;
+}
+
+/*
+ * --follow-sky, between two frames: one sampled check of one of the
+ * display's canvases, in turn; when it finds the sky repainted, the
+ * display takes the new sky (one full read, at most one per SKYWATCH_GAP
+ * frames) and every page gets it before its next frame.
+ */
+static void follow(state *s)
+{
+	const display_ops *ops = s->d->ops;
+	int64_t frame = s->res->frames;
+	const canvas *seen;
+	int k = s->seen_next, r;
+
+	if (!s->following || !skywatch_due(&s->watch, frame))
+		return;
+	seen = ops->sky_seen(s->d, k);
+	if (!seen) {
+		k = 0;
+		seen = ops->sky_seen(s->d, 0);
+	}
+	s->seen_next = k + 1 < SKYWATCH_SOURCES ? k + 1 : 0;
+	/* A page still to be written from the pristine screen shows an old
+	 * sky of ours, or another console's pixels: nothing to take. */
+	for (int q = 0; seen && q < 2; q++)
+		if (s->page[q] == seen->pixels && (s->stale[q] || s->dirty[q]))
+			return;
+	if (!seen || !skywatch_sample(&s->watch, k, seen, s->d->pristine))
+		return;
+	skywatch_taken(&s->watch, frame);
+	s->res->sky_reads++;
+	r = ops->take_sky(s->d, k, &s->watch);
+	if (r < 0) {
+		err_set(s->err, sizeof(s->err), "--follow-sky: cannot read "
+			"the new sky: %s", strerror(errno));
+		log_line(s, s->err);
+	}
+	if (r <= 0)
+		return;
+	render_set_sky(s->rd, s->d->pristine);
+	s->stale[0] = s->stale[1] = 1;
+	s->fresh = 0;
+	s->res->skies++;
 }
 
 /* Frame k: drawn if its picture can differ from what the pages show,
@@ -418,6 +505,7 @@ static int frame(state *s)
 	if (!active)
 		return 0;
 	t1 = now_ns(s);
+	follow(s);
 	/* an image run writes every frame, changed or not */
 	if ((animated || s->fresh < s->d->pages || !cfg->paced) &&
 	    draw(s, add_ns(s->t0, elapsed)) < 0)
@@ -494,6 +582,7 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 		print_stats(&s, now_ns(&s));
 	rc = 0;
 free_render:
+	skywatch_fini(&s.watch);
 	render_free(s.rd);
 	pool_free(s.pl);
 	return rc;

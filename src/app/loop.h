@@ -53,6 +53,10 @@ typedef struct loop_config {
 	render_engine engine;
 	FILE *log;        /* stats and action messages (stderr) */
 	const loop_clock *clock; /* NULL: the real one */
+	/* --follow-sky: a sky another program repaints is noticed
+	 * (display/skywatch.h) and taken from the next frame on; a
+	 * display that cannot follow says so in log and runs without */
+	int follow_sky;
 } loop_config;
 
 typedef struct loop_inputs {
@@ -69,6 +73,8 @@ typedef struct loop_result {
 	int64_t rebuilds;    /* table rebuilds (viewpoint changes) */
 	uint64_t normals; /* pixels whose normal was computed, in all */
 	scene_time shown;  /* the scene's time in the last frame drawn */
+	int64_t skies;     /* new skies taken (--follow-sky) */
+	int64_t sky_reads; /* full reads of the sky (--follow-sky) */
 } loop_result;
 
 /*

@@ -372,6 +372,7 @@ int main(int argc, char **argv)
 									 : 30;
 	cfg.frames = o.frames >= 0 ? o.frames : o.image ? 1 : 0;
 	cfg.stats = o.stats;
+	cfg.follow_sky = o.follow_sky;
 	cfg.threads = o.threads ? o.threads : online_cpus();
 	cfg.engine = o.renderer;
 	cfg.log = stderr;

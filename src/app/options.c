@@ -85,6 +85,7 @@ SETTER(set_paint, paint, v->text)
 SETTER(set_no_vt, no_vt, (int)v->num)
 SETTER(set_keep, keep, (int)v->num)
 SETTER(set_single_buffer, single_buffer, (int)v->num)
+SETTER(set_follow_sky, follow_sky, (int)v->num)
 SETTER(set_fps, fps, v->num)
 SETTER(set_frames, frames, (int64_t)v->num)
 SETTER(set_threads, threads, (int)v->num)
@@ -188,6 +189,10 @@ static const setting prog_settings[] = {
 	     "(default: restore what was there)"),
 	FLAG("single-buffer", set_single_buffer, 0, G_DEVICE,
 	     "draw into the visible page (no panning)"),
+	FLAG("follow-sky", set_follow_sky, 0, G_DEVICE,
+	     "notice a sky another program paints (a slideshow,\n"
+	     "a clock) and reflect it from the next frame on;\n"
+	     "the restore puts back the last sky"),
 
 	NUMBER("fps", 0.1, 1000, NULL, set_fps, G_ANIMATION, "N",
 	       "frames per second (default: the display's\n"

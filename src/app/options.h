@@ -32,6 +32,7 @@ typedef struct options {
 	const char *drm;    /* --drm: a DRM card instead of fbdev */
 	const char *paint;  /* --paint: a PNG put on the device first */
 	int no_vt, keep, single_buffer;
+	int follow_sky;     /* --follow-sky: take a sky another program paints */
 	/* the frame loop */
 	double fps;         /* --fps; 0: the display's rate, else 30 */
 	int64_t frames;     /* --frames; 0 = until stopped (-1: not given) */

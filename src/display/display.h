@@ -5,12 +5,15 @@
  * it never knows whether the memory is /dev/fb0's mapping (double-buffered
  * by panning or not) or a malloc'd canvas behind a PNG.  At open, a display
  * captures the screen as it was (`pristine`): the sky is read from that copy
- * (never from framebuffer memory per frame), and close restores it.
+ * (never from framebuffer memory per frame), and close restores it.  With
+ * --follow-sky the loop watches where another program may repaint the sky
+ * (sky_seen) and, when it has, makes that the pristine sky (take_sky).
  */
 #ifndef DISPLAY_H
 #define DISPLAY_H
 
 #include "pixels/canvas.h"
+#include "display/skywatch.h"
 
 typedef struct display display;
 
@@ -32,6 +35,15 @@ typedef struct display_ops {
 	/* A line for --stats: e.g. "fbdev 800x600 xrgb8888, double buffer
 	 * (pan), vsync". */
 	const char *(*describe)(display *d);
+	/* --follow-sky; both NULL where the display cannot follow.  The
+	 * k-th canvas (k = 0 .. SKYWATCH_SOURCES-1) another program may
+	 * repaint the sky on (the screen's pages), NULL past the last. */
+	const canvas *(*sky_seen)(display *d, int k);
+	/* Between frames: the sky pixels of w (never a water pixel) of
+	 * sky_seen(d, k) replace those of `pristine`, and so what close, the
+	 * emergency restore and the sky record put back.  1 if that changed
+	 * the sky, 0 if not; -1 with errno (ENOMEM: the old sky stays). */
+	int (*take_sky)(display *d, int k, const skywatch *w);
 } display_ops;
 
 struct display {
@@ -61,6 +73,10 @@ static inline void display_close(display *d, int keep)
 static inline const char *display_describe(display *d)
 {
 	return d->ops->describe(d);
+}
+static inline int display_can_follow(const display *d)
+{
+	return d->ops->sky_seen && d->ops->take_sky;
 }
 
 #endif

@@ -117,7 +117,8 @@ static struct {
 	size_t draw_len;
 	uint8_t *dst;       /* the original page in the restore mapping */
 	size_t dst_stride;
-	const uint8_t *src; /* pristine */
+	/* pristine; --follow-sky swaps it for a new sky between frames */
+	_Atomic(const uint8_t *) src;
 	size_t src_stride, row_bytes;
 	int rows;
 } em;
@@ -147,7 +148,7 @@ static void em_arm(const fbdev *fb)
 	em.draw_len = fb->map_len;
 	em.dst = fb->rmap + fb->lay.visible;
 	em.dst_stride = fb->lay.stride;
-	em.src = fb->pristine->cv.pixels;
+	atomic_store(&em.src, fb->pristine->cv.pixels);
 	em.src_stride = fb->pristine->cv.stride;
 	em.row_bytes = (size_t)fb->pristine->cv.width *
 		       canvas_bytes_pp(&fb->pristine->cv.fmt);
@@ -258,8 +259,8 @@ void fbdev_emergency_restore(void)
 		    (now.xoffset != em.var.xoffset ||
 		     now.yoffset != em.var.yoffset))
 			ioctl(em.fd, FBIOPAN_DISPLAY, &em.var);
-		canvas_copy_rows(em.dst, em.dst_stride, em.src, em.src_stride,
-				 em.row_bytes, em.rows);
+		canvas_copy_rows(em.dst, em.dst_stride, atomic_load(&em.src),
+				 em.src_stride, em.row_bytes, em.rows);
 		fsync(em.fd);
 	}
 	skyrec_emergency_remove();
@@ -592,12 +593,64 @@ static void fb_close(display *d, int keep)
 	free(fb);
 }
 
+static int sky_keep(fbdev *fb, const fbdev_opts *o);
+
+/* Another program may paint either page: the one shown, or the first,
+ * which it takes for the screen. */
+static const canvas *fb_sky_seen(display *d, int k)
+{
+	fbdev *fb = (fbdev *)d;
+
+	return k >= 0 && k < d->pages ? &fb->page[k] : NULL;
+}
+
+/*
+ * The new sky is read beside the old one and swapped in with one atomic
+ * store, while the emergency restore cannot begin (em_enter): a handler on
+ * another thread waits for the swap, one on this thread copies whichever
+ * sky is whole.  The sky record follows (or goes, as after fbdev_paint).
+ */
+static int fb_take_sky(display *d, int k, const skywatch *w)
+{
+	fbdev *fb = (fbdev *)d;
+	const canvas *seen = fb_sky_seen(d, k);
+	memfb *old = fb->pristine, *sky;
+	size_t body = old->cv.stride * (size_t)old->cv.height;
+
+	if (!seen)
+		return 0;
+	sky = memfb_new(old->cv.width, old->cv.height, &old->cv.fmt, 0);
+	if (!sky) {
+		errno = ENOMEM;
+		return -1;
+	}
+	memcpy(sky->cv.pixels, old->cv.pixels, body);
+	skywatch_copy(w, &sky->cv, seen);
+	if (!memcmp(sky->cv.pixels, old->cv.pixels, body)) {
+		memfb_free(sky);
+		return 0;
+	}
+	em_enter();
+	fb->pristine = sky;
+	fb->base.pristine = &sky->cv;
+	atomic_store(&em.src, sky->cv.pixels);
+	em_leave();
+	memfb_free(old);
+	if (sky_keep(fb, NULL) < 0) {
+		skyrec_emergency_arm(NULL);
+		unlink(fb->sky_path);
+	}
+	return 1;
+}
+
 static const display_ops fbdev_ops = {
 	.back = fb_back,
 	.present = fb_present,
 	.poll = fb_poll,
 	.close = fb_close,
 	.describe = fb_describe,
+	.sky_seen = fb_sky_seen,
+	.take_sky = fb_take_sky,
 };
 
 /* ---- open ------------------------------------------------------------ */

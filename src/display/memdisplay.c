@@ -85,8 +85,42 @@ static const char *md_describe(display *d)
 	return md->desc;
 }
 
-static const display_ops md_ops = { md_back, md_present, md_poll, md_close,
-				    md_describe };
+static const canvas *md_sky_seen(display *d, int k)
+{
+	return k == 0 ? &((memdisplay *)(void *)d)->screen->cv : NULL;
+}
+
+/* The new sky is built beside the old one and swapped in, as on a
+ * device (fbdev.c), so that a failure leaves the old one whole. */
+static int md_take_sky(display *d, int k, const skywatch *w)
+{
+	memdisplay *md = (memdisplay *)(void *)d;
+	const canvas *old = &md->pristine->cv;
+	memfb *sky;
+
+	if (k != 0)
+		return 0;
+	sky = memfb_new(old->width, old->height, &old->fmt, 0);
+	if (!sky) {
+		errno = ENOMEM;
+		return -1;
+	}
+	memcpy(sky->cv.pixels, old->pixels, old->stride * (size_t)old->height);
+	skywatch_copy(w, &sky->cv, &md->screen->cv);
+	if (!memcmp(sky->cv.pixels, old->pixels,
+		    old->stride * (size_t)old->height)) {
+		memfb_free(sky);
+		return 0;
+	}
+	memfb_free(md->pristine);
+	md->pristine = sky;
+	md->d.pristine = &sky->cv;
+	return 1;
+}
+
+static const display_ops md_ops = { md_back,	 md_present,  md_poll,
+				    md_close,	 md_describe, md_sky_seen,
+				    md_take_sky };
 
 display *memdisplay_new(memfb *screen, const char *out)
 {

@@ -126,6 +126,21 @@ const char *render_describe(const render *rd)
 	return rd->desc;
 }
 
+static void save_sky(render *rd, const canvas *screen)
+{
+	canvas *sky = &rd->sky->cv;
+
+	for (int j = 0; j < sky->height; j++)
+		memcpy(canvas_row(sky, j), canvas_row(screen, j),
+		       (size_t)sky->width * canvas_bytes_pp(&sky->fmt));
+}
+
+void render_set_sky(render *rd, const canvas *screen)
+{
+	save_sky(rd, screen);
+	render_invalidate(rd);
+}
+
 render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		   const canvas *screen, char *err, size_t errlen)
 {
@@ -169,9 +184,7 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 	rd->sky = memfb_new(g->W, rows, &screen->fmt, 0);
 	if (!rd->sky)
 		goto free_engine;
-	for (int j = 0; j < rows; j++)
-		memcpy(canvas_row(&rd->sky->cv, j), canvas_row(screen, j),
-		       (size_t)g->W * canvas_bytes_pp(&screen->fmt));
+	save_sky(rd, screen);
 	render_set_time(rd, sc->time);
 	describe(rd);
 	return rd;

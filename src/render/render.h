@@ -91,6 +91,15 @@ size_t render_table_bytes(const render *rd);
 /* The saved sky (height = the number of rows any sample may come from). */
 const canvas *render_sky(const render *rd);
 
+/*
+ * The sky changed (--follow-sky: another program repainted it): its rows
+ * are saved again from screen (the same size and format as at
+ * render_new), whatever was derived from the sky is redone, and every
+ * page is rewritten at its next frame (render_invalidate).  Between
+ * frames only, so that no frame mixes two skies.
+ */
+void render_set_sky(render *rd, const canvas *screen);
+
 const char *render_engine_name(render_engine engine);
 
 /*

@@ -1,0 +1,74 @@
+/*
+ * skywatch.h - noticing that another program has repainted the sky
+ * (--follow-sky): a slideshow, a clock, drawing into the same screen.
+ *
+ * The sky of column i is its rows 0 .. top[i]-1 (scene_first_water_row):
+ * the pixels reflect never writes and the renderer samples.  Reading all
+ * of them every frame would cost as much as a frame where framebuffer
+ * memory is slow to read, so each check compares `samples` of them with
+ * the sky in use, and only a check that finds a difference leads to a
+ * full read (skywatch_copy).  The samples of one check are spread over
+ * the whole sky (pixel n*step mod total, in column order, step coprime
+ * with total), and each check takes the next `samples` values of n, so a
+ * repaint of most of the sky is seen by the next check and any change at
+ * all that stays within skywatch_cycle() checks of the canvas it is on.
+ *
+ * Bounded work: after a full read, no check is made for `gap` frames, so
+ * a sky that changes every frame is read once every gap frames and the
+ * loop goes on drawing.  Pure: canvases and a frame counter in, a verdict
+ * out; the display reads the device (display.h, take_sky).
+ */
+#ifndef SKYWATCH_H
+#define SKYWATCH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pixels/canvas.h"
+
+/* The loop's settings (docs/accuracy.md has what they cost). */
+#define SKYWATCH_SAMPLES 1024
+#define SKYWATCH_GAP 8
+/* Canvases watched apart (the pages of a double buffer). */
+#define SKYWATCH_SOURCES 2
+
+typedef struct skywatch {
+	int width;
+	size_t bpp;
+	int *top;        /* per column: rows 0 .. top[i]-1 are sky */
+	int max_top;
+	uint64_t *first; /* width + 1: index of column i's row 0 */
+	uint64_t total, step;
+	uint64_t pos[SKYWATCH_SOURCES]; /* each canvas's next n */
+	int samples, gap;
+	int64_t taken;   /* frame of the last full read */
+	int read_once;   /* a full read has been made */
+} skywatch;
+
+/*
+ * For a screen `width` columns wide of bpp bytes a pixel whose column i
+ * has top[i] rows of sky (clipped to 0 .. height).  0, or -1 with errno
+ * ENOMEM (then fini is still fine).
+ */
+int skywatch_init(skywatch *w, const int *top, int width, int height,
+		  size_t bpp, int samples, int gap);
+void skywatch_fini(skywatch *w);
+
+/* Whether frame may be checked: gap frames after the last full read. */
+int skywatch_due(const skywatch *w, int64_t frame);
+
+/* The next samples of canvas k (0 .. SKYWATCH_SOURCES-1) of seen against
+ * known (same size and format): 1 if one differs, else 0. */
+int skywatch_sample(skywatch *w, int k, const canvas *seen,
+		    const canvas *known);
+
+/* Copies the sky pixels (only those) of src into dst. */
+void skywatch_copy(const skywatch *w, canvas *dst, const canvas *src);
+
+/* A full read was made at frame: the next check waits gap frames. */
+void skywatch_taken(skywatch *w, int64_t frame);
+
+/* Checks of one canvas that see every sky pixel at least once. */
+uint64_t skywatch_cycle(const skywatch *w);
+
+#endif

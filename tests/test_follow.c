@@ -112,7 +112,10 @@ typedef struct painter {
 	int paint_at;     /* the wait that paints sky 1 (-1: never) */
 	int every;        /* 1: sky 1, 0, 1, ... one a wait */
 	int painted;      /* the tag on the screen's sky now */
+	int slow_water;   /* paint_at paints the sky, the next wait the water
+			   * rows too, as a program painting a whole screen */
 	int mixed;        /* frames whose water came from both skies */
+	int foreign[512]; /* water pixels of each frame that are no sample */
 	int water[512];   /* the tag of each frame's water */
 } painter;
 
@@ -127,16 +130,24 @@ static void paint_sky(painter *p, int tag)
 
 static void look(painter *p)
 {
-	int seen[2] = { 0, 0 };
+	int seen[2] = { 0, 0 }, foreign = 0;
 
 	for (int i = 0; i < p->W; i++)
-		for (int j = p->top[i]; j < p->S; j++)
-			seen[tu_coord_tag(&p->screen->cv,
-					  canvas_get_native(&p->screen->cv, i, j))]++;
+		for (int j = p->top[i]; j < p->S; j++) {
+			uint32_t v = canvas_get_native(&p->screen->cv, i, j);
+			int si, sj;
+
+			seen[tu_coord_tag(&p->screen->cv, v)]++;
+			tu_coord_decode(&p->screen->cv, v, &si, &sj);
+			si &= 0x7fff;
+			foreign += si >= p->W || sj >= p->top[si];
+		}
 	if (seen[0] && seen[1])
 		p->mixed++;
-	if (p->frame < (int)ARRAY_LEN(p->water))
+	if (p->frame < (int)ARRAY_LEN(p->water)) {
 		p->water[p->frame] = seen[1] ? 1 : 0;
+		p->foreign[p->frame] = foreign;
+	}
 	p->frame++;
 }
 
@@ -164,6 +175,12 @@ static void p_sleep_until(void *ctx, int64_t t)
 		paint_sky(p, !p->painted);
 	else if (p->frame - 1 == p->paint_at)
 		paint_sky(p, 1);
+	else if (p->slow_water && p->frame - 1 == p->paint_at + 1)
+		for (int i = 0; i < p->W; i++)
+			for (int j = p->top[i]; j < p->S; j++)
+				canvas_put_native(&p->screen->cv, i, j,
+						  canvas_get_native(&p->sky[1]->cv,
+								    i, j));
 }
 
 /* Runs `frames` frames of kv on a W x S xrgb8888 screen showing sky 0;
@@ -255,6 +272,30 @@ TEST(follow_takes_a_new_sky_by_the_next_frame)
 		CHECK(memfb_guard_ok(p.screen));
 		painter_free(&p);
 	}
+}
+
+/* A program that paints the whole screen, its water rows after the sky
+ * was taken: calm water, drawn only when something changed, is drawn
+ * once more SKYWATCH_GAP frames after the new sky. */
+TEST(follow_draws_the_water_again_after_a_whole_screen_paint)
+{
+	static const char *const calm[] = { "waves=none", NULL };
+	painter p = { 0 };
+	loop_result r;
+	const int frames = 5 + SKYWATCH_GAP + 6;
+
+	p.paint_at = 5;
+	p.slow_water = 1;
+	REQUIRE(follow_run(&p, calm, 48, 36, frames, &r) == 0);
+	CHECK(p.mixed == 0 && r.skies == 1);
+	/* the sky is taken at frame 6, the painter's water comes after it
+	 * and stays on the screen until the water is drawn again */
+	CHECK(p.foreign[7] > 0);
+	for (int f = 0; f < p.frame; f++)
+		if (f < 7 || f >= 6 + SKYWATCH_GAP)
+			CHECKF(p.foreign[f] == 0, "frame %d: %d water pixels "
+			       "are the painter's", f, p.foreign[f]);
+	painter_free(&p);
 }
 
 /* A sky that changes between every two frames: the frames keep coming,

@@ -104,6 +104,7 @@ typedef struct state {
 	skywatch watch;   /* --follow-sky, while `following` */
 	int following;
 	int seen_next;    /* the display's canvas the next check looks at */
+	int64_t settle_at; /* frame to draw the water again at, or 0 */
 	int fresh;        /* pages drawn since the picture last changed */
 	int quit;
 	int buttons_lost;
@@ -449,7 +450,17 @@ static void follow(state *s)
 	const canvas *seen;
 	int k = s->seen_next, r;
 
-	if (!s->following || !skywatch_due(&s->watch, frame))
+	if (!s->following)
+		return;
+	if (s->settle_at && frame >= s->settle_at) {
+		/* A program that paints the whole screen may have been
+		 * writing the water rows still when the sky was taken: the
+		 * water is drawn once more, whole. */
+		s->settle_at = 0;
+		render_invalidate(s->rd);
+		s->fresh = 0;
+	}
+	if (!skywatch_due(&s->watch, frame))
 		return;
 	seen = ops->sky_seen(s->d, k);
 	if (!seen) {
@@ -477,6 +488,7 @@ static void follow(state *s)
 	render_set_sky(s->rd, s->d->pristine);
 	s->stale[0] = s->stale[1] = 1;
 	s->fresh = 0;
+	s->settle_at = frame + SKYWATCH_GAP;
 	s->res->skies++;
 }
 

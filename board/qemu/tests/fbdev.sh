@@ -28,6 +28,12 @@
 #            SIGQUIT, SIGABRT, SIGSEGV and SIGTERM twice at random
 #            moments, $FBTEST_TRIES times each (20), the screen restored
 #            byte for byte every time
+# follow (vesa32, bochs, cirrus): reflect --follow-sky runs on data/sky.png
+# while another program (fbprobe load) paints the whole first page with a
+# second sky (data/sky.png mirrored, as reflect --paint put it there
+# before); the screen must then show the calm water of the new sky
+# (reflect --image of it), and after SIGTERM, a crash (SIGSEGV) and a
+# SIGKILL followed by the next start (its sky record), the new sky.
 # In each, the guest (fbdev/guest.sh) paints data/sky.png with reflect
 # --paint, runs reflect, and dumps the screen: after --paint (the sky,
 # clipped and black-filled), after calm water with --keep, after one frame
@@ -74,7 +80,9 @@ cc -std=c11 -O2 -Wall -Wextra -Werror -static \
 # Two images: the DRM fbdev emulation's overallocation is a module
 # parameter of drm_kms_helper, which mkinitramfs.py writes into the load
 # lists of that image.
-files="--file $out/fbprobe --file $out/fbtool --file $reflect:/bin/reflect --file $root/data/sky.png"
+# The second sky of the follow step.
+$cmp_py mirror "$root/data/sky.png" "$out/sky2.png"
+files="--file $out/fbprobe --file $out/fbtool --file $reflect:/bin/reflect --file $root/data/sky.png --file $out/sky2.png"
 # shellcheck disable=SC2086 # $files is a list of options
 python3 "$board/mkinitramfs.py" -o "$out/plain.cpio.gz" --script "$here/fbdev/guest.sh" $files
 case " $configs " in *" bochs2 "* | *" race "*)
@@ -99,11 +107,11 @@ same() {
 for cfg in $configs; do
 	sets="basic" initrd=plain vga="" fb=$cfg smp=1 tmo=150 bits="" rsize=""
 	case $cfg in
-	vesa32) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic signals vt novt baddev frames" ;;
+	vesa32) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic signals vt novt baddev frames follow" ;;
 	vesa16) size=640x480 fmt=rgb565 bits=5,6,5 sets="basic frames" ;;
 	cirrus) size=800x600 fmt=rgb565 bits=5,6,5 rsize=$size smp=2 tmo=300
-		sets="basic signals vt single asfound frames race" ;;
-	bochs) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic frames" ;;
+		sets="basic signals vt single asfound frames race follow" ;;
+	bochs) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic frames follow" ;;
 	bochs2) fb=bochs initrd=overalloc size=800x600 fmt=xrgb8888 bits=8,8,8
 		sets="basic signals vt single asfound frames" ;;
 	vesa8) fb=vesa32 vga=0x301 size="" sets=layout ;;
@@ -153,6 +161,15 @@ for cfg in $configs; do
 		esac
 		case " $sets " in *" novt "*) same "$cfg" novt "$calm" ;; esac
 		case " $sets " in *" single "*) same "$cfg" single "$calm" ;; esac
+		case " $sets " in *" follow "*)
+			# The new sky's calm water while running, the new sky
+			# after the stops.
+			$cmp_py pad "$out/sky2.png" "$size" "$dir/sky2-expected.png"
+			"$reflect" --image "$dir/sky2-expected.png" --format "$fmt" --waves none \
+				--out "$dir/follow-expected.png"
+			same "$cfg" follow "$dir/follow-expected.png"
+			same "$cfg" follow-after "$dir/sky2-expected.png" --bits "$bits" ;;
+		esac
 		case " $sets " in *" frames "*)
 			# What guest.sh's frames step runs, frame by frame.
 			mkdir -p "$dir/frames-expected"

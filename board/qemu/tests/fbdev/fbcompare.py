@@ -4,6 +4,9 @@
     fbcompare.py pad IN.png WxH OUT.png
         OUT is IN on a W x H black screen: top-left, clipped (what
         reflect --paint puts on a device of that size)
+    fbcompare.py mirror IN.png OUT.png
+        OUT is IN mirrored left to right (a second sky of the same
+        layout, for the --follow-sky step)
     fbcompare.py same A B [--bits R,G,B] [--max-diff N]
         A and B (PNG or P6 PPM, 8 bits a channel) have the same size and
         pixels; with --bits, B is first cut to R, G, B bits a channel
@@ -164,6 +167,17 @@ def cmd_pad(src, size, dst):
     return 0
 
 
+def cmd_mirror(src, dst):
+    w, h, pix = read_png(src)
+    out = bytearray(len(pix))
+    for y in range(h):
+        for x in range(w):
+            s, d = (y * w + x) * 3, (y * w + w - 1 - x) * 3
+            out[d:d + 3] = pix[s:s + 3]
+    write_png(dst, w, h, bytes(out))
+    return 0
+
+
 def differences(a, b, w, limit=8):
     diffs = []
     for i in range(0, len(a), 3):
@@ -249,6 +263,8 @@ def main(argv):
     try:
         if len(argv) == 4 and argv[0] == "pad":
             return cmd_pad(*argv[1:])
+        if len(argv) == 3 and argv[0] == "mirror":
+            return cmd_mirror(*argv[1:])
         if len(argv) >= 3 and argv[0] == "same":
             bits, max_diff, rest = None, 0, argv[3:]
             while rest:

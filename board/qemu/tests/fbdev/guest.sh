@@ -573,6 +573,41 @@ if has single; then
 	run 0 single-resky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
 fi
 
+# ---- --follow-sky (src/display/skywatch.h) --------------------------------
+# Another program paints a new sky over the whole first page while reflect
+# --follow-sky runs: fbprobe load of what reflect --paint put there from
+# /data/sky2.png.  The water follows (the host compares the dump follow
+# with reflect --image of that sky), and what is put back at the end is
+# the new sky: by close (SIGTERM), by the crash handler (SIGSEGV), and by
+# the next start from the record a SIGKILL left.
+if has follow; then
+	run 0 follow-sky2 reflect --fb /dev/fb0 --paint /data/sky2.png --frames 1 --waves none
+	fbprobe save /tmp/sky2.raw
+	for how in TERM:0 SEGV:139 KILL:137; do
+		sig=${how%:*}
+		run 0 "follow-$sig-sky" reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+		start "follow-$sig" --follow-sky --waves none --fps 10
+		fbprobe load /tmp/sky2.raw || fail "follow-$sig: fbprobe load failed"
+		sleep 2 # the new sky taken, and the water drawn again
+		[ "$sig" != TERM ] || board dump follow
+		if [ "$sig" = KILL ]; then
+			kill -KILL $pid
+			wait $pid
+			[ -s $SKYREC ] || fail "follow-KILL: no record left"
+			run 0 follow-restore reflect --fb /dev/fb0 --frames 1 --waves none
+			says follow-restore "$(restored_line $pid)"
+		else
+			stop "follow-$sig" "$sig" "${how#*:}"
+		fi
+		console_is "follow-$sig" "tty1 text auto"
+		fbprobe save /tmp/now.raw
+		cmp -s /tmp/sky2.raw /tmp/now.raw || fail "follow-$sig: the screen is not the new sky"
+	done
+	board dump follow-after
+	run 0 follow-resky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	screen_is_sky follow-resky
+fi
+
 if has baddev; then
 	run 1 missing reflect --fb /dev/fb7 --frames 1
 	says missing "/dev/fb7: no such device"

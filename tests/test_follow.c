@@ -39,9 +39,11 @@ TEST(skywatch_sees_every_sky_pixel_and_no_water)
 	for (int i = 0; i < W; i++)
 		top[i] = i == 3 ? 0 : 5 + i % 7;
 	tu_coord_fill(&known->cv);
-	REQUIRE(skywatch_init(&w, top, W, S, 2, 16, 4) == 0);
+	/* one run a check: the cycle is the number of runs, a block's
+	 * highest sky in each of its three blocks */
+	REQUIRE(skywatch_init(&w, top, W, S, 2, SKYWATCH_RUN, 4) == 0);
 	cycle = skywatch_cycle(&w);
-	CHECK(cycle == (w.total + 15) / 16 && cycle > 1);
+	CHECKF(cycle == 3 * 11, "cycle %llu", (unsigned long long)cycle);
 	for (int i = 0; i < W; i++)
 		for (int j = 0; j < S; j++) {
 			uint32_t v = canvas_get_native(&known->cv, i, j);

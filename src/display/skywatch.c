@@ -24,27 +24,36 @@ int skywatch_init(skywatch *w, const int *top, int width, int height,
 	memset(w, 0, sizeof(*w));
 	w->width = width;
 	w->bpp = bpp;
-	w->samples = samples < 1 ? 1 : samples;
+	w->runs = samples / SKYWATCH_RUN < 1 ? 1 : samples / SKYWATCH_RUN;
 	w->gap = gap < 1 ? 1 : gap;
+	w->nblocks = (width + SKYWATCH_RUN - 1) / SKYWATCH_RUN;
 	w->top = malloc((size_t)(width > 0 ? width : 1) * sizeof(*w->top));
-	w->first = malloc((size_t)(width + 1) * sizeof(*w->first));
-	if (!w->top || !w->first) {
+	w->block_min = malloc((size_t)(w->nblocks + 1) * sizeof(*w->block_min));
+	w->first = malloc((size_t)(w->nblocks + 1) * sizeof(*w->first));
+	if (!w->top || !w->block_min || !w->first) {
 		skywatch_fini(w);
 		errno = ENOMEM;
 		return -1;
 	}
 	w->first[0] = 0;
-	for (int i = 0; i < width; i++) {
-		int t = top[i] < 0 ? 0 : top[i] > height ? height : top[i];
+	for (int b = 0; b < w->nblocks; b++) {
+		int lo = height, hi = 0;
 
-		w->top[i] = t;
-		if (t > w->max_top)
-			w->max_top = t;
-		w->first[i + 1] = w->first[i] + (uint64_t)t;
+		for (int i = b * SKYWATCH_RUN;
+		     i < width && i < (b + 1) * SKYWATCH_RUN; i++) {
+			int t = top[i] < 0 ? 0 : top[i] > height ? height : top[i];
+
+			w->top[i] = t;
+			lo = t < lo ? t : lo;
+			hi = t > hi ? t : hi;
+		}
+		w->block_min[b] = lo;
+		w->max_top = hi > w->max_top ? hi : w->max_top;
+		w->first[b + 1] = w->first[b] + (uint64_t)hi;
 	}
-	w->total = w->first[width];
-	/* One check's samples a whole sky apart from end to end. */
-	w->step = w->total / (uint64_t)w->samples;
+	w->total = w->first[w->nblocks];
+	/* One check's runs a whole sky apart from end to end. */
+	w->step = w->total / (uint64_t)w->runs;
 	if (w->step < 1)
 		w->step = 1;
 	while (w->total > 1 && gcd(w->step, w->total) != 1)
@@ -55,8 +64,10 @@ int skywatch_init(skywatch *w, const int *top, int width, int height,
 void skywatch_fini(skywatch *w)
 {
 	free(w->top);
+	free(w->block_min);
 	free(w->first);
 	w->top = NULL;
+	w->block_min = NULL;
 	w->first = NULL;
 }
 
@@ -73,15 +84,15 @@ void skywatch_taken(skywatch *w, int64_t frame)
 
 uint64_t skywatch_cycle(const skywatch *w)
 {
-	uint64_t s = (uint64_t)w->samples;
+	uint64_t s = (uint64_t)w->runs;
 
 	return w->total ? (w->total + s - 1) / s : 0;
 }
 
-/* The column holding sky index n (first[i] <= n < first[i + 1]). */
-static int column_of(const skywatch *w, uint64_t n)
+/* The block holding run n (first[b] <= n < first[b + 1]). */
+static int block_of(const skywatch *w, uint64_t n)
 {
-	int lo = 0, hi = w->width - 1;
+	int lo = 0, hi = w->nblocks - 1;
 
 	while (lo < hi) {
 		int mid = lo + (hi - lo + 1) / 2;
@@ -94,6 +105,23 @@ static int column_of(const skywatch *w, uint64_t n)
 	return lo;
 }
 
+/* Whether the sky pixels of block b's row j differ between a and b. */
+static int run_differs(const skywatch *w, int b, int j, const uint8_t *a,
+		       const uint8_t *c)
+{
+	int i0 = b * SKYWATCH_RUN;
+	int i1 = i0 + SKYWATCH_RUN < w->width ? i0 + SKYWATCH_RUN : w->width;
+
+	if (j < w->block_min[b])
+		return memcmp(a + (size_t)i0 * w->bpp, c + (size_t)i0 * w->bpp,
+			      (size_t)(i1 - i0) * w->bpp) != 0;
+	for (int i = i0; i < i1; i++)
+		if (j < w->top[i] && memcmp(a + (size_t)i * w->bpp,
+					    c + (size_t)i * w->bpp, w->bpp))
+			return 1;
+	return 0;
+}
+
 int skywatch_sample(skywatch *w, int k, const canvas *seen,
 		    const canvas *known)
 {
@@ -103,18 +131,15 @@ int skywatch_sample(skywatch *w, int k, const canvas *seen,
 	if (!w->total || k < 0 || k >= SKYWATCH_SOURCES)
 		return 0;
 	m = w->pos[k];
-	count = (uint64_t)w->samples < w->total ? (uint64_t)w->samples
-						 : w->total;
+	count = (uint64_t)w->runs < w->total ? (uint64_t)w->runs : w->total;
 	/* n = m * step mod total, m < total: below 2^64 for any screen */
 	n = m * w->step % w->total;
 	for (uint64_t s = 0; s < count; s++) {
-		int i = column_of(w, n);
-		int j = (int)(n - w->first[i]);
-		size_t at = (size_t)i * w->bpp;
+		int b = block_of(w, n);
+		int j = (int)(n - w->first[b]);
 
-		if (memcmp(canvas_row(seen, j) + at, canvas_row(known, j) + at,
-			   w->bpp))
-			differs = 1;
+		differs |= run_differs(w, b, j, canvas_row(seen, j),
+				       canvas_row(known, j));
 		n += w->step;
 		if (n >= w->total)
 			n -= w->total;

@@ -5,11 +5,14 @@
  * The sky of column i is its rows 0 .. top[i]-1 (scene_first_water_row):
  * the pixels reflect never writes and the renderer samples.  Reading all
  * of them every frame would cost as much as a frame where framebuffer
- * memory is slow to read, so each check compares `samples` of them with
- * the sky in use, and only a check that finds a difference leads to a
- * full read (skywatch_copy).  The samples of one check are spread over
- * the whole sky (pixel n*step mod total, in column order, step coprime
- * with total), and each check takes the next `samples` values of n, so a
+ * memory is slow to read, so each check compares about `samples` of them
+ * with the sky in use, and only a check that finds a difference leads to
+ * a full read (skywatch_copy).  A sample is a run: the sky pixels of one
+ * row in a block of SKYWATCH_RUN columns, adjacent in memory, so that a
+ * check costs a few cache lines (or bus bursts) a run instead of one a
+ * pixel.  The runs of one check are spread over the whole sky (run
+ * n*step mod total, numbered block by block down each block's rows, step
+ * coprime with total), and each check takes the next values of n, so a
  * repaint of most of the sky is seen by the next check and any change at
  * all that stays within skywatch_cycle() checks of the canvas it is on.
  *
@@ -29,6 +32,7 @@
 /* The loop's settings (docs/accuracy.md has what they cost). */
 #define SKYWATCH_SAMPLES 1024
 #define SKYWATCH_GAP 8
+#define SKYWATCH_RUN 16
 /* Canvases watched apart (the pages of a double buffer). */
 #define SKYWATCH_SOURCES 2
 
@@ -37,10 +41,12 @@ typedef struct skywatch {
 	size_t bpp;
 	int *top;        /* per column: rows 0 .. top[i]-1 are sky */
 	int max_top;
-	uint64_t *first; /* width + 1: index of column i's row 0 */
-	uint64_t total, step;
+	int nblocks;     /* of SKYWATCH_RUN columns, the last one narrower */
+	int *block_min;  /* per block: its rows all sky in every column */
+	uint64_t *first; /* nblocks + 1: the number of block b's row 0 */
+	uint64_t total, step; /* runs */
 	uint64_t pos[SKYWATCH_SOURCES]; /* each canvas's next n */
-	int samples, gap;
+	int runs, gap;   /* runs a check */
 	int64_t taken;   /* frame of the last full read */
 	int read_once;   /* a full read has been made */
 } skywatch;
@@ -68,7 +74,8 @@ void skywatch_copy(const skywatch *w, canvas *dst, const canvas *src);
 /* A full read was made at frame: the next check waits gap frames. */
 void skywatch_taken(skywatch *w, int64_t frame);
 
-/* Checks of one canvas that see every sky pixel at least once. */
+/* Checks of one canvas that see every sky pixel at least once (the runs
+ * over the runs a check). */
 uint64_t skywatch_cycle(const skywatch *w);
 
 #endif

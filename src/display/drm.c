@@ -79,6 +79,8 @@ typedef struct drmdisp {
 	int away;      /* switched to another console */
 	char legacy_why[96];
 	char sky_from[96];     /* where the sky was read, for describe() */
+	int sky_followed;      /* the console holds the sky (--follow-sky) */
+	canvas con_cv;         /* the console, as sky_seen gives it */
 	char desc[420];
 } drmdisp;
 
@@ -461,12 +463,62 @@ static void drm_close(display *d, int keep)
 	free(dd);
 }
 
+/*
+ * --follow-sky: while reflect's buffers are on the CRTC, another program
+ * that paints the console (/dev/fb0, the emulation's buffer) paints where
+ * the sky was read from, unseen.  Followed where that holds the sky as
+ * reflect draws it (read or painted there, in reflect's format); a sky
+ * given by the caller is not the console's.
+ */
+static const canvas *drm_sky_seen(display *d, int k)
+{
+	drmdisp *dd = (drmdisp *)d;
+
+	if (k != 0 || dd->away || !dd->con_pixels || !dd->sky_followed)
+		return NULL;
+	dd->con_cv = console_canvas(dd);
+	return &dd->con_cv;
+}
+
+/* The new sky is read beside the old one; the emergency restore is
+ * disarmed for the swap (a crash within those few stores puts back the
+ * console and mode, not the sky). */
+static int drm_take_sky(display *d, int k, const skywatch *w)
+{
+	drmdisp *dd = (drmdisp *)d;
+	const canvas *seen = drm_sky_seen(d, k);
+	memfb *old = dd->pristine, *sky;
+	size_t body = old->cv.stride * (size_t)old->cv.height;
+
+	if (!seen)
+		return 0;
+	sky = memfb_new(old->cv.width, old->cv.height, &old->cv.fmt, 0);
+	if (!sky) {
+		errno = ENOMEM;
+		return -1;
+	}
+	memcpy(sky->cv.pixels, old->cv.pixels, body);
+	skywatch_copy(w, &sky->cv, seen);
+	if (!memcmp(sky->cv.pixels, old->cv.pixels, body)) {
+		memfb_free(sky);
+		return 0;
+	}
+	em_disarm();
+	dd->pristine = sky;
+	dd->base.pristine = &sky->cv;
+	em_arm(dd);
+	memfb_free(old);
+	return 1;
+}
+
 static const display_ops drm_ops = {
 	.back = drm_back,
 	.present = drm_present,
 	.poll = drm_poll,
 	.close = drm_close,
 	.describe = drm_describe,
+	.sky_seen = drm_sky_seen,
+	.take_sky = drm_take_sky,
 };
 
 int drm_paint(display *d, const canvas *img, char *err, size_t errlen)
@@ -512,6 +564,8 @@ int drm_paint(display *d, const canvas *img, char *err, size_t errlen)
 			fsync(dd->fbfd);
 	}
 	snprintf(dd->sky_from, sizeof(dd->sky_from), "painted");
+	dd->sky_followed = dd->con_pixels &&
+			   !memcmp(&dd->console_fmt, &dd->fmt, sizeof(dd->fmt));
 	return 0;
 }
 
@@ -747,6 +801,8 @@ static int read_sky(drmdisp *dd, const canvas *sky, char *err, size_t errlen)
 				 "from the CRTC's framebuffer %u", dd->saved.fb_id);
 	}
 	copy_canvas(&dd->pristine->cv, sky);
+	dd->sky_followed = sky == &con &&
+			   !memcmp(&dd->console_fmt, &dd->fmt, sizeof(dd->fmt));
 	return 0;
 }
 

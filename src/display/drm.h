@@ -49,6 +49,13 @@
  * nothing is drawn (poll() returns 0); switched back, master again, the
  * front buffer on the CRTC and every page redrawn.
  *
+ * --follow-sky (display.h: sky_seen, take_sky): the console's framebuffer
+ * is watched, where another program painting /dev/fb0 paints while
+ * reflect's buffers are shown, when the sky was read or painted there in
+ * reflect's format; close and the emergency restore put back the last
+ * sky taken (the emergency restore is disarmed for the few stores of the
+ * swap).
+ *
  * Built from the kernel's uapi headers (<libdrm/drm_mode.h>, in Debian's
  * libdrm-dev) alone: no libdrm library, so the static build needs nothing
  * more.

@@ -54,6 +54,13 @@
  * says so in a line of o->notes.  A record that cannot be written costs
  * only that line.
  *
+ * --follow-sky (display.h: sky_seen, take_sky): both pages are watched
+ * (another program may paint the one shown, or the first, which it takes
+ * for the screen).  A new sky replaces the pristine screen by one atomic
+ * store (the emergency restore copies whichever whole sky it finds), and
+ * the sky record is written again with it (removed if it cannot be), so
+ * that close, a crash and the start after a SIGKILL put back the last sky.
+ *
  * One fbdev display may be open at a time (the emergency restore is
  * global).  present() and back() must be called from the thread that
  * opened the display (the vsync timer's signal goes to that thread).  While

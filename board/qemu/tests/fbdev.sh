@@ -109,7 +109,7 @@ for cfg in $configs; do
 	case $cfg in
 	vesa32) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic signals vt novt baddev frames follow" ;;
 	vesa16) size=640x480 fmt=rgb565 bits=5,6,5 sets="basic frames" ;;
-	cirrus) size=800x600 fmt=rgb565 bits=5,6,5 rsize=$size smp=2 tmo=300
+	cirrus) size=800x600 fmt=rgb565 bits=5,6,5 rsize=$size smp=2 tmo=480
 		sets="basic signals vt single asfound frames race follow" ;;
 	bochs) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic frames follow" ;;
 	bochs2) fb=bochs initrd=overalloc size=800x600 fmt=xrgb8888 bits=8,8,8

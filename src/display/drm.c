@@ -91,6 +91,8 @@ typedef struct drmdisp {
 	char sky_path[512];    /* the record this run may keep, or "" */
 	int sky_kept;          /* it is this run's: removed at close */
 	int found_kd, found_vt; /* the console a restored record found */
+	int sky_followed;      /* the console holds the sky (--follow-sky) */
+	canvas con_cv;         /* the console, as sky_seen gives it */
 	char desc[420];
 } drmdisp;
 
@@ -481,12 +483,65 @@ static void drm_close(display *d, int keep)
 	free(dd);
 }
 
+static void sky_rekeep(drmdisp *dd);
+
+/*
+ * --follow-sky: while reflect's buffers are on the CRTC, another program
+ * that paints the console (/dev/fb0, the emulation's buffer) paints where
+ * the sky was read from, unseen.  Followed where that holds the sky as
+ * reflect draws it (read or painted there, in reflect's format); a sky
+ * given by the caller is not the console's.
+ */
+static const canvas *drm_sky_seen(display *d, int k)
+{
+	drmdisp *dd = (drmdisp *)d;
+
+	if (k != 0 || dd->away || !dd->con_pixels || !dd->sky_followed)
+		return NULL;
+	dd->con_cv = console_canvas(dd);
+	return &dd->con_cv;
+}
+
+/* The new sky is read beside the old one; the emergency restore is
+ * disarmed for the swap (a crash within those few stores puts back the
+ * console and mode, not the sky). */
+static int drm_take_sky(display *d, int k, const skywatch *w)
+{
+	drmdisp *dd = (drmdisp *)d;
+	const canvas *seen = drm_sky_seen(d, k);
+	memfb *old = dd->pristine, *sky;
+	size_t body = old->cv.stride * (size_t)old->cv.height;
+
+	if (!seen)
+		return 0;
+	sky = memfb_new(old->cv.width, old->cv.height, &old->cv.fmt, 0);
+	if (!sky) {
+		errno = ENOMEM;
+		return -1;
+	}
+	memcpy(sky->cv.pixels, old->cv.pixels, body);
+	skywatch_copy(w, &sky->cv, seen);
+	if (!memcmp(sky->cv.pixels, old->cv.pixels, body)) {
+		memfb_free(sky);
+		return 0;
+	}
+	em_disarm();
+	dd->pristine = sky;
+	dd->base.pristine = &sky->cv;
+	em_arm(dd);
+	memfb_free(old);
+	sky_rekeep(dd);
+	return 1;
+}
+
 static const display_ops drm_ops = {
 	.back = drm_back,
 	.present = drm_present,
 	.poll = drm_poll,
 	.close = drm_close,
 	.describe = drm_describe,
+	.sky_seen = drm_sky_seen,
+	.take_sky = drm_take_sky,
 };
 
 /* ---- the sky record (skyrecord.h) ------------------------------------ */
@@ -691,6 +746,17 @@ static int sky_keep(drmdisp *dd)
 	return 0;
 }
 
+/* A new sky (painted, or taken with --follow-sky): the record follows, as
+ * fbdev's does (fbdev.h); one that cannot is removed, never left stale. */
+static void sky_rekeep(drmdisp *dd)
+{
+	if (sky_keep(dd) < 0 && dd->sky_kept) {
+		skyrec_emergency_arm(NULL);
+		unlink(dd->sky_path);
+		dd->sky_kept = 0;
+	}
+}
+
 int drm_paint(display *d, const canvas *img, char *err, size_t errlen)
 {
 	drmdisp *dd = (drmdisp *)d;
@@ -734,12 +800,9 @@ int drm_paint(display *d, const canvas *img, char *err, size_t errlen)
 			fsync(dd->fbfd);
 	}
 	snprintf(dd->sky_from, sizeof(dd->sky_from), "painted");
-	/* The record follows, as fbdev_paint's does (fbdev.h). */
-	if (sky_keep(dd) < 0 && dd->sky_kept) {
-		skyrec_emergency_arm(NULL);
-		unlink(dd->sky_path);
-		dd->sky_kept = 0;
-	}
+	sky_rekeep(dd);
+	dd->sky_followed = dd->con_pixels &&
+			   !memcmp(&dd->console_fmt, &dd->fmt, sizeof(dd->fmt));
 	return 0;
 }
 
@@ -1033,6 +1096,8 @@ static int read_sky(drmdisp *dd, const canvas *sky, const skyrec *found,
 				 "from the CRTC's framebuffer %u", dd->saved.fb_id);
 	}
 	copy_canvas(&dd->pristine->cv, sky);
+	dd->sky_followed = sky == &con &&
+			   !memcmp(&dd->console_fmt, &dd->fmt, sizeof(dd->fmt));
 	return 0;
 }
 

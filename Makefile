@@ -49,7 +49,7 @@ WARN = -Wall -Wextra -Werror -Wshadow -Wundef -Wwrite-strings \
 STD = -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -fno-math-errno \
       -D_FILE_OFFSET_BITS=64
 OPT ?= -O2 -g
-PKGS = libpng zlib libgpiod
+PKGS = libpng zlib libgpiod libturbojpeg
 PKG_CFLAGS = $(shell $(PKG_CONFIG) --cflags $(PKGS))
 # A function or table of its own section each, so that the installed
 # binary's link drops what only the tests and the benchmark call (the

@@ -161,8 +161,8 @@ static void print_notes(const char *notes)
 	}
 }
 
-/* The display of --image; *screen is its PNG in memory, to free after
- * the display. */
+/* The display of --image; *screen is its picture in memory (fitted to
+ * --size if given), to free after the display. */
 static display *open_image(const options *o, memfb **screen, int *rc)
 {
 	char err[512];
@@ -174,7 +174,8 @@ static display *open_image(const options *o, memfb **screen, int *rc)
 		*rc = 2;
 		return NULL;
 	}
-	if (image_load_png(o->image, &o->format, screen, err, sizeof(err)) < 0) {
+	if (image_load_fitted(o->image, &o->format, o->width, o->height, o->fit,
+			      screen, err, sizeof(err)) < 0) {
 		fprintf(stderr, "reflect: %s\n", err);
 		return NULL;
 	}
@@ -187,8 +188,9 @@ static display *open_image(const options *o, memfb **screen, int *rc)
 	return d;
 }
 
-/* d with the PNG of --paint on it as its sky (paint: fbdev_paint or
- * drm_paint); without --paint, d.  NULL, said, when that fails. */
+/* d with the picture of --paint on it as its sky, fitted to the screen
+ * (paint: fbdev_paint or drm_paint); without --paint, d.  NULL, said,
+ * when that fails. */
 static display *painted(const options *o, display *d,
 			int (*paint)(display *, const canvas *, char *, size_t))
 {
@@ -197,8 +199,9 @@ static display *painted(const options *o, display *d,
 
 	if (!d || !o->paint)
 		return d;
-	if (image_load_png(o->paint, &d->pristine->fmt, &img, err,
-			   sizeof(err)) < 0 ||
+	if (image_load_fitted(o->paint, &d->pristine->fmt, d->pristine->width,
+			      d->pristine->height, o->fit, &img, err,
+			      sizeof(err)) < 0 ||
 	    paint(d, &img->cv, err, sizeof(err)) < 0) {
 		fprintf(stderr, "reflect: --paint: %s\n", err);
 		memfb_free(img);

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "base/err.h"
+#include "pixels/memfb.h"
 #include "scene/scenefile.h"
 
 /* The blocks of --help, in order. */
@@ -29,7 +30,8 @@ static const char *const group_title[G_COUNT] = {
 
 static const char help_head[] =
 	"usage: reflect [OPTION]...\n"
-	"Turns the sky picture on a framebuffer, or in a PNG, into a lake.\n";
+	"Turns the sky picture on a framebuffer, or in a PNG or JPEG file, into\n"
+	"a lake.\n";
 
 static const char help_tail[] =
 	"\n"
@@ -64,6 +66,35 @@ static int set_format(void *obj, const setting_value *v, char *why,
 	}
 	return 0;
 }
+
+/* WxH, each side 1 .. MEMFB_MAX_SIDE, in decimal digits only. */
+static int set_size(void *obj, const setting_value *v, char *why,
+		    size_t whylen)
+{
+	const char *p = v->text;
+	long side[2];
+
+	for (int k = 0; k < 2; k++) {
+		side[k] = 0;
+		if (*p < '0' || *p > '9')
+			goto refuse;
+		for (; *p >= '0' && *p <= '9'; p++)
+			if ((side[k] = side[k] * 10 + (*p - '0')) >
+			    MEMFB_MAX_SIDE)
+				goto refuse;
+		if (side[k] < 1 || *p != (k ? '\0' : 'x'))
+			goto refuse;
+		p++;
+	}
+	OPTS(obj)->width = (int)side[0];
+	OPTS(obj)->height = (int)side[1];
+	return 0;
+refuse:
+	err_set(why, whylen, "WIDTHxHEIGHT, each 1 .. %d", MEMFB_MAX_SIDE);
+	return -1;
+}
+
+SETTER(set_fit, fit, (image_fit)v->word)
 
 static const char *const renderers[] = { "fixed", "float", "reference", NULL };
 
@@ -155,14 +186,25 @@ SETTER(set_list_options, list_options, (int)v->num)
 #define MS_WANT "milliseconds, 0 .. 10000"
 
 static const setting prog_settings[] = {
-	TEXT("image", "a PNG file", set_image, SETTING_CLI_ONLY, G_SCREEN,
-	     "FILE", "use a PNG as the screen instead of a device"),
+	TEXT("image", "a PNG or JPEG file", set_image, SETTING_CLI_ONLY,
+	     G_SCREEN, "FILE",
+	     "use a PNG or JPEG as the screen instead of a\ndevice"),
 	TEXT("out", "a file, or DIR/ for frames", set_out, SETTING_CLI_ONLY,
 	     G_SCREEN, "FILE", "write the result there (with --image)"),
 	PARSED("format", "a pixel format", set_format, G_SCREEN, "NAME",
 	       "pixel format of the in-memory screen: xrgb8888\n"
 	       "(default) xbgr8888 rgbx8888 bgrx8888 rgb888\n"
 	       "bgr888 rgb565 bgr565"),
+	PARSED("size", "WIDTHxHEIGHT", set_size, G_SCREEN, "WxH",
+	       "the screen of --image (default: the picture's\n"
+	       "size), the picture fitted to it by --fit"),
+	{ "fit", SETTING_WORD, 0, 0, image_fit_names,
+	  "cover, contain, stretch or none", set_fit, NULL, 0, G_SCREEN,
+	  "MODE",
+	  "a picture of another size than the screen:\n"
+	  "cover (default: filled, overflow cut evenly),\n"
+	  "contain (whole, black bars), stretch, none\n"
+	  "(centred, unscaled)" },
 	{ "renderer", SETTING_WORD, 0, 0, renderers,
 	  "fixed, float or reference", set_renderer, NULL, 0, G_SCREEN,
 	  "NAME", "fixed (default), float or reference" },
@@ -178,8 +220,9 @@ static const setting prog_settings[] = {
 	     "emulation and the card shows a connected output\n"
 	     "(else /dev/fb0; --single-buffer means fbdev\n"
 	     "too)"),
-	TEXT("paint", "a PNG file", set_paint, 0, G_DEVICE, "FILE",
-	     "put this PNG on the device first, as the sky"),
+	TEXT("paint", "a PNG or JPEG file", set_paint, 0, G_DEVICE, "FILE",
+	     "put this picture on the device first, as the\n"
+	     "sky (fitted by --fit)"),
 	FLAG("no-vt", set_no_vt, 0, G_DEVICE,
 	     "leave the console alone (no graphics mode, no\n"
 	     "console switching)"),

@@ -15,22 +15,25 @@
 
 #include "input/buttons.h"
 #include "pixels/canvas.h"
+#include "pixels/fit.h"
 #include "scene/scene.h"
 #include "app/view.h"
 #include "render/render.h"
 
 typedef struct options {
-	const char *image;  /* --image: a PNG as the screen */
+	const char *image;  /* --image: a PNG or JPEG as the screen */
 	const char *out;    /* --out: the result PNG (or DIR/ for frames) */
 	const char *scene_file;
 	canvas_format format; /* --format, for --image */
+	int width, height;  /* --size, for --image; 0: the picture's */
+	image_fit fit;      /* --fit: a picture of another size on a screen */
 	render_engine renderer;
 	int help, version;
 	int list_options;   /* --list-options (hidden): every key, for tests */
 	/* the device */
 	const char *fb;     /* --fb, default /dev/fb0 */
 	const char *drm;    /* --drm: a DRM card instead of fbdev */
-	const char *paint;  /* --paint: a PNG put on the device first */
+	const char *paint;  /* --paint: a picture put on the device first */
 	int no_vt, keep, single_buffer;
 	/* the frame loop */
 	double fps;         /* --fps; 0: the display's rate, else 30 */

@@ -123,12 +123,21 @@ static int check_signature(struct jload *L)
 	return 0;
 }
 
+/* The message for a cut file: libjpeg's words for it depend on where the
+ * cut is (in a table, in the frame header, in a scan), so a file that does
+ * not end with the end-of-image marker is called cut whatever they are. */
+static int cut_file(struct jload *L)
+{
+	return L->size < 2 || L->file[L->size - 2] != 0xff ||
+	       L->file[L->size - 1] != 0xd9;
+}
+
 /* The message for a failed TurboJPEG call: libjpeg's own words. */
 static int tj_fail(struct jload *L)
 {
 	const char *why = tjGetErrorStr2(L->tj);
 
-	if (strstr(why, "Premature end"))
+	if (strstr(why, "Premature end") || cut_file(L))
 		return fail(L, EINVAL,
 			    "%s: truncated JPEG: the file ends before the "
 			    "image is complete",
@@ -162,18 +171,25 @@ static int check_size(struct jload *L, int w, int h)
 /* Decodes L->file and puts its pixels, turned, into a new L->fb. */
 static int decode(struct jload *L)
 {
-	int w, h, subsamp, space, o;
+	int w = 0, h = 0, subsamp, space, o;
 	const uint8_t *p;
 
 	L->tj = tjInitDecompress();
 	if (!L->tj)
 		return fail(L, ENOMEM, "%s: out of memory", L->path);
+	/* A file of tables only succeeds and leaves the size unset. */
 	if (tjDecompressHeader3(L->tj, L->file, (unsigned long)L->size, &w, &h,
 				&subsamp, &space) < 0)
 		return tj_fail(L);
+	if ((w < 1 || h < 1) && cut_file(L))
+		return fail(L, EINVAL,
+			    "%s: truncated JPEG: the file ends before the "
+			    "image is complete",
+			    L->path);
 	if (w < 1 || h < 1)
-		return fail(L, EINVAL, "%s: invalid JPEG: %dx%d pixels",
-			    L->path, w, h);
+		return fail(L, EINVAL,
+			    "%s: invalid JPEG: no frame header before the end",
+			    L->path);
 	if (check_size(L, w, h) < 0)
 		return -1;
 	if (space == TJCS_CMYK || space == TJCS_YCCK)

@@ -26,7 +26,7 @@ mode=${1:-}
 B=${2:-build}
 secs=${3:-60}
 here=tests/fuzz
-names="png render scene"
+names="png jpeg render scene"
 # The Makefile's own flags and libraries (make fuzz, fuzz-replay, check).
 : "${FUZZ_CFLAGS:?run through make: make fuzz-replay or make fuzz}"
 : "${FUZZ_SAN:?run through make: make fuzz-replay or make fuzz}"
@@ -45,7 +45,7 @@ extra() {
 # Inputs longer than this are not tried (small inputs keep the corpus small).
 max_len() {
 	case $1 in
-	png) echo 8192 ;;
+	png | jpeg) echo 8192 ;;
 	render) echo 128 ;;
 	scene) echo 2048 ;;
 	esac

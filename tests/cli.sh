@@ -43,6 +43,8 @@ renderer gpu
 fb EMPTY
 drm EMPTY
 paint EMPTY
+size 0x48
+fit square
 fps 0
 frames 1.5
 threads 0
@@ -268,6 +270,12 @@ screens="480x320 800x480 1024x600 1280x720 1280x800 1366x768 1920x1080 3840x2160
 # shellcheck disable=SC2086 # the sizes are words
 skies "$W" $screens || echo "FAIL: cannot make the padded skies"
 printf 'height = 1.6\n' >"$W/height.scene"
+# JPEGs: a seed of the fuzz corpus, stored 24x16 and turned a quarter
+# clockwise by its EXIF orientation (6), so shown 16x24
+jpg=$here/fuzz/corpus/jpeg/exif6-ii.jpg
+cp "$jpg" "$W/photo.png"
+head -c 300 "$jpg" >"$W/cut.jpg"
+printf 'fit = contain\n' >"$W/contain.scene"
 
 # ------------------------------------------------------- help, version
 
@@ -614,6 +622,54 @@ chooses "no blank bottom: the centre row" "" "$W/striped.png"
 rejects "no blank bottom: --shore auto refused" 1 \
 	"shore auto: the screen has no blank area" \
 	--image "$W/striped.png" --out "$out" --shore auto
+
+# ------------------------------------------------- JPEG and --fit
+
+# picture NAME WxH ARGS...: exit 0, silent, one output PNG of WxH, kept
+# as $log/NAME.png.
+picture() {
+	name=$1 size=$2
+	shift 2
+	before=$(snapshot)
+	run "$@" --out "$out" --shore 12 --height 3
+	after=$(snapshot)
+	[ "$rc" -eq 0 ] || because "exit $rc"
+	[ -s "$log/stderr" ] && because "stderr: $(first_err)"
+	[ -s "$log/stdout" ] && because "wrote to stdout"
+	want=$(printf '%s\n%s\n' "$before" ./out/result.png | LC_ALL=C sort)
+	if [ ! -f "$out" ]; then
+		because "no output file"
+	else
+		[ "$after" = "$want" ] || because "also left: $(echo "$after" | grep -vxF "$want" | tr '\n' ' ')"
+		[ "$(ihdr "$out")" = "$size" ] || because "output is $(ihdr "$out"), want $size"
+		mv "$out" "$log/$name.png"
+	fi
+	verdict "$name"
+}
+picture "--image x.jpg: the EXIF-turned photo's size" 16x24 --image "$jpg"
+picture "--image a JPEG named .png: by content" 16x24 --image "$W/photo.png"
+identical "a JPEG is a JPEG whatever its name" \
+	"--image x.jpg: the EXIF-turned photo's size" \
+	"--image a JPEG named .png: by content"
+for f in cover contain stretch none; do
+	picture "--size 41x27 --fit $f" 41x27 --image "$jpg" --size 41x27 --fit "$f"
+done
+picture "--size 41x27: cover by default" 41x27 --image "$jpg" --size 41x27
+identical "--fit cover is the default" "--size 41x27 --fit cover" \
+	"--size 41x27: cover by default"
+differs "--fit contain is not cover" "--size 41x27 --fit cover" \
+	"--size 41x27 --fit contain"
+picture "fit = contain in a scene file" 41x27 --image "$jpg" --size 41x27 \
+	--scene "$W/contain.scene"
+identical "the scene file's fit is --fit's" "--size 41x27 --fit contain" \
+	"fit = contain in a scene file"
+picture "--size of a PNG, --fit stretch" 41x27 --image "$sky" --size 41x27 --fit stretch
+rejects "--fit square"            2 "fit: bad value 'square' (cover, contain, stretch or none)" \
+	+sky --fit square
+rejects "--size 41x27x3"          2 "size: bad value '41x27x3' (WIDTHxHEIGHT, each 1 .. 16384)" \
+	+sky --size 41x27x3
+rejects "--size 16385x2"          2 "size: bad value '16385x2'" +sky --size 16385x2
+rejects "--image cut JPEG"        1 "$W/cut.jpg: truncated JPEG" +out --image "$W/cut.jpg"
 
 # --frames N --out DIR/ writes N numbered PNGs, calm water too
 mkdir "$box/frames"

@@ -141,24 +141,52 @@ static void axis_free(struct axis *a)
 	free(a->wt);
 }
 
+/* Source row y as 8-bit R, G, B in rgb: straight from the words when the
+ * picture is xrgb8888 (as image_load_fitted makes it), else by pixel. */
+static void source_row(const canvas *src, int y, uint8_t *rgb)
+{
+	const canvas_format *f = &src->fmt;
+
+	if (f->bpp == 32 && f->red.offset == 16 && f->green.offset == 8 &&
+	    f->blue.offset == 0 && f->red.length == 8 &&
+	    f->green.length == 8 && f->blue.length == 8) {
+		const uint8_t *p = canvas_row(src, y);
+
+		/* little-endian words 0x00RRGGBB: bytes B, G, R, X */
+		for (int x = 0; x < src->width; x++, p += 4, rgb += 3) {
+			rgb[0] = p[2];
+			rgb[1] = p[1];
+			rgb[2] = p[0];
+		}
+		return;
+	}
+	for (int x = 0; x < src->width; x++, rgb += 3) {
+		canvas_rgb c = canvas_get(src, x, y);
+
+		rgb[0] = (uint8_t)(c >> 16);
+		rgb[1] = (uint8_t)(c >> 8);
+		rgb[2] = (uint8_t)c;
+	}
+}
+
 /* Screen row y from the source rows of its vertical taps; acc holds three
- * sums a source column. */
+ * sums a source column, line one source row. */
 static void draw_row(const canvas *src, canvas *dst, const struct axis *ax,
-		     const struct axis *ay, int y, uint32_t *acc)
+		     const struct axis *ay, int y, uint32_t *acc,
+		     uint8_t *line)
 {
 	const int32_t *wy = ay->wt + (size_t)y * (size_t)ay->max;
+	int n = src->width * 3;
 
-	for (int x = 0; x < src->width * 3; x++)
+	for (int x = 0; x < n; x++)
 		acc[x] = 0;
-	for (int t = 0; t < ay->count[y]; t++)
-		for (int x = 0; x < src->width; x++) {
-			canvas_rgb c = canvas_get(src, x, ay->first[y] + t);
-			uint32_t w = (uint32_t)wy[t];
+	for (int t = 0; t < ay->count[y]; t++) {
+		uint32_t w = (uint32_t)wy[t];
 
-			acc[3 * x] += (c >> 16 & 0xff) * w;
-			acc[3 * x + 1] += (c >> 8 & 0xff) * w;
-			acc[3 * x + 2] += (c & 0xff) * w;
-		}
+		source_row(src, ay->first[y] + t, line);
+		for (int x = 0; x < n; x++)
+			acc[x] += line[x] * w;
+	}
 	for (int x = 0; x < dst->width; x++) {
 		const int32_t *wx = ax->wt + (size_t)x * (size_t)ax->max;
 		const uint32_t *p = acc + 3 * ax->first[x];
@@ -184,6 +212,7 @@ int image_fit_draw(const canvas *src, canvas *dst, image_fit mode)
 {
 	struct axis ax = { 0 }, ay = { 0 };
 	uint32_t *acc = NULL;
+	uint8_t *line = NULL;
 	fit_rect r;
 	int rc = -1;
 
@@ -195,17 +224,19 @@ int image_fit_draw(const canvas *src, canvas *dst, image_fit mode)
 	r = image_fit_rect(src->width, src->height, dst->width, dst->height,
 			   mode);
 	acc = malloc((size_t)src->width * 3 * sizeof(*acc));
-	if (!acc || axis_init(&ax, dst->width, src->width, r.w, r.x) < 0 ||
+	line = malloc((size_t)src->width * 3);
+	if (!acc || !line || axis_init(&ax, dst->width, src->width, r.w, r.x) < 0 ||
 	    axis_init(&ay, dst->height, src->height, r.h, r.y) < 0) {
 		errno = ENOMEM;
 		goto free_axes;
 	}
 	for (int y = 0; y < dst->height; y++)
-		draw_row(src, dst, &ax, &ay, y, acc);
+		draw_row(src, dst, &ax, &ay, y, acc, line);
 	rc = 0;
 free_axes:
 	axis_free(&ax);
 	axis_free(&ay);
+	free(line);
 	free(acc);
 	return rc;
 }

@@ -141,15 +141,19 @@ static void axis_free(struct axis *a)
 	free(a->wt);
 }
 
+/* 1 if f is xrgb8888: its pixels are read and written as words. */
+static int is_xrgb(const canvas_format *f)
+{
+	return f->bpp == 32 && f->red.offset == 16 && f->green.offset == 8 &&
+	       f->blue.offset == 0 && f->red.length == 8 &&
+	       f->green.length == 8 && f->blue.length == 8;
+}
+
 /* Source row y as 8-bit R, G, B in rgb: straight from the words when the
  * picture is xrgb8888 (as image_load_fitted makes it), else by pixel. */
 static void source_row(const canvas *src, int y, uint8_t *rgb)
 {
-	const canvas_format *f = &src->fmt;
-
-	if (f->bpp == 32 && f->red.offset == 16 && f->green.offset == 8 &&
-	    f->blue.offset == 0 && f->red.length == 8 &&
-	    f->green.length == 8 && f->blue.length == 8) {
+	if (is_xrgb(&src->fmt)) {
 		const uint8_t *p = canvas_row(src, y);
 
 		/* little-endian words 0x00RRGGBB: bytes B, G, R, X */
@@ -176,7 +180,8 @@ static void draw_row(const canvas *src, canvas *dst, const struct axis *ax,
 		     uint8_t *line)
 {
 	const int32_t *wy = ay->wt + (size_t)y * (size_t)ay->max;
-	int n = src->width * 3;
+	int n = src->width * 3, xrgb = is_xrgb(&dst->fmt);
+	uint8_t *row = canvas_row(dst, y);
 
 	for (int x = 0; x < n; x++)
 		acc[x] = 0;
@@ -204,7 +209,14 @@ static void draw_row(const canvas *src, canvas *dst, const struct axis *ax,
 		r = (r + (1ull << (2 * FIT_SHIFT - 1))) >> 2 * FIT_SHIFT;
 		g = (g + (1ull << (2 * FIT_SHIFT - 1))) >> 2 * FIT_SHIFT;
 		b = (b + (1ull << (2 * FIT_SHIFT - 1))) >> 2 * FIT_SHIFT;
-		canvas_put(dst, x, y, (canvas_rgb)(r << 16 | g << 8 | b));
+		if (xrgb) { /* little-endian 0x00RRGGBB, as canvas_pack */
+			row[4 * x] = (uint8_t)b;
+			row[4 * x + 1] = (uint8_t)g;
+			row[4 * x + 2] = (uint8_t)r;
+			row[4 * x + 3] = 0;
+		} else {
+			canvas_put(dst, x, y, (canvas_rgb)(r << 16 | g << 8 | b));
+		}
 	}
 }
 

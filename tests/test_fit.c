@@ -11,6 +11,7 @@
 
 #include <stdint.h>
 #include <string.h>
+#include <sys/resource.h>
 
 static memfb *noise(int w, int h, uint32_t seed)
 {
@@ -242,4 +243,30 @@ TEST(fit_names_match_modes)
 	CHECK(!strcmp(image_fit_names[IMAGE_FIT_STRETCH], "stretch"));
 	CHECK(!strcmp(image_fit_names[IMAGE_FIT_NONE], "none"));
 	CHECK(image_fit_names[IMAGE_FIT_NONE + 1] == NULL);
+}
+
+/* A tall picture shrunk to one pixel of a wide screen keeps weights only
+ * where the picture lands (not the screen's width times the taps: 130 MB
+ * here), and its pixel, left of the centre (the odd pixel to the right),
+ * is the whole picture's mean. */
+TEST(fit_weights_only_where_the_picture_lands)
+{
+	struct rusage before, after;
+	canvas_format f;
+
+	REQUIRE(canvas_format_by_name("xrgb8888", &f) == 0);
+	memfb *src = flat(2000, 2000, 0x204060, "xrgb8888");
+	memfb *dst = memfb_new(16384, 1, &f, 0);
+	REQUIRE(src && dst);
+	REQUIRE(getrusage(RUSAGE_SELF, &before) == 0);
+	CHECK(image_fit_draw(&src->cv, &dst->cv, IMAGE_FIT_CONTAIN) == 0);
+	REQUIRE(getrusage(RUSAGE_SELF, &after) == 0);
+	CHECKF(after.ru_maxrss - before.ru_maxrss < 32 * 1024,
+	       "peak resident size grew by %ld KB",
+	       after.ru_maxrss - before.ru_maxrss);
+	CHECK(canvas_get(&dst->cv, 8190, 0) == 0 &&
+	      canvas_get(&dst->cv, 8191, 0) == 0x204060 &&
+	      canvas_get(&dst->cv, 8192, 0) == 0);
+	memfb_free(src);
+	memfb_free(dst);
 }

@@ -53,11 +53,13 @@ fit_rect image_fit_rect(int pw, int ph, int sw, int sh, image_fit mode)
 
 /*
  * The taps of one axis: for each screen position i (0 .. len-1), count[i]
- * source pixels from first[i] with weights wt[i * max ..]; count 0 where
- * the position is a bar or cut off.
+ * source pixels from first[i] with weights wt[(i - lo) * max ..]; count 0
+ * where the position is a bar or cut off.  Weights are kept only for the
+ * positions lo .. hi-1 the picture covers: at most m of them, so their
+ * n + m weights at most.
  */
 struct axis {
-	int len, max;
+	int lo, hi, max;
 	int *first, *count;
 	int32_t *wt;
 };
@@ -68,7 +70,7 @@ static void shrink_taps(struct axis *a, int i, int64_t j, int64_t n,
 			int64_t m)
 {
 	int64_t lo = j * n, hi = lo + n;
-	int32_t *w = a->wt + (size_t)i * (size_t)a->max, sum = 0;
+	int32_t *w = a->wt + (size_t)(i - a->lo) * (size_t)a->max, sum = 0;
 	int first = (int)(lo / m), big = 0;
 
 	a->first[i] = first;
@@ -91,7 +93,7 @@ static void grow_taps(struct axis *a, int i, int64_t j, int64_t n, int64_t m)
 {
 	int64_t num = (2 * j + 1) * n - m, den = 2 * m;
 	int64_t k = num >= 0 ? num / den : -((-num + den - 1) / den);
-	int32_t *w = a->wt + (size_t)i * (size_t)a->max;
+	int32_t *w = a->wt + (size_t)(i - a->lo) * (size_t)a->max;
 
 	if (k < 0 || k >= n - 1) {
 		a->first[i] = k < 0 ? 0 : (int)n - 1;
@@ -109,22 +111,23 @@ static void grow_taps(struct axis *a, int i, int64_t j, int64_t n, int64_t m)
  * starting at off. */
 static int axis_init(struct axis *a, int len, int n, int m, int off)
 {
-	a->len = len;
+	a->lo = off > 0 ? off : 0;
+	a->hi = off + m < len ? off + m : len;
 	a->max = m >= n ? 2 : (n + m - 1) / m + 1;
 	a->first = calloc((size_t)len, sizeof(*a->first));
 	a->count = calloc((size_t)len, sizeof(*a->count));
-	a->wt = calloc((size_t)len * (size_t)a->max, sizeof(*a->wt));
+	/* the picture overlaps the screen: hi > lo */
+	a->wt = calloc((size_t)(a->hi - a->lo) * (size_t)a->max,
+		       sizeof(*a->wt));
 	if (!a->first || !a->count || !a->wt)
 		return -1;
-	for (int i = 0; i < len; i++) {
+	for (int i = a->lo; i < a->hi; i++) {
 		int j = i - off;
 
-		if (j < 0 || j >= m)
-			continue;
 		if (m == n) {
 			a->first[i] = j;
 			a->count[i] = 1;
-			a->wt[(size_t)i * (size_t)a->max] = FIT_ONE;
+			a->wt[(size_t)(i - a->lo) * (size_t)a->max] = FIT_ONE;
 		} else if (m < n) {
 			shrink_taps(a, i, j, n, m);
 		} else {
@@ -173,50 +176,63 @@ static void source_row(const canvas *src, int y, uint8_t *rgb)
 	}
 }
 
+/* Screen pixel (x, y) from the row sums in acc, by x's taps. */
+static void draw_pixel(canvas *dst, const struct axis *ax, int x, int y,
+		       const uint32_t *acc, int xrgb)
+{
+	const int32_t *wx = ax->wt + (size_t)(x - ax->lo) * (size_t)ax->max;
+	const uint32_t *p = acc + 3 * ax->first[x];
+	const uint64_t half = 1ull << (2 * FIT_SHIFT - 1);
+	uint64_t r = 0, g = 0, b = 0;
+
+	for (int t = 0; t < ax->count[x]; t++, p += 3) {
+		r += (uint64_t)p[0] * (uint64_t)wx[t];
+		g += (uint64_t)p[1] * (uint64_t)wx[t];
+		b += (uint64_t)p[2] * (uint64_t)wx[t];
+	}
+	r = (r + half) >> 2 * FIT_SHIFT;
+	g = (g + half) >> 2 * FIT_SHIFT;
+	b = (b + half) >> 2 * FIT_SHIFT;
+	if (xrgb) { /* little-endian 0x00RRGGBB, as canvas_pack makes it */
+		uint8_t *q = canvas_row(dst, y) + 4 * (size_t)x;
+
+		q[0] = (uint8_t)b;
+		q[1] = (uint8_t)g;
+		q[2] = (uint8_t)r;
+		q[3] = 0;
+	} else {
+		canvas_put(dst, x, y, (canvas_rgb)(r << 16 | g << 8 | b));
+	}
+}
+
 /* Screen row y from the source rows of its vertical taps; acc holds three
  * sums a source column, line one source row. */
 static void draw_row(const canvas *src, canvas *dst, const struct axis *ax,
 		     const struct axis *ay, int y, uint32_t *acc,
 		     uint8_t *line)
 {
-	const int32_t *wy = ay->wt + (size_t)y * (size_t)ay->max;
 	int n = src->width * 3, xrgb = is_xrgb(&dst->fmt);
-	uint8_t *row = canvas_row(dst, y);
 
+	if (!ay->count[y]) { /* a bar, or cut off */
+		for (int x = 0; x < dst->width; x++)
+			canvas_put(dst, x, y, 0);
+		return;
+	}
 	for (int x = 0; x < n; x++)
 		acc[x] = 0;
 	for (int t = 0; t < ay->count[y]; t++) {
-		uint32_t w = (uint32_t)wy[t];
+		uint32_t w = (uint32_t)ay->wt[(size_t)(y - ay->lo) *
+						  (size_t)ay->max + (size_t)t];
 
 		source_row(src, ay->first[y] + t, line);
 		for (int x = 0; x < n; x++)
 			acc[x] += line[x] * w;
 	}
 	for (int x = 0; x < dst->width; x++) {
-		const int32_t *wx = ax->wt + (size_t)x * (size_t)ax->max;
-		const uint32_t *p = acc + 3 * ax->first[x];
-		uint64_t r = 0, g = 0, b = 0;
-
-		if (!ax->count[x] || !ay->count[y]) {
+		if (ax->count[x])
+			draw_pixel(dst, ax, x, y, acc, xrgb);
+		else
 			canvas_put(dst, x, y, 0);
-			continue;
-		}
-		for (int t = 0; t < ax->count[x]; t++, p += 3) {
-			r += (uint64_t)p[0] * (uint64_t)wx[t];
-			g += (uint64_t)p[1] * (uint64_t)wx[t];
-			b += (uint64_t)p[2] * (uint64_t)wx[t];
-		}
-		r = (r + (1ull << (2 * FIT_SHIFT - 1))) >> 2 * FIT_SHIFT;
-		g = (g + (1ull << (2 * FIT_SHIFT - 1))) >> 2 * FIT_SHIFT;
-		b = (b + (1ull << (2 * FIT_SHIFT - 1))) >> 2 * FIT_SHIFT;
-		if (xrgb) { /* little-endian 0x00RRGGBB, as canvas_pack */
-			row[4 * x] = (uint8_t)b;
-			row[4 * x + 1] = (uint8_t)g;
-			row[4 * x + 2] = (uint8_t)r;
-			row[4 * x + 3] = 0;
-		} else {
-			canvas_put(dst, x, y, (canvas_rgb)(r << 16 | g << 8 | b));
-		}
 	}
 }
 

@@ -59,7 +59,7 @@ files="--file $out/fbprobe --file $out/fbtool --file $guest_reflect:/bin/reflect
 
 # basic_checks: the dumps of fbdev/guest.sh's basic and moments steps
 basic_checks() {
-	$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky-expected.png"
+	$cmp_py paint "$root/data/sky.png" "$size" "$dir/sky-expected.png"
 	"$reflect" --image "$dir/sky-expected.png" --waves none --out "$dir/calm-expected.png"
 	"$reflect" --image "$dir/sky-expected.png" --time 2.5 --out "$dir/waves-expected.png"
 	for e in sky calm waves; do
@@ -140,7 +140,7 @@ for cfg in $configs; do
 			--script "$here/fbdev/guest.sh" $files
 		boot "$out/race.cpio.gz" "fbtest.cfg=race fbtest.sets=race fbtest.tries=${FBTEST_TRIES:-3}" 2
 		grep -F "fbdev-test: race:" "$dir/serial.log" || true
-		$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky-expected.png"
+		$cmp_py paint "$root/data/sky.png" "$size" "$dir/sky-expected.png"
 		same "$cfg" race "$dir/sky-expected.png"
 		;;
 	*) echo "arm64: unknown configuration $cfg" >&2; exit 2 ;;

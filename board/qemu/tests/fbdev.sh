@@ -7,7 +7,7 @@
 #   vesa32   vesafb 800x600 XRGB8888: single buffer (vesafb cannot pan);
 #            every step: signals, crash, console switch, --no-vt, bad
 #            devices (missing, /dev/null, /dev/tty0, permissions, mmap)
-#   vesa16   vesafb 640x480 RGB565: single buffer, the sky clipped
+#   vesa16   vesafb 640x480 RGB565: single buffer, the sky cut at the sides
 #   bochs    bochs DRM fbdev emulation 800x600: one page of memory; single
 #            buffer, as on every DRM emulation (its pans are not trusted)
 #   bochs2   the same with drm_kms_helper.drm_fbdev_overalloc=200: two
@@ -29,12 +29,12 @@
 #            moments, $FBTEST_TRIES times each (20), the screen restored
 #            byte for byte every time
 # In each, the guest (fbdev/guest.sh) paints data/sky.png with reflect
-# --paint, runs reflect, and dumps the screen: after --paint (the sky,
-# clipped and black-filled), after calm water with --keep, after one frame
-# of waves at --time 2.5 with --keep, while running, and after SIGTERM.
-# The host then checks the dumps against what the same REFLECT_STATIC
-# renders with --image from the sky padded to the screen, in the device's
-# --format: pixel-exact, also for RGB565 (canvas_unpack and QEMU's
+# --paint, runs reflect, and dumps the screen: after --paint (the sky
+# fitted to the screen, --fit cover), after calm water with --keep, after
+# one frame of waves at --time 2.5 with --keep, while running, and after
+# SIGTERM.  The host then checks the dumps against what the same
+# REFLECT_STATIC renders with --image from the sky fitted to the screen
+# (fbcompare.py paint), in the device's --format: pixel-exact, also for RGB565 (canvas_unpack and QEMU's
 # screendump both widen 5/6-bit channels by bit replication).  The screen
 # after SIGTERM must equal the screen before, byte for byte.  The guest
 # checks exit statuses, messages, the console mode (fbtool vtmode) and the
@@ -125,12 +125,12 @@ for cfg in $configs; do
 	[ $status -eq 0 ] || bad "$cfg" "the guest reported status $status (console: $dir/serial.log)"
 	if [ -n "$rsize" ]; then
 		# The sky the race step leaves, at that configuration's size.
-		$cmp_py pad "$root/data/sky.png" "$rsize" "$dir/race-expected.png"
+		$cmp_py paint "$root/data/sky.png" "$rsize" "$dir/race-expected.png"
 		same "$cfg" race "$dir/race-expected.png" ${bits:+--bits "$bits"}
 	fi
 	if [ -n "$size" ]; then
 		# The expected screens, decoded once into PPMs.
-		$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky-expected.png"
+		$cmp_py paint "$root/data/sky.png" "$size" "$dir/sky-expected.png"
 		"$reflect" --image "$dir/sky-expected.png" --format "$fmt" --waves none \
 			--out "$dir/calm-expected.png"
 		"$reflect" --image "$dir/sky-expected.png" --format "$fmt" --time 2.5 \

@@ -152,11 +152,11 @@ for cfg in $configs; do
 	) &
 	pids="$pids $!"
 done
-# Meanwhile, what the screens must show: the sky padded to the screen
-# (--paint), and the calm lake reflect renders from it.
+# Meanwhile, what the screens must show: the sky fitted to the screen
+# (--paint, --fit cover), and the calm lake reflect renders from it.
 for cfg in $configs; do
 	setup
-	$cmp_py pad "$root/data/sky.png" "$size" "$dir/sky.png"
+	$cmp_py paint "$root/data/sky.png" "$size" "$dir/sky.png"
 	"$reflect" --image "$dir/sky.png" --format xrgb8888 --waves none --out "$dir/calm.png" 2>/dev/null
 	$cmp_py ppm "$dir/sky.png" "$dir/sky.ppm"
 	$cmp_py ppm "$dir/calm.png" "$dir/calm.ppm"

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Image checks for the fbdev board tests (python3 stdlib only).
 
-    fbcompare.py pad IN.png WxH OUT.png
-        OUT is IN on a W x H black screen: top-left, clipped (what
-        reflect --paint puts on a device of that size)
+    fbcompare.py paint IN.png WxH OUT.png
+        OUT is IN fitted to a W x H screen as reflect --paint puts it on
+        a device of that size (--fit cover, the default: src/pixels/fit.h,
+        the same integer arithmetic, redone here apart from the C)
     fbcompare.py same A B [--bits R,G,B] [--max-diff N]
         A and B (PNG or P6 PPM, 8 bits a channel) have the same size and
         pixels; with --bits, B is first cut to R, G, B bits a channel
@@ -153,13 +154,82 @@ def cut(pix, bits):
     return bytes(out)
 
 
-def cmd_pad(src, size, dst):
+FIT_SHIFT = 14
+FIT_ONE = 1 << FIT_SHIFT
+
+
+def muldiv(a, b, c):
+    return (2 * a * b + c) // (2 * c)
+
+
+def cover_rect(pw, ph, sw, sh):
+    """Where --fit cover puts a pw x ph picture on an sw x sh screen."""
+    if sw * ph >= sh * pw:
+        w, h = sw, muldiv(ph, sw, pw)
+    else:
+        w, h = muldiv(pw, sh, ph), sh
+    w, h = max(w, 1), max(h, 1)
+    # C's division truncates toward zero
+    return int((sw - w) / 2), int((sh - h) / 2), w, h
+
+
+def axis_taps(length, n, m, off):
+    """For each screen position, [(source index, weight)]: area weights
+    when n source pixels shrink to m, linear ones when they grow, a copy
+    when n == m; [] outside the picture."""
+    taps = []
+    for i in range(length):
+        j = i - off
+        if j < 0 or j >= m:
+            taps.append([])
+        elif m == n:
+            taps.append([(j, FIT_ONE)])
+        elif m < n:
+            lo, hi = j * n, (j + 1) * n
+            first, last = lo // m, (hi - 1) // m
+            t = []
+            for k in range(first, last + 1):
+                ov = min(hi, (k + 1) * m) - max(lo, k * m)
+                t.append([k, muldiv(ov, FIT_ONE, n)])
+            big = 0
+            for q in range(len(t)):
+                if t[q][1] > t[big][1]:
+                    big = q
+            t[big][1] += FIT_ONE - sum(w for _, w in t)
+            taps.append([tuple(x) for x in t])
+        else:
+            num, den = (2 * j + 1) * n - m, 2 * m
+            k = num // den
+            if k < 0 or k >= n - 1:
+                taps.append([(0 if k < 0 else n - 1, FIT_ONE)])
+            else:
+                w1 = muldiv(num - k * den, FIT_ONE, den)
+                taps.append([(k, FIT_ONE - w1), (k + 1, w1)])
+    return taps
+
+
+def cmd_paint(src, size, dst):
     w, h = (int(v) for v in size.split("x"))
     sw, sh, pix = read_png(src)
+    x0, y0, fw, fh = cover_rect(sw, sh, w, h)
+    tx = axis_taps(w, sw, fw, x0)
+    ty = axis_taps(h, sh, fh, y0)
+    half, shift = 1 << (2 * FIT_SHIFT - 1), 2 * FIT_SHIFT
     out = bytearray(w * h * 3)
-    cw = min(w, sw)
-    for y in range(min(h, sh)):
-        out[y * w * 3:(y * w + cw) * 3] = pix[y * sw * 3:(y * sw + cw) * 3]
+    for y in range(h):
+        if not ty[y]:
+            continue
+        acc = [0] * (sw * 3)
+        for k, wt in ty[y]:
+            row = pix[k * sw * 3:(k + 1) * sw * 3]
+            acc = [a + v * wt for a, v in zip(acc, row)]
+        line = bytearray(w * 3)
+        for x in range(w):
+            if tx[x]:
+                for c in range(3):
+                    line[3 * x + c] = (sum(acc[3 * k + c] * wt
+                                           for k, wt in tx[x]) + half) >> shift
+        out[y * w * 3:(y + 1) * w * 3] = line
     write_png(dst, w, h, bytes(out))
     return 0
 
@@ -247,8 +317,8 @@ def cmd_frames(d, label, expected_dir, n):
 
 def main(argv):
     try:
-        if len(argv) == 4 and argv[0] == "pad":
-            return cmd_pad(*argv[1:])
+        if len(argv) == 4 and argv[0] == "paint":
+            return cmd_paint(*argv[1:])
         if len(argv) >= 3 and argv[0] == "same":
             bits, max_diff, rest = None, 0, argv[3:]
             while rest:

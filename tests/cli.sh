@@ -201,7 +201,7 @@ differs() {
 }
 
 # skies DIR SIZE...: data/sky.png at the top left of a black screen of
-# each size (cropped if smaller), as --paint puts it on a device:
+# each size (cropped if smaller), a screen with more room than its sky:
 # DIR/skyWxH.png; and DIR/striped.png, the bundled sky with a striped last
 # row, which leaves it no blank bottom.
 skies() {

@@ -43,8 +43,8 @@
  * that the screen shows what it showed before, byte for byte.
  *
  * One DRM display may be open at a time (the emergency restore is global).
- * While open, the display owns SIGUSR1 and SIGUSR2 (console switches,
- * vt.h).  Switched to another console, the console's framebuffer goes back
+ * While open, the display owns SIGRTMIN+1 and SIGRTMIN+2 (console
+ * switches, vt.h).  Switched to another console, the console's framebuffer goes back
  * on the CRTC and master is dropped, so that the other console shows and
  * nothing is drawn (poll() returns 0); switched back, master again, the
  * front buffer on the CRTC and every page redrawn.

@@ -57,8 +57,8 @@
  * One fbdev display may be open at a time (the emergency restore is
  * global).  present() and back() must be called from the thread that
  * opened the display (the vsync timer's signal goes to that thread).  While
- * open, the display owns SIGUSR1 and SIGUSR2 (console switches, vt.h) and
- * SIGRTMIN (the vsync bound).  A console switch waits for the next poll():
+ * open, the display owns SIGRTMIN+1 and SIGRTMIN+2 (console switches,
+ * vt.h) and SIGRTMIN (the vsync bound).  A console switch waits for the next poll():
  * at most one frame period.
  *
  * Exit status convention (main.c): 0 after the end of --frames and after

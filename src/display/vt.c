@@ -26,8 +26,11 @@
 #include <sys/sysmacros.h>
 #include <unistd.h>
 
-#define VT_RELSIG SIGUSR1
-#define VT_ACQSIG SIGUSR2
+/* Real-time signals, not SIGUSR1/2: those are the user's (main.c takes
+ * SIGUSR1 for a snapshot); SIGRTMIN itself is the vsync bound's
+ * (fbdev.h). */
+#define VT_RELSIG (SIGRTMIN + 1)
+#define VT_ACQSIG (SIGRTMIN + 2)
 /* Character device major of the VTs (tty0 .. tty63); ttyS* share it at
  * minors 64 and up. */
 #define VT_MAJOR 4
@@ -46,12 +49,18 @@ static volatile sig_atomic_t release_pending, acquire_pending;
 static volatile sig_atomic_t emergency_fd = -1;
 static volatile sig_atomic_t emergency_kd_mode = KD_TEXT;
 
-static void on_switch(int sig)
+/* One handler each: SIGRTMIN is a function call, not a constant to
+ * compare with in a handler. */
+static void on_release(int sig)
 {
-	if (sig == VT_RELSIG)
-		release_pending = 1;
-	else
-		acquire_pending = 1;
+	(void)sig;
+	release_pending = 1;
+}
+
+static void on_acquire(int sig)
+{
+	(void)sig;
+	acquire_pending = 1;
 }
 
 /* The number of the VT behind fd (1 for tty1), or 0 if it is none.  An fd
@@ -167,18 +176,19 @@ vt *vt_open(char *err, size_t errlen)
 
 	release_pending = acquire_pending = 0;
 	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_switch;
 	sigemptyset(&sa.sa_mask);
 	/* The flags are read between frames: no system call of the frame
 	 * loop needs to see EINTR for them. */
 	sa.sa_flags = SA_RESTART;
+	sa.sa_handler = on_release;
 	sigaction(VT_RELSIG, &sa, &v->old_rel);
+	sa.sa_handler = on_acquire;
 	sigaction(VT_ACQSIG, &sa, &v->old_acq);
 
 	memset(&vm, 0, sizeof(vm));
 	vm.mode = VT_PROCESS;
-	vm.relsig = VT_RELSIG;
-	vm.acqsig = VT_ACQSIG;
+	vm.relsig = (short)VT_RELSIG;
+	vm.acqsig = (short)VT_ACQSIG;
 	if (ioctl(v->fd, VT_SETMODE, &vm) < 0) {
 		e = errno;
 		err_set(err, errlen,

@@ -4,13 +4,13 @@
  * While reflect runs, its VT is in graphics mode (KDSETMODE KD_GRAPHICS),
  * so the text console and its cursor do not draw over the picture, and in
  * VT_PROCESS mode, so a console switch (Ctrl-Alt-Fn, chvt) asks first:
- * the kernel sends SIGUSR1 to release the screen and SIGUSR2 when it is
- * back.  The handlers only set flags; vt_poll(), called between frames,
+ * the kernel sends SIGRTMIN+1 to release the screen and SIGRTMIN+2 when
+ * it is back.  The handlers only set flags; vt_poll(), called between frames,
  * acknowledges the switch (VT_RELDISP) and says whether drawing is allowed.
  * Closing puts the VT back into VT_AUTO and the mode it was found in
  * (KD_TEXT, or KD_GRAPHICS when another program left it so).
  *
- * SIGUSR1 and SIGUSR2 belong to this module while a vt is open.
+ * SIGRTMIN+1 and SIGRTMIN+2 belong to this module while a vt is open.
  *
  * Which VT: the controlling terminal when it is a VT (a service with
  * TTYPath=/dev/tty1, or reflect started from a console login); else the

@@ -46,6 +46,7 @@ paint EMPTY
 fps 0
 frames 1.5
 threads 0
+snapshot-dir EMPTY
 button quit=17
 gpio-chip EMPTY
 debounce 10001
@@ -623,6 +624,56 @@ n=$(find "$box/frames" -name 'frame-*.png' | wc -l)
 [ "$n" -eq 3 ] || because "$n frames written, want 3"
 verdict "--frames 3 --out DIR/ writes 3 PNGs (calm water)"
 rm -rf "$box/frames"
+
+# SIGUSR1: a PNG of the screen as shown in --snapshot-dir, one line on
+# stderr, and the run goes on; into a directory that is missing, one line
+# saying so, and the run goes on.  A long --image run of calm water stands
+# in for a display: every frame it writes is the screen.
+# Up to 30 s (a loaded machine) until the command in "$@" succeeds.
+within() {
+	n=0
+	until "$@"; do
+		n=$((n + 1))
+		[ $n -le 300 ] || return 1
+		sleep 0.1
+	done
+}
+has_lines() { [ "$(wc -l <"$log/stderr")" -ge "$1" ]; }
+snapshot_run() { # DIR: starts the run, sends SIGUSR1 once it draws
+	rm -f "$box/live.png"
+	"$bin" --image "$sky" --out "$box/live.png" --frames 1000000000 \
+		--waves none --snapshot-dir "$1" >"$log/stdout" 2>"$log/stderr" &
+	pid=$!
+	within test -f "$box/live.png" || because "no frame written"
+	kill -USR1 $pid
+	within has_lines 1 || because "no line on stderr"
+	sleep 0.3 # still running?
+	kill -0 $pid 2>/dev/null || because "the run ended"
+	kill -TERM $pid
+	wait $pid
+	rc=$?
+	[ "$rc" -eq 0 ] || because "exit $rc"
+	[ "$(wc -l <"$log/stderr")" -eq 1 ] ||
+		because "stderr: $(head -c 300 "$log/stderr")"
+}
+mkdir "$box/snaps"
+snapshot_run "$box/snaps"
+snap=$(find "$box/snaps" -type f)
+case $snap in
+"$box/snaps/reflect-"[0-9]*-[0-9]*-1.png) ;;
+*) because "the directory holds '$snap'" ;;
+esac
+[ "$(cat "$log/stderr")" = "reflect: snapshot: $snap" ] ||
+	because "stderr: $(cat "$log/stderr")"
+[ -n "$snap" ] && { png same "$snap" "$box/live.png" >/dev/null ||
+	because "not the screen: $(png same "$snap" "$box/live.png")"; }
+verdict "SIGUSR1: one PNG of the screen in --snapshot-dir, the run goes on"
+snapshot_run "$box/missing"
+grep -q "^reflect: snapshot: $box/missing/reflect-.*: No such file or directory\$" \
+	"$log/stderr" || because "stderr: $(cat "$log/stderr")"
+[ -e "$box/missing" ] && because "$box/missing was made"
+verdict "SIGUSR1 into a missing directory: one line, the run goes on"
+rm -rf "$box/snaps" "$box/live.png"
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

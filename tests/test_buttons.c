@@ -24,6 +24,7 @@ TEST(actions_names_round_trip)
 		{ "wider", 1, ACTION_WIDER }, { "narrower", 1, ACTION_NARROWER },
 		{ "calmer", 1, ACTION_CALMER }, { "rougher", 1, ACTION_ROUGHER },
 		{ "pause", 1, ACTION_PAUSE }, { "reset", 1, ACTION_RESET },
+		{ "snapshot", 1, ACTION_SNAPSHOT },
 		{ "none", 0, ACTION_NONE }, { "", 0, ACTION_NONE }, { "height", 0, ACTION_NONE },
 		{ "height-upp", 0, ACTION_NONE }, { "pause ", 0, ACTION_NONE }, { "quit", 0, ACTION_NONE },
 	};
@@ -373,7 +374,8 @@ TEST(buttons_polarity)
 
 TEST(buttons_pause_reset_do_not_repeat)
 {
-	static const enum action once[] = { ACTION_PAUSE, ACTION_RESET, ACTION_QUIT };
+	static const enum action once[] = { ACTION_PAUSE, ACTION_RESET, ACTION_SNAPSHOT,
+					    ACTION_QUIT };
 	for (size_t c = 0; c < ARRAY_LEN(once); c++) {
 		struct buttons bs;
 		struct actions_queue q;

@@ -55,6 +55,7 @@ TEST(keys_tty_sequences)
 		{ "kjhl", "height-up height-down wider narrower" },
 		{ "+=-_", "nearer nearer farther farther" },
 		{ "[]", "calmer rougher" }, { " pPrRqQ", "pause pause pause reset reset quit quit" },
+		{ "cC", "snapshot snapshot" },
 		{ "xyz019\r\n\t\x7f", "" },
 		{ "\x1b[15~\x1b[H", "" },				/* F5, Home */
 		{ "\x1bw", "height-up" },				/* Alt+w */
@@ -207,6 +208,7 @@ TEST(keys_evdev_map)
 		{ KEY_PAGEUP, ACTION_NEARER }, { KEY_ZOOMOUT, ACTION_FARTHER },
 		{ KEY_LEFTBRACE, ACTION_CALMER }, { KEY_VOLUMEUP, ACTION_ROUGHER },
 		{ KEY_SPACE, ACTION_PAUSE }, { KEY_ENTER, ACTION_PAUSE }, { KEY_R, ACTION_RESET },
+		{ KEY_C, ACTION_SNAPSHOT }, { KEY_SYSRQ, ACTION_SNAPSHOT },
 		{ KEY_Q, ACTION_QUIT }, { KEY_POWER, ACTION_NONE }, { KEY_ESC, ACTION_NONE },
 		{ KEY_X, ACTION_NONE }, { 0, ACTION_NONE }, { 0xffff, ACTION_NONE },
 	};

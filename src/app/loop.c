@@ -22,6 +22,7 @@
 #include "render/pool.h"
 #include "render/render.h"
 #include "app/sdnotify.h"
+#include "app/snapshot.h"
 
 #define NS CLOCK_NS_PER_S
 #define MAX_FDS (BUTTONS_MAX + 2)
@@ -99,6 +100,8 @@ typedef struct state {
 	int dirty[2];     /* page needs the pristine screen copied back */
 	int fresh;        /* pages drawn since the picture last changed */
 	int quit;
+	int snap_wanted;  /* a snapshot action waits */
+	const canvas *shown; /* the page shown last; NULL: none yet */
 	int buttons_lost;
 	int64_t paused_at, paused_total;
 	int64_t shown_at;      /* when the last present returned; 0: none */
@@ -149,6 +152,10 @@ static void apply(state *s, enum action a, int64_t now)
 	int was_n[VIEW_AXES];
 	char msg[512];
 
+	if (a == ACTION_SNAPSHOT) {
+		s->snap_wanted = 1;
+		return;
+	}
 	memcpy(was_n, s->v->n, sizeof(was_n));
 	switch (view_apply(s->v, a, msg, sizeof(msg))) {
 	case VIEW_CHANGED:
@@ -374,6 +381,7 @@ static int draw(state *s, scene_time t)
 	if (display_present(s->d) < 0)
 		return err_set(s->err, sizeof(s->err),
 			       "cannot show the frame: %s", strerror(errno));
+	s->shown = back;
 	now = clock_mono_ns();
 	if (s->shown_at && s->w.ngaps < (int)(sizeof(s->w.gaps) /
 					      sizeof(s->w.gaps[0])))
@@ -426,6 +434,23 @@ static int frame(state *s)
 		s->w.times[s->w.n++] = now_ns(s) - t1;
 	s->res->frames++;
 	return 0;
+}
+
+/* A snapshot asked for, of the page shown, once the last one is written:
+ * only the copy is made here (snapshot.h). */
+static void snap(state *s)
+{
+	volatile sig_atomic_t *req = s->cfg->snapshot_request;
+
+	if (!s->snap_wanted && !(req && *req))
+		return;
+	if (!s->cfg->snapshot || !s->shown ||
+	    !snapshot_idle(s->cfg->snapshot))
+		return;
+	snapshot_take(s->cfg->snapshot, s->shown, time(NULL));
+	s->snap_wanted = 0;
+	if (req)
+		*req = 0;
 }
 
 /* The next deadline; one already past is skipped (dropped, counted)
@@ -484,6 +509,7 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 			err_set(err, errlen, "%s", s.err);
 			goto free_render;
 		}
+		snap(&s);
 		deadline = pace(&s, &now);
 		report(&s, now);
 		if (cfg->frames && res->frames >= cfg->frames)

@@ -27,6 +27,7 @@
 struct buttons_gpiod;
 struct keys_tty;
 struct keys_evdev;
+struct snapshot;
 
 /*
  * What the loop reads the time from and waits with: clock_mono_ns(),
@@ -53,6 +54,11 @@ typedef struct loop_config {
 	render_engine engine;
 	FILE *log;        /* stats and action messages (stderr) */
 	const loop_clock *clock; /* NULL: the real one */
+	/* Where a snapshot action or a nonzero *snapshot_request (a
+	 * signal; cleared when taken) sends the frame shown (snapshot.h);
+	 * NULL: nowhere.  A request waits while one is written. */
+	struct snapshot *snapshot;
+	volatile sig_atomic_t *snapshot_request;
 } loop_config;
 
 typedef struct loop_inputs {

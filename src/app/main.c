@@ -6,6 +6,7 @@
  * first), 1 runtime failure, 2 usage error.
  */
 #include <errno.h>
+#include <limits.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,6 +27,7 @@
 #include "display/memdisplay.h"
 #include "pixels/memfb.h"
 #include "app/options.h"
+#include "app/snapshot.h"
 #include "render/render.h"
 #include "scene/scene.h"
 #include "app/view.h"
@@ -33,8 +35,15 @@
 #define REFLECT_VERSION "0.2"
 #define DEFAULT_FB_NAME "fb0"
 #define DEFAULT_FB "/dev/" DEFAULT_FB_NAME
+#define DEFAULT_STATE_DIR "/var/lib/reflect"
 
-static volatile sig_atomic_t stop_requested;
+static volatile sig_atomic_t stop_requested, snapshot_requested;
+
+static void on_snapshot(int sig)
+{
+	(void)sig;
+	snapshot_requested = 1;
+}
 
 static void on_stop(int sig)
 {
@@ -72,6 +81,11 @@ static void install_signals(void)
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
 	sigaction(SIGHUP, &sa, NULL);
+	/* the loop takes the snapshot between frames: no system call needs
+	 * to see EINTR for it */
+	sa.sa_handler = on_snapshot;
+	sa.sa_flags = SA_RESTART;
+	sigaction(SIGUSR1, &sa, NULL);
 	sa.sa_handler = on_crash;
 	/* not SA_RESETHAND: that resets the handler for every thread, so a
 	 * second thread crashing would end the process mid-restore; on_crash
@@ -88,6 +102,20 @@ static void install_signals(void)
 			sigaction(crash[k], &sa, NULL);
 	}
 	signal(SIGPIPE, SIG_IGN);
+}
+
+/* --snapshot-dir, else systemd's StateDirectory= (the first, if it names
+ * several), else /var/lib/reflect. */
+static const char *snapshot_dir(const options *o, char *buf, size_t size)
+{
+	const char *env = getenv("STATE_DIRECTORY");
+
+	if (o->snapshot_dir)
+		return o->snapshot_dir;
+	if (!env || !env[0] || env[0] == ':')
+		return DEFAULT_STATE_DIR;
+	snprintf(buf, size, "%.*s", (int)strcspn(env, ":"), env);
+	return buf;
 }
 
 static int online_cpus(void)
@@ -316,13 +344,14 @@ static display *open_display(const options *o, memfb **screen, char *why,
 
 int main(int argc, char **argv)
 {
-	char err[512], why[400];
+	char err[512], why[400], state_dir[PATH_MAX];
 	options o;
 	display *d;
 	memfb *screen;
 	loop_inputs in;
 	loop_config cfg;
 	loop_result res;
+	snapshot *snap;
 	view v;
 	int rc;
 
@@ -375,8 +404,16 @@ int main(int argc, char **argv)
 	cfg.threads = o.threads ? o.threads : online_cpus();
 	cfg.engine = o.renderer;
 	cfg.log = stderr;
-	if (open_inputs(&o, &in, cfg.paced))
+	snap = snapshot_new(snapshot_dir(&o, state_dir, sizeof(state_dir)),
+			    stderr, NULL);
+	if (!snap) {
+		fprintf(stderr, "reflect: out of memory\n");
 		goto close_display;
+	}
+	cfg.snapshot = snap;
+	cfg.snapshot_request = &snapshot_requested;
+	if (open_inputs(&o, &in, cfg.paced))
+		goto free_snapshot;
 	if (o.stats)
 		fprintf(stderr,
 			"reflect: %s, %s renderer, %d thread(s), %.3g fps; "
@@ -394,6 +431,9 @@ int main(int argc, char **argv)
 	rc = 0;
 close_inputs:
 	close_inputs(&in);
+free_snapshot:
+	/* a snapshot being written is finished first */
+	snapshot_free(snap);
 close_display:
 	display_close(d, o.keep);
 	memfb_free(screen);

@@ -89,6 +89,7 @@ SETTER(set_fps, fps, v->num)
 SETTER(set_frames, frames, (int64_t)v->num)
 SETTER(set_threads, threads, (int)v->num)
 SETTER(set_stats, stats, (int)v->num)
+SETTER(set_snapshot_dir, snapshot_dir, v->text)
 
 static int set_button(void *obj, const setting_value *v, char *why,
 		      size_t whylen)
@@ -200,14 +201,19 @@ static const setting prog_settings[] = {
 	  G_ANIMATION, "N", "render threads (default: online CPUs)" },
 	FLAG("stats", set_stats, 0, G_ANIMATION,
 	     "a line of figures per second on stderr"),
+	TEXT("snapshot-dir", "a directory", set_snapshot_dir, 0, G_ANIMATION,
+	     "DIR",
+	     "where SIGUSR1 or the snapshot action puts a PNG\n"
+	     "of the screen (default: $STATE_DIRECTORY, else\n"
+	     "/var/lib/reflect)"),
 
 	{ "button", SETTING_PARSED, 0, 0, NULL, "ACTION=LINE[,OPTION]...", set_button,
 	  clear_buttons, 0, G_INPUT,
 	  "ACTION=LINE[,active-low|active-high][,pull-up|pull-down|no-pull]",
 	  "a GPIO button (repeatable); ACTION is one of\n"
 	  "height-up height-down nearer farther wider\n"
-	  "narrower calmer rougher pause reset; LINE an\n"
-	  "offset or a line name" },
+	  "narrower calmer rougher pause reset snapshot;\n"
+	  "LINE an offset or a line name" },
 	TEXT("gpio-chip", "a chip's name, path or label", set_gpio_chip, 0,
 	     G_INPUT, "NAME", "gpiochip0, /dev/gpiochip0 or a label"),
 	FLAG("buttons-optional", set_buttons_optional, 0, G_INPUT,

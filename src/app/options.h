@@ -37,6 +37,7 @@ typedef struct options {
 	int64_t frames;     /* --frames; 0 = until stopped (-1: not given) */
 	int stats;
 	int threads;        /* --threads; 0: online CPUs */
+	const char *snapshot_dir; /* --snapshot-dir; NULL: the state directory */
 	/* input */
 	struct buttons_spec buttons[BUTTONS_MAX];
 	int nbuttons;

@@ -17,6 +17,7 @@ static const char *const names[ACTION_COUNT] = {
 	[ACTION_ROUGHER] = "rougher",
 	[ACTION_PAUSE] = "pause",
 	[ACTION_RESET] = "reset",
+	[ACTION_SNAPSHOT] = "snapshot",
 	[ACTION_QUIT] = "quit",
 };
 
@@ -97,6 +98,7 @@ int actions_repeats(enum action a)
 	case ACTION_NONE:
 	case ACTION_PAUSE:
 	case ACTION_RESET:
+	case ACTION_SNAPSHOT:
 	case ACTION_QUIT:
 	case ACTION_COUNT:
 		break;

@@ -23,6 +23,7 @@ enum action {
 	ACTION_ROUGHER,		/* "rougher" */
 	ACTION_PAUSE,		/* "pause": toggles the animation */
 	ACTION_RESET,		/* "reset": back to the start-up viewpoint */
+	ACTION_SNAPSHOT,	/* "snapshot": the screen as shown, to a PNG */
 	ACTION_QUIT,		/* leave reflect: the keyboard's q only */
 	ACTION_COUNT
 };
@@ -45,7 +46,7 @@ const char *actions_name(enum action a);
 char *actions_list(char *buf, size_t size, const char *sep);
 
 /* 1 if holding the input should repeat the action: a toggle (pause), a
- * reset or quit must happen once per press. */
+ * reset, a snapshot or quit must happen once per press. */
 int actions_repeats(enum action a);
 
 /*

@@ -8,7 +8,7 @@
  *   nearer       PgUp,  +, =          farther      PgDn,      -, _
  *   calmer       [                    rougher      ]
  *   pause        Space, p             reset        r
- *   quit         q
+ *   snapshot     c, Print Screen      quit         q
  *
  * Left/Right change the field of view (the picture widens or narrows
  * sideways, as the arrows suggest); +/- move the eye nearer to or farther
@@ -16,7 +16,8 @@
  * gpio-keys board's device tree is likely to use: KEY_ZOOMIN/ZOOMOUT =
  * nearer/farther, KEY_VOLUMEUP/VOLUMEDOWN = rougher/calmer, KEY_ENTER,
  * KEY_SELECT, KEY_OK, KEY_PAUSE, KEY_PLAYPAUSE = pause, KEY_HOME,
- * KEY_RESTART = reset, and BTN_0..BTN_9 in the order of enum action
+ * KEY_RESTART = reset, KEY_CAMERA = snapshot (Print Screen is KEY_SYSRQ,
+ * which only evdev sees), and BTN_0..BTN_9 in the order of enum action
  * (BTN_0 height-up, BTN_1 height-down, BTN_2 nearer, BTN_3 farther, BTN_4
  * wider, BTN_5 narrower, BTN_6 calmer, BTN_7 rougher, BTN_8 pause, BTN_9
  * reset).  KEY_POWER is deliberately not mapped.
@@ -26,7 +27,8 @@
  * (the console's typematic settings).  evdev reports presses and releases:
  * the kernel's own autorepeat (value 2) is ignored and repeat comes from
  * buttons.c with the same delay and rate as GPIO buttons, so a gpio-keys
- * board and GPIO buttons behave alike; pause, reset and quit never repeat.
+ * board and GPIO buttons behave alike; pause, reset, snapshot and quit
+ * never repeat.
  *
  * Do not read the same keyboard both ways: on the framebuffer console the
  * terminal path sees the keyboard already, and each press would count

@@ -33,6 +33,7 @@ static enum action plain_key(unsigned char c)
 	case ']': return ACTION_ROUGHER;
 	case ' ': case 'p': return ACTION_PAUSE;
 	case 'r': return ACTION_RESET;
+	case 'c': return ACTION_SNAPSHOT;
 	case 'q': return ACTION_QUIT;
 	default: return ACTION_NONE;
 	}

@@ -9,6 +9,7 @@
  */
 #include <dirent.h>
 #include <errno.h>
+#include <linux/input.h>
 #include <semaphore.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -25,6 +26,7 @@
 #include "test.h"
 #include "testutil.h"
 #include "app/view.h"
+#include "input/keys.h"
 
 #define NS 1000000000LL
 #define FPS 10
@@ -62,6 +64,8 @@ typedef struct world {
 			      * is waited for (0: never) */
 	volatile sig_atomic_t req;
 	snapshot *sn;
+	struct keys_evdev *keys; /* NULL: none */
+	int key_w, key_at;       /* at wait key_at, the key c on key_w */
 } world;
 
 static void wait_idle(snapshot *sn)
@@ -102,7 +106,24 @@ static int fake_poll(void *ctx, struct pollfd *fds, nfds_t n, int timeout_ms)
 		fds[k].revents = 0;
 	if (timeout_ms > 0)
 		fake_sleep_until(ctx, w->t + timeout_ms * 1000000LL);
-	return 0;
+	if (!w->key_at || w->waits != w->key_at)
+		return 0;
+	for (int value = 1; value >= 0; value--) {
+		struct input_event ev[2];
+
+		memset(ev, 0, sizeof(ev));
+		ev[0].type = EV_KEY;
+		ev[0].code = KEY_C;
+		ev[0].value = value;
+		ev[1].type = EV_SYN;
+		ev[1].code = SYN_REPORT;
+		if (write(w->key_w, ev, sizeof(ev)) != (ssize_t)sizeof(ev))
+			return 0;
+	}
+	w->key_at = 0;
+	for (nfds_t k = 0; k < n; k++)
+		fds[k].revents = POLLIN;
+	return (int)n;
 }
 
 /* frames of waves at FPS, each frame to frames_dir (ending in '/', or
@@ -114,7 +135,7 @@ static int run(world *w, const char *frames_dir, int64_t frames,
 	loop_clock fake = { fake_now, fake_poll, fake_sleep_until, w };
 	loop_config cfg = { .fps = FPS, .threads = 1, .paced = 1,
 			    .engine = RENDER_ENGINE_FIXED };
-	loop_inputs in = { 0 };
+	loop_inputs in = { .evdev = w->keys };
 	volatile sig_atomic_t stop = 0;
 	canvas_format f;
 	memfb *screen;
@@ -271,6 +292,36 @@ TEST(snapshot_a_request_writes_the_frame_shown)
 		CHECKF(is_frame(ds.snaps, names[0], ds.frames, 3),
 		       "%s is not frame 3", names[0]);
 	}
+	remove_dirs(&ds);
+}
+
+/* The snapshot action (here the key c) does what the signal does. */
+TEST(snapshot_the_action_writes_the_frame_shown)
+{
+	world w = { .key_at = 4 };
+	char names[4][64];
+	loop_result res;
+	dirs ds;
+	int pipefd[2], n;
+
+	REQUIRE(make_dirs(&ds) == 0);
+	REQUIRE(pipe(pipefd) == 0);
+	w.key_w = pipefd[1];
+	w.keys = keys_evdev_adopt(pipefd[0], NULL);
+	REQUIRE(w.keys);
+	gated = 0;
+	w.sn = snapshot_new(ds.snaps, NULL, NULL);
+	REQUIRE(w.sn);
+	REQUIRE(run(&w, ds.frames, 10, &res, NULL) == 0);
+	snapshot_free(w.sn);
+	keys_evdev_close(w.keys);
+	close(pipefd[1]);
+	CHECK(res.frames == 10 && res.dropped == 0 && w.key_at == 0);
+	n = list(ds.snaps, names, 4);
+	CHECKF(n == 1, "%d files in the snapshot directory", n);
+	if (n == 1)
+		CHECKF(is_frame(ds.snaps, names[0], ds.frames, 4),
+		       "%s is not frame 4", names[0]);
 	remove_dirs(&ds);
 }
 

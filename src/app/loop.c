@@ -102,6 +102,7 @@ typedef struct state {
 	int quit;
 	int snap_wanted;  /* a snapshot action waits */
 	const canvas *shown; /* the page shown last; NULL: none yet */
+	int active;       /* the console is ours (display_poll) */
 	int buttons_lost;
 	int64_t paused_at, paused_total;
 	int64_t shown_at;      /* when the last present returned; 0: none */
@@ -423,6 +424,7 @@ static int frame(state *s)
 			  s->paused_total;
 	else
 		elapsed = s->k * s->period;
+	s->active = active;
 	if (!active)
 		return 0;
 	t1 = now_ns(s);
@@ -444,7 +446,8 @@ static void snap(state *s)
 
 	if (!s->snap_wanted && !(req && *req))
 		return;
-	if (!s->cfg->snapshot || !s->shown ||
+	/* switched away, the pages may show another console: later */
+	if (!s->cfg->snapshot || !s->shown || !s->active ||
 	    !snapshot_idle(s->cfg->snapshot))
 		return;
 	snapshot_take(s->cfg->snapshot, s->shown, time(NULL));

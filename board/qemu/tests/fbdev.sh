@@ -101,7 +101,7 @@ for cfg in $configs; do
 	case $cfg in
 	vesa32) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic signals vt novt baddev frames" ;;
 	vesa16) size=640x480 fmt=rgb565 bits=5,6,5 sets="basic frames" ;;
-	cirrus) size=800x600 fmt=rgb565 bits=5,6,5 rsize=$size smp=2 tmo=300
+	cirrus) size=800x600 fmt=rgb565 bits=5,6,5 rsize=$size smp=2 tmo=420
 		sets="basic signals vt single asfound frames race" ;;
 	bochs) size=800x600 fmt=xrgb8888 bits=8,8,8 sets="basic frames" ;;
 	bochs2) fb=bochs initrd=overalloc size=800x600 fmt=xrgb8888 bits=8,8,8
@@ -153,6 +153,14 @@ for cfg in $configs; do
 		esac
 		case " $sets " in *" novt "*) same "$cfg" novt "$calm" ;; esac
 		case " $sets " in *" single "*) same "$cfg" single "$calm" ;; esac
+		# Snapshots (guest.sh, with the signals): the screen before
+		# and after SIGUSR1 is reflect's, and the PNG painted back
+		# shows it.
+		case " $sets " in *" signals "*)
+			same "$cfg" snap-running "$calm"
+			same "$cfg" snap-after "$calm"
+			same "$cfg" snap-painted "$dir/snap-running.ppm" ;;
+		esac
 		case " $sets " in *" frames "*)
 			# What guest.sh's frames step runs, frame by frame.
 			mkdir -p "$dir/frames-expected"

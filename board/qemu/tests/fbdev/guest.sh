@@ -527,6 +527,80 @@ if has signals; then
 fi
 # ---- end of the sky record ------------------------------------------------
 
+# ---- snapshots (src/app/snapshot.h) -------------------------------------
+# SIGUSR1 to a running reflect: a PNG of the screen as shown in
+# --snapshot-dir, one line on stderr, and the run goes on, drawing.  The
+# host compares the screendumps: before the signal (snap-running), after
+# it (snap-after, the run going on) and of the PNG painted back with
+# --paint, which is what reflect restores at exit (snap-painted): the
+# PNG must show what the screen showed.  (Not the mapping: on cirrus,
+# panned, fbprobe shown reads another page than the one shown.)  Into a
+# directory that is missing: one line saying so, and the run goes on.
+# Calm water, so that the screen stays the same while it is taken.
+# snap_signal LABEL: SIGUSR1 to $pid, then (at most 20 s) a line of it in
+# /tmp/bg.out; reflect must still run half a second later.
+snap_signal() {
+	kill -USR1 $pid
+	i=0
+	until grep -qF "reflect: snapshot: " /tmp/bg.out; do
+		i=$((i + 1))
+		if [ $i -gt 200 ]; then
+			fail "$1: no snapshot line"
+			break
+		fi
+		sleep 0.1
+	done
+	sleep 0.5
+	kill -0 $pid 2>/dev/null || fail "$1: reflect ended after SIGUSR1"
+}
+# snap_steady LABEL: (at most 10 s) until the first page holds water, not
+# the sky, and stays the same; then 0.5 s for a second page.
+snap_steady() {
+	i=0
+	while :; do
+		fbprobe save /tmp/snap-a.raw
+		sleep 0.3
+		fbprobe save /tmp/snap-b.raw
+		if ! cmp -s /tmp/sky.raw /tmp/snap-b.raw &&
+			cmp -s /tmp/snap-a.raw /tmp/snap-b.raw; then
+			sleep 0.5
+			return 0
+		fi
+		i=$((i + 1))
+		[ $i -lt 30 ] || { fail "$1: the screen does not settle"; return 1; }
+	done
+}
+if has signals; then
+	run 0 snap-resky reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	mkdir -p /tmp/snaps
+	start snap --waves none --fps 10 --snapshot-dir /tmp/snaps
+	snap_steady snap
+	board dump snap-running
+	snap_signal snap
+	board dump snap-after
+	stop snap TERM 0
+	snap=$(ls /tmp/snaps)
+	case $snap in
+	reflect-[0-9]*-[0-9]*-1.png) ;;
+	*) fail "snap: /tmp/snaps holds '$snap'" ;;
+	esac
+	[ "$(grep -c "snapshot: " /tmp/bg.out)" -eq 1 ] &&
+		grep -qx "reflect: snapshot: /tmp/snaps/$snap" /tmp/bg.out ||
+		fail "snap: not one line naming the file"
+	run 0 snap-paint reflect --fb /dev/fb0 --paint "/tmp/snaps/$snap" --frames 1 --waves none
+	board dump snap-painted
+	run 0 snap-resky2 reflect --fb /dev/fb0 --paint /data/sky.png --frames 1 --waves none
+	start snap-missing --waves none --fps 10 --snapshot-dir /tmp/no-such-dir
+	snap_signal snap-missing
+	stop snap-missing TERM 0
+	[ "$(grep -c "snapshot: " /tmp/bg.out)" -eq 1 ] || fail "snap-missing: not one line"
+	grep -q "^reflect: snapshot: /tmp/no-such-dir/reflect-.*: No such file or directory\$" /tmp/bg.out ||
+		fail "snap-missing: the line does not say why"
+	[ ! -e /tmp/no-such-dir ] || fail "snap-missing: the directory was made"
+	screen_is_sky snap-missing
+fi
+# ---- end of snapshots ----------------------------------------------------
+
 if has vt; then
 	# Switching consoles: reflect lets go, the other VT draws, and
 	# switching back repaints the calm frame.

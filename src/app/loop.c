@@ -26,6 +26,7 @@
 #include "render/pool.h"
 #include "render/render.h"
 #include "app/sdnotify.h"
+#include "app/snapshot.h"
 
 #define NS CLOCK_NS_PER_S
 #define MAX_FDS (BUTTONS_MAX + 3)
@@ -108,6 +109,9 @@ typedef struct state {
 	int64_t settle_at; /* frame to draw the water again at, or 0 */
 	int fresh;        /* pages drawn since the picture last changed */
 	int quit;
+	int snap_wanted;  /* a snapshot action waits */
+	const canvas *shown; /* the page shown last; NULL: none yet */
+	int active;       /* the console is ours (display_poll) */
 	int buttons_lost;
 	int touch_moved;       /* the gesture under way changed the view */
 	int64_t paused_at, paused_total;
@@ -212,6 +216,10 @@ static void apply(state *s, enum action a, int64_t now)
 	view_was was;
 	char msg[512];
 
+	if (a == ACTION_SNAPSHOT) {
+		s->snap_wanted = 1;
+		return;
+	}
 	view_save(s->v, &was);
 	switch (view_apply(s->v, a, msg, sizeof(msg))) {
 	case VIEW_CHANGED:
@@ -506,6 +514,7 @@ static int draw(state *s, scene_time t)
 	if (display_present(s->d) < 0)
 		return err_set(s->err, sizeof(s->err),
 			       "cannot show the frame: %s", strerror(errno));
+	s->shown = back;
 	now = clock_mono_ns();
 	if (s->shown_at && s->w.ngaps < (int)(sizeof(s->w.gaps) /
 					      sizeof(s->w.gaps[0])))
@@ -602,6 +611,7 @@ static int frame(state *s)
 			  s->paused_total;
 	else
 		elapsed = s->k * s->period;
+	s->active = active;
 	if (!active)
 		return 0;
 	t1 = now_ns(s);
@@ -614,6 +624,24 @@ static int frame(state *s)
 		s->w.times[s->w.n++] = now_ns(s) - t1;
 	s->res->frames++;
 	return 0;
+}
+
+/* A snapshot asked for, of the page shown, once the last one is written:
+ * only the copy is made here (snapshot.h). */
+static void snap(state *s)
+{
+	volatile sig_atomic_t *req = s->cfg->snapshot_request;
+
+	if (!s->snap_wanted && !(req && *req))
+		return;
+	/* switched away, the pages may show another console: later */
+	if (!s->cfg->snapshot || !s->shown || !s->active ||
+	    !snapshot_idle(s->cfg->snapshot))
+		return;
+	snapshot_take(s->cfg->snapshot, s->shown, time(NULL));
+	s->snap_wanted = 0;
+	if (req)
+		*req = 0;
 }
 
 /* The next deadline; one already past is skipped (dropped, counted)
@@ -673,6 +701,7 @@ int loop_run(display *d, view *v, const loop_config *cfg, loop_inputs *in,
 			err_set(err, errlen, "%s", s.err);
 			goto free_render;
 		}
+		snap(&s);
 		deadline = pace(&s, &now);
 		report(&s, now);
 		if (cfg->frames && res->frames >= cfg->frames)

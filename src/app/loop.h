@@ -30,6 +30,7 @@ struct buttons_gpiod;
 struct keys_tty;
 struct keys_evdev;
 struct touch_evdev;
+struct snapshot;
 
 /*
  * What the loop reads the time from and waits with: clock_mono_ns(),
@@ -60,6 +61,11 @@ typedef struct loop_config {
 	 * (display/skywatch.h) and taken from the next frame on; a
 	 * display that cannot follow says so in log and runs without */
 	int follow_sky;
+	/* Where a snapshot action or a nonzero *snapshot_request (a
+	 * signal; cleared when taken) sends the frame shown (snapshot.h);
+	 * NULL: nowhere.  A request waits while one is written. */
+	struct snapshot *snapshot;
+	volatile sig_atomic_t *snapshot_request;
 } loop_config;
 
 typedef struct loop_inputs {

@@ -169,6 +169,13 @@ for cfg in $configs; do
 				--out "$dir/follow-expected.png"
 			same "$cfg" follow "$dir/follow-expected.png"
 			same "$cfg" follow-after "$dir/sky2-expected.png" --bits "$bits" ;;
+		# Snapshots (guest.sh, with the signals): the screen before
+		# and after SIGUSR1 is reflect's, and the PNG painted back
+		# shows it.
+		case " $sets " in *" signals "*)
+			same "$cfg" snap-running "$calm"
+			same "$cfg" snap-after "$calm"
+			same "$cfg" snap-painted "$dir/snap-running.ppm" ;;
 		esac
 		case " $sets " in *" frames "*)
 			# What guest.sh's frames step runs, frame by frame.

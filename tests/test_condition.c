@@ -216,7 +216,8 @@ static int claim_breaks(const char *const *kv, int W, int S, render_engine e)
 				continue;
 			c = condition_at(&f.c, i, j);
 			d = m < 0 ? HUGE_VAL
-				  : fmax(abs(m % W - s.si), abs(m / W - s.sj));
+				  : fmax(abs(m % W - s.si),
+					 abs(m / W - render_above_rows(rd) - s.sj));
 			bad += (c < 1 && d > 1) || d > c + 1;
 		}
 free_all:

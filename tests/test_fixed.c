@@ -360,7 +360,10 @@ TEST(fixed_fast_path_matches_exact_path)
 				diff += p != q;
 				far += labs(di) > 1 || labs(dj) > 1;
 			}
-		CHECKF(diff * 200 <= n, "%s: %zu of %zu samples differ", c->name, diff,
+		/* one sample may sit on such an edge in a screen of 92 (23x7,
+		 * a position just above the top edge, docs/model.md §5.8) */
+		CHECKF(diff * 200 <= n || diff <= 1, "%s: %zu of %zu samples differ",
+		       c->name, diff,
 		       n);
 		CHECKF(far * 1000 <= n, "%s: %zu of %zu samples differ by > 1 px",
 		       c->name, far, n);
@@ -501,8 +504,10 @@ TEST(fixed_skipped_rows_stay_within_the_reach)
 			for (int i = row->first; i < row->last; i++) {
 				uint32_t p = a.idx[(size_t)r * stride + (size_t)(i - row->first)];
 				uint32_t q = b.idx[(size_t)r * stride + (size_t)(i - row->first)];
-				long pi = (long)(p % (uint32_t)t->W), pj = (long)(p / (uint32_t)t->W);
-				long qi = (long)(q % (uint32_t)t->W), qj = (long)(q / (uint32_t)t->W);
+				long pi = (long)(p % (uint32_t)t->W),
+				     pj = (long)(p / (uint32_t)t->W) - t->above;
+				long qi = (long)(q % (uint32_t)t->W),
+				     qj = (long)(q / (uint32_t)t->W) - t->above;
 				reference_sample s;
 				double fi, fj;
 				double lim = 0.5 + (double)row->wave_reach + 0.01;
@@ -514,7 +519,7 @@ TEST(fixed_skipped_rows_stay_within_the_reach)
 					continue;
 				fi = s.su + g.W / 2.0;
 				fj = g.S / 2.0 - s.sw;
-				if (fi < 0 || fi >= g.W || fj < 0 ||
+				if (fi < 0 || fi >= g.W || fj < -t->above ||
 				    fj >= reference_first_water_row(ref, s.si))
 					continue; /* clamped: no position to compare */
 				CHECKF(fabs(pi + 0.5 - fi) <= lim && fabs(pj + 0.5 - fj) <= lim,
@@ -760,7 +765,8 @@ static void check_random_rows(const tables *t, int n, double sec,
 			       "scene %d row %d pixel %d: %s differs from c", n,
 			       t->rows[r].j, x, simd_name(s));
 			CHECKF(p == ENGINE_SKY ||
-				       p < (uint32_t)t->W * (uint32_t)t->sky_rows,
+				       p < (uint32_t)t->W *
+						   (uint32_t)(t->sky_rows + t->above),
 			       "scene %d: index %u outside the saved sky", n, p);
 		}
 	free(a.idx);
@@ -829,7 +835,7 @@ TEST(fixed_random_scenes_stay_in_range)
 				for (int x = 0; x < t->rows[r].last - t->rows[r].first; x++)
 					CHECKF(idx[x] == ENGINE_SKY ||
 						       idx[x] < (uint32_t)t->W *
-								       (uint32_t)t->sky_rows,
+								       (uint32_t)(t->sky_rows + t->above),
 					       "scene %d: float index %u outside", n, idx[x]);
 			}
 		}

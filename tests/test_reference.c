@@ -93,8 +93,8 @@ TEST(reference_flat_water_is_the_mirror_image_centre_column)
 			ej = (int)floor(S / 2.0 - wp);
 			if (ej > g.shore_row - 1)
 				ej = g.shore_row - 1;
-			if (ej < 0)
-				ej = 0;
+			if (ej < -reference_above_rows(ref))
+				ej = -reference_above_rows(ref);
 			REQUIRE(reference_sample_at(ref, i, j, &s) == REF_WATER);
 			CHECKF(s.si == i && s.sj == ej,
 			       "case %zu (%d,%d): sample (%d,%d), mirror (%d,%d)",
@@ -159,7 +159,9 @@ TEST(reference_flat_water_is_the_mirror_image_everywhere)
 			ei = (int)floor(up_ + W / 2.0);
 			ej = (int)floor(S / 2.0 - wp);
 			ei = ei < 0 ? 0 : ei > W - 1 ? W - 1 : ei;
-			ej = ej < 0 ? 0 : ej > g.shore_row - 1 ? g.shore_row - 1 : ej;
+			ej = ej < -reference_above_rows(ref) ? -reference_above_rows(ref)
+			     : ej > g.shore_row - 1		 ? g.shore_row - 1
+								 : ej;
 			/* Positions agree to rounding; indices may differ only
 			 * where the position lies on a pixel edge (a tie). */
 			CHECKF(s.kind == REF_WATER && fabs(s.su - up_) < 1e-6 &&
@@ -362,7 +364,8 @@ TEST(reference_steep_waves_fall_back)
 				dives++;
 			}
 			if (kind != REF_SKY)
-				CHECK(s.si >= 0 && s.si < W && s.sj >= 0 &&
+				CHECK(s.si >= 0 && s.si < W &&
+				      s.sj >= -reference_above_rows(ref) &&
 				      s.sj < g.shore_row);
 		}
 	CHECKF(fallbacks > 0 && dives > 0, "fallbacks %d dives %d", fallbacks,
@@ -392,6 +395,9 @@ TEST(reference_render_every_format)
 			REQUIRE(canvas_format_by_name(formats[fi], &fmt) == 0);
 			if (setup(&sc, &g, kv, W, S) < 0)
 				return;
+			/* the sky given is a copy of the screen, without the
+			 * virtual rows of docs/model.md §5.8 */
+			sc.above = SCENE_ABOVE_CLAMP;
 			fb = memfb_new(W, S, &fmt, 13);
 			sky = memfb_new(W, S, &fmt, 0);
 			REQUIRE(fb && sky);

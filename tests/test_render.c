@@ -86,11 +86,16 @@ static size_t check_invariants(const char *name, const scene *sc,
 	const int W = g->W, S = g->S;
 	canvas_format fmt;
 	size_t water = 0;
+	/* mirror: every virtual row above the sky (docs/model.md §5.8) is a
+	 * copy of a sky pixel of its column, which the coordinate sky names */
+	scene msc = *sc;
+
+	msc.above = SCENE_ABOVE_MIRROR;
 
 	canvas_format_by_name(format, &fmt);
 	for (size_t e = 0; e < ARRAY_LEN(engines); e++) {
 		memfb *fb = memfb_new(W, S, &fmt, 11), *pristine;
-		reference *ref = reference_new(sc, g);
+		reference *ref = reference_new(&msc, g);
 		render *rd;
 		char err[256];
 		int bad_write = 0, bad_sample = 0;
@@ -101,7 +106,7 @@ static size_t check_invariants(const char *name, const scene *sc,
 		memfb_poison(fb, 0xc3);
 		tu_coord_fill(&fb->cv);
 		tu_coord_fill(&pristine->cv);
-		rd = render_new(engines[e], sc, g, &fb->cv, err, sizeof(err));
+		rd = render_new(engines[e], &msc, g, &fb->cv, err, sizeof(err));
 		if (!rd)
 			abort();
 		render_frame(rd, &fb->cv);

@@ -261,15 +261,17 @@ static void check_renders(const view *v, const char *tag)
 				if (s < 0)
 					continue;
 				water++;
-				tu_coord_decode(&screen->cv, canvas_get_native(&screen->cv, i, j),
-						&si, &sj);
 				/* The float engine's frame and sample map may round
 				 * a sample a pixel apart (measured at fov 170): only
-				 * the fixed engine's must agree exactly. */
-				if (s / v->W >= render_sky(rd)->height || si < 0 || si >= v->W ||
-				    sj < 0 || sj >= render_sky(rd)->height ||
+				 * the fixed engine's must agree exactly.  The saved
+				 * sky's virtual rows (docs/model.md §5.8) are no
+				 * coordinates: the frame is held to the saved sky. */
+				si = s % v->W;
+				sj = s / v->W;
+				if (sj >= render_sky(rd)->height ||
 				    (engines[e] == RENDER_ENGINE_FIXED &&
-				     (s % v->W != si || s / v->W != sj)))
+				     canvas_get_native(&screen->cv, i, j) !=
+					     canvas_get_native(render_sky(rd), si, sj)))
 					bad++;
 			}
 		CHECKF(bad == 0, "%s, %s: %d of %d water pixels not from their sample "

@@ -134,14 +134,15 @@ static uint32_t project(const tables *t, const frow *c, int i, float tx,
 		sphere_pos(t, c, dn, nu, nw, &u, &w, st);
 	}
 	fi = u + (float)t->W * 0.5f;
-	fj = (float)t->S * 0.5f - w;
+	/* j' + E, the row of the saved sky (render/above.h) */
+	fj = ((float)t->S * 0.5f + (float)t->above) - w;
 	/* clamp in float first: a huge or NaN float has no int value */
 	ii = fi >= 0 ? (fi < (float)t->W ? (int)fi : t->W - 1) : 0;
 	if (!(fj >= 0)) {
 		jj = 0;
 		st->clamped++;
-	} else if (fj >= (float)t->first_row[ii]) {
-		jj = t->first_row[ii] - 1;
+	} else if (fj >= (float)(t->first_row[ii] + t->above)) {
+		jj = t->first_row[ii] + t->above - 1;
 		st->clamped++;
 	} else {
 		jj = (int)fj;
@@ -225,7 +226,8 @@ typedef struct frect {
 	float tx0, dtx;  /* t'_x(x) = tx0 + x dtx for chunk pixel x */
 	float ty, is, a1, b1, a2, b2, g1, g2, fu, F;
 	float hscale;    /* raw slope to float: 2^-slope_q */
-	float W2, S2, Wf, Rf, Wm, Rm; /* W/2, S/2, W, R, W - 1, R - 1 */
+	float W2, S2, Wf, Rf, Wm, Rm; /* W/2, S/2 + E, W, R + E, W - 1,
+				       * R + E - 1: rows of the saved sky */
 	uint32_t W, i0;  /* i0: column of chunk pixel 0 */
 	int top;         /* t'_y <= 0: a fallback samples the top row */
 } frect;
@@ -297,7 +299,7 @@ static void geometry_block(const frect *c, int x0, int m, const int32_t *rx,
 		fj = V8SEL(fj <= c->Rm, fj, zero + c->Rm);
 		id = __builtin_convertvector(fj, v8i) * (int32_t)c->W +
 		     __builtin_convertvector(fi, v8i);
-		own = xi + (int32_t)c->i0; /* row 0, own column */
+		own = xi + (int32_t)c->i0; /* row -E, own column */
 		sel = ab | (fb & top);
 		id = (own & sel) | (id & ~sel);
 		memcpy(idx + q, &id, sizeof(id));
@@ -399,11 +401,11 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 	c.F = (float)t->f;
 	c.hscale = 1.0f / (float)(1ull << t->slope_q);
 	c.W2 = (float)t->W * 0.5f;
-	c.S2 = (float)t->S * 0.5f;
+	c.S2 = (float)t->S * 0.5f + (float)t->above;
 	c.Wf = (float)t->W;
-	c.Rf = (float)t->first_const;
+	c.Rf = (float)(t->first_const + t->above);
 	c.Wm = (float)(t->W - 1);
-	c.Rm = (float)(t->first_const - 1);
+	c.Rm = (float)(t->first_const + t->above - 1);
 	c.W = (uint32_t)t->W;
 	c.top = row->ty <= 0;
 	c.dtx = Q(row->dtx, 46);

@@ -20,7 +20,8 @@ static int cmp_double(const void *a, const void *b)
 	return x < y ? -1 : x > y;
 }
 
-/* Excluded: a fallback or a clamp decided it (docs/model.md §10.2). */
+/* Excluded: a fallback or a clamp decided it (docs/model.md §10.2); the
+ * virtual rows above the sky (§5.8) are positions like any other. */
 int measure_excluded(const reference *ref, const scene_geom *g,
 		     const reference_sample *s)
 {
@@ -30,7 +31,7 @@ int measure_excluded(const reference *ref, const scene_geom *g,
 		return 1;
 	fi = floor(s->su + g->W / 2.0);
 	fj = floor(g->S / 2.0 - s->sw);
-	return fi < 0 || fi > g->W - 1 || fj < 0 ||
+	return fi < 0 || fi > g->W - 1 || fj < -reference_above_rows(ref) ||
 	       fj > reference_first_water_row(ref, s->si) - 1;
 }
 
@@ -84,7 +85,8 @@ int measure_compare(render_engine engine, const scene *sc, int W, int S,
 			if (m < 0) {
 				e = INFINITY; /* the renderer missed a water pixel */
 			} else {
-				double di = m % W - s.si, dj = m / W - s.sj;
+				double di = m % W - s.si,
+				       dj = m / W - render_above_rows(rd) - s.sj;
 
 				e = sqrt(di * di + dj * dj);
 			}

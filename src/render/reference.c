@@ -12,6 +12,7 @@
 #include <stdlib.h>
 
 #include "base/pi.h"
+#include "render/above.h"
 
 struct reference {
 	scene_geom g;
@@ -23,6 +24,7 @@ struct reference {
 	double reflectance;
 	canvas_rgb water;
 	int sky_rows;
+	int above;      /* E, the virtual rows above row 0 (§5.8) */
 	int *first_row; /* R(i) */
 };
 
@@ -56,6 +58,8 @@ reference *reference_new(const scene *sc, const scene_geom *g)
 		if (ref->first_row[i] > ref->sky_rows)
 			ref->sky_rows = ref->first_row[i];
 	}
+	ref->above = above_rows(sc->above,
+				ref->sky_rows > 1 ? ref->sky_rows : 1);
 	reference_set_time(ref, sc->time);
 	return ref;
 }
@@ -84,6 +88,11 @@ int reference_first_water_row(const reference *ref, int i)
 int reference_sky_rows(const reference *ref)
 {
 	return ref->sky_rows;
+}
+
+int reference_above_rows(const reference *ref)
+{
+	return ref->above;
 }
 
 /* §6.4: the slopes dh/dx, dh/dy of the sum of travelling waves
@@ -190,19 +199,20 @@ reference_kind reference_sample_at(const reference *ref, int i, int j,
 		if (reflect_ray(ref, r, q, flat, &su, &sw) == REF_ABOVE ||
 		    !(q[1] > 0)) {
 			su = u;
-			sw = g->S / 2.0;
+			sw = g->S / 2.0 + ref->above;
 		}
 	}
 	if (kind == REF_ABOVE) {
 		/* §5.6: above the top of the screen: the top row of its
-		 * own column. */
+		 * own column (§5.8: the top virtual row). */
 		su = u;
-		sw = g->S / 2.0 - 0.5;
+		sw = g->S / 2.0 + ref->above - 0.5;
 	}
-	/* §5.7: nearest sample, clamped into the saved sky. */
+	/* §5.7, §5.8: nearest sample, clamped into the saved sky and the
+	 * virtual rows above it. */
 	si = clampi(floor(su + g->W / 2.0), 0, g->W - 1);
 	sj = ref->first_row[si] - 1;
-	sj = clampi(floor(g->S / 2.0 - sw), 0, sj > 0 ? sj : 0);
+	sj = clampi(floor(g->S / 2.0 - sw), -ref->above, sj > 0 ? sj : 0);
 
 	out->kind = kind;
 	out->si = si;
@@ -287,7 +297,7 @@ void reference_render(const reference *ref, const canvas *sky, canvas *out)
 
 			if (reference_sample_at(ref, i, j, &s) == REF_SKY)
 				continue;
-			px = canvas_get_native(sky, s.si, s.sj);
+			px = canvas_get_native(sky, s.si, s.sj + ref->above);
 			if (ref->refl != SCENE_REFL_NONE)
 				px = canvas_pack(
 					&out->fmt,

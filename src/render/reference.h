@@ -22,7 +22,8 @@ typedef enum reference_kind {
 
 typedef struct reference_sample {
 	reference_kind kind;
-	int si, sj;         /* the saved sky pixel sampled */
+	int si, sj;         /* the saved sky pixel sampled; sj < 0: a
+			     * virtual row above it (§5.8) */
 	double su, sw;      /* its unclamped screen position (u', w') */
 	double reflectance; /* R of the colour blend (1 without a tint) */
 	double n[3];        /* the unit normal used */
@@ -39,6 +40,9 @@ void reference_set_time(reference *ref, scene_time t);
  * 0 .. reference_sky_rows()-1 are all a renderer may sample. */
 int reference_first_water_row(const reference *ref, int i);
 int reference_sky_rows(const reference *ref);
+/* E, the virtual rows -E .. -1 above row 0 that the scene's rule adds
+ * (render/above.h): samples are in rows -E .. R(i) - 1. */
+int reference_above_rows(const reference *ref);
 
 /* One pixel, (i, j) of the screen. */
 reference_kind reference_sample_at(const reference *ref, int i, int j,
@@ -58,9 +62,10 @@ reference_kind reference_position_at(const reference *ref, int i, int j,
 				     double *sw);
 
 /*
- * Writes every water pixel of `out` from `sky`, a copy of the screen taken
- * before anything was written (same size and format; only its rows
- * 0 .. reference_sky_rows()-1 are read).  Sky pixels of `out` are not
+ * Writes every water pixel of `out` from `sky`, the saved sky of
+ * render/above.h: E virtual rows, then a copy of the screen taken before
+ * anything was written (same width and format; only its rows
+ * 0 .. E + reference_sky_rows()-1 are read).  Sky pixels of `out` are not
  * touched.
  */
 void reference_render(const reference *ref, const canvas *sky, canvas *out);

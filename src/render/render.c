@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "render/above.h"
 #include "render/gather.h"
 #include "pixels/memfb.h"
 #include "render/reference.h"
@@ -130,7 +131,7 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		   const canvas *screen, char *err, size_t errlen)
 {
 	render *rd;
-	int rows;
+	int rows, above;
 
 	if (screen->width != g->W || screen->height != g->S) {
 		err_set(err, errlen, "screen %dx%d does not match the scene's %dx%d",
@@ -153,6 +154,7 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		if (!rd->ref)
 			goto free_rd;
 		rows = reference_sky_rows(rd->ref);
+		above = reference_above_rows(rd->ref);
 	} else {
 		rd->tab = tables_build(sc, g);
 		if (!rd->tab)
@@ -160,22 +162,28 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		if (sc->nwaves == 0 && rfixed_build_calm(rd->tab, rd->simd) < 0)
 			goto free_engine;
 		rows = rd->tab->sky_rows;
+		above = rd->tab->above;
 	}
 	rd->main = render_scratch_new(rd);
 	if (!rd->main)
 		goto free_engine;
 	if (rows < 1)
 		rows = 1;
-	rd->sky = memfb_new(g->W, rows, &screen->fmt, 0);
+	/* the saved sky, below the virtual rows of its rule (above.h) */
+	rd->sky = memfb_new(g->W, above + rows, &screen->fmt, 0);
 	if (!rd->sky)
 		goto free_engine;
 	for (int j = 0; j < rows; j++)
-		memcpy(canvas_row(&rd->sky->cv, j), canvas_row(screen, j),
+		memcpy(canvas_row(&rd->sky->cv, above + j), canvas_row(screen, j),
 		       (size_t)g->W * canvas_bytes_pp(&screen->fmt));
+	if (above_fill(&rd->sky->cv, above, sc->above, g) < 0)
+		goto free_sky;
 	render_set_time(rd, sc->time);
 	describe(rd);
 	return rd;
 
+free_sky:
+	memfb_free(rd->sky);
 free_engine:
 	render_scratch_free(rd->main);
 	tables_free(rd->tab);
@@ -438,7 +446,9 @@ int render_samples(render *rd, int32_t *map)
 				reference_sample s;
 
 				if (reference_sample_at(rd->ref, i, j, &s) != REF_SKY)
-					map[(size_t)j * W + i] = s.sj * W + s.si;
+					map[(size_t)j * W + i] =
+						(s.sj + render_above_rows(rd)) * W +
+						s.si;
 			}
 		return 0;
 	}
@@ -469,6 +479,11 @@ const render_stats *render_get_stats(const render *rd)
 size_t render_table_bytes(const render *rd)
 {
 	return rd->tab ? rd->tab->bytes : 0;
+}
+
+int render_above_rows(const render *rd)
+{
+	return rd->ref ? reference_above_rows(rd->ref) : rd->tab->above;
 }
 
 const canvas *render_sky(const render *rd)

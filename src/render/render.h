@@ -77,8 +77,9 @@ void render_set_stage_timing(render *rd, int on);
 const render_stats *render_get_stats(const render *rd);
 
 /*
- * The sample map of the current time: map[j W + i] = j' W + i' for every
- * water pixel, -1 for sky (W * S entries).  For tests and the accuracy
+ * The sample map of the current time: map[j W + i] = (j' + E) W + i' for
+ * every water pixel, the pixel of the saved sky it shows (E virtual rows
+ * first: render/above.h), -1 for sky (W * S entries).  For tests and the accuracy
  * report: the same computation as render_frame without the pixels.
  */
 int render_samples(render *rd, int32_t *map);
@@ -88,8 +89,10 @@ void render_set_cos_bits(render *rd, unsigned bits);
 /* Memory of the per-viewpoint tables, bytes. */
 size_t render_table_bytes(const render *rd);
 
-/* The saved sky (height = the number of rows any sample may come from). */
+/* The saved sky (height = the number of rows any sample may come from):
+ * E virtual rows above the screen's rows (render/above.h). */
 const canvas *render_sky(const render *rd);
+int render_above_rows(const render *rd);
 
 const char *render_engine_name(render_engine engine);
 

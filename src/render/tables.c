@@ -70,6 +70,7 @@
 #include <string.h>
 
 #include "base/pi.h"
+#include "render/above.h"
 
 int64_t fx_from_double(double x, int frac, int64_t lo, int64_t hi)
 {
@@ -392,9 +393,10 @@ static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
 	/* the rounding of al1, al2 (half a unit of Q(e)) times |s| < 4 */
 	delta += ldexp(4, -e);
 	/* Newton steps for a relative error (delta^(2^(n+1))) of 2^-10 px
-	 * at the screen's edge (half its larger side); a position farther
-	 * out stays off the screen by more than the error. */
-	m = ldexp(1, -10) / (maxd(g->W, g->S) / 2 + 2);
+	 * at the screen's edge (half its larger side, the virtual rows
+	 * above it included); a position farther out stays off the screen
+	 * by more than the error. */
+	m = ldexp(1, -10) / (maxd(g->W, g->S + 2.0 * t->above) / 2 + 2);
 	f->newton = pow(delta, 4) <= m ? 1 : pow(delta, 8) <= m ? 2 : 0;
 	/* s_y >= U - |ds_y| and s_z >= I - |ds_z| */
 	f->fallback = !(U - dsy > 0);
@@ -562,6 +564,7 @@ tables *tables_build(const scene *sc, const scene_geom *g)
 	}
 	if (t->sky_rows < 1)
 		t->sky_rows = 1;
+	t->above = above_rows(sc->above, t->sky_rows);
 	t->f_q8 = fx_from_double(g->F, 8, 0, (int64_t)1 << 40);
 	t->f = g->F;
 	t->f_bits = factor_bits(g->F);

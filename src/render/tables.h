@@ -107,6 +107,8 @@ typedef struct tables {
 	scene_projection projection;
 	int shore_row;       /* R of the centre column */
 	int sky_rows;        /* rows 0 .. sky_rows-1 may be sampled */
+	int above;           /* and the virtual rows -above .. -1 (above.h):
+			      * a sample (i', j') is index (j' + above) W + i' */
 	int16_t *first_row;  /* R(i) per column, clamped to >= 1 */
 	q8w_t f_q8;          /* F, Q8 (sphere positions) */
 	int64_t f_q;         /* F in Q(f_bits): w' = F Nw / Dn (rectilinear) */

@@ -26,6 +26,7 @@ void scene_defaults(scene *sc)
 	sc->fov_deg = 60.0;
 	sc->projection = SCENE_RECTILINEAR;
 	sc->shore_mode = SCENE_SHORE_DEFAULT;
+	sc->above = SCENE_ABOVE_EXTEND;
 	scene_preset_apply(sc, 0);
 	sc->refl = SCENE_REFL_NONE;
 	sc->reflectance = 1.0;
@@ -175,6 +176,17 @@ static int set_projection(void *obj, const setting_value *v, char *why,
 	return 0;
 }
 
+/* In the order of scene_above. */
+static const char *const above_rules[] = { "clamp", "extend", "mirror", NULL };
+
+static int set_above(void *obj, const setting_value *v, char *why,
+		     size_t whylen)
+{
+	(void)why, (void)whylen;
+	((scene *)obj)->above = (scene_above)v->word;
+	return 0;
+}
+
 static int set_shore(void *obj, const setting_value *v, char *why,
 		     size_t whylen)
 {
@@ -314,6 +326,12 @@ const setting scene_settings[] = {
 	{ "sky-distance", SETTING_NUMBER, -1e9, 1e9, NULL,
 	  "metres, -1e9 .. 1e9", set_sky_distance, NULL, 0, 0, "Y",
 	  "the sky plane y = Y, m (instead of --shore)" },
+	{ "above", SETTING_WORD, 0, 0, above_rules, "clamp, extend or mirror",
+	  set_above, NULL, 0, 0, "RULE",
+	  "what the water shows of the sky above the\n"
+	  "picture's top edge: extend (default, its\n"
+	  "colours continued), mirror, or clamp (the\n"
+	  "top row)" },
 	{ "wave", SETTING_PARSED, 0, 0, NULL, WAVE_WANT, set_wave,
 	  clear_waves, 0, 0, "A,L,DIR[,PH]",
 	  "a wave: amplitude m, wavelength m, direction\n"

@@ -43,6 +43,13 @@ typedef enum scene_refl_mode {
 	SCENE_REFL_FRESNEL  /* R = Schlick's term with R0 = 0.02 */
 } scene_refl_mode;
 
+/* What a ray above the top of the saved sky shows (docs/model.md §5.8). */
+typedef enum scene_above {
+	SCENE_ABOVE_CLAMP,  /* the top row of its column */
+	SCENE_ABOVE_EXTEND, /* a gradient fitted to the top rows, continued */
+	SCENE_ABOVE_MIRROR  /* the sky reflected about its top edge */
+} scene_above;
+
 typedef struct scene_wave {
 	double amplitude; /* A, m */
 	double length;    /* l, m, > 0 */
@@ -65,6 +72,7 @@ typedef struct scene {
 	scene_shore_mode shore_mode;
 	int shore_row;       /* R, with SCENE_SHORE_ROW */
 	double sky_distance; /* Y, with SCENE_SHORE_DISTANCE */
+	scene_above above;   /* the sky above its top edge */
 	int nwaves;
 	scene_wave waves[SCENE_MAX_WAVES];
 	scene_refl_mode refl;
@@ -85,7 +93,7 @@ void scene_defaults(scene *sc);
 
 /*
  * The scene's keys, one row each (setting.h): distance, height, fov,
- * projection, shore, sky-distance, wave, waves, preset, time, reflectance,
+ * projection, shore, sky-distance, above, wave, waves, preset, time, reflectance,
  * water-colour (and water-color).  The setters take a scene *.
  *
  * Reflectance and water colour, in any order and from any source: both

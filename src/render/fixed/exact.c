@@ -306,7 +306,7 @@ project(const tables *t, const tables_row *row, const coefs *c, int i,
 	if (t->projection == SCENE_RECTILINEAR) {
 		if (dn <= 0) {
 			kd->kind = K_ABOVE;
-			return (uint32_t)i; /* row 0, own column */
+			return (uint32_t)i; /* row -E, own column */
 		}
 		if (!ratios(dn, nu, nw, &ru, &rw)) {
 			u = (ru * row->fu) >> (16 + row->fu_bits);
@@ -332,11 +332,11 @@ project(const tables *t, const tables_row *row, const coefs *c, int i,
 		ii = fx_clamp64(ii, 0, t->W - 1);
 	}
 	top = t->first_row[ii];
-	if (jj < 0 || jj >= top) {
+	if (jj < -t->above || jj >= top) {
 		kd->clamped = 1;
-		jj = fx_clamp64(jj, 0, top - 1);
+		jj = fx_clamp64(jj, -t->above, top - 1);
 	}
-	return (uint32_t)(jj * t->W + ii);
+	return (uint32_t)((jj + t->above) * t->W + ii);
 }
 
 /*

@@ -98,8 +98,10 @@ static void fast_setup(const tables *t, const tables_row *row, int x0,
 	f->fallback = tf->fallback;
 	f->dive = tf->dive;
 	f->W = t->W;
-	f->S = t->S;
-	f->R = t->first_const;
+	/* j' + E from the same arithmetic: the screen as if E rows
+	 * taller at the top and the bottom (render/above.h) */
+	f->S = t->S + 2 * t->above;
+	f->R = t->first_const + t->above;
 }
 
 static void geometry_fast(const rfixed_kernels *k, const tables *t,

@@ -40,7 +40,8 @@ typedef struct fastrow {
 	int32_t al1, al2, be1, be2, ga2;
 	int kd, newton;
 	int fallback, dive; /* whether the row can have them (tables_fast) */
-	int32_t W, S, R;
+	int32_t W, S, R; /* S + 2E and R + E: j' + E is the row of the
+			  * saved sky (render/above.h) */
 } fastrow;
 
 typedef struct fastcount {

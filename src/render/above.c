@@ -1,0 +1,140 @@
+/*
+ * above.c - the virtual rows above the saved sky (docs/model.md §5.8).
+ *
+ * extend: per column, the least-squares line c(j) = a + b j through the
+ * colours of its top ABOVE_FIT_ROWS sky rows, pooled with the
+ * ABOVE_FIT_COLS columns either side (so that one noisy column does not
+ * draw a streak), continued upward with the slope tapered off:
+ *
+ *   c(-e) = a - b T e / (e + T),   T = ABOVE_FIT_ROWS,  e = 1 .. E
+ *
+ * which changes by at most as much again as the line does across its
+ * fit and never runs off to black or white.  Sums of whole numbers and
+ * one division each, so the same bits on every machine.
+ */
+#include "render/above.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pixels/memfb.h"
+
+int above_rows(scene_above rule, int sky_rows)
+{
+	int e = sky_rows < ABOVE_MAX_ROWS ? sky_rows : ABOVE_MAX_ROWS;
+
+	if (e > MEMFB_MAX_SIDE - sky_rows)
+		e = MEMFB_MAX_SIDE - sky_rows;
+	return rule == SCENE_ABOVE_CLAMP || e < 0 ? 0 : e;
+}
+
+/* Column i's sky rows, at least one: R(i) clamped to the saved rows. */
+static int column_top(const scene_geom *g, int i, int rows)
+{
+	int r = scene_first_water_row(g, i);
+
+	return r < 1 ? 1 : r > rows ? rows : r;
+}
+
+/* Per column, the fit's sums: n, sum j, sum j^2, and per channel sum c
+ * and sum j c. */
+typedef struct fit_sums {
+	double n, sj, sjj, sc[3], sjc[3];
+} fit_sums;
+
+static void column_sums(const canvas *sky, int E, int i, int top,
+			fit_sums *f)
+{
+	int k = top < ABOVE_FIT_ROWS ? top : ABOVE_FIT_ROWS;
+
+	memset(f, 0, sizeof(*f));
+	for (int j = 0; j < k; j++) {
+		canvas_rgb c = canvas_get(sky, i, E + j);
+
+		f->n += 1;
+		f->sj += j;
+		f->sjj += (double)j * j;
+		for (int ch = 0; ch < 3; ch++) {
+			double v = (c >> (16 - 8 * ch)) & 0xff;
+
+			f->sc[ch] += v;
+			f->sjc[ch] += j * v;
+		}
+	}
+}
+
+static void fill_extend(canvas *sky, int E, const fit_sums *col)
+{
+	const double T = ABOVE_FIT_ROWS;
+
+	for (int i = 0; i < sky->width; i++) {
+		fit_sums s = { 0, 0, 0, { 0, 0, 0 }, { 0, 0, 0 } };
+		double a[3], b[3], den;
+
+		for (int x = i - ABOVE_FIT_COLS; x <= i + ABOVE_FIT_COLS; x++) {
+			if (x < 0 || x >= sky->width)
+				continue;
+			s.n += col[x].n;
+			s.sj += col[x].sj;
+			s.sjj += col[x].sjj;
+			for (int ch = 0; ch < 3; ch++) {
+				s.sc[ch] += col[x].sc[ch];
+				s.sjc[ch] += col[x].sjc[ch];
+			}
+		}
+		den = s.n * s.sjj - s.sj * s.sj;
+		for (int ch = 0; ch < 3; ch++) {
+			b[ch] = den > 0 ? (s.n * s.sjc[ch] - s.sj * s.sc[ch]) / den
+					: 0;
+			a[ch] = (s.sc[ch] - b[ch] * s.sj) / s.n;
+		}
+		for (int e = 1; e <= E; e++) {
+			canvas_rgb c = 0;
+
+			for (int ch = 0; ch < 3; ch++) {
+				long v = lround(a[ch] - b[ch] * T * e / (e + T));
+
+				c |= (canvas_rgb)(v < 0 ? 0 : v > 255 ? 255 : v)
+				     << (16 - 8 * ch);
+			}
+			canvas_put(sky, i, E - e, c);
+		}
+	}
+}
+
+int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g)
+{
+	int rows = sky->height - E, W = sky->width;
+	fit_sums *col;
+
+	if (E <= 0)
+		return 0;
+	if (rule != SCENE_ABOVE_EXTEND) {
+		/* mirror: row -e shows row e - 1 (its column's last sky row
+		 * beyond that); clamp: row 0 */
+		for (int i = 0; i < W; i++) {
+			int top = column_top(g, i, rows);
+
+			for (int e = 1; e <= E; e++) {
+				int j = rule == SCENE_ABOVE_MIRROR ? e - 1 : 0;
+
+				canvas_put_native(sky, i, E - e,
+						  canvas_get_native(sky, i,
+								    E + (j < top ? j : top - 1)));
+			}
+		}
+		return 0;
+	}
+	col = malloc((size_t)W * sizeof(*col));
+	if (!col) {
+		errno = ENOMEM;
+		return -1;
+	}
+	for (int i = 0; i < W; i++)
+		column_sums(sky, E, i, column_top(g, i, rows), &col[i]);
+	fill_extend(sky, E, col);
+	free(col);
+	return 0;
+}

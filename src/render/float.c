@@ -134,18 +134,18 @@ static uint32_t project(const tables *t, const frow *c, int i, float tx,
 		sphere_pos(t, c, dn, nu, nw, &u, &w, st);
 	}
 	fi = u + (float)t->W * 0.5f;
-	/* j' + E, the row of the saved sky (render/above.h) */
-	fj = ((float)t->S * 0.5f + (float)t->above) - w;
-	/* clamp in float first: a huge or NaN float has no int value */
+	fj = (float)t->S * 0.5f - w;
+	/* clamp in float first: a huge or NaN float has no int value; jj is
+	 * j' + E, the row of the saved sky (render/above.h) */
 	ii = fi >= 0 ? (fi < (float)t->W ? (int)fi : t->W - 1) : 0;
-	if (!(fj >= 0)) {
+	if (!(fj >= (float)-t->above)) {
 		jj = 0;
 		st->clamped++;
-	} else if (fj >= (float)(t->first_row[ii] + t->above)) {
+	} else if (fj >= (float)t->first_row[ii]) {
 		jj = t->first_row[ii] + t->above - 1;
 		st->clamped++;
 	} else {
-		jj = (int)fj;
+		jj = (int)floorf(fj) + t->above;
 	}
 	return (uint32_t)jj * (uint32_t)t->W + (uint32_t)ii;
 }
@@ -226,8 +226,9 @@ typedef struct frect {
 	float tx0, dtx;  /* t'_x(x) = tx0 + x dtx for chunk pixel x */
 	float ty, is, a1, b1, a2, b2, g1, g2, fu, F;
 	float hscale;    /* raw slope to float: 2^-slope_q */
-	float W2, S2, Wf, Rf, Wm, Rm; /* W/2, S/2 + E, W, R + E, W - 1,
-				       * R + E - 1: rows of the saved sky */
+	float W2, S2, Wf, Rf, Wm, Rm; /* W/2, S/2, W, R, W - 1, R - 1 */
+	float Em;        /* -E, the top virtual row (render/above.h) */
+	int32_t E;
 	uint32_t W, i0;  /* i0: column of chunk pixel 0 */
 	int top;         /* t'_y <= 0: a fallback samples the top row */
 } frect;
@@ -259,7 +260,7 @@ static void geometry_block(const frect *c, int x0, int m, const int32_t *rx,
 	v8i nfb = { 0 }, ndv = { 0 }, nab = { 0 }, ncl = { 0 };
 
 	for (int q = 0; q < TABLES_BLOCK; q += 8) {
-		v8i xi = lane + (x0 + q), r, t, fb, dv, ab, cl, sel, in, id, own;
+		v8i xi = lane + (x0 + q), r, t, fb, dv, ab, cl, sel, in, id, own, ji;
 		v8f tx = c->tx0 + __builtin_convertvector(xi, v8f) * c->dtx;
 		v8f hx, hy, h2, P, B, M, sx, sy, sz, dn, nw, nu, inv, fi, fj;
 
@@ -291,14 +292,17 @@ static void geometry_block(const frect *c, int x0, int m, const int32_t *rx,
 		inv = one / V8SEL(ab, one, dn);
 		fi = c->W2 + c->fu * nu * inv;
 		fj = c->S2 - c->F * nw * inv;
-		cl = (fi < zero) | (fi >= c->Wf) | (fj < zero) | (fj >= c->Rf);
+		cl = (fi < zero) | (fi >= c->Wf) | (fj < c->Em) | (fj >= c->Rf);
 		/* clamp in float first: a huge or NaN float has no int value */
 		fi = V8SEL(fi >= zero, fi, zero);
 		fi = V8SEL(fi <= c->Wm, fi, zero + c->Wm);
-		fj = V8SEL(fj >= zero, fj, zero);
+		fj = V8SEL(fj >= c->Em, fj, zero + c->Em);
 		fj = V8SEL(fj <= c->Rm, fj, zero + c->Rm);
-		id = __builtin_convertvector(fj, v8i) * (int32_t)c->W +
-		     __builtin_convertvector(fi, v8i);
+		/* floor: the conversion truncates, and rows above the top are
+		 * negative; then j' + E, the row of the saved sky */
+		ji = __builtin_convertvector(fj, v8i);
+		ji += __builtin_convertvector(ji, v8f) > fj;
+		id = (ji + c->E) * (int32_t)c->W + __builtin_convertvector(fi, v8i);
 		own = xi + (int32_t)c->i0; /* row -E, own column */
 		sel = ab | (fb & top);
 		id = (own & sel) | (id & ~sel);
@@ -401,11 +405,13 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 	c.F = (float)t->f;
 	c.hscale = 1.0f / (float)(1ull << t->slope_q);
 	c.W2 = (float)t->W * 0.5f;
-	c.S2 = (float)t->S * 0.5f + (float)t->above;
+	c.S2 = (float)t->S * 0.5f;
 	c.Wf = (float)t->W;
-	c.Rf = (float)(t->first_const + t->above);
+	c.Rf = (float)t->first_const;
 	c.Wm = (float)(t->W - 1);
-	c.Rm = (float)(t->first_const + t->above - 1);
+	c.Rm = (float)(t->first_const - 1);
+	c.Em = (float)-t->above;
+	c.E = t->above;
 	c.W = (uint32_t)t->W;
 	c.top = row->ty <= 0;
 	c.dtx = Q(row->dtx, 46);

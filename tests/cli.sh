@@ -64,6 +64,7 @@ fov 171
 projection fisheye
 shore top
 sky-distance abc
+above sideways
 wave 0.1,0,90
 waves some
 preset stormy
@@ -317,6 +318,7 @@ rejects "--image --frames 0"      2 "--frames 0&--image"      +sky --frames 0
 rejects "--fov abc"               2 "fov: bad value 'abc' (1 .. 170)" +sky --fov abc
 rejects "--fov 0"                 2 "fov: bad value '0' (1 .. 170)" +sky --fov 0
 rejects "--shore -1"              2 "shore: bad value '-1'"   +sky --shore -1
+rejects "--above sideways"        2 "above: bad value 'sideways' (clamp, extend or mirror)" +sky --above sideways
 rejects "--wave 0.1"              2 "wave: bad value '0.1' (AMPLITUDE" +sky --wave 0.1
 rejects "--button quit (no quit button)" 2 "button: bad value 'quit=17' (unknown action" \
 	+sky --button quit=17
@@ -512,6 +514,13 @@ renders none-cw-file    exact --scene "$W/none-cw.scene"
 renders none-wc-file    exact --scene "$W/none-wc.scene"
 renders none-file-cli   exact --scene "$W/none-cw.scene" --water-colour 203040
 renders kiosk           exact --scene "$W/kiosk.scene"
+# an eye 1 m back from where it looks: the near water reflects rays that
+# leave the top of the picture (docs/model.md §5.8)
+renders near-default    exact --distance 1
+renders near-extend     exact --distance 1 --above extend
+renders near-clamp      exact --distance 1 --above clamp
+renders near-mirror     exact --distance 1 --above mirror
+renders clamp           exact --above clamp
 
 identical "default render is deterministic"          default fmt-xrgb8888
 identical "scene file waves=none == --waves none"     calm-file calm-cli
@@ -536,6 +545,11 @@ identical "... the same as on the command line"        half-cw-file half-cw
 identical "a file's reflectance none, colour: either order" none-cw-file none-wc-file
 identical "... the same as on the command line"        none-cw-file none-cw
 identical "a file's none stays with a --water-colour"  none-file-cli none-cw
+identical "--above extend is the default"              near-default near-extend
+differs   "... and differs from clamp above the top"   near-extend near-clamp
+differs   "--above mirror differs from extend"         near-mirror near-extend
+differs   "--above mirror differs from clamp"          near-mirror near-clamp
+identical "no ray leaves the top: every rule the same" clamp default
 
 # The README shows data/example.scene: keep them the same.
 if [ -f "$root/README.md" ] && [ -f "$example" ]; then

@@ -13,9 +13,11 @@
  * is printed: `--seed S --only K` (or the printed options, given to
  * reflect) repeats a scene.  Scenes are drawn until N (320) are; a scene
  * the model refuses is counted, and its reason checked.  Each drawn scene
- * is rendered by the fixed and float renderers on a coordinate sky, and
- * at most P (20000) pixels of it (a fixed stride through the screen) are
- * held to the claim against the reference.  The figures are Markdown;
+ * is rendered by the fixed and float renderers, and at most P (20000)
+ * pixels of it (a fixed stride through the screen) are held to the claim
+ * against the reference by the sample each shows (the saved sky's pixel
+ * or virtual row, docs/model.md §5.8).  Scene k takes the rule clamp,
+ * extend or mirror by k mod 3.  The figures are Markdown;
  * the last line is "N passed, N failed", one test a scene.
  */
 #include <math.h>
@@ -122,6 +124,8 @@ static void gen_scene(uint64_t seed, int k, rscene *r)
 	addn(r, "time", 17,
 	     x < 0.3 ? 0 : x < 0.6 ? 1000 * uni(&s)
 			: (uni(&s) < 0.5 ? -1 : 1) * logu(&s, 1e-3, 9e15));
+	/* by the scene's number, so that the draw above is what it was */
+	add(r, "above", k % 3 == 0 ? "clamp" : k % 3 == 1 ? "extend" : "mirror");
 }
 
 static void print_scene(const rscene *r, int k, FILE *f)
@@ -197,6 +201,7 @@ static int refusal_true(const scene *sc, int W, int S, const char *why)
 /* Per renderer, over every scene. */
 typedef struct tally {
 	size_t checked, excluded, ill, unbounded;
+	size_t virt;            /* checked pixels whose sample is a virtual row */
 	size_t by_err[5];       /* per-axis error 0, 1, 2, 3 .. 9, 10 or more */
 	size_t hist[EBINS];     /* per-axis error in px, the last bin beyond */
 	size_t bad_a, bad_b;    /* pixels breaking (a), (b) */
@@ -227,20 +232,15 @@ static double bin_edge(int b)
 static const render_engine engines[2] = { RENDER_ENGINE_FIXED,
 					  RENDER_ENGINE_FLOAT };
 
-/* A coordinate sky: pixel (i, j) holds j W + i, which a 32-bit pixel
- * keeps for any screen of this program. */
-static void coord_fill(canvas *c)
-{
-	for (int j = 0; j < c->height; j++)
-		for (int i = 0; i < c->width; i++)
-			canvas_put_native(c, i, j, (uint32_t)j * (uint32_t)c->width +
-							   (uint32_t)i);
-}
-
-/* Engine e's frame of sc, as the sample j' W + i' of every pixel (a sky
- * pixel keeps its own).  0, or -1 with a message. */
+/*
+ * Engine e's samples of sc: the saved sky's pixel (j' + E) W + i' that
+ * each water pixel shows, as the frame draws it (render_samples), -1 for
+ * sky; E is the virtual rows above the sky (docs/model.md §5.8).  The
+ * index, not the colour: a virtual row of extend is no sky pixel, and
+ * two of its rows may have one colour.  0, or -1 with a message.
+ */
 static int draw(render_engine e, const scene *sc, const scene_geom *g,
-		uint32_t *out, char *err, size_t errlen)
+		int32_t *out, int *above, char *err, size_t errlen)
 {
 	canvas_format fmt;
 	memfb *fb;
@@ -252,17 +252,13 @@ static int draw(render_engine e, const scene *sc, const scene_geom *g,
 		snprintf(err, errlen, "out of memory");
 		return -1;
 	}
-	coord_fill(&fb->cv);
 	rd = render_new(e, sc, g, &fb->cv, err, errlen);
 	if (!rd) {
 		memfb_free(fb);
 		return -1;
 	}
-	render_frame(rd, &fb->cv);
-	for (int j = 0; j < g->S; j++)
-		for (int i = 0; i < g->W; i++)
-			out[(size_t)j * (size_t)g->W + (size_t)i] =
-				canvas_get_native(&fb->cv, i, j);
+	render_samples(rd, out);
+	*above = render_above_rows(rd);
 	render_free(rd);
 	memfb_free(fb);
 	return 0;
@@ -300,8 +296,9 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 		       char *err, size_t errlen)
 {
 	size_t n = (size_t)g->W * (size_t)g->S, stride = (n + pixels - 1) / pixels;
-	uint32_t *map[2] = { malloc(n * sizeof(uint32_t)),
-			     malloc(n * sizeof(uint32_t)) };
+	int32_t *map[2] = { malloc(n * sizeof(int32_t)),
+			    malloc(n * sizeof(int32_t)) };
+	int above[2] = { 0, 0 };
 	reference *ref = reference_new(sc, g);
 	condition cd;
 	int bad = 0, rc = -1;
@@ -313,7 +310,7 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 		goto free_all;
 	}
 	for (int e = 0; e < 2; e++)
-		if (draw(engines[e], sc, g, map[e], err, errlen) < 0)
+		if (draw(engines[e], sc, g, map[e], &above[e], err, errlen) < 0)
 			goto free_all;
 	if (condition_init(&cd, sc, g, ref) < 0) {
 		snprintf(err, errlen, "out of memory");
@@ -334,12 +331,14 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 		c = condition_at(&cd, i, j);
 		cond_hist[cond_bin(c)]++;
 		for (int e = 0; e < 2; e++) {
-			uint32_t v = map[e][p];
-			int si = (int)(v % (uint32_t)g->W), sj = (int)(v / (uint32_t)g->W);
+			int32_t v = map[e][p];
+			int si = v < 0 ? 0 : v % g->W,
+			    sj = v < 0 ? 0 : v / g->W - above[e];
 			/* a column without sky (R = 0) has its row 0 as its
 			 * clamped sample, as in the reference (§5.7) */
 			int top = reference_first_water_row(ref, si);
-			double d = v >= n || sj >= (top > 1 ? top : 1)
+			double d = v < 0 || sj >= (top > 1 ? top : 1) ||
+					   above[e] != reference_above_rows(ref)
 					   ? HUGE_VAL
 					   : fmax(abs(si - s.si), abs(sj - s.sj));
 			char where[200];
@@ -348,6 +347,7 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 				 "scene %d pixel (%d, %d): (%d, %d) for (%d, %d)",
 				 k, i, j, si, sj, s.si, s.sj);
 			t[e].checked++;
+			t[e].virt += s.sj < 0;
 			t[e].ill += c >= 1;
 			t[e].unbounded += isinf(c);
 			if (hold(&t[e], d, c, where)) {
@@ -415,6 +415,8 @@ static void summary(const tally *t, int checked, int refused)
 	printf("|---|---|---|\n");
 	printf("| pixels held to the claim | %zu | %zu |\n", t[0].checked,
 	       t[1].checked);
+	printf("| of which the reference samples a row above the top (§5.8) | %zu | %zu |\n",
+	       t[0].virt, t[1].virt);
 	printf("| excluded (docs/model.md §10.2) | %zu | %zu |\n", t[0].excluded,
 	       t[1].excluded);
 	for (int b = 0; b < 5; b++)

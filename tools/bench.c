@@ -51,6 +51,16 @@ static const bscene scenes[] = {
 	{ "800x480-tinted", { "preset=breeze", "reflectance=fresnel",
 			      "water-colour=203848", NULL },
 	  800, 480, "xrgb8888" },
+	/* an eye 1 m back: the near water samples the virtual rows above
+	 * the sky (docs/model.md §5.8) under extend and mirror */
+	{ "near-extend", { "preset=breeze", "distance=1", NULL }, 800, 480,
+	  "xrgb8888" },
+	{ "near-clamp", { "preset=breeze", "distance=1", "above=clamp", NULL },
+	  800, 480, "xrgb8888" },
+	{ "near-mirror", { "preset=breeze", "distance=1", "above=mirror", NULL },
+	  800, 480, "xrgb8888" },
+	{ "1920x1080-clamp", { "preset=breeze", "above=clamp", NULL }, 1920,
+	  1080, "xrgb8888" },
 };
 
 /* Stiff and extreme cases (tests/test_render.c holds them to the bound

@@ -8,14 +8,15 @@
  *
  *   c(-e) = a - b T e / (e + T),   T = ABOVE_FIT_ROWS,  e = 1 .. E
  *
+ * rounded half up and clamped to 0 .. 255 per channel.
+ *
  * which changes by at most as much again as the line does across its
  * fit and never runs off to black or white.  Sums of whole numbers and
- * one division each, so the same bits on every machine.
+ * plain double arithmetic, so the same bits on every machine.
  */
 #include "render/above.h"
 
 #include <errno.h>
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -65,41 +66,64 @@ static void column_sums(const canvas *sky, int E, int i, int top,
 	}
 }
 
-static void fill_extend(canvas *sky, int E, const fit_sums *col)
+/* One channel's value: round(v) within 0 .. 255. */
+static inline canvas_rgb channel(double v)
 {
-	const double T = ABOVE_FIT_ROWS;
+	return v <= 0 ? 0 : v >= 255 ? 255 : (canvas_rgb)(v + 0.5);
+}
 
-	for (int i = 0; i < sky->width; i++) {
-		fit_sums s = { 0, 0, 0, { 0, 0, 0 }, { 0, 0, 0 } };
-		double a[3], b[3], den;
+/* Column i's line, from its sums pooled with the columns either side;
+ * and the colour it last packed. */
+typedef struct fit_line {
+	double a[3], b[3];
+	canvas_rgb last;
+	uint32_t native;
+} fit_line;
 
-		for (int x = i - ABOVE_FIT_COLS; x <= i + ABOVE_FIT_COLS; x++) {
-			if (x < 0 || x >= sky->width)
-				continue;
-			s.n += col[x].n;
-			s.sj += col[x].sj;
-			s.sjj += col[x].sjj;
-			for (int ch = 0; ch < 3; ch++) {
-				s.sc[ch] += col[x].sc[ch];
-				s.sjc[ch] += col[x].sjc[ch];
-			}
-		}
-		den = s.n * s.sjj - s.sj * s.sj;
+/* Column i's line from the sums of every column. */
+static void fit_column(const fit_sums *col, int W, int i, fit_line *line)
+{
+	fit_sums s = { 0, 0, 0, { 0, 0, 0 }, { 0, 0, 0 } };
+	double den;
+
+	for (int x = i - ABOVE_FIT_COLS; x <= i + ABOVE_FIT_COLS; x++) {
+		if (x < 0 || x >= W)
+			continue;
+		s.n += col[x].n;
+		s.sj += col[x].sj;
+		s.sjj += col[x].sjj;
 		for (int ch = 0; ch < 3; ch++) {
-			b[ch] = den > 0 ? (s.n * s.sjc[ch] - s.sj * s.sc[ch]) / den
-					: 0;
-			a[ch] = (s.sc[ch] - b[ch] * s.sj) / s.n;
+			s.sc[ch] += col[x].sc[ch];
+			s.sjc[ch] += col[x].sjc[ch];
 		}
-		for (int e = 1; e <= E; e++) {
-			canvas_rgb c = 0;
+	}
+	den = s.n * s.sjj - s.sj * s.sj;
+	for (int ch = 0; ch < 3; ch++) {
+		line->b[ch] = den > 0 ? (s.n * s.sjc[ch] - s.sj * s.sc[ch]) / den : 0;
+		line->a[ch] = (s.sc[ch] - line->b[ch] * s.sj) / s.n;
+	}
+	line->last = UINT32_MAX; /* no colour is all ones */
+}
 
-			for (int ch = 0; ch < 3; ch++) {
-				long v = lround(a[ch] - b[ch] * T * e / (e + T));
+/* Row by row, so that the writes are sequential; neighbouring rows of a
+ * column mostly share a colour, packed once.  The taper T e / (e + T) is
+ * the same for every column. */
+static void fill_extend(canvas *sky, int E, fit_line *line)
+{
+	for (int e = 1; e <= E; e++) {
+		double f = ABOVE_FIT_ROWS * (double)e / (e + ABOVE_FIT_ROWS);
 
-				c |= (canvas_rgb)(v < 0 ? 0 : v > 255 ? 255 : v)
-				     << (16 - 8 * ch);
+		for (int i = 0; i < sky->width; i++) {
+			fit_line *l = &line[i];
+			canvas_rgb c = channel(l->a[0] - l->b[0] * f) << 16 |
+				       channel(l->a[1] - l->b[1] * f) << 8 |
+				       channel(l->a[2] - l->b[2] * f);
+
+			if (c != l->last) {
+				l->native = canvas_pack(&sky->fmt, c);
+				l->last = c;
 			}
-			canvas_put(sky, i, E - e, c);
+			canvas_put_native(sky, i, E - e, l->native);
 		}
 	}
 }
@@ -108,6 +132,7 @@ int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g)
 {
 	int rows = sky->height - E, W = sky->width;
 	fit_sums *col;
+	fit_line *line;
 
 	if (E <= 0)
 		return 0;
@@ -128,13 +153,19 @@ int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g)
 		return 0;
 	}
 	col = malloc((size_t)W * sizeof(*col));
-	if (!col) {
+	line = malloc((size_t)W * sizeof(*line));
+	if (!col || !line) {
+		free(col);
+		free(line);
 		errno = ENOMEM;
 		return -1;
 	}
 	for (int i = 0; i < W; i++)
 		column_sums(sky, E, i, column_top(g, i, rows), &col[i]);
-	fill_extend(sky, E, col);
+	for (int i = 0; i < W; i++)
+		fit_column(col, W, i, &line[i]);
+	fill_extend(sky, E, line);
 	free(col);
+	free(line);
 	return 0;
 }

@@ -110,8 +110,11 @@ static void fit_column(const fit_sums *col, int W, int i, fit_line *line)
  * the same for every column. */
 static void fill_extend(canvas *sky, int E, fit_line *line)
 {
+	unsigned bpp = canvas_bytes_pp(&sky->fmt);
+
 	for (int e = 1; e <= E; e++) {
 		double f = ABOVE_FIT_ROWS * (double)e / (e + ABOVE_FIT_ROWS);
+		uint8_t *row = canvas_row(sky, E - e);
 
 		for (int i = 0; i < sky->width; i++) {
 			fit_line *l = &line[i];
@@ -123,7 +126,9 @@ static void fill_extend(canvas *sky, int E, fit_line *line)
 				l->native = canvas_pack(&sky->fmt, c);
 				l->last = c;
 			}
-			canvas_put_native(sky, i, E - e, l->native);
+			/* canvas_put_native's byte order, without a call */
+			for (unsigned k = 0; k < bpp; k++)
+				row[(size_t)i * bpp + k] = (uint8_t)(l->native >> (8 * k));
 		}
 	}
 }

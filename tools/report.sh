@@ -98,6 +98,21 @@ EOF2
 	sed -n '/^| extreme case/,$p' "$B/bench.md"
 	cat <<EOF2
 
+## The sky above the top edge
+
+What \`--above\` costs (docs/model.md §5.8): an eye 1 m back on the
+800x480 sky, whose near water samples the virtual rows above it under
+\`extend\` (the default) and \`mirror\`, against \`clamp\`; and 1920x1080
+with the default eye, whose bottom rows reach above the top, under the
+default and \`clamp\`.  The frame is one gather under every rule; *build
+ms* includes filling the virtual rows.
+
+EOF2
+	head -n 2 "$B/bench.md"
+	grep -E '^\| (near-(clamp|extend|mirror)|1920x1080(-clamp)?) [0-9]' "$B/bench.md" |
+		grep -E '\| (fixed|float) \|'
+	cat <<EOF2
+
 ## Random scenes: the claim
 
 The claim of docs/model.md §10.4, checked by \`make check\` (the accuracy
@@ -105,8 +120,10 @@ group, tools/accuracy.c): at every water pixel outside the exclusions, the
 error per axis, max(|di|, |dj|), is at most 1 px where the conditioning c
 is below 1 px, and at most c + 1 px everywhere.  This run's scenes (sizes
 2 to 2000 each way, both projections, 0 to 8 waves, extreme heights,
-distances, fovs and times; scenes larger than 20000 pixels on a stride of
-20000 of them):
+distances, fovs and times; scene k under the rule clamp, extend or mirror
+of docs/model.md §5.8 by k mod 3, each renderer's sample read as the
+index of the saved sky's pixel or virtual row it shows; scenes larger than
+20000 pixels on a stride of 20000 of them):
 
 EOF2
 	sed -n '/^Scenes until/p' "$B/accuracy.md"

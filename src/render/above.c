@@ -133,6 +133,36 @@ static void fill_extend(canvas *sky, int E, fit_line *line)
 	}
 }
 
+/*
+ * mirror: row -e shows row e - 1 (its column's last sky row beyond
+ * that); clamp: row 0.  Row by row, so that the writes are sequential.
+ */
+static int fill_copy(canvas *sky, int E, scene_above rule, const scene_geom *g)
+{
+	int rows = sky->height - E, W = sky->width;
+	size_t bpp = canvas_bytes_pp(&sky->fmt);
+	int *top = malloc((size_t)W * sizeof(*top));
+
+	if (!top) {
+		errno = ENOMEM;
+		return -1;
+	}
+	for (int i = 0; i < W; i++)
+		top[i] = column_top(g, i, rows);
+	for (int e = 1; e <= E; e++) {
+		uint8_t *dst = canvas_row(sky, E - e);
+		int j = rule == SCENE_ABOVE_MIRROR ? e - 1 : 0;
+
+		for (int i = 0; i < W; i++)
+			memcpy(dst + (size_t)i * bpp,
+			       canvas_row(sky, E + (j < top[i] ? j : top[i] - 1)) +
+				       (size_t)i * bpp,
+			       bpp);
+	}
+	free(top);
+	return 0;
+}
+
 int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g)
 {
 	int rows = sky->height - E, W = sky->width;
@@ -141,22 +171,8 @@ int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g)
 
 	if (E <= 0)
 		return 0;
-	if (rule != SCENE_ABOVE_EXTEND) {
-		/* mirror: row -e shows row e - 1 (its column's last sky row
-		 * beyond that); clamp: row 0 */
-		for (int i = 0; i < W; i++) {
-			int top = column_top(g, i, rows);
-
-			for (int e = 1; e <= E; e++) {
-				int j = rule == SCENE_ABOVE_MIRROR ? e - 1 : 0;
-
-				canvas_put_native(sky, i, E - e,
-						  canvas_get_native(sky, i,
-								    E + (j < top ? j : top - 1)));
-			}
-		}
-		return 0;
-	}
+	if (rule != SCENE_ABOVE_EXTEND)
+		return fill_copy(sky, E, rule, g);
 	col = malloc((size_t)W * sizeof(*col));
 	line = malloc((size_t)W * sizeof(*line));
 	if (!col || !line) {

@@ -35,7 +35,7 @@ static canvas_rgb paint_ramp(int i, int j)
 
 static canvas_rgb paint_noise(int i, int j)
 {
-	uint32_t h = (uint32_t)(i * 73856093) ^ (uint32_t)(j * 19349663);
+	uint32_t h = (uint32_t)i * 73856093u ^ (uint32_t)j * 19349663u;
 
 	h *= 0x9e3779b1u;
 	return h >> 8;

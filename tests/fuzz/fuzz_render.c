@@ -142,6 +142,11 @@ static int take_scene(scene *sc, bytes *b, int S, int *sky_end)
 	    take_shore(sc, b, S, sky_end) < 0 || take_waves(sc, b) < 0 ||
 	    set(sc, "time", t & 1 ? -secs : secs) < 0)
 		return -1;
+	/* The checks read coordinates back from the frame: the virtual
+	 * rows above the sky of extend and mirror (docs/model.md §5.8) are
+	 * none, and tests/test_above.c holds them instead. */
+	if (set_str(sc, "above", "clamp") < 0)
+		return -1;
 	return take_colour(sc, b);
 }
 

@@ -8,11 +8,11 @@
  *
  *   c(-e) = a - b T e / (e + T),   T = ABOVE_FIT_ROWS,  e = 1 .. E
  *
- * rounded half up and clamped to 0 .. 255 per channel.
- *
- * which changes by at most as much again as the line does across its
- * fit and never runs off to black or white.  Sums of whole numbers and
- * plain double arithmetic, so the same bits on every machine.
+ * rounded half up and clamped to 0 .. 255 per channel, which changes by
+ * at most as much again as the line does across its fit and never runs
+ * off to black or white.  Sums of whole numbers and plain double
+ * arithmetic (no contraction in ISO C mode), so the same bits on every
+ * machine.
  */
 #include "render/above.h"
 
@@ -72,8 +72,8 @@ static inline canvas_rgb channel(double v)
 	return v <= 0 ? 0 : v >= 255 ? 255 : (canvas_rgb)(v + 0.5);
 }
 
-/* Column i's line, from its sums pooled with the columns either side;
- * and the colour it last packed. */
+/* Column i's line, from its sums pooled with the columns either side,
+ * and the colour it last packed with that colour's native value. */
 typedef struct fit_line {
 	double a[3], b[3];
 	canvas_rgb last;

@@ -582,7 +582,12 @@ static void follow(state *s)
 	}
 	if (r <= 0)
 		return;
-	render_set_sky(s->rd, s->d->pristine);
+	if (render_set_sky(s->rd, s->d->pristine) < 0) {
+		err_set(s->err, sizeof(s->err), "--follow-sky: the sky above "
+			"the new sky's top edge stays the old one's: %s",
+			strerror(errno));
+		log_line(s, s->err);
+	}
 	s->stale[0] = s->stale[1] = 1;
 	s->fresh = 0;
 	s->settle_at = frame + SKYWATCH_GAP;

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "render/above.h"
 #include "render/gather.h"
 #include "pixels/memfb.h"
 #include "render/reference.h"
@@ -43,7 +44,8 @@ struct render {
 	char desc[64]; /* render_describe */
 	scene sc;
 	scene_geom g;
-	memfb *sky;
+	memfb *sky;     /* the virtual rows above.h adds, then the sky rows */
+	int above;      /* how many virtual rows */
 	reference *ref; /* reference engine */
 	tables *tab;    /* fixed and float engines */
 	rfixed_frame fr;
@@ -126,26 +128,29 @@ const char *render_describe(const render *rd)
 	return rd->desc;
 }
 
-static void save_sky(render *rd, const canvas *screen)
+/* The screen's sky rows into the saved sky, below its virtual rows, and
+ * those filled by the scene's rule (above.h).  0, or -1 with errno. */
+static int save_sky(render *rd, const canvas *screen)
 {
 	canvas *sky = &rd->sky->cv;
 
-	for (int j = 0; j < sky->height; j++)
-		memcpy(canvas_row(sky, j), canvas_row(screen, j),
+	for (int j = rd->above; j < sky->height; j++)
+		memcpy(canvas_row(sky, j), canvas_row(screen, j - rd->above),
 		       (size_t)sky->width * canvas_bytes_pp(&sky->fmt));
+	return above_fill(sky, rd->above, rd->sc.above, &rd->g);
 }
 
-void render_set_sky(render *rd, const canvas *screen)
+int render_set_sky(render *rd, const canvas *screen)
 {
-	save_sky(rd, screen);
 	render_invalidate(rd);
+	return save_sky(rd, screen);
 }
 
 render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		   const canvas *screen, char *err, size_t errlen)
 {
 	render *rd;
-	int rows;
+	int rows, above;
 
 	if (screen->width != g->W || screen->height != g->S) {
 		err_set(err, errlen, "screen %dx%d does not match the scene's %dx%d",
@@ -168,6 +173,7 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		if (!rd->ref)
 			goto free_rd;
 		rows = reference_sky_rows(rd->ref);
+		above = reference_above_rows(rd->ref);
 	} else {
 		rd->tab = tables_build(sc, g);
 		if (!rd->tab)
@@ -175,20 +181,26 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		if (sc->nwaves == 0 && rfixed_build_calm(rd->tab, rd->simd) < 0)
 			goto free_engine;
 		rows = rd->tab->sky_rows;
+		above = rd->tab->above;
 	}
 	rd->main = render_scratch_new(rd);
 	if (!rd->main)
 		goto free_engine;
 	if (rows < 1)
 		rows = 1;
-	rd->sky = memfb_new(g->W, rows, &screen->fmt, 0);
+	/* the saved sky, below the virtual rows of its rule (above.h) */
+	rd->sky = memfb_new(g->W, above + rows, &screen->fmt, 0);
 	if (!rd->sky)
 		goto free_engine;
-	save_sky(rd, screen);
+	rd->above = above;
+	if (save_sky(rd, screen) < 0)
+		goto free_sky;
 	render_set_time(rd, sc->time);
 	describe(rd);
 	return rd;
 
+free_sky:
+	memfb_free(rd->sky);
 free_engine:
 	render_scratch_free(rd->main);
 	tables_free(rd->tab);
@@ -452,7 +464,9 @@ int render_samples(render *rd, int32_t *map)
 				reference_sample s;
 
 				if (reference_sample_at(rd->ref, i, j, &s) != REF_SKY)
-					map[(size_t)j * W + i] = s.sj * W + s.si;
+					map[(size_t)j * W + i] =
+						(s.sj + render_above_rows(rd)) * W +
+						s.si;
 			}
 		return 0;
 	}
@@ -483,6 +497,11 @@ const render_stats *render_get_stats(const render *rd)
 size_t render_table_bytes(const render *rd)
 {
 	return rd->tab ? rd->tab->bytes : 0;
+}
+
+int render_above_rows(const render *rd)
+{
+	return rd->ref ? reference_above_rows(rd->ref) : rd->tab->above;
 }
 
 const canvas *render_sky(const render *rd)

@@ -77,8 +77,9 @@ void render_set_stage_timing(render *rd, int on);
 const render_stats *render_get_stats(const render *rd);
 
 /*
- * The sample map of the current time: map[j W + i] = j' W + i' for every
- * water pixel, -1 for sky (W * S entries).  For tests and the accuracy
+ * The sample map of the current time: map[j W + i] = (j' + E) W + i' for
+ * every water pixel, the pixel of the saved sky it shows (E virtual rows
+ * first: render/above.h), -1 for sky (W * S entries).  For tests and the accuracy
  * report: the same computation as render_frame without the pixels.
  */
 int render_samples(render *rd, int32_t *map);
@@ -88,17 +89,21 @@ void render_set_cos_bits(render *rd, unsigned bits);
 /* Memory of the per-viewpoint tables, bytes. */
 size_t render_table_bytes(const render *rd);
 
-/* The saved sky (height = the number of rows any sample may come from). */
+/* The saved sky (height = the number of rows any sample may come from):
+ * E virtual rows above the screen's rows (render/above.h). */
 const canvas *render_sky(const render *rd);
+int render_above_rows(const render *rd);
 
 /*
  * The sky changed (--follow-sky: another program repainted it): its rows
  * are saved again from screen (the same size and format as at
  * render_new), whatever was derived from the sky is redone, and every
  * page is rewritten at its next frame (render_invalidate).  Between
- * frames only, so that no frame mixes two skies.
+ * frames only, so that no frame mixes two skies.  0, or -1 with errno
+ * when the virtual rows above the sky cannot be filled (they keep the
+ * old sky's).
  */
-void render_set_sky(render *rd, const canvas *screen);
+int render_set_sky(render *rd, const canvas *screen);
 
 const char *render_engine_name(render_engine engine);
 

@@ -40,17 +40,26 @@ typedef struct frow {
 	float a1, b1, a2, b2, g1, g2, inv_sigma, fu, kappa;
 } frow;
 
+/* A coefficient's value times 2^n (tables_coef): Nw's in lambda's unit
+ * with n = nw_shift, from 2^-118 to 2^60, normal floats. */
+static float coef_f(tables_coef c, int n)
+{
+	return ldexpf((float)c.m, n - 28 - c.e);
+}
+
 static void row_coefs(const tables_row *row, float ty, frow *c)
 {
-	c->a1 = Q(row->a1, 28);
-	c->b1 = Q(row->b1, 28);
-	c->g1 = Q(row->g1, 28);
-	c->a2 = Q(row->a2_0, 28) - Q(row->a2_1, 28) * ty;
-	c->b2 = Q(row->b2_0, 28) - Q(row->b2_1, 28) * ty;
-	c->g2 = Q(row->g2_0, 28) - Q(row->g2_1, 28) * ty;
+	int n = row->nw_shift;
+
+	c->a1 = coef_f(row->a1, 0);
+	c->b1 = coef_f(row->b1, n);
+	c->g1 = coef_f(row->g1, 0);
+	c->a2 = coef_f(row->a2_0, 0) - coef_f(row->a2_1, 0) * ty;
+	c->b2 = coef_f(row->b2_0, n) - coef_f(row->b2_1, n) * ty;
+	c->g2 = coef_f(row->g2_0, 0) - coef_f(row->g2_1, 0) * ty;
 	c->inv_sigma = Q(row->inv_sigma, 30);
 	c->fu = (float)row->fu_f;
-	c->kappa = Q(row->kappa, 16);
+	c->kappa = ldexpf((float)row->kappa, -row->kappa_bits);
 }
 
 /* atan(n / d) in turns for 0 <= n <= d, from the shared table. */

@@ -27,17 +27,24 @@
  * uses the same homogeneous vector through its own angles.
  *
  * Everything is scaled per row so that the integer ranges hold whatever the
- * scene's metres are: t' = t / sigma with sigma = max(|t|, 1) over the row,
- * and Dn, Nw are divided by lambda, the largest of the metre-squared
- * coefficients, Nu by lambda_u.  The quotients are then in [-1, 1] and
- * keep 28 fractional bits (tables.h lists them).  The scales cancel in the
- * ratios Nu / Dn and Nw / Dn except for the factor fu = F L lambda_u /
- * lambda, kept per row.
+ * scene's metres are: t' = t / sigma with sigma = max(|t|, 1) over the row;
+ * Dn is divided by lambda, the largest of its own metre-squared terms, Nw
+ * by lambda_w, the power of two times lambda at or just above the largest
+ * of its terms, and Nu by lambda_u.  The quotients are then in [-1, 1],
+ * and each keeps 27 significant bits or more with its own exponent
+ * (tables_coef in tables.h), down to 2^-30 of its sum's scale.  The scales
+ * cancel in the ratios Nu / Dn and Nw / Dn except for the factor fu = F L
+ * lambda_u / lambda, kept per row, and 2^nw_shift = lambda_w / lambda, a
+ * shift.  One scale for all of them, as there once was, left a term much
+ * smaller than the largest (V dY of a sky at the eye's plane, D ~ 0; V Y
+ * and H dY seen from high above a close shore, H << V) a few tens of
+ * units where it still decided Dn or Nw: samples a row or two off.
  *
  * Error contributed by the tables: each coefficient is rounded to 2^-28 of
- * its row's scale, a relative error of 4e-9, which moves no sample by more
- * than 1e-5 px on a 4096-wide screen.  The wave phases are rounded to
- * 2^-32 turns at the row start and per pixel: after 4096 pixels 1e-6 turns.
+ * itself (relative 4e-9), or to 2^-59 of its sum's scale when it is
+ * smaller than 2^-30 of it; docs/model.md §10.4 bounds what that moves.
+ * The wave phases are rounded to 2^-32 turns at the row start and per
+ * pixel: after 4096 pixels 1e-6 turns.
  *
  * Two more things per rectilinear row serve the slope stage and the fixed
  * engine's fast path:
@@ -102,18 +109,28 @@ static uint64_t turns_mod64(double x)
 	return (uint64_t)ldexp(v, 32);
 }
 
-static q28_t coef(double x)
+/* x in [-1, 1] as a tables_coef (tables.h): e from x's binary exponent. */
+static tables_coef coef(double x)
 {
-	return (q28_t)fx_from_double(x, 28, -INT32_MAX, INT32_MAX);
+	tables_coef c = { 0, 0 };
+	int k;
+
+	if (!(x != 0))
+		return c;
+	(void)frexp(x, &k); /* |x| in [2^(k-1), 2^k) */
+	c.e = -k < 0 ? 0 : -k > TABLES_COEF_E ? TABLES_COEF_E : -k;
+	c.m = (q28_t)fx_from_double(x, 28 + c.e, -(INT64_C(1) << 28),
+				    INT64_C(1) << 28);
+	return c;
 }
 
-/* The fraction bits for a screen factor x >= 0 (F, fu): as many as keep
- * x below 2^30, from 8 to 24. */
-static int factor_bits(double x)
+/* The fraction bits for a factor x >= 0 (F, fu, kappa): as many as keep
+ * x below 2^30, from lo to hi. */
+static int factor_bits(double x, int lo, int hi)
 {
-	int b = 24;
+	int b = hi;
 
-	while (b > 8 && !(ldexp(x, b) < 1073741824.0))
+	while (b > lo && !(ldexp(x, b) < 1073741824.0))
 		b--;
 	return b;
 }
@@ -139,39 +156,53 @@ static int pixel_t(const scene_geom *g, int i, int j, double *tx, double *ty)
 static void row_coefficients(tables_row *row, const scene_geom *g,
 			     double sigma, double dy_max, int sphere)
 {
-	double H = g->H, V = g->V, D = g->Y + g->H, lam, lamu;
+	double H = g->H, V = g->V, D = g->Y + g->H, lam, lamw, lamu;
+	int n;
 
-	lam = maxd(H * D + V * V, maxd(V, H) * maxd(D, dy_max));
-	lam = maxd(lam, fabs(V * g->Y));
-	lamu = maxd(V * sigma, dy_max);
+	/* Dn's and Nw's terms each scaled by their own largest (Nw's up to a
+	 * power of two): where one sum's terms are all much smaller than the
+	 * other's (a sky at the eye's plane, D ~ 0; H much smaller than V),
+	 * its coefficients keep their bits. */
+	lam = maxd(H * D + V * V, V * maxd(D, fabs(dy_max)));
+	lamw = maxd(fabs(V * g->Y), H * maxd(D, fabs(dy_max)));
+	lamu = maxd(V * sigma, fabs(dy_max));
 	if (sphere) {
-		lam = maxd(lam, maxd(V, H) * V * sigma);
+		lam = maxd(lam, V * V * sigma);
+		lamw = maxd(lamw, H * V * sigma);
 		lamu = maxd(lamu, D);
 	}
+	n = lamw > 0 ? (int)ceil(log2(lamw / lam)) : 0;
+	if (ldexp(lam, n) < lamw) /* log2's rounding */
+		n++;
+	n = n < -60 ? -60 : n > 60 ? 60 : n;
+	lamw = ldexp(lam, n);
+	row->nw_shift = n;
 	row->inv_sigma = (q30_t)fx_from_double(1 / sigma, 30, 0, INT32_MAX);
 	row->a1 = coef((H * D + V * V) / lam);
-	row->b1 = coef(V * g->Y / lam);
+	row->b1 = coef(V * g->Y / lamw);
 	row->g1 = coef(V * sigma / lamu);
 	if (sphere) {
 		/* dY = D - V sigma t'_y, per pixel */
 		row->a2_0 = coef(V * D / lam);
 		row->a2_1 = coef(V * V * sigma / lam);
-		row->b2_0 = coef(H * D / lam);
-		row->b2_1 = coef(H * V * sigma / lam);
+		row->b2_0 = coef(H * D / lamw);
+		row->b2_1 = coef(H * V * sigma / lamw);
 		row->g2_0 = coef(D / lamu);
 		row->g2_1 = coef(V * sigma / lamu);
 	} else {
 		double dY = dy_max; /* one value for the whole row */
 
 		row->a2_0 = coef(V * dY / lam);
-		row->b2_0 = coef(H * dY / lam);
+		row->b2_0 = coef(H * dY / lamw);
 		row->g2_0 = coef(dY / lamu);
-		row->a2_1 = row->b2_1 = row->g2_1 = 0;
+		row->a2_1 = row->b2_1 = row->g2_1 = coef(0);
 	}
 	row->fu_f = g->F * g->L * lamu / lam;
-	row->fu_bits = factor_bits(row->fu_f);
+	row->fu_bits = factor_bits(row->fu_f, 8, 24);
 	row->fu = fx_from_double(row->fu_f, row->fu_bits, 0, (int64_t)1 << 30);
-	row->kappa = fx_from_double(g->L * lamu / lam, 16, 0, (int64_t)1 << 30);
+	row->kappa_bits = factor_bits(g->L * lamu / lam, 16, 46);
+	row->kappa = fx_from_double(g->L * lamu / lam, row->kappa_bits, 0,
+				    (int64_t)1 << 30);
 }
 
 static void row_waves(tables_row *row, const tables *t, const scene_geom *g,
@@ -564,7 +595,7 @@ tables *tables_build(const scene *sc, const scene_geom *g)
 		t->sky_rows = 1;
 	t->f_q8 = fx_from_double(g->F, 8, 0, (int64_t)1 << 40);
 	t->f = g->F;
-	t->f_bits = factor_bits(g->F);
+	t->f_bits = factor_bits(g->F, 8, 24);
 	t->f_q = fx_from_double(g->F, t->f_bits, 0, (int64_t)1 << 30);
 	t->fturn_q8 = fx_from_double(g->F * 2 * PI, 8, 0, (int64_t)1 << 40);
 

@@ -54,10 +54,28 @@ typedef struct tables_fast {
 #define TABLES_SKIP_PX 0.5f
 
 /*
+ * A row coefficient x, a quotient by its sum's scale (tables.c) in
+ * [-1, 1], as x = m 2^-(28 + e): m is Q28, |m| <= 2^28, rounded to
+ * nearest; e in 0 .. TABLES_COEF_E is the most extra fraction bits that
+ * keep |m| <= 2^28, so m has 27 significant bits or more (relative
+ * rounding 2^-28) unless |x| < 2^-TABLES_COEF_E, where the absolute
+ * rounding is 2^-(29 + TABLES_COEF_E).  x = 0 is m = e = 0.  A product
+ * with a Q24 ray component s (|s| < 2^31) is (s m) >> e, Q52: below 2^59,
+ * floored to 2^-52 of the scale.
+ */
+typedef struct tables_coef {
+	q28_t m;
+	int e;
+} tables_coef;
+#define TABLES_COEF_E 30
+
+/*
  * One water row.  Units: the line of sight t = q / V = d / -d_z (so
  * t_z = -1) is stored scaled by the row's sigma = max(|t_x|, |t_y|, 1) over
  * the row: t' = t / sigma, |t'| <= 1.  Coefficients are the design note's
- * quotients by the row's lambda (m^2) and lambda_u (m), all in [-1, 1].
+ * quotients of Dn's terms by lambda (m^2), of Nw's by lambda_w = lambda
+ * 2^nw_shift (m^2), and of Nu's by lambda_u (m), each in [-1, 1] with its
+ * own precision (tables_coef).
  */
 typedef struct tables_row {
 	int j;            /* screen row */
@@ -66,16 +84,21 @@ typedef struct tables_row {
 	q30_t ty;         /* rectilinear: t'_y, the same for the whole row */
 	int64_t tx0, dtx; /* rectilinear: t'_x(i) = (tx0 + i dtx) >> 16 */
 	q30_t inv_sigma;  /* 1 / sigma */
-	q28_t a1, b1;     /* (H D + V^2) / lambda, V Y / lambda */
-	q28_t a2_0, a2_1; /* V dY / lambda = a2_0 - a2_1 t'_y */
-	q28_t b2_0, b2_1; /* H dY / lambda = b2_0 - b2_1 t'_y */
-	q28_t g1;         /* V sigma / lambda_u */
-	q28_t g2_0, g2_1; /* dY / lambda_u = g2_0 - g2_1 t'_y */
+	tables_coef a1;   /* (H D + V^2) / lambda */
+	tables_coef a2_0, a2_1; /* V dY / lambda = a2_0 - a2_1 t'_y */
+	tables_coef b1;   /* V Y / lambda_w */
+	tables_coef b2_0, b2_1; /* H dY / lambda_w = b2_0 - b2_1 t'_y */
+	tables_coef g1;   /* V sigma / lambda_u */
+	tables_coef g2_0, g2_1; /* dY / lambda_u = g2_0 - g2_1 t'_y */
+	int nw_shift;     /* lambda_w / lambda = 2^nw_shift, -60 .. 60: Nw
+			   * times 2^nw_shift is in lambda's unit */
 	int64_t fu;       /* rectilinear: u' = fu * Nu / Dn, F L lambda_u / lambda,
 			   * Q(fu_bits) */
 	int fu_bits;      /* 8 .. 24, the most that keep fu below 2^30 */
 	double fu_f;      /* fu itself, for the float engine */
-	int64_t kappa;    /* sphere: x = kappa Nu / Dn, L lambda_u / lambda, Q16 */
+	int64_t kappa;    /* sphere: x = kappa Nu / Dn, L lambda_u / lambda,
+			   * Q(kappa_bits) */
+	int kappa_bits;   /* 16 .. 46, the most that keep kappa below 2^30 */
 	/* Waves: the spatial part of each wave's phase, in turns.
 	 * rectilinear: phase(i) = ph0 + i dph; sphere: phase = ph0 +
 	 * ((phx t'_x + phy t'_y) >> 30), products modulo 2^64. */

@@ -12,8 +12,12 @@
  *            (tables.c); bounds with |h| <= 4, |t'| <= 1: |s'| <= 105.
  *   project  Dn = s'_y a1 - s'_z a2,  Nw = s'_y b1 + s'_z b2,
  *            Nu = s'_y t'_x g1 + s'_x g2                        Q52
- *            each term below 2^60.  Dn is normalised to [2^23, 2^24)
- *            (the same shift on Nu, Nw keeps the ratios), and 2^47 / Dn
+ *            each term (s m) >> e (tables_coef) below 2^60, floored
+ *            to 2^-52 of its sum's scale, so a coefficient much smaller
+ *            than its sum's largest still weighs with 27 bits; Nw is in
+ *            lambda_w = lambda 2^nw_shift.  Dn is normalised to
+ *            [2^23, 2^24), the same shift on Nu and that less nw_shift
+ *            on Nw keep the ratios in lambda's unit, and 2^47 / Dn
  *            comes from a reciprocal table and one Newton step (relative
  *            error < 2^-23, no division); two products give the ratios
  *            Nu / Dn and Nw / Dn in Q24, saturated at 256 (far off
@@ -29,19 +33,56 @@
 
 enum { K_WATER, K_DIVE, K_ABOVE, K_FALLBACK };
 
-/* The ray's coefficients for one pixel (per row in rectilinear). */
+/* The ray's coefficients for one pixel (per row in rectilinear), each
+ * m 2^-(28 + e) as in tables_coef with |m| <= 2^29. */
 typedef struct coefs {
 	int64_t a1, b1, a2, b2, g1, g2;
+	int ea1, eb1, ea2, eb2, eg1, eg2;
 } coefs;
+
+/* c0 - c1 t'_y at the exponent of the larger of c0 and c1: |m| <= 2^29,
+ * floored to 2^-27 of the larger, the size of t'_y's own rounding
+ * (2^-31) times the larger's factor in it, give or take 16. */
+static inline int64_t coef_line(tables_coef c0, tables_coef c1, q30_t ty,
+				int *e)
+{
+	int64_t p = ((int64_t)c1.m * ty) >> 30;
+
+	if (!c1.m) {
+		*e = c0.e;
+		return c0.m;
+	}
+	if (!c0.m) {
+		*e = c1.e;
+		return -p;
+	}
+	*e = c0.e < c1.e ? c0.e : c1.e;
+	return ((int64_t)c0.m >> (c0.e - *e)) - (p >> (c1.e - *e));
+}
 
 static inline void pixel_coefs(const tables_row *row, q30_t ty, coefs *c)
 {
-	c->a1 = row->a1;
-	c->b1 = row->b1;
-	c->g1 = row->g1;
-	c->a2 = row->a2_0 - (((int64_t)row->a2_1 * ty) >> 30);
-	c->b2 = row->b2_0 - (((int64_t)row->b2_1 * ty) >> 30);
-	c->g2 = row->g2_0 - (((int64_t)row->g2_1 * ty) >> 30);
+	c->a1 = row->a1.m;
+	c->ea1 = row->a1.e;
+	c->b1 = row->b1.m;
+	c->eb1 = row->b1.e;
+	c->g1 = row->g1.m;
+	c->eg1 = row->g1.e;
+	c->a2 = coef_line(row->a2_0, row->a2_1, ty, &c->ea2);
+	c->b2 = coef_line(row->b2_0, row->b2_1, ty, &c->eb2);
+	c->g2 = coef_line(row->g2_0, row->g2_1, ty, &c->eg2);
+}
+
+/* A Q24 ray component times a coefficient, Q52 of its sum's scale. */
+static inline int64_t cmul(int64_t s, int64_t m, int e)
+{
+	return (s * m) >> e;
+}
+
+/* x >> n for any n >= 0 (0 or -1 from 64 on). */
+static inline int64_t shr_any(int64_t x, int n)
+{
+	return x >> (n < 63 ? n : 63);
 }
 
 static inline int64_t sat_slope(int64_t h)
@@ -82,12 +123,13 @@ static inline int norm24(uint64_t x)
 }
 
 /*
- * Nu / Dn and Nw / Dn in Q24 for Dn > 0, saturated to about +-2^(b - 23)
- * (b = 31: 256, at least 128; b = 42: 2^19, at least 2^18, with 4 bits
- * fewer of the reciprocal).  Returns 1 if either saturated.
+ * Nu / Dn and Nw 2^ws / Dn in Q24 for Dn > 0, saturated to about
+ * +-2^(b - 23) (b = 31: 256, at least 128; b = 42: 2^19, at least 2^18,
+ * with 4 bits fewer of the reciprocal).  Returns 1 if either saturated.
  */
 static inline __attribute__((always_inline)) int
-ratios_b(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw, int b)
+ratios_b(int64_t dn, int64_t nu, int64_t nw, int ws, int64_t *ru,
+	 int64_t *rw, int b)
 {
 	const int64_t lim = (int64_t)1 << b;
 	int e = norm24((uint64_t)dn), sat = 0, k;
@@ -96,12 +138,14 @@ ratios_b(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw, int b)
 	if (e >= 0) {
 		dn >>= e;
 		nu >>= e;
-		nw >>= e;
 	} else {
 		dn <<= -e;
 		nu = shl_sat(nu, -e, b);
-		nw = shl_sat(nw, -e, b);
 	}
+	if (e - ws >= 0)
+		nw = shr_any(nw, e - ws);
+	else
+		nw = shl_sat(nw, ws - e, b);
 	if (nu >= lim || nu <= -lim) {
 		nu = nu > 0 ? lim : -lim;
 		sat = 1;
@@ -120,9 +164,9 @@ ratios_b(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw, int b)
 }
 
 static inline __attribute__((always_inline)) int
-ratios(int64_t dn, int64_t nu, int64_t nw, int64_t *ru, int64_t *rw)
+ratios(int64_t dn, int64_t nu, int64_t nw, int ws, int64_t *ru, int64_t *rw)
 {
-	return ratios_b(dn, nu, nw, ru, rw, 31);
+	return ratios_b(dn, nu, nw, ws, ru, rw, 31);
 }
 
 /* n / d in Q24 for 0 <= n <= d, d > 0, by the reciprocal. */
@@ -208,11 +252,11 @@ static inline int bits_over(int64_t x, int bits)
 }
 
 /*
- * The sphere's angles for the homogeneous direction (kappa Nu, Dn, Nw),
- * any Dn: theta = atan2(e, Dn), e = |(kappa Nu, Nw)|, rho = F theta.  The
- * slow path: an integer square root and reciprocals.
+ * The sphere's angles for the homogeneous direction (kappa Nu, Dn,
+ * Nw 2^nw_shift), any Dn: theta = atan2(e, Dn), e = |(kappa Nu, Nw)|,
+ * rho = F theta.  The slow path: an integer square root and reciprocals.
  */
-static void sphere_slow(const tables *t, int64_t kappa, int64_t dn,
+static void sphere_slow(const tables *t, const tables_row *row, int64_t dn,
 			int64_t nu, int64_t nw, int64_t *u, int64_t *w)
 {
 	int64_t vr, rho, cu, cw;
@@ -220,14 +264,22 @@ static void sphere_slow(const tables *t, int64_t kappa, int64_t dn,
 	turn32_t th;
 	int sh;
 
+	/* Nw to lambda's unit, by shifting right whichever is smaller; the
+	 * larger keeps its bits, and the direction is all that counts. */
+	if (row->nw_shift > 0) {
+		dn = shr_any(dn, row->nw_shift);
+		nu = shr_any(nu, row->nw_shift);
+	} else {
+		nw = shr_any(nw, -row->nw_shift);
+	}
 	/* Common shifts keep the direction: first below 2^31 so that kappa
-	 * (< 2^30, Q16) can multiply Nu, then all three below 2^30 so that
-	 * the squares add without overflow. */
+	 * (< 2^30) can multiply Nu, then all three below 2^30 so that the
+	 * squares add without overflow. */
 	sh = bits_over(iabs64(dn) | iabs64(nu) | iabs64(nw), 31);
 	dn >>= sh;
 	nu >>= sh;
 	nw >>= sh;
-	vr = (nu * kappa) >> 16;
+	vr = (nu * row->kappa) >> row->kappa_bits;
 	sh = bits_over(iabs64(dn) | iabs64(vr) | iabs64(nw), 30);
 	dn >>= sh;
 	vr >>= sh;
@@ -251,11 +303,11 @@ static void sphere_slow(const tables *t, int64_t kappa, int64_t dn,
 
 /* The sphere's fast path: the rectilinear coordinates (x, y) = (kappa Nu,
  * Nw) / Dn and rho = F atan(r) = F r fx_atanr(r^2). */
-static inline int sphere_fast(const tables *t, int64_t kappa, int64_t ru,
-			      int64_t rw, int64_t *u, int64_t *w)
+static inline int sphere_fast(const tables *t, const tables_row *row,
+			      int64_t ru, int64_t rw, int64_t *u, int64_t *w)
 {
 	const int64_t lim = (int64_t)8 << 24;
-	int64_t x = (ru * kappa) >> 16, s2, g, frac;
+	int64_t x = (ru * row->kappa) >> row->kappa_bits, s2, g, frac;
 	uint32_t idx;
 
 	if (x >= lim || x <= -lim || rw >= lim || rw <= -lim)
@@ -297,18 +349,18 @@ project(const tables *t, const tables_row *row, const coefs *c, int i,
 		sz = 0;
 		kd->kind = K_DIVE;
 	}
-	dn = sy * c->a1 - sz * c->a2;
-	nw = sy * c->b1 + sz * c->b2;
-	/* t'_x g1 first, in Q28: s'_y t'_x rounded to Q24 keeps only a few
-	 * units where both are small (a view straight down), and the sample
-	 * moved by pixels. */
-	nu = sy * ((tx * c->g1) >> 30) + sx * c->g2;
+	dn = cmul(sy, c->a1, c->ea1) - cmul(sz, c->a2, c->ea2);
+	nw = cmul(sy, c->b1, c->eb1) + cmul(sz, c->b2, c->eb2);
+	/* t'_x g1 first: s'_y t'_x rounded to Q24 keeps only a few units
+	 * where both are small (a view straight down), and the sample moved
+	 * by pixels. */
+	nu = cmul(sy, (tx * c->g1) >> 30, c->eg1) + cmul(sx, c->g2, c->eg2);
 	if (t->projection == SCENE_RECTILINEAR) {
 		if (dn <= 0) {
 			kd->kind = K_ABOVE;
 			return (uint32_t)i; /* row 0, own column */
 		}
-		if (!ratios(dn, nu, nw, &ru, &rw)) {
+		if (!ratios(dn, nu, nw, row->nw_shift, &ru, &rw)) {
 			u = (ru * row->fu) >> (16 + row->fu_bits);
 			w = (rw * t->f_q) >> (16 + t->f_bits);
 		} else {
@@ -316,14 +368,14 @@ project(const tables *t, const tables_row *row, const coefs *c, int i,
 			 * is below a pixel or two (a few columns at fov 165):
 			 * take it to 2^18 or more (off any screen then), and
 			 * to Q12 for the products. */
-			ratios_b(dn, nu, nw, &ru, &rw, 42);
+			ratios_b(dn, nu, nw, row->nw_shift, &ru, &rw, 42);
 			u = ((ru >> 12) * row->fu) >> (4 + row->fu_bits);
 			w = ((rw >> 12) * t->f_q) >> (4 + t->f_bits);
 		}
-	} else if (dn <= 0 || ratios(dn, nu, nw, &ru, &rw) ||
-		   sphere_fast(t, row->kappa, ru, rw, &u, &w) < 0) {
+	} else if (dn <= 0 || ratios(dn, nu, nw, row->nw_shift, &ru, &rw) ||
+		   sphere_fast(t, row, ru, rw, &u, &w) < 0) {
 		st->slow++;
-		sphere_slow(t, row->kappa, dn, nu, nw, &u, &w);
+		sphere_slow(t, row, dn, nu, nw, &u, &w);
 	}
 	ii = (u + (int64_t)t->W * 128) >> 8;
 	jj = ((int64_t)t->S * 128 - w) >> 8;

@@ -20,10 +20,11 @@
  *   q24_t     Q7.24 in int32: [-128, 128), step 6.0e-8.  Surface slopes
  *             (saturated to +-FX_SLOPE_MAX) and the reflected ray (bounded
  *             by 105 when the slopes are; see render/fixed/exact.c).
- *   q28_t     Q3.28 in int32: [-8, 8), step 3.7e-9.  Per-row coefficients
- *             normalised to [-1, 1].
- *   q52w_t    Q11.52 in int64: products of a q24_t and a q28_t, summed two
- *             at a time (|x| < 2^61).
+ *   q28_t     Q3.28 in int32: [-8, 8), step 3.7e-9.  The mantissas of the
+ *             per-row coefficients, in [-1, 1] (tables_coef in
+ *             render/tables.h: each with its own exponent).
+ *   q52w_t    Q11.52 in int64: products of a q24_t and a coefficient,
+ *             summed two at a time (|x| < 2^61).
  *   q8w_t     Q55.8 in int64: screen positions in pixels, step 1/256.
  *   q14c_t    Q1.14 in int16: cosine table entries, [-1, 1].
  */

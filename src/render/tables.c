@@ -420,8 +420,17 @@ static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
 		e = 33;
 	if (e < 1)
 		return;
-	/* the rounding of al1, al2 (half a unit of Q(e)) times |s| < 4 */
+	/* The rounding of al1, al2 (half a unit of Q(e)) times |s| < 4
+	 * moves d by 2^(2-e) and a position p by p 2^(2-e) / (1 - delta):
+	 * where the row's d cancels (al1 or al2 much larger than 1) that is
+	 * no longer below 2^-12 px, and the exact path, whose coefficients
+	 * each keep their own bits, takes the row. */
 	delta += ldexp(4, -e);
+	if (!(delta < 0.5) ||
+	    maxd(Gm * (U + dsy) + fabs(ga2) * (Tm + dsx),
+		 fabs(be1) * (U + dsy) + fabs(be2) * (I + dsz)) *
+			    ldexp(8, -e) > ldexp(1, -12))
+		return;
 	/* Newton steps for a relative error (delta^(2^(n+1))) of 2^-10 px
 	 * at the screen's edge (half its larger side); a position farther
 	 * out stays off the screen by more than the error. */

@@ -283,8 +283,29 @@ TEST(condition_claim_holds_where_it_once_broke)
 					      "wave=4.65818e-06,0.0996606,276.2,323.4",
 					      NULL };
 
+	/* The sky at the eye's plane (Y + H = 3e-6 m): one scale for Dn and
+	 * Nw left V dY 58 units of Q28, and both engines' samples 2 rows off
+	 * (conditioning 0.02 px). */
+	static const char *const eyeplane[] = { "fov=160.347", "distance=3.50706",
+						"height=0.00884856", "shore=1178",
+						"waves=none", NULL };
+
+	/* From high above a close shore (H = 3 mm, V = 213 m): Nw's terms
+	 * kept a few thousand units and cancel to a fiftieth, the fixed
+	 * engine 3 rows off (conditioning 1.8 px). */
+	static const char *const above[] = { "projection=sphere", "fov=1.44187",
+					     "distance=0.00299981",
+					     "height=213.113", "waves=none",
+					     "wave=0.000396372,1.30142,351.2,67.32",
+					     "time=-37146794607955.203", NULL };
+
 	for (int e = 0; e < 2; e++) {
 		render_engine en = e ? RENDER_ENGINE_FLOAT : RENDER_ENGINE_FIXED;
+
+		CHECKF(claim_breaks(eyeplane, 13, 1561, en) == 0, "13x1561, %s",
+		       e ? "float" : "fixed");
+		CHECKF(claim_breaks(above, 877, 127, en) == 0, "877x127, %s",
+		       e ? "float" : "fixed");
 
 		CHECKF(claim_breaks(down, 668, 14, en) == 0, "straight down, %s",
 		       e ? "float" : "fixed");

@@ -34,8 +34,9 @@
  * Error: x has relative error delta^(2^(newton+1)), newton chosen so
  * that this moves no position on the screen by more than 2^-10 px
  * (tables.c); each shift floors (a few units of 2^-29 in s, 2^-12 px
- * in the position) and the Q15 coefficients add < 2^-14 px: about 1e-3
- * px in all.
+ * in the position), the Q15 coefficients add < 2^-14 px and the Q(kd + 1)
+ * ones, al1 and al2, at most 2^-12 px (tables.c admits no row where they
+ * could move more): about 1e-3 px in all.
  */
 #include "render/fixed/kernels.h"
 

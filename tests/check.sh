@@ -5,8 +5,8 @@
 #
 # Groups: the layer check of src/, the generated tables, what the installed
 # binary links, the unit tests (plain and under ASan/UBSan), the accuracy
-# claim on random scenes (tools/accuracy.c; REFLECT_ACCURACY_SEED draws
-# other ones), the
+# claim on random scenes (tools/accuracy.c; half of them from a seed new
+# each run, which REFLECT_ACCURACY_SEED repeats), the
 # command-line tests, bad framebuffer devices on the host, the Raspberry Pi
 # builds under qemu-user (tests/arm.sh), and the qemu board (real kernel
 # framebuffers, simulated GPIO).  A group that fails does not stop the
@@ -69,10 +69,7 @@ group unit "$B/unit"
 tally "$B/check-unit.log"
 group unit-san "$B/unit-san"
 tally "$B/check-unit-san.log"
-# A fixed second seed, so that a run's verdict is the code's, not the
-# draw's (the claim still has a known break, docs/model.md §10.4); set
-# REFLECT_ACCURACY_SEED to search other scenes.
-group accuracy "$B/reflect-accuracy" --seed "${REFLECT_ACCURACY_SEED:-3001}"
+group accuracy "$B/reflect-accuracy"
 tally "$B/check-accuracy.log"
 group fuzz-replay sh tests/fuzz/run.sh replay "$B"
 tally "$B/check-fuzz-replay.log"

@@ -31,7 +31,7 @@ typedef struct bscene {
 } bscene;
 
 static const bscene scenes[] = {
-	{ "calm", { "waves=none", NULL }, 800, 480, "xrgb8888" },
+	{ "flat", { "waves=none", NULL }, 800, 480, "xrgb8888" },
 	{ "gentle", { "preset=breeze", NULL }, 800, 480, "xrgb8888" },
 	{ "steep", { "waves=none", "wave=0.015,1.0,80", "wave=0.008,0.5,130",
 		     "wave=0.004,0.3,40", NULL },
@@ -46,7 +46,8 @@ static const bscene scenes[] = {
 	{ "480x320-rgb565", { "preset=breeze", NULL }, 480, 320, "rgb565" },
 	{ "800x480", { "preset=breeze", NULL }, 800, 480, "xrgb8888" },
 	{ "1920x1080", { "preset=breeze", NULL }, 1920, 1080, "xrgb8888" },
-	{ "1920x1080-calm", { "waves=none", NULL }, 1920, 1080, "xrgb8888" },
+	{ "1920x1080-calm", { "preset=calm", NULL }, 1920, 1080, "xrgb8888" },
+	{ "1920x1080-flat", { "waves=none", NULL }, 1920, 1080, "xrgb8888" },
 	{ "3840x2160", { "preset=breeze", NULL }, 3840, 2160, "xrgb8888" },
 	{ "800x480-tinted", { "preset=breeze", "reflectance=fresnel",
 			      "water-colour=203848", NULL },

@@ -345,3 +345,77 @@ TEST(above_rules_agree_below_the_top)
 			free(x);
 		}
 }
+
+/* A frame of sc from a renderer made fresh, for comparing with one made
+ * by render_renew. */
+static memfb *frame_of(render *rd, const scene_geom *g, const memfb *sky)
+{
+	memfb *out = memfb_new(g->W, g->S, &sky->cv.fmt, 0);
+
+	if (!out)
+		abort();
+	memcpy(out->cv.pixels, sky->cv.pixels, sky->cv.stride * (size_t)g->S);
+	render_frame(rd, &out->cv);
+	return out;
+}
+
+/* A new view of the same sky (a button step): render_renew takes the
+ * old renderer's saved sky over where the view leaves it as it was (the
+ * shore row kept), fills its own where the column tops move (the shore
+ * row moved), and either way draws what a fresh renderer draws. */
+TEST(above_renew_takes_the_sky_over_only_when_it_fits)
+{
+	static const struct {
+		const char *to; /* the new view's one change */
+		int taken;
+	} steps[] = {
+		{ "height=3.1", 1 },
+		{ "distance=12", 1 },
+		{ "shore=70", 0 },
+	};
+
+	for (size_t k = 0; k < ARRAY_LEN(steps); k++)
+		for (int rule = 0; rule < 3; rule++) {
+			const char *kv0[] = { "shore=60", "distance=1", "preset=breeze", NULL };
+			const char *kv1[] = { "shore=60", "distance=1", "preset=breeze",
+					      steps[k].to, NULL };
+			canvas_format f;
+			memfb *sky, *a, *b;
+			render *r0, *r1, *fresh;
+			const canvas *old;
+			scene s0, s1;
+			scene_geom g0, g1;
+			char err[256];
+
+			canvas_format_by_name("rgb565", &f);
+			tu_scene(&s0, kv0);
+			tu_scene(&s1, kv1);
+			s0.above = s1.above = (scene_above)rule;
+			REQUIRE(scene_geom_init(&g0, &s0, 97, 101, -1, err, sizeof(err)) == 0);
+			REQUIRE(scene_geom_init(&g1, &s1, 97, 101, -1, err, sizeof(err)) == 0);
+			sky = memfb_new(97, 101, &f, 0);
+			REQUIRE(sky);
+			tu_coord_fill(&sky->cv);
+			r0 = render_new(RENDER_ENGINE_FIXED, &s0, &g0, &sky->cv, err, sizeof(err));
+			REQUIRE(r0);
+			old = render_sky(r0);
+			r1 = render_renew(r0, &s1, &g1, &sky->cv, err, sizeof(err));
+			fresh = render_new(RENDER_ENGINE_FIXED, &s1, &g1, &sky->cv, err,
+					   sizeof(err));
+			REQUIRE(r1 && fresh);
+			CHECKF((render_sky(r1) == old) == steps[k].taken,
+			       "%s, rule %d: the sky %s", steps[k].to, rule,
+			       steps[k].taken ? "was not taken over" : "was taken over");
+			a = frame_of(r1, &g1, sky);
+			b = frame_of(fresh, &g1, sky);
+			CHECKF(!memcmp(a->cv.pixels, b->cv.pixels, a->cv.stride * 101u),
+			       "%s, rule %d: the renewed frame differs from a fresh one",
+			       steps[k].to, rule);
+			memfb_free(a);
+			memfb_free(b);
+			render_free(fresh);
+			render_free(r1);
+			render_free(r0);
+			memfb_free(sky);
+		}
+}

@@ -159,19 +159,24 @@ static int watch_new(skywatch *w, const scene_geom *g, const canvas *screen)
 
 static int rebuild(state *s)
 {
-	render *rd = render_new(s->cfg->engine, &s->v->cur, &s->v->g,
-				s->d->pristine, s->err, sizeof(s->err));
+	render *rd;
 	skywatch w;
 
-	if (!rd)
+	/* the watch first: once render_renew succeeds, the old renderer has
+	 * given its sky away and cannot be gone back to */
+	if (s->following && watch_new(&w, &s->v->g, s->d->pristine) < 0)
+		return err_set(s->err, sizeof(s->err),
+			       "cannot set up the renderer: %s", strerror(ENOMEM));
+	rd = s->rd ? render_renew(s->rd, &s->v->cur, &s->v->g, s->d->pristine,
+				  s->err, sizeof(s->err))
+		   : render_new(s->cfg->engine, &s->v->cur, &s->v->g,
+				s->d->pristine, s->err, sizeof(s->err));
+	if (!rd) {
+		if (s->following)
+			skywatch_fini(&w);
 		return -1;
+	}
 	if (s->following) {
-		if (watch_new(&w, &s->v->g, s->d->pristine) < 0) {
-			render_free(rd);
-			return err_set(s->err, sizeof(s->err),
-				       "cannot set up the renderer: %s",
-				       strerror(ENOMEM));
-		}
 		skywatch_fini(&s->watch);
 		s->watch = w;
 	}

@@ -39,6 +39,14 @@ static int column_top(const scene_geom *g, int i, int rows)
 	return r < 1 ? 1 : r > rows ? rows : r;
 }
 
+int above_same_tops(const scene_geom *a, const scene_geom *b, int rows)
+{
+	for (int i = 0; i < a->W; i++)
+		if (column_top(a, i, rows) != column_top(b, i, rows))
+			return 0;
+	return 1;
+}
+
 /* Per column, the fit's sums: n, sum j, sum j^2, and per channel sum c
  * and sum j c. */
 typedef struct fit_sums {

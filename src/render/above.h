@@ -35,4 +35,8 @@ int above_rows(scene_above rule, int sky_rows);
  */
 int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g);
 
+/* 1 when above_fill reads the same rows of every column under a and b
+ * (a saved sky of rows rows; a and b of the same width), else 0. */
+int above_same_tops(const scene_geom *a, const scene_geom *b, int rows);
+
 #endif

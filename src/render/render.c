@@ -146,8 +146,23 @@ int render_set_sky(render *rd, const canvas *screen)
 	return save_sky(rd, screen);
 }
 
-render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
-		   const canvas *screen, char *err, size_t errlen)
+/* prev's saved sky is what save_sky would write for rd: the same screen
+ * rows below the same virtual rows, filled by the same rule from the same
+ * column tops (above.h). */
+static int sky_fits(const render *prev, const render *rd, int rows,
+		    const canvas *screen)
+{
+	const canvas *sky = prev->sky ? &prev->sky->cv : NULL;
+
+	return sky && sky->width == rd->g.W && sky->height == rd->above + rows &&
+	       !memcmp(&sky->fmt, &screen->fmt, sizeof(sky->fmt)) &&
+	       prev->above == rd->above && prev->sc.above == rd->sc.above &&
+	       (rd->above == 0 || above_same_tops(&prev->g, &rd->g, rows));
+}
+
+static render *create(render_engine engine, const scene *sc, const scene_geom *g,
+		      const canvas *screen, render *prev, char *err,
+		      size_t errlen)
 {
 	render *rd;
 	int rows, above;
@@ -188,13 +203,19 @@ render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		goto free_engine;
 	if (rows < 1)
 		rows = 1;
-	/* the saved sky, below the virtual rows of its rule (above.h) */
-	rd->sky = memfb_new(g->W, above + rows, &screen->fmt, 0);
-	if (!rd->sky)
-		goto free_engine;
 	rd->above = above;
-	if (save_sky(rd, screen) < 0)
-		goto free_sky;
+	if (prev && sky_fits(prev, rd, rows, screen)) {
+		/* a new viewpoint of the same sky: no copy, no fill */
+		rd->sky = prev->sky;
+		prev->sky = NULL;
+	} else {
+		/* the saved sky, below the virtual rows of its rule */
+		rd->sky = memfb_new(g->W, above + rows, &screen->fmt, 0);
+		if (!rd->sky)
+			goto free_engine;
+		if (save_sky(rd, screen) < 0)
+			goto free_sky;
+	}
 	render_set_time(rd, sc->time);
 	describe(rd);
 	return rd;
@@ -211,6 +232,18 @@ fail_alloc:
 	err_set(err, errlen, "cannot set up the renderer: %s",
 		strerror(errno ? errno : ENOMEM));
 	return NULL;
+}
+
+render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
+		   const canvas *screen, char *err, size_t errlen)
+{
+	return create(engine, sc, g, screen, NULL, err, errlen);
+}
+
+render *render_renew(render *prev, const scene *sc, const scene_geom *g,
+		     const canvas *screen, char *err, size_t errlen)
+{
+	return create(prev->engine, sc, g, screen, prev, err, errlen);
 }
 
 void render_free(render *rd)

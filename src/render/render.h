@@ -30,6 +30,15 @@ typedef struct render render;
  * EINVAL for a REFLECT_KERNEL this machine cannot run). */
 render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
 		   const canvas *screen, char *err, size_t errlen);
+/*
+ * The same for a new view of prev's sky (a button step), with prev's
+ * engine: where the view leaves the saved sky as it was (the same sky
+ * rows and column tops, render/above.h), the new renderer takes it over
+ * from prev instead of filling its own, and prev is then only good for
+ * render_free.  On failure prev is unchanged.
+ */
+render *render_renew(render *prev, const scene *sc, const scene_geom *g,
+		     const canvas *screen, char *err, size_t errlen);
 void render_free(render *rd);
 
 void render_set_time(render *rd, scene_time t);

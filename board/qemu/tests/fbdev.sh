@@ -57,19 +57,13 @@
 # bochs2 with a reflect that pans there), where a check of the last frame
 # alone passes.  Exit 0 when everything passed.
 set -eu
-[ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/fbdev.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
-here=$(cd "$(dirname "$0")" && pwd)
-board=$(cd "$here/.." && pwd)
-root=$(cd "$board/../.." && pwd)
-reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-out=$2
+. "$(dirname "$0")/../testlib.sh"
+board_args "[CONFIG...]" "$@"
 shift 2
 configs=${*:-vesa32 vesa16 cirrus bochs bochs2 vesa8 race}
 # The frames step: N frames at FPS, slow enough that a whole frame stays
 # on the screen well beyond a dump even when TCG draws slowly.
 frames=${FBTEST_FRAMES:-4} fps=${FBTEST_FPS:-0.5}
-mkdir -p "$out"
-out=$(cd "$out" && pwd)
 cmp_py="python3 $here/fbdev/fbcompare.py"
 
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
@@ -169,6 +163,7 @@ for cfg in $configs; do
 				--out "$dir/follow-expected.png"
 			same "$cfg" follow "$dir/follow-expected.png"
 			same "$cfg" follow-after "$dir/sky2-expected.png" --bits "$bits" ;;
+		esac
 		# Snapshots (guest.sh, with the signals): the screen before
 		# and after SIGUSR1 is reflect's, and the PNG painted back
 		# shows it.

@@ -4,7 +4,7 @@
 #   sh tests/check.sh BUILD_DIR
 #
 # Groups: the layer check of src/, the generated tables, no merge
-# conflict markers left in the tree, what the installed
+# conflict markers left in the tree, every script parses, what the installed
 # binary links, the unit tests (plain and under ASan/UBSan), the accuracy
 # claim on random scenes (tools/accuracy.c; half of them from a seed new
 # each run, which REFLECT_ACCURACY_SEED repeats), the
@@ -72,12 +72,29 @@ merged() {
 	echo "1 passed, 0 failed"
 }
 
+# Every tracked shell script and Python file parses (sh -n, py_compile).
+scripts() {
+	n=0 bad=0
+	for f in $(git ls-files '*.sh' '*.py' 2>/dev/null); do
+		n=$((n + 1))
+		case $f in
+		*.sh) sh -n "$f" 2>&1 || { echo "FAIL $f does not parse"; bad=$((bad + 1)); } ;;
+		*.py) python3 -c 'import ast, sys; ast.parse(open(sys.argv[1]).read(), sys.argv[1])' "$f" 2>&1 ||
+			{ echo "FAIL $f does not parse"; bad=$((bad + 1)); } ;;
+		esac
+	done
+	echo "$((n - bad)) passed, $bad failed"
+	[ $bad -eq 0 ]
+}
+
 group layers sh tests/layers.sh src
 tally "$B/check-layers.log"
 group tables tables
 tally "$B/check-tables.log"
 group merged merged
 tally "$B/check-merged.log"
+group scripts scripts
+tally "$B/check-scripts.log"
 group symbols sh tests/symbols.sh "$B"
 tally "$B/check-symbols.log"
 group unit "$B/unit"

@@ -29,16 +29,10 @@
 #            3 here), the screen restored byte for byte every time
 # Exit 0 when everything passed.
 set -eu
-[ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/arm64.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
-here=$(cd "$(dirname "$0")" && pwd)
-board=$(cd "$here/.." && pwd)
-root=$(cd "$board/../.." && pwd)
-reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-out=$2
+. "$(dirname "$0")/../testlib.sh"
+board_args "[CONFIG...]" "$@"
 shift 2
 configs=${*:-virtio probe}
-mkdir -p "$out"
-out=$(cd "$out" && pwd)
 cmp_py="python3 $here/fbdev/fbcompare.py"
 size=480x320
 moments="0.7 4.1 9.3"

@@ -19,17 +19,11 @@
 # screen after SIGTERM the screen before, and after --keep the calm frame.
 # Exit 0 when everything passed.
 set -eu
-[ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/drm-drivers.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
-here=$(cd "$(dirname "$0")" && pwd)
-board=$(cd "$here/.." && pwd)
-root=$(cd "$board/../.." && pwd)
-reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-out=$2
+. "$(dirname "$0")/../testlib.sh"
+board_args "[CONFIG...]" "$@"
 shift 2
 configs=${*:-bochs virtio}
 size=640x480
-mkdir -p "$out"
-out=$(cd "$out" && pwd)
 cmp_py="python3 $here/fbdev/fbcompare.py"
 
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \

@@ -9,13 +9,8 @@
 # REFLECT_STATIC is not used (the argument list is test.sh's).  Console
 # log: OUTDIR/serial.log.  Exit 0 when everything passed.
 set -eu
-[ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/drm-probe.sh REFLECT_STATIC OUTDIR" >&2; exit 2; }
-here=$(cd "$(dirname "$0")" && pwd)
-board=$(cd "$here/.." && pwd)
-root=$(cd "$board/../.." && pwd)
-out=$2
-mkdir -p "$out"
-out=$(cd "$out" && pwd)
+. "$(dirname "$0")/../testlib.sh"
+board_args "" "$@"
 
 kver=$(cd "$board" && python3 -c 'import kernel; print(kernel.kernel_version())')
 sh "$board/vkms/build.sh" "$root/build/vkms" "$kver" >&2

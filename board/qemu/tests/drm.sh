@@ -30,17 +30,11 @@
 # REFLECT_STATIC renders with --image for the same times: every frame
 # pixel-exact, none mixed, in order.  Exit 0 when everything passed.
 set -eu
-[ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/drm.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
-here=$(cd "$(dirname "$0")" && pwd)
-board=$(cd "$here/.." && pwd)
-root=$(cd "$board/../.." && pwd)
-reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-out=$2
+. "$(dirname "$0")/../testlib.sh"
+board_args "[CONFIG...]" "$@"
 shift 2
 configs=${*:-xrgb8888 rgb565}
 size=640x480 rows=24 frames=60
-mkdir -p "$out"
-out=$(cd "$out" && pwd)
 
 kver=$(cd "$board" && python3 -c 'import kernel; print(kernel.kernel_version())')
 sh "$board/vkms/build.sh" "$root/build/vkms" "$kver" >&2

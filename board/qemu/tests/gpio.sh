@@ -12,14 +12,8 @@
 # rendered on this host with the same REFLECT_STATIC and --image.
 # Exit 0 when every check passed.
 set -eu
-[ $# -eq 2 ] || { echo "usage: sh board/qemu/tests/gpio.sh REFLECT_STATIC OUTDIR" >&2; exit 2; }
-here=$(cd "$(dirname "$0")" && pwd)
-board=$(cd "$here/.." && pwd)
-root=$(cd "$board/../.." && pwd)
-reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-out=$2
-mkdir -p "$out"
-out=$(cd "$out" && pwd)
+. "$(dirname "$0")/../testlib.sh"
+board_args "" "$@"
 
 kver=$(cd "$board" && python3 -c 'import kernel; print(kernel.kernel_version())')
 sh "$board/gpio-sim/build.sh" "$root/build/gpio-sim" "$kver" >&2

@@ -27,16 +27,10 @@
 # REFLECT_STATIC renders with --image.  Each check is one line here, then
 # "systemd: N passed, N failed"; exit 0 when none failed.
 set -eu
-[ $# -ge 2 ] || { echo "usage: sh board/qemu/tests/systemd.sh REFLECT_STATIC OUTDIR [CONFIG...]" >&2; exit 2; }
-here=$(cd "$(dirname "$0")" && pwd)
-board=$(cd "$here/.." && pwd)
-root=$(cd "$board/../.." && pwd)
-reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-out=$2
+. "$(dirname "$0")/../testlib.sh"
+board_args "[CONFIG...]" "$@"
 shift 2
 configs=${*:-bochs vesa hd}
-mkdir -p "$out"
-out=$(cd "$out" && pwd)
 cmp_py="python3 $here/fbdev/fbcompare.py"
 t_start=$(date +%s)
 

@@ -9,14 +9,8 @@
 # it proves, one "ok"/"FAIL" line each on the console (OUTDIR/serial.log).
 # Exit 0 when every check passed.
 set -eu
-[ $# -eq 2 ] || { echo "usage: sh board/qemu/tests/touch.sh REFLECT_STATIC OUTDIR" >&2; exit 2; }
-here=$(cd "$(dirname "$0")" && pwd)
-board=$(cd "$here/.." && pwd)
-root=$(cd "$board/../.." && pwd)
-reflect=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-out=$2
-mkdir -p "$out"
-out=$(cd "$out" && pwd)
+. "$(dirname "$0")/../testlib.sh"
+board_args "" "$@"
 
 kver=$(cd "$board" && python3 -c 'import kernel; print(kernel.kernel_version())')
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werror -static \

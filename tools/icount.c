@@ -3,12 +3,13 @@
  * counting its instructions under qemu-user (tools/icount.sh, with the
  * plugin of tools/icount/).
  *
- *   reflect-icount [--frames N] [--size WxH] [--baseline gather|memcpy]
- *                  [--KEY VALUE ...]
+ *   reflect-icount [--frames N] [--size WxH] [--threads N]
+ *                  [--baseline gather|memcpy] [--KEY VALUE ...]
  *
  * Renders N frames of the scene (scene keys as reflect's long options,
  * e.g. --preset breeze --reflectance fresnel), the time 1/60 s further
- * each frame, one thread, every row written (as reflect-bench times
+ * each frame, one thread (or --threads N: the render pool of reflect,
+ * N threads, each one band of rows), every row written (as reflect-bench times
  * them: no row is left as it was for being unchanged).  With --baseline,
  * instead of rendering: N plain gathers of the water pixels through a
  * precomputed index, or N memcpys of the water region's bytes, the floors
@@ -22,11 +23,12 @@
 #include <string.h>
 
 #include "pixels/memfb.h"
+#include "render/pool.h"
 #include "render/render.h"
 #include "scene/scene.h"
 
 typedef struct icount_opts {
-	int frames, W, S;
+	int frames, W, S, threads;
 	const char *baseline; /* NULL: render */
 } icount_opts;
 
@@ -53,6 +55,8 @@ static int parse_args(int argc, char **argv, icount_opts *o, scene *sc)
 		a++;
 		if (!strcmp(argv[a - 1], "--frames"))
 			o->frames = atoi(v);
+		else if (!strcmp(argv[a - 1], "--threads"))
+			o->threads = atoi(v);
 		else if (!strcmp(argv[a - 1], "--size")) {
 			if (sscanf(v, "%dx%d", &o->W, &o->S) != 2)
 				goto usage;
@@ -66,11 +70,11 @@ static int parse_args(int argc, char **argv, icount_opts *o, scene *sc)
 			return 2;
 		}
 	}
-	if (o->frames >= 0 && o->W > 0 && o->S > 0)
+	if (o->frames >= 0 && o->W > 0 && o->S > 0 && o->threads >= 1)
 		return 0;
 usage:
 	fprintf(stderr, "usage: reflect-icount [--frames N] [--size WxH] "
-			"[--baseline gather|memcpy] [--KEY VALUE ...]\n");
+			"[--threads N] [--baseline gather|memcpy] [--KEY VALUE ...]\n");
 	return 2;
 }
 
@@ -105,10 +109,17 @@ static int frames(const icount_opts *o, scene *sc, const scene_geom *g,
 	char err[512];
 	render *rd = render_new(RENDER_ENGINE_FIXED, sc, g, &screen->cv, err,
 				sizeof(err));
+	pool *pl = NULL;
+	int rc = -1;
 
 	if (!rd) {
 		fprintf(stderr, "reflect-icount: %s\n", err);
 		return -1;
+	}
+	/* the threads start before the first frame, so their start is setup */
+	if (o->threads > 1 && !(pl = pool_new(o->threads))) {
+		perror("reflect-icount: cannot start render threads");
+		goto free_render;
 	}
 	for (int f = 0; f < o->frames; f++) {
 		sc->time.nsec += 16666667;
@@ -118,17 +129,26 @@ static int frames(const icount_opts *o, scene *sc, const scene_geom *g,
 		}
 		render_set_time(rd, sc->time);
 		render_invalidate(rd);
-		render_frame(rd, &copy->cv);
+		if (!pl)
+			render_frame(rd, &copy->cv);
+		else if (pool_frame(pl, rd, &copy->cv) < 0) {
+			perror("reflect-icount: a frame");
+			goto free_pool;
+		}
 	}
 	fprintf(stderr, "%s\n", render_describe(rd));
+	rc = 0;
+free_pool:
+	pool_free(pl);
+free_render:
 	render_free(rd);
-	return 0;
+	return rc;
 }
 
 int main(int argc, char **argv)
 {
 	char err[512];
-	icount_opts o = { 1, 800, 480, NULL };
+	icount_opts o = { 1, 800, 480, 1, NULL };
 	canvas_format fmt;
 	scene sc;
 	scene_geom g;

@@ -13,8 +13,10 @@
 # memcpy of their bytes.  Counts are of executed guest instructions, the
 # same on every run; an emulator's instruction is not a cycle, so these say
 # what the code asks of a Pi's core, not how fast it goes.  Markdown on
-# stdout: the table, then the goals with the measured value of each.  The
-# counts by function stay in BUILD_DIR/icount/.
+# stdout: the table, then the goals with the measured value of each, then
+# one frame of 1920x1080 breeze over 4 render threads, counted per thread
+# (the plugin's vcpus=on), twice.  The counts by function stay in
+# BUILD_DIR/icount/.
 set -u
 B=${1:-build}
 cd "$(dirname "$0")/.." || exit 1
@@ -77,6 +79,39 @@ per_pixel() {
 			if (d > 0.005 || d < -0.005)
 				printf "%8.3f %s\n", d, f | ("sort -rn >" funcs)
 		}' "$f1" "$f3"
+}
+
+# One frame of 1920x1080 breeze on 4 render threads, counted per thread,
+# for each of 2 runs: lines "ARCH RUN T0 T1 T2 T3 MAIN-ONLY" (instructions
+# per frame; T0 the main thread, which also renders band 0; MAIN-ONLY its
+# part in functions no other thread ran in those frames: the dispatch and
+# the frame's setup).
+#   split DIR QEMU CPU
+thread_split() {
+	for k in 1 2; do
+		for n in 1 3; do
+			r=$W/$1-threads$k-$n
+			"$2" -cpu "$3" -plugin "build/icount.so,syms=$W/$1.syms,out=$r.count,vcpus=on" \
+				"build/$1/reflect-icount" --frames "$n" --size 1920x1080 \
+				--preset breeze --threads 4 >"$r.out" 2>&1 || return 1
+		done
+		awk -v arch="$1" -v run="$k" '
+			$1 != "vcpu" || $3 == "total" { next }
+			{ f = $4; for (i = 5; i <= NF; i++) f = f " " $i
+			  d[$2, f] += (FNR == NR ? -$3 : $3) / 2; seen[$2, f] = 1 }
+			END {
+				for (key in seen) {
+					split(key, kf, SUBSEP)
+					t[kf[1]] += d[key]
+					if (kf[1] > 0 && d[key] > 0) worker[kf[2]] = 1
+				}
+				for (key in seen) {
+					split(key, kf, SUBSEP)
+					if (kf[1] == 0 && !(kf[2] in worker)) main += d[key]
+				}
+				printf "%s %s %d %d %d %d %d\n", arch, run, t[0], t[1], t[2], t[3], main
+			}' "$W/$1-threads$k-1.count" "$W/$1-threads$k-3.count"
+	done
 }
 
 # Totals only: instructions per frame and water pixel of a pair of runs.
@@ -144,6 +179,10 @@ if [ $ok -ne 0 ]; then
 fi
 
 cat "$W/aarch64.dat" "$W/armhf.dat" >"$W/all.dat"
+if ! { thread_split aarch64 qemu-aarch64 cortex-a72 && thread_split armhf qemu-arm cortex-a7; } \
+	>"$W/threads.dat"; then
+	not_measured "a run on 4 threads failed (see $W/*-threads*.out)."
+fi
 cat <<EOF2
 ## Instructions per water pixel on the Raspberry Pi builds
 
@@ -202,3 +241,41 @@ awk 'function goal(what, v, ok) {
 		for (k = 1; k <= 2; k++)
 			goal(a[k] " breeze: row hash < 1", hash[a[k], "breeze"], hash[a[k], "breeze"] < 1)
 	}' "$W/all.dat"
+echo
+echo "One frame of 1920x1080 breeze on 4 render threads (\`--threads 4\`, the"
+echo "render pool of reflect, one band of rows each; a Pi 4 or Zero 2 W has 4"
+echo "cores), counted per guest thread (qemu-user's vCPU; the plugin's"
+echo "\`vcpus=on\`) the same way: 3 frames less 1, over 2.  Thread 0 is the main"
+echo "thread, which dispatches and renders band 0; *main only* is its part in"
+echo "functions no other thread ran (the dispatch, the frame's setup, the"
+echo "handshake).  The bound is the total over the busiest thread: the speed-up"
+echo "4 cores could give at best if instructions were time.  Two runs:"
+echo
+echo "| build | thread 0 (main) | of it main only | thread 1 | thread 2 | thread 3 | total | busiest share | bound (total / busiest) |"
+echo "|---|---|---|---|---|---|---|---|---|"
+awk 'function cell(a, i,  lo, hi) {
+		lo = v[a, 1, i]; hi = v[a, 2, i]
+		if (lo > hi) { lo = hi; hi = v[a, 1, i] }
+		return lo == hi ? lo : lo "-" hi
+	}
+	{ for (i = 3; i <= 7; i++) v[$1, $2, i] = $i
+	  tot = $3 + $4 + $5 + $6; mx = $3
+	  for (i = 4; i <= 6; i++) if ($i > mx) mx = $i
+	  sh[$1, $2] = mx / tot; bd[$1, $2] = tot / mx; v[$1, $2, 8] = tot
+	  if ($2 == 1) order[++n] = $1 }
+	END {
+		for (k = 1; k <= n; k++) {
+			a = order[k]
+			s1 = sprintf("%.3f", sh[a, 1]); s2 = sprintf("%.3f", sh[a, 2])
+			b1 = sprintf("%.2f", bd[a, 1]); b2 = sprintf("%.2f", bd[a, 2])
+			printf "| %s | %s | %s | %s | %s | %s | %s | %s | **%s** |\n", a,
+			       cell(a, 3), cell(a, 7), cell(a, 4), cell(a, 5), cell(a, 6),
+			       cell(a, 8), s1 == s2 ? s1 : s1 "-" s2, b1 == b2 ? b1 : b1 "-" b2
+			for (i = 3; i <= 8; i++) if (v[a, 1, i] != v[a, 2, i]) differ = 1
+		}
+		print ""
+		if (differ)
+			print "The split differs between the two runs (where a thread waits on a lock depends on scheduling): ranges over both."
+		else
+			print "The two runs counted the same per thread."
+	}' "$W/threads.dat"

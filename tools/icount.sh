@@ -249,7 +249,7 @@ echo "\`vcpus=on\`) the same way: 3 frames less 1, over 2.  Thread 0 is the main
 echo "thread, which dispatches and renders band 0; *main only* is its part in"
 echo "functions no other thread ran (the dispatch, the frame's setup, the"
 echo "handshake).  The bound is the total over the busiest thread: the speed-up"
-echo "4 cores could give at best if instructions were time.  Two runs:"
+echo "4 cores could give at best if instructions were time.  Two runs, $(date -u +%Y-%m-%d):"
 echo
 echo "| build | thread 0 (main) | of it main only | thread 1 | thread 2 | thread 3 | total | busiest share | bound (total / busiest) |"
 echo "|---|---|---|---|---|---|---|---|---|"

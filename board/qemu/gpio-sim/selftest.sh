@@ -28,7 +28,7 @@ mkdir -p "$out"
 ${CC:-cc} -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra \
 	-Werror -Wshadow -static -I"$root/src" "$here/gpioprobe.c" \
 	"$root"/src/input/*.c "$root"/src/base/*.c \
-	-lgpiod -o "$out/gpioprobe"
+	-lgpiod -lm -o "$out/gpioprobe"
 
 python3 "$here/../mkinitramfs.py" -o "$out/initramfs.cpio.gz" --fb vesa32 \
 	--kver "$kver" --script "$here/guest.sh" --file "$out/gpioprobe" \

@@ -126,9 +126,13 @@ fi
 
 # The failures again, just above the closing line, where a CI log's tail
 # shows them.
+# A group that died without naming a failure (a build error) shows its
+# last lines instead.
 for name in $failed_groups; do
-	grep -E 'FAIL|not ok|failed:' "$B/check-$name.log" |
-		grep -v -E '^[0-9]+ passed, [0-9]+ failed' | head -n 12 | sed "s/^/failed in $name: /"
+	lines=$(grep -E 'FAIL|not ok|failed:|error' "$B/check-$name.log" |
+		grep -v -E '^[0-9]+ passed, [0-9]+ failed' | head -n 12)
+	[ -n "$lines" ] || lines=$(tail -n 6 "$B/check-$name.log")
+	printf '%s\n' "$lines" | sed "s/^/failed in $name: /"
 done
 echo "$passed passed, $failed failed"
 [ $status -eq 0 ] && [ $failed -eq 0 ]

@@ -533,6 +533,9 @@ renders near-mirror     exact --distance 1 --above mirror
 renders clamp           exact --above clamp
 
 identical "default render is deterministic"          default fmt-xrgb8888
+# The README's "after" picture is what the program draws today.
+cp "$root/docs/images/after.png" "$log/readme-after.png"
+identical "README's after.png is the default render"  default readme-after
 identical "scene file waves=none == --waves none"     calm-file calm-cli
 identical "--fov after --scene overrides the file"    fov45-override fov45-cli
 differs   "... and --fov really changes the picture"  fov30-cli fov45-cli

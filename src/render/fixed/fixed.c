@@ -60,7 +60,7 @@ static const rfixed_kernels kernel_sets[SIMD_NSETS] = {
 	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512 },
 #endif
 #if SIMD_ARM_NEON
-	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_c },
+	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_neon },
 #endif
 };
 

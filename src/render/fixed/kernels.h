@@ -168,14 +168,16 @@ int rfixed_fresnel_avx2(const fzrow *f, int n, const int32_t *hx,
 			const int32_t *hy, uint16_t *refl);
 int rfixed_fresnel_avx512(const fzrow *f, int n, const int32_t *hx,
 			  const int32_t *hy, uint16_t *refl);
+int rfixed_fresnel_neon(const fzrow *f, int n, const int32_t *hx,
+			const int32_t *hy, uint16_t *refl);
 
 /* ------------------------------------------------------------------ */
 /* The table.                                                          */
 
 /*
  * One kernel set: a kernel per stage.  Sets without a SIMD kernel for a
- * stage hold the C one (SSE2 and NEON have no Fresnel kernel, SSE2 no fast
- * geometry, AVX-512 takes AVX2's slope stage).
+ * stage hold the C one (SSE2 has no Fresnel kernel and no fast geometry,
+ * AVX-512 takes AVX2's slope stage).
  */
 struct rfixed_kernels {
 	slopes_kernel *slopes;

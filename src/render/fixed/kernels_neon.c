@@ -1,7 +1,7 @@
 /*
- * kernels_neon.c - the fixed renderer's NEON kernel (aarch64, and 32-bit
- * ARM built with NEON): the fast geometry, four pixels a vector; the
- * reflectance stays in C.
+ * kernels_neon.c - the fixed renderer's NEON kernels (aarch64, and 32-bit
+ * ARM built with NEON): the fast geometry and the reflectance, four pixels
+ * a vector.
  */
 #include "render/fixed/kernels.h"
 
@@ -139,4 +139,112 @@ int rfixed_fast_neon(const fastrow *f, int n, const int32_t *hx,
 	return RF_SPECIALISE(fast_neon_n, f, f, n, hx, hy, idx, cnt);
 }
 #undef NV_MULS
+
+/*
+ * The reflectance, fresnel_px of kernels.h, four pixels a pass: the
+ * int32 lanes widen into two int64x2 halves for B and for the products
+ * (smull, umull: kernels.h's bounds keep every operand within 32 bits:
+ * |t'|, |h| in Q30 and Q24, aa < 2^32, mm < 2^30, the shifted B < 2^32).
+ * NEON has no 64-bit clz: the leading zeros of den come from the clz of
+ * its two 32-bit words (den >= 2^24, so the low word is nonzero when the
+ * high one is zero).  No 64-bit compare either (32-bit ARM lacks it): B's
+ * clamp at 0 masks by its sign, and c < 2^31.5 is clamped as a uint32.
+ * The tables are read one entry at a time, as in the AVX2 kernel.
+ */
+static inline int32x4_t fz_slopes4_neon(const int32_t *raw, int32x4_t pre,
+					int32x4_t npre, int32x4_t nrs,
+					int32x4_t ls)
+{
+	const int32x4_t lim = vdupq_n_s32(FZ_LIM), nlim = vdupq_n_s32(-FZ_LIM);
+	int32x4_t v = vmaxq_s32(vminq_s32(vld1q_s32(raw), pre), npre);
+
+	v = vshlq_s32(vshlq_s32(v, nrs), ls);
+	return vmaxq_s32(vminq_s32(v, lim), nlim);
+}
+
+/* Four reflectances, into refl[0 .. 3]; t01, t23 the ramp's lanes. */
+static inline __attribute__((always_inline)) void
+fz_quad_neon(int64x2_t t01, int64x2_t t23, int32x4_t hx, int32x4_t hy,
+	     int32x2_t ty, int64x2_t isb, int64x2_t kk, uint16_t *refl)
+{
+	const uint32x4_t one = vdupq_n_u32(1), one24 = vdupq_n_u32(FX_ONE24),
+			 one30 = vdupq_n_u32(FX_ONE30), two = vdupq_n_u32(2);
+	int32x2_t txl = vshrn_n_s64(t01, 16), txh = vshrn_n_s64(t23, 16);
+	int32x2_t hxl = vget_low_s32(hx), hxh = vget_high_s32(hx);
+	int32x2_t hyl = vget_low_s32(hy), hyh = vget_high_s32(hy);
+	int64x2_t bl = vmlal_s32(vmlal_s32(isb, txl, hxl), ty, hyl);
+	int64x2_t bh = vmlal_s32(vmlal_s32(isb, txh, hxh), ty, hyh);
+	uint32x4_t aa = vorrq_u32(
+		vcombine_u32(vshrn_n_u64(vreinterpretq_u64_s64(
+						 vmlal_s32(kk, txl, txl)), 30),
+			     vshrn_n_u64(vreinterpretq_u64_s64(
+						 vmlal_s32(kk, txh, txh)), 30)),
+		one);
+	uint32x4_t mm = vaddq_u32(
+		vcombine_u32(vshrn_n_u64(vreinterpretq_u64_s64(vmlal_s32(
+						 vmull_s32(hxl, hxl), hyl, hyl)), 24),
+			     vshrn_n_u64(vreinterpretq_u64_s64(vmlal_s32(
+						 vmull_s32(hxh, hxh), hyh, hyh)), 24)),
+		one24);
+	uint64x2_t dl = vmull_u32(vget_low_u32(aa), vget_low_u32(mm));
+	uint64x2_t dh = vmull_u32(vget_high_u32(aa), vget_high_u32(mm));
+	uint32x4x2_t w = vuzpq_u32(vreinterpretq_u32_u64(dl),
+				   vreinterpretq_u32_u64(dh));
+	/* clz of den: the high word's, plus the low word's if it is 0 */
+	uint32x4_t lz = vaddq_u32(vclzq_u32(w.val[1]),
+				  vandq_u32(vceqq_u32(w.val[1], vdupq_n_u32(0)),
+					    vclzq_u32(w.val[0])));
+	int32x4_t z = vreinterpretq_s32_u32(
+		vsubq_u32(vbicq_u32(lz, one), two)); /* even, 0 .. 36 */
+	int32x4_t ne = vsubq_s32(vshrq_n_s32(z, 1), vdupq_n_s32(30));
+	uint32x4_t ix, c;
+	uint32_t iv[4], yv[4];
+
+	dl = vshlq_u64(dl, vmovl_s32(vget_low_s32(z)));
+	dh = vshlq_u64(dh, vmovl_s32(vget_high_s32(z)));
+	ix = vsubq_u32(vshrq_n_u32(vcombine_u32(vshrn_n_u64(dl, 32),
+						vshrn_n_u64(dh, 32)),
+				   60 - FX_RSQRT_BITS - 32),
+		       vdupq_n_u32(1u << FX_RSQRT_BITS));
+	vst1q_u32(iv, ix);
+	for (int k = 0; k < 4; k++)
+		yv[k] = fx_rsqrt_table[iv[k]];
+	/* max(B, 0) by B's sign, times 8, shifted right by 30 - z / 2 */
+	bl = vshlq_n_s64(vbicq_s64(bl, vshrq_n_s64(bl, 63)), 3);
+	bh = vshlq_n_s64(vbicq_s64(bh, vshrq_n_s64(bh, 63)), 3);
+	bl = vshlq_s64(bl, vmovl_s32(vget_low_s32(ne)));
+	bh = vshlq_s64(bh, vmovl_s32(vget_high_s32(ne)));
+	c = vcombine_u32(vmovn_u64(vreinterpretq_u64_s64(bl)),
+			 vmovn_u64(vreinterpretq_u64_s64(bh)));
+	ix = vld1q_u32(yv);
+	c = vcombine_u32(vshrn_n_u64(vmull_u32(vget_low_u32(c), vget_low_u32(ix)), 16),
+			 vshrn_n_u64(vmull_u32(vget_high_u32(c), vget_high_u32(ix)), 16));
+	c = vshrq_n_u32(vminq_u32(c, one30), 30 - FX_SCHLICK_BITS);
+	vst1q_u32(iv, c);
+	for (int k = 0; k < 4; k++)
+		refl[k] = fx_schlick_table[iv[k]];
+}
+
+int rfixed_fresnel_neon(const fzrow *f, int n, const int32_t *hx,
+			const int32_t *hy, uint16_t *refl)
+{
+	const int32x2_t ty = vdup_n_s32(f->ty);
+	const int64x2_t isb = vdupq_n_s64((int64_t)f->is * FX_ONE24),
+			kk = vdupq_n_s64(f->kk), d4 = vdupq_n_s64(4 * f->dtx);
+	const int32x4_t pre = vdupq_n_s32(f->pre), npre = vdupq_n_s32(-f->pre),
+			nrs = vdupq_n_s32(-f->rs), ls = vdupq_n_s32(f->ls);
+	const int64_t tl[4] = { f->tx46, f->tx46 + f->dtx, f->tx46 + 2 * f->dtx,
+				f->tx46 + 3 * f->dtx };
+	int64x2_t t01 = vld1q_s64(tl), t23 = vld1q_s64(tl + 2);
+	int x;
+
+	for (x = 0; x + 4 <= n; x += 4) {
+		fz_quad_neon(t01, t23, fz_slopes4_neon(hx + x, pre, npre, nrs, ls),
+			     fz_slopes4_neon(hy + x, pre, npre, nrs, ls), ty, isb,
+			     kk, refl + x);
+		t01 = vaddq_s64(t01, d4);
+		t23 = vaddq_s64(t23, d4);
+	}
+	return x;
+}
 #endif

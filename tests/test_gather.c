@@ -177,54 +177,72 @@ TEST(tint_reflectance_matches_reference)
 	}
 }
 
+/* Eight waves each as steep along x as the slopes saturate (|A K cos| >= 4):
+ * raw slopes in Q23, the one format below Q24, where the Fresnel stage
+ * shifts the slopes left instead of right (fzrow's two cases). */
+static const tint_case low_q_case = {
+	"eight-steep",
+	{ "waves=none", "wave=0.5,0.5,0", "wave=0.5,0.5,5", "wave=0.5,0.5,10",
+	  "wave=0.5,0.5,15", "wave=0.5,0.5,20", "wave=0.5,0.5,25",
+	  "wave=0.5,0.5,30", "wave=0.5,0.5,35", NULL },
+	61, 40
+};
+
+/* One scene's reflectances by every kernel set against C's. */
+static void fresnel_kernels_case(const tint_case *c, int low_q)
+{
+	scene sc;
+	scene_geom g;
+	char err[256];
+	tables *t;
+	uint16_t *a, *b;
+	uint32_t *idx;
+	size_t n;
+
+	tu_scene(&sc, c->kv);
+	REQUIRE(scene_set(&sc, "reflectance", "fresnel", err, sizeof(err)) == 0);
+	REQUIRE(scene_geom_init(&g, &sc, c->W, c->S, -1, err, sizeof(err)) == 0);
+	t = tables_build(&sc, &g);
+	REQUIRE(t);
+	CHECKF((t->slope_q < 24) == low_q, "%s: slopes in Q%d", c->name, t->slope_q);
+	n = (size_t)t->nrows * ((size_t)t->W + RGUARD);
+	a = malloc(n * sizeof(*a));
+	b = malloc(n * sizeof(*b));
+	idx = malloc((size_t)t->W * sizeof(*idx));
+	REQUIRE(a && b && idx);
+	for (int e = 0; e < 2; e++)
+		for (simd_set s = SIMD_C + 1; s < SIMD_NSETS; s++) {
+			size_t diff = 0;
+
+			if (!simd_available(s))
+				continue;
+			for (int step = 0; step < 4; step++) {
+				sc.time.sec = 3 * step;
+				sc.time.nsec = 123456789;
+				CHECK(engine_refl(t, &sc, e, s, a, idx) == 0);
+				CHECK(engine_refl(t, &sc, e, SIMD_C, b, idx) == 0);
+				for (size_t q = 0; q < n; q++)
+					diff += a[q] != b[q];
+			}
+			CHECKF(diff == 0, "%s: %zu %s reflectances differ (%s vs c)",
+			       c->name, diff, e ? "float" : "fixed", simd_name(s));
+		}
+	free(idx);
+	free(a);
+	free(b);
+	tables_free(t);
+}
+
 /* Every kernel set this machine runs against the portable C, bit for
  * bit, with no write past a row: the fixed engine's Fresnel kernels (the
- * AVX2 one too where AVX-512 would be chosen) and the float engine's,
- * whose slopes come from the set. */
+ * AVX2 one too where AVX-512 would be chosen; NEON's on ARM) and the
+ * float engine's, whose slopes come from the set.  Both slope formats of
+ * the Fresnel stage (above and below Q24), odd widths for the tails. */
 TEST(tint_fresnel_kernels_agree_bit_for_bit)
 {
-	for (size_t k = 0; k < ARRAY_LEN(refl_cases); k++) {
-		const tint_case *c = &refl_cases[k];
-		scene sc;
-		scene_geom g;
-		char err[256];
-		tables *t;
-		uint16_t *a, *b;
-		uint32_t *idx;
-		size_t n;
-
-		tu_scene(&sc, c->kv);
-		REQUIRE(scene_set(&sc, "reflectance", "fresnel", err, sizeof(err)) == 0);
-		REQUIRE(scene_geom_init(&g, &sc, c->W, c->S, -1, err, sizeof(err)) == 0);
-		t = tables_build(&sc, &g);
-		REQUIRE(t);
-		n = (size_t)t->nrows * ((size_t)t->W + RGUARD);
-		a = malloc(n * sizeof(*a));
-		b = malloc(n * sizeof(*b));
-		idx = malloc((size_t)t->W * sizeof(*idx));
-		REQUIRE(a && b && idx);
-		for (int e = 0; e < 2; e++)
-			for (simd_set s = SIMD_C + 1; s < SIMD_NSETS; s++) {
-				size_t diff = 0;
-
-				if (!simd_available(s))
-					continue;
-				for (int step = 0; step < 4; step++) {
-					sc.time.sec = 3 * step;
-					sc.time.nsec = 123456789;
-					CHECK(engine_refl(t, &sc, e, s, a, idx) == 0);
-					CHECK(engine_refl(t, &sc, e, SIMD_C, b, idx) == 0);
-					for (size_t q = 0; q < n; q++)
-						diff += a[q] != b[q];
-				}
-				CHECKF(diff == 0, "%s: %zu %s reflectances differ (%s vs c)",
-				       c->name, diff, e ? "float" : "fixed", simd_name(s));
-			}
-		free(idx);
-		free(a);
-		free(b);
-		tables_free(t);
-	}
+	for (size_t k = 0; k < ARRAY_LEN(refl_cases); k++)
+		fresnel_kernels_case(&refl_cases[k], 0);
+	fresnel_kernels_case(&low_q_case, 1);
 }
 
 /* ------------------------------------------------------------------ */

@@ -197,8 +197,7 @@ fz_quad_neon(int64x2_t t01, int64x2_t t23, int32x4_t hx, int32x4_t hy,
 	int32x4_t z = vreinterpretq_s32_u32(
 		vsubq_u32(vbicq_u32(lz, one), two)); /* even, 0 .. 36 */
 	int32x4_t ne = vsubq_s32(vshrq_n_s32(z, 1), vdupq_n_s32(30));
-	uint32x4_t ix, c;
-	uint32_t iv[4], yv[4];
+	uint32x4_t ix, y, c;
 
 	dl = vshlq_u64(dl, vmovl_s32(vget_low_s32(z)));
 	dh = vshlq_u64(dh, vmovl_s32(vget_high_s32(z)));
@@ -206,9 +205,10 @@ fz_quad_neon(int64x2_t t01, int64x2_t t23, int32x4_t hx, int32x4_t hy,
 						vshrn_n_u64(dh, 32)),
 				   60 - FX_RSQRT_BITS - 32),
 		       vdupq_n_u32(1u << FX_RSQRT_BITS));
-	vst1q_u32(iv, ix);
-	for (int k = 0; k < 4; k++)
-		yv[k] = fx_rsqrt_table[iv[k]];
+	y = vsetq_lane_u32(fx_rsqrt_table[vgetq_lane_u32(ix, 0)], vdupq_n_u32(0), 0);
+	y = vsetq_lane_u32(fx_rsqrt_table[vgetq_lane_u32(ix, 1)], y, 1);
+	y = vsetq_lane_u32(fx_rsqrt_table[vgetq_lane_u32(ix, 2)], y, 2);
+	y = vsetq_lane_u32(fx_rsqrt_table[vgetq_lane_u32(ix, 3)], y, 3);
 	/* max(B, 0) by B's sign, times 8, shifted right by 30 - z / 2 */
 	bl = vshlq_n_s64(vbicq_s64(bl, vshrq_n_s64(bl, 63)), 3);
 	bh = vshlq_n_s64(vbicq_s64(bh, vshrq_n_s64(bh, 63)), 3);
@@ -216,13 +216,13 @@ fz_quad_neon(int64x2_t t01, int64x2_t t23, int32x4_t hx, int32x4_t hy,
 	bh = vshlq_s64(bh, vmovl_s32(vget_high_s32(ne)));
 	c = vcombine_u32(vmovn_u64(vreinterpretq_u64_s64(bl)),
 			 vmovn_u64(vreinterpretq_u64_s64(bh)));
-	ix = vld1q_u32(yv);
-	c = vcombine_u32(vshrn_n_u64(vmull_u32(vget_low_u32(c), vget_low_u32(ix)), 16),
-			 vshrn_n_u64(vmull_u32(vget_high_u32(c), vget_high_u32(ix)), 16));
+	c = vcombine_u32(vshrn_n_u64(vmull_u32(vget_low_u32(c), vget_low_u32(y)), 16),
+			 vshrn_n_u64(vmull_u32(vget_high_u32(c), vget_high_u32(y)), 16));
 	c = vshrq_n_u32(vminq_u32(c, one30), 30 - FX_SCHLICK_BITS);
-	vst1q_u32(iv, c);
-	for (int k = 0; k < 4; k++)
-		refl[k] = fx_schlick_table[iv[k]];
+	refl[0] = fx_schlick_table[vgetq_lane_u32(c, 0)];
+	refl[1] = fx_schlick_table[vgetq_lane_u32(c, 1)];
+	refl[2] = fx_schlick_table[vgetq_lane_u32(c, 2)];
+	refl[3] = fx_schlick_table[vgetq_lane_u32(c, 3)];
 }
 
 int rfixed_fresnel_neon(const fzrow *f, int n, const int32_t *hx,

@@ -510,21 +510,12 @@ static int drm_take_sky(display *d, int k, const skywatch *w)
 	drmdisp *dd = (drmdisp *)d;
 	const canvas *seen = drm_sky_seen(d, k);
 	memfb *old = dd->pristine, *sky;
-	size_t body = old->cv.stride * (size_t)old->cv.height;
 
 	if (!seen)
 		return 0;
-	sky = memfb_new(old->cv.width, old->cv.height, &old->cv.fmt, 0);
-	if (!sky) {
-		errno = ENOMEM;
-		return -1;
-	}
-	memcpy(sky->cv.pixels, old->cv.pixels, body);
-	skywatch_copy(w, &sky->cv, seen);
-	if (!memcmp(sky->cv.pixels, old->cv.pixels, body)) {
-		memfb_free(sky);
-		return 0;
-	}
+	sky = skywatch_read(w, old, seen);
+	if (!sky)
+		return errno ? -1 : 0;
 	em_disarm();
 	dd->pristine = sky;
 	dd->base.pristine = &sky->cv;

@@ -95,23 +95,13 @@ static const canvas *md_sky_seen(display *d, int k)
 static int md_take_sky(display *d, int k, const skywatch *w)
 {
 	memdisplay *md = (memdisplay *)(void *)d;
-	const canvas *old = &md->pristine->cv;
 	memfb *sky;
 
 	if (k != 0)
 		return 0;
-	sky = memfb_new(old->width, old->height, &old->fmt, 0);
-	if (!sky) {
-		errno = ENOMEM;
-		return -1;
-	}
-	memcpy(sky->cv.pixels, old->pixels, old->stride * (size_t)old->height);
-	skywatch_copy(w, &sky->cv, &md->screen->cv);
-	if (!memcmp(sky->cv.pixels, old->pixels,
-		    old->stride * (size_t)old->height)) {
-		memfb_free(sky);
-		return 0;
-	}
+	sky = skywatch_read(w, md->pristine, &md->screen->cv);
+	if (!sky)
+		return errno ? -1 : 0;
 	memfb_free(md->pristine);
 	md->pristine = sky;
 	md->d.pristine = &sky->cv;

@@ -169,3 +169,22 @@ void skywatch_copy(const skywatch *w, canvas *dst, const canvas *src)
 		}
 	}
 }
+
+memfb *skywatch_read(const skywatch *w, const memfb *old, const canvas *seen)
+{
+	size_t body = old->cv.stride * (size_t)old->cv.height;
+	memfb *sky = memfb_new(old->cv.width, old->cv.height, &old->cv.fmt, 0);
+
+	if (!sky) {
+		errno = ENOMEM;
+		return NULL;
+	}
+	memcpy(sky->cv.pixels, old->cv.pixels, body);
+	skywatch_copy(w, &sky->cv, seen);
+	if (!memcmp(sky->cv.pixels, old->cv.pixels, body)) {
+		memfb_free(sky);
+		errno = 0;
+		return NULL;
+	}
+	return sky;
+}

@@ -28,6 +28,7 @@
 #include <stdint.h>
 
 #include "pixels/canvas.h"
+#include "pixels/memfb.h"
 
 /* The loop's settings (docs/accuracy.md has what they cost). */
 #define SKYWATCH_SAMPLES 1024
@@ -70,6 +71,14 @@ int skywatch_sample(skywatch *w, int k, const canvas *seen,
 
 /* Copies the sky pixels (only those) of src into dst. */
 void skywatch_copy(const skywatch *w, canvas *dst, const canvas *src);
+
+/*
+ * The new sky, read beside the old one: a copy of old with the sky pixels
+ * of seen (skywatch_copy), for the caller to swap in between frames.
+ * NULL with errno 0 when no pixel differs from old (nothing to take), or
+ * with ENOMEM.
+ */
+memfb *skywatch_read(const skywatch *w, const memfb *old, const canvas *seen);
 
 /* A full read was made at frame: the next check waits gap frames. */
 void skywatch_taken(skywatch *w, int64_t frame);

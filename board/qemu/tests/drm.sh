@@ -46,7 +46,7 @@ cc -std=c11 -O2 -Wall -Wextra -Werror -static \
 	"$here/fbdev/fbtool.c" -o "$out/fbtool"
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werror -static \
 	-I"$root/src" "$board/vkms/drmflip.c" "$root"/src/display/drm*.c "$root/src/display/fbdev_drm.c" \
-	"$root/src/display/fbdev_check.c" "$root"/src/display/skyrecord*.c \
+	"$root/src/display/fbdev_check.c" "$root"/src/display/skyrecord*.c "$root/src/display/skywatch.c" \
 	"$root/src/display/vt.c" "$root/src/pixels/memfb.c" "$root/src/pixels/canvas.c" \
 	"$root"/src/base/*.c -o "$out/drmflip"
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werror \

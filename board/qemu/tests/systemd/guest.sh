@@ -64,7 +64,11 @@ journal_check() {
 	sort /tmp/msgs | uniq -c | sed 's/^/  /'
 	case $CFG in
 	bochs) check "journal: the failed starts' messages" grep -q "^reflect: --paint: /nonexistent/sky.png: " /tmp/msgs ;;
-	hd) check "journal: the height chosen for 1080p" grep -q "^reflect: .*using height 5.37 m" /tmp/msgs ;;
+	# --paint fits the bundled sky to the screen (cover), so it has no
+	# blank bottom: the water starts at the centre row, which the default
+	# eye shows, and no other height is chosen.
+	hd) check "journal: the fitted sky at 1080p needs no chosen height" \
+		sh -c '! grep -q "using height" /tmp/msgs' ;;
 	*) check "journal: nothing but one-line messages" true ;;
 	esac
 	check "journal: each a line 'reflect: ...'" test "$(grep -vc '^reflect: ' /tmp/msgs)" -eq 0

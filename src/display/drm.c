@@ -35,6 +35,7 @@
 #include "base/clock.h"
 #include "display/drm_kms.h"
 #include "display/fbdev.h"
+#include "display/fbdev_lock.h"
 #include "display/skyrecord.h"
 #include "display/vt.h"
 #include "pixels/memfb.h"
@@ -72,6 +73,8 @@ typedef struct drmdisp {
 	size_t fblen;
 	uint8_t *con_pixels;        /* the console's first visible pixel: */
 	size_t con_stride;          /* through fbmap, or console_map, or NULL */
+	uint8_t *scan_pixels;       /* the same through console_map, where
+				     * con_pixels is fbdev's (NULL if not) */
 	canvas_format console_fmt;
 	uint32_t fourcc;       /* reflect's buffers */
 	canvas_format fmt;
@@ -105,6 +108,8 @@ static struct {
 	int fbfd;           /* fsync'ed after the copy when >= 0 */
 	uint8_t *dst;       /* the console's framebuffer, NULL: not mapped */
 	size_t dst_stride;
+	uint8_t *scan;      /* the framebuffer itself too (put_console) */
+	size_t scan_stride;
 	const uint8_t *src; /* pristine, in the same format */
 	size_t src_stride, row_bytes;
 	int rows;
@@ -141,11 +146,14 @@ static void em_arm(const drmdisp *dd)
 	em.crtc.set_connectors_ptr = (uintptr_t)&em.conn_id;
 	em.crtc.count_connectors = 1;
 	em.dst = NULL;
+	em.scan = NULL;
 	em.fbfd = dd->fbfd;
 	if (dd->con_pixels &&
 	    !memcmp(&dd->console_fmt, &dd->fmt, sizeof(dd->fmt))) {
 		em.dst = dd->con_pixels;
 		em.dst_stride = dd->con_stride;
+		em.scan = dd->scan_pixels;
+		em.scan_stride = dd->console.pitch;
 		em.src = dd->pristine->cv.pixels;
 		em.src_stride = dd->pristine->cv.stride;
 		em.row_bytes = (size_t)dd->pristine->cv.width *
@@ -176,15 +184,19 @@ void drm_emergency_restore(void)
 		vt_emergency_restore();
 		return;
 	}
-	ioctl(em.fd, DRM_IOCTL_MODE_SETCRTC, &em.crtc);
-	ioctl(em.fd, DRM_IOCTL_DROP_MASTER, 0);
-	/* after KD_TEXT, which redraws the console (see drm_close) */
+	/* the order of drm_close: the sky after KD_TEXT, which redraws the
+	 * console, into fbdev's buffer and the framebuffer itself */
 	vt_emergency_restore();
 	for (int j = 0; em.dst && j < em.rows; j++)
 		memcpy(em.dst + (size_t)j * em.dst_stride,
 		       em.src + (size_t)j * em.src_stride, em.row_bytes);
 	if (em.fbfd >= 0)
 		fsync(em.fbfd);
+	for (int j = 0; em.scan && j < em.rows; j++)
+		memcpy(em.scan + (size_t)j * em.scan_stride,
+		       em.src + (size_t)j * em.src_stride, em.row_bytes);
+	ioctl(em.fd, DRM_IOCTL_MODE_SETCRTC, &em.crtc);
+	ioctl(em.fd, DRM_IOCTL_DROP_MASTER, 0);
 	skyrec_emergency_remove();
 	atomic_store(&em_state, EM_DONE);
 }
@@ -221,6 +233,27 @@ static canvas console_canvas(const drmdisp *dd)
 	c.fmt = dd->console_fmt;
 	c.pixels = dd->con_pixels;
 	return c;
+}
+
+/*
+ * The console's pixels put back at close: into fbdev's buffer, and where
+ * that may be a shadow (which the emulation copies to the framebuffer
+ * later, by a worker that fsync only starts) straight into the
+ * framebuffer too, so that the text console's redraw is replaced on the
+ * screen without waiting for that worker.
+ */
+static void put_console(drmdisp *dd, const canvas *src)
+{
+	canvas con = console_canvas(dd);
+
+	copy_canvas(&con, src);
+	if (dd->fbfd >= 0)
+		fsync(dd->fbfd);
+	if (dd->scan_pixels) {
+		con.pixels = dd->scan_pixels;
+		con.stride = dd->console.pitch;
+		copy_canvas(&con, src);
+	}
 }
 
 /* ---- flips ----------------------------------------------------------- */
@@ -440,24 +473,21 @@ static void drm_close(display *d, int keep)
 		return;
 	/* The emergency restore stays armed until the screen is back, for a
 	 * second signal while this is stuck. */
+	/* KD_TEXT makes the kernel's fbdev emulation show its framebuffer
+	 * again, master or not, and the text console redraw it: the sky (or
+	 * the last frame) goes on top of it at once (unless the screen
+	 * belongs to another console now), then the CRTC is set back to
+	 * exactly what it showed. */
+	vt_close(dd->vt);
+	if (dd->con_pixels && dd->pristine && !dd->away)
+		put_console(dd, keep && dd->lit ? &dd->buf[dd->front].cv
+						: &dd->pristine->cv);
 	/* before the buffers go: removing the framebuffer a CRTC shows
 	 * turns the CRTC off */
 	if (dd->lit)
 		put_saved(dd);
 	if (dd->master)
 		drm_kms_ioctl(dd->fd, DRM_IOCTL_DROP_MASTER, NULL);
-	/* KD_TEXT makes the text console redraw its framebuffer: the sky
-	 * (or the last frame) goes on top of it, afterwards, unless the
-	 * screen belongs to another console now. */
-	vt_close(dd->vt);
-	if (dd->con_pixels && dd->pristine && !dd->away) {
-		canvas con = console_canvas(dd);
-
-		copy_canvas(&con, keep && dd->lit ? &dd->buf[dd->front].cv
-						  : &dd->pristine->cv);
-		if (dd->fbfd >= 0)
-			fsync(dd->fbfd);
-	}
 	/* A clean end, or an open that failed before any water: the next
 	 * run finds the screen as this one found it.  A killed run's record
 	 * that this one did not replace stays, for its console. */
@@ -976,9 +1006,12 @@ fail:
  * drivers whose fbdev emulation keeps a shadow buffer copy that to the
  * framebuffer on fsync, and would copy the text console over anything
  * written to the framebuffer itself; else the framebuffer mapped as a dumb
- * buffer (needs a handle: master or root).  0, or -1 with errno.
+ * buffer (needs a handle: master or root).  The fbdev device, when used,
+ * is locked as fbdev locks it (fbdev_lock.h), so that an fbdev run and a
+ * DRM run never draw on one screen at once.  0, or -1 with errno and err.
  */
-static int map_console(drmdisp *dd, const char *fbdev)
+static int map_console(drmdisp *dd, const char *fbdev, char *err,
+		       size_t errlen)
 {
 	struct fb_var_screeninfo v;
 	struct fb_fix_screeninfo f;
@@ -987,7 +1020,7 @@ static int map_console(drmdisp *dd, const char *fbdev)
 		       (uint64_t)dd->console.pitch * dd->console.height;
 
 	if (drm_fourcc_format(dd->console.fourcc, &dd->console_fmt, NULL, 0) < 0)
-		return -1;
+		goto unmappable;
 	dd->fbdev_path = fbdev ? fbdev : DEFAULT_FBDEV;
 	dd->fbfd = open(dd->fbdev_path, O_RDWR | O_CLOEXEC);
 	if (dd->fbfd >= 0 && ioctl(dd->fbfd, FBIOGET_VSCREENINFO, &v) == 0 &&
@@ -998,12 +1031,22 @@ static int map_console(drmdisp *dd, const char *fbdev)
 		dd->fbmap = mmap(NULL, f.smem_len, PROT_READ | PROT_WRITE,
 				 MAP_SHARED, dd->fbfd, 0);
 		if (dd->fbmap != MAP_FAILED) {
+			dd->fblen = f.smem_len;
+			if (fbdev_lock(dd->fbfd, dd->fbdev_path, err, errlen) < 0)
+				return -1;
 			dd->fbvar = v;
 			dd->fbfix = f;
-			dd->fblen = f.smem_len;
 			dd->con_stride = f.line_length;
 			dd->con_pixels = dd->fbmap + (size_t)v.yoffset * f.line_length +
 					 (size_t)v.xoffset * bpp;
+			if (dd->console.handle &&
+			    drm_kms_map(dd->fd, dd->console.handle, (size_t)len,
+					&dd->console_map) == 0) {
+				dd->console_len = (size_t)len;
+				dd->scan_pixels = dd->console_map + dd->console.offset +
+						  (size_t)dd->saved.y * dd->console.pitch +
+						  (size_t)dd->saved.x * bpp;
+			}
 			return 0;
 		}
 		dd->fbmap = NULL;
@@ -1013,17 +1056,21 @@ static int map_console(drmdisp *dd, const char *fbdev)
 	dd->fbfd = -1;
 	if (!dd->console.handle) {
 		errno = EACCES;
-		return -1;
+		goto unmappable;
 	}
 	dd->console_len = (size_t)len;
 	if (drm_kms_map(dd->fd, dd->console.handle, dd->console_len,
 			&dd->console_map) < 0)
-		return -1;
+		goto unmappable;
 	dd->con_stride = dd->console.pitch;
 	dd->con_pixels = dd->console_map + dd->console.offset +
 			 (size_t)dd->saved.y * dd->console.pitch +
 			 (size_t)dd->saved.x * bpp;
 	return 0;
+unmappable:
+	return err_set(err, errlen,
+		       "%s: cannot map the console's framebuffer %u: %s",
+		       dd->path, dd->saved.fb_id, strerror(errno));
 }
 
 /* The sky: the caller's, or a killed run's record (found, its pixels),
@@ -1221,14 +1268,11 @@ display *drm_open(const drm_opts *o, char *err, size_t errlen)
 						     : DEFAULT_FLIP_TIMEOUT_MS;
 	if (open_output(dd, o, err, errlen) < 0)
 		goto fail;
-	if (map_console(dd, o ? o->fbdev : NULL) < 0 && !(o && o->sky)) {
-		e = errno;
-		err_set(err, errlen,
-			"%s: cannot map the console's framebuffer %u: %s",
-			dd->path, dd->saved.fb_id, strerror(e));
-		errno = e;
+	/* a caller's sky needs no console pixels, but a screen in use
+	 * by another run is refused whatever the sky */
+	if (map_console(dd, o ? o->fbdev : NULL, err, errlen) < 0 &&
+	    (errno == EBUSY || !(o && o->sky)))
 		goto fail;
-	}
 	restored = sky_recover(dd, &found, &found_buf, &found_sky);
 	/* Graphics mode before the screen is read: a blinking text cursor
 	 * could otherwise be in the copy. */

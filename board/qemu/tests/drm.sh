@@ -44,15 +44,21 @@ cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Werror -static \
 	"$board/fbprobe.c" -o "$out/fbprobe"
 cc -std=c11 -O2 -Wall -Wextra -Werror -static \
 	"$here/fbdev/fbtool.c" -o "$out/fbtool"
-cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werror -static \
-	-I"$root/src" "$board/vkms/drmflip.c" "$root"/src/display/drm*.c "$root/src/display/fbdev_drm.c" \
-	"$root/src/display/fbdev_check.c" "$root"/src/display/skyrecord*.c "$root/src/display/skywatch.c" \
-	"$root/src/display/vt.c" "$root/src/pixels/memfb.c" "$root/src/pixels/canvas.c" \
-	"$root"/src/base/*.c -o "$out/drmflip"
+# drmflip drives the DRM display itself: linked against the library the
+# Makefile built beside REFLECT_STATIC, so it takes whatever the display
+# calls (a list of files here went stale).
+lib=$(dirname "$reflect")/libreflect.a
+[ -f "$lib" ] || { echo "drm.sh: no $lib (make builds it with REFLECT_STATIC)" >&2; exit 1; }
+cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -D_FILE_OFFSET_BITS=64 -O2 -Wall -Wextra -Werror -static \
+	-I"$root/src" "$board/vkms/drmflip.c" "$lib" -o "$out/drmflip"
 cc -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -Wall -Wextra -Werror \
 	-I"$root/src" "$board/vkms/framehash.c" "$root/src/pixels/image.c" \
 	"$root/src/pixels/canvas.c" "$root/src/pixels/memfb.c" "$root"/src/base/*.c \
 	-lpng -lz -o "$out/framehash"
+
+# The captures' check (drm/frames.py), the text console allowed as the
+# last frame (the guest's tty1 is empty: black).
+frames() { python3 "$here/drm/frames.py" --text "$size" "$@"; }
 
 failed=""
 for cfg in $configs; do
@@ -93,19 +99,16 @@ for cfg in $configs; do
 	ok=yes
 	[ $status -eq 0 ] ||
 		{ echo "drm: $cfg: the guest reported status $status (console: $dir/serial.log)" >&2; ok=no; }
-	python3 "$here/drm/frames.py" "$dir/serial.log" "$dir/sky.hash" "$dir/ref.hash" "$frames" ||
-		ok=no
+	frames "$dir/serial.log" "$dir/sky.hash" "$dir/ref.hash" "$frames" || ok=no
 	# The default's runs need only show that reflect flips its own
 	# frames there (FRAMES 3: at least one seen), not how many a busy
 	# host lets through.
 	for tag in capdefault capnofb; do
-		python3 "$here/drm/frames.py" "$dir/serial.log" "$dir/sky.hash" "$dir/ref.hash" \
-			3 $tag || ok=no
+		frames "$dir/serial.log" "$dir/sky.hash" "$dir/ref.hash" 3 $tag || ok=no
 	done
 	# after --paint: the painted sky's frames (before them, the console's
 	# sky or the painted one)
-	python3 "$here/drm/frames.py" "$dir/serial.log" "$dir/paint.hash" \
-		"$dir/ref-paint.hash" 3 cappaint || ok=no
+	frames "$dir/serial.log" "$dir/paint.hash" "$dir/ref-paint.hash" 3 cappaint || ok=no
 	if [ $ok = yes ]; then
 		echo "drm: $cfg: ok"
 	else

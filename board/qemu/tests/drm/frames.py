@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Checks the frames drmprobe captured in the guest (python3 stdlib only).
 
-    frames.py SERIAL.LOG SKY.hash REF.hash FRAMES [TAG]
+    frames.py [--text WxH] SERIAL.LOG SKY.hash REF.hash FRAMES [TAG]
 
 SERIAL.LOG holds the guest's "drm-test: TAG: frame I vblank S fb F hash
 H" lines (TAG: one run's captures, "cap" unless given); SKY.hash the hash of the sky (framehash; one a line when several pictures count
@@ -13,6 +13,13 @@ reference frames in increasing order (each shown once, never an older one
 after a newer), at least FRAMES / 3 of them seen (the capture competes
 with reflect for the one emulated CPU and misses some); on stdout the figures:
 frames seen, vblanks between consecutive flips.  Exit 0 when all hold.
+
+With --text WxH, the last capture (the console's framebuffer shown again)
+may also be the text console, empty and so black over W x H: leaving
+graphics mode (KD_TEXT) makes the kernel's fbdev emulation show its
+framebuffer at once, even to a DRM master, and the text console redraw
+it, before reflect can put the sky back over it; the guest's byte
+comparison after the run checks that it did.
 """
 
 import re
@@ -24,7 +31,20 @@ def hashes(path):
         return [line.split()[0] for line in f if line.strip()]
 
 
+def black_hash(w, h):
+    """drmprobe's hash_rgb of a black w x h screen: FNV-1a over zero words."""
+    hash_ = 0xcbf29ce484222325
+    for _ in range(w * h):
+        hash_ = (hash_ * 0x100000001b3) & 0xffffffffffffffff
+    return "%016x" % hash_
+
+
 def main(argv):
+    text = None
+    if len(argv) > 2 and argv[1] == "--text":
+        w, h = (int(v) for v in argv[2].split("x"))
+        text = black_hash(w, h)
+        argv = argv[:1] + argv[3:]
     if len(argv) not in (5, 6):
         print(__doc__, file=sys.stderr)
         return 2
@@ -42,8 +62,8 @@ def main(argv):
                 cap.append((int(m.group(2)), int(m.group(3)), m.group(4)))
     bad = []
     seen = []  # (vblank, reference index)
-    for vb, fb, c in cap:
-        if c in sky:
+    for k, (vb, fb, c) in enumerate(cap):
+        if c in sky or (c == text and k == len(cap) - 1 and fb == cap[0][1]):
             continue
         if c not in index:
             bad.append("fb %d at vblank %d (hash %s) is neither the sky nor a "

@@ -178,15 +178,38 @@ run 0 figures-fbdev reflect --fb /dev/fb0 --frames 300 --fps 60 --stats
 console_is_back figures
 
 # SIGTERM while running: the console comes back.
+# Meanwhile an fbdev run on the same screen is refused in one line naming
+# the DRM run (which holds fbdev's lock on /dev/fb0), also by default.
 reflect --drm /dev/dri/card0 --fps 60 --stats >/tmp/bg.out 2>&1 &
 pid=$!
 sleep 3
+run 1 fb-while-drm reflect --fb /dev/fb0 --frames 1
+says fb-while-drm "reflect: /dev/fb0: in use by reflect (pid $pid)"
+one_line fb-while-drm
+run 1 default-while-drm reflect --frames 1
+says default-while-drm "reflect: /dev/fb0: in use by reflect (pid $pid)"
+kill -0 $pid 2>/dev/null || fail "fb-while-drm: the DRM run is gone"
 kill -TERM $pid
 wait $pid
 rc=$?
 sed 's/^/  term: /' /tmp/bg.out
 [ $rc -eq 0 ] || fail "term: exit status $rc after SIGTERM"
 console_is_back term
+
+# The other way round: a DRM run while an fbdev run draws is refused.
+reflect --fb /dev/fb0 --fps 30 >/tmp/bg.out 2>&1 &
+pid=$!
+sleep 2
+run 1 drm-while-fb reflect --drm /dev/dri/card0 --frames 1
+says drm-while-fb "reflect: /dev/fb0: in use by reflect (pid $pid)"
+one_line drm-while-fb
+kill -0 $pid 2>/dev/null || fail "drm-while-fb: the fbdev run is gone"
+kill -TERM $pid
+wait $pid
+rc=$?
+sed 's/^/  drm-while-fb: /' /tmp/bg.out
+[ $rc -eq 0 ] || fail "drm-while-fb: the fbdev run's exit status $rc after SIGTERM"
+console_is_back drm-while-fb
 [ ! -e /run/reflect/fb0.sky ] || fail "term: /run/reflect/fb0.sky is left after a clean end"
 
 # Console switches: away, the CRTC shows the console's framebuffer (the

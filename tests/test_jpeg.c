@@ -352,8 +352,12 @@ static void set_sof_size(struct bytes b, unsigned w, unsigned h)
 enum bad {
 	B_MISSING, B_DIR, B_EMPTY, B_TEXT, B_ONE, B_TWO, B_THREE, B_CUT20,
 	B_CUT_HALF, B_CUT1, B_CUT2, B_GARBAGE, B_ZERO_W, B_WIDE, B_PIXELS,
-	B_LYING, B_CMYK, B_FORMAT
+	B_LYING, B_BIG, B_CMYK, B_FORMAT
 };
+
+/* B_BIG's file: B_WIDE's followed by this much of zeros, which a refusal
+ * from the frame header must not read (the peak resident size check). */
+#define BIG_TAIL (48u << 20)
 
 static int make_bad(enum bad k, const char *path, struct bytes good)
 {
@@ -388,6 +392,12 @@ static int make_bad(enum bad k, const char *path, struct bytes good)
 	case B_WIDE: set_sof_size(c, 60000, 7); rc = write_file(path, c.d, c.n); break;
 	case B_PIXELS: set_sof_size(c, 16384, 8192); rc = write_file(path, c.d, c.n); break;
 	case B_LYING: set_sof_size(c, 8000, 8000); rc = write_file(path, c.d, c.n); break;
+	case B_BIG:
+		/* the zeros by truncate: making them costs no memory */
+		set_sof_size(c, 60000, 7);
+		rc = write_file(path, c.d, c.n) ||
+		     truncate(path, (off_t)(c.n + BIG_TAIL));
+		break;
 	case B_CMYK: {
 		uint8_t px[8 * 8 * 4];
 		for (size_t i = 0; i < sizeof px; i++)
@@ -426,6 +436,7 @@ TEST(jpeg_load_bad_files)
 		{ B_WIDE, "60000 wide", "image is 60000x7 pixels, too large (at most 16384x16384)", EFBIG },
 		{ B_PIXELS, "over the pixel limit", "too large (at most 67108864 pixels)", EFBIG },
 		{ B_LYING, "8000x8000 in a few KB", "8000x8000 pixels cannot be stored in", EINVAL },
+		{ B_BIG, "60000 wide, 48 MB", "image is 60000x7 pixels, too large", EFBIG },
 		{ B_CMYK, "CMYK", "CMYK JPEG is not supported", EINVAL },
 		{ B_FORMAT, "8 bpp target", "8 bpp (palette) is not supported", EINVAL },
 	};

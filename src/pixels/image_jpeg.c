@@ -2,9 +2,10 @@
  * image_jpeg.c - JPEG load through libjpeg-turbo's TurboJPEG API, turned
  * as its EXIF orientation says (pixels/exif.h).
  *
- * The whole file is read into memory (TurboJPEG decodes from a buffer);
- * the limits below refuse a hostile file before that, or before its
- * pixels cost memory or time.  Warnings are errors (TJFLAG_STOPONWARNING):
+ * The file is read into memory (TurboJPEG decodes from a buffer), its
+ * first JPEG_HEAD bytes first: the limits below refuse a hostile file
+ * from its frame header there, before the rest of it, or its pixels,
+ * cost memory or time.  Warnings are errors (TJFLAG_STOPONWARNING):
  * libjpeg would otherwise make up grey pixels for a file that ends early
  * or has corrupt data, and a cut file must never look fine.
  */
@@ -33,6 +34,11 @@
  */
 #define JPEG_MAX_RATIO 1024u
 #define JPEG_MAX_FILE (4ull * IMAGE_MAX_PIXELS)
+/* What is read before the frame header is looked for: an EXIF segment is
+ * at most 64 KiB, so a camera's frame header comes within it; a file whose
+ * header lies further on (a large ICC profile first) is read whole and
+ * checked then. */
+#define JPEG_HEAD (128u * 1024u)
 
 /* A load's state: what the cleanup at the end of image_load_jpeg frees. */
 struct jload {
@@ -40,8 +46,9 @@ struct jload {
 	const canvas_format *f;
 	char msg[256];
 	int err_no;
-	uint8_t *file; /* the whole file */
-	size_t size;
+	int fd;
+	uint8_t *file; /* the file, its first got bytes read */
+	size_t size, got;
 	tjhandle tj;
 	uint8_t *rgb; /* the decoded picture, as stored: 3 bytes a pixel */
 	memfb *fb;
@@ -60,49 +67,62 @@ static int fail(struct jload *L, int err_no, const char *fmt, ...)
 	return -1;
 }
 
-/* Reads the regular file L->path into L->file. */
-static int read_file(struct jload *L)
+/* Reads L->file up to byte n. */
+static int read_upto(struct jload *L, size_t n)
+{
+	while (L->got < n) {
+		ssize_t k = read(L->fd, L->file + L->got, n - L->got);
+
+		if (k < 0 && errno == EINTR)
+			continue;
+		if (k <= 0) {
+			int e = k < 0 ? errno : EIO;
+			return fail(L, e, "%s: read error: %s", L->path,
+				    strerror(e));
+		}
+		L->got += (size_t)k;
+	}
+	return 0;
+}
+
+/* Opens the regular file L->path (L->fd) and reads its first bytes. */
+static int read_head(struct jload *L)
 {
 	uint64_t size;
-	size_t got = 0;
-	int fd = file_open_regular(L->path, &size, L->msg, sizeof L->msg);
 
-	if (fd < 0) {
+	L->fd = file_open_regular(L->path, &size, L->msg, sizeof L->msg);
+	if (L->fd < 0) {
 		L->err_no = errno;
 		return -1;
 	}
-	if (size > JPEG_MAX_FILE) {
-		fail(L, EFBIG, "%s: file is %llu bytes, too large for a JPEG "
-			       "(at most %llu)",
-		     L->path, (unsigned long long)size, JPEG_MAX_FILE);
-		goto close_fd;
-	}
+	if (size > JPEG_MAX_FILE)
+		return fail(L, EFBIG, "%s: file is %llu bytes, too large for "
+				      "a JPEG (at most %llu)",
+			    L->path, (unsigned long long)size, JPEG_MAX_FILE);
 	L->size = (size_t)size;
-	L->file = malloc(L->size ? L->size : 1);
-	if (!L->file) {
-		fail(L, ENOMEM, "%s: out of memory", L->path);
-		goto close_fd;
-	}
-	while (got < L->size) {
-		ssize_t n = read(fd, L->file + got, L->size - got);
-
-		if (n < 0 && errno == EINTR)
-			continue;
-		if (n <= 0) {
-			int e = n < 0 ? errno : EIO;
-			fail(L, e, "%s: read error: %s", L->path, strerror(e));
-			goto close_fd;
-		}
-		got += (size_t)n;
-	}
-	close(fd);
-	return 0;
-close_fd:
-	close(fd);
-	return -1;
+	L->file = malloc(L->size < JPEG_HEAD ? (L->size ? L->size : 1)
+					     : JPEG_HEAD);
+	if (!L->file)
+		return fail(L, ENOMEM, "%s: out of memory", L->path);
+	return read_upto(L, L->size < JPEG_HEAD ? L->size : JPEG_HEAD);
 }
 
-/* Refuses a file that does not start as a JPEG does (SOI, a marker). */
+/* The rest of the file, after the head (read_head). */
+static int read_rest(struct jload *L)
+{
+	uint8_t *all;
+
+	if (L->got == L->size)
+		return 0;
+	all = realloc(L->file, L->size);
+	if (!all)
+		return fail(L, ENOMEM, "%s: out of memory", L->path);
+	L->file = all;
+	return read_upto(L, L->size);
+}
+
+/* Refuses a file that does not start as a JPEG does (SOI, a marker),
+ * from its head. */
 static int check_signature(struct jload *L)
 {
 	static const uint8_t sig[3] = { 0xff, 0xd8, 0xff };
@@ -168,15 +188,29 @@ static int check_size(struct jload *L, int w, int h)
 	return 0;
 }
 
+/* A frame header within the head over the limits is refused before the
+ * rest is read; one not found there is looked for again in decode. */
+static int check_head(struct jload *L)
+{
+	int w = 0, h = 0, subsamp, space;
+
+	L->tj = tjInitDecompress();
+	if (!L->tj)
+		return fail(L, ENOMEM, "%s: out of memory", L->path);
+	if (L->got < L->size &&
+	    tjDecompressHeader3(L->tj, L->file, (unsigned long)L->got, &w, &h,
+				&subsamp, &space) == 0 &&
+	    w >= 1 && h >= 1)
+		return check_size(L, w, h);
+	return 0;
+}
+
 /* Decodes L->file and puts its pixels, turned, into a new L->fb. */
 static int decode(struct jload *L)
 {
 	int w = 0, h = 0, subsamp, space, o;
 	const uint8_t *p;
 
-	L->tj = tjInitDecompress();
-	if (!L->tj)
-		return fail(L, ENOMEM, "%s: out of memory", L->path);
 	/* A file of tables only succeeds and leaves the size unset. */
 	if (tjDecompressHeader3(L->tj, L->file, (unsigned long)L->size, &w, &h,
 				&subsamp, &space) < 0)
@@ -243,8 +277,12 @@ int image_load_jpeg(const char *path, const canvas_format *f, memfb **out,
 		fail(&L, EINVAL, "%s: %s", path, why);
 		goto fail;
 	}
-	if (read_file(&L) != 0 || check_signature(&L) != 0)
-		goto free_file;
+	L.fd = -1;
+	if (read_head(&L) != 0 || check_signature(&L) != 0 ||
+	    check_head(&L) != 0 || read_rest(&L) != 0)
+		goto free_decoded;
+	close(L.fd);
+	L.fd = -1;
 	if (decode(&L) != 0)
 		goto free_decoded;
 	*out = L.fb;
@@ -255,7 +293,8 @@ free_decoded:
 	free(L.rgb);
 	if (L.tj)
 		tjDestroy(L.tj);
-free_file:
+	if (L.fd >= 0)
+		close(L.fd);
 	free(L.file);
 fail:
 	if (rc != 0) {

@@ -148,6 +148,24 @@ rejects() {
 	verdict "$name"
 }
 
+# ran_clean ARGS...: reflect ARGS, which write $out: exit 0, silent, and
+# $out the one file it left.  Status 0 when $out is there.
+ran_clean() {
+	before=$(snapshot)
+	run "$@"
+	after=$(snapshot)
+	[ "$rc" -eq 0 ] || because "exit $rc"
+	[ -s "$log/stderr" ] && because "stderr: $(first_err)"
+	[ -s "$log/stdout" ] && because "wrote to stdout"
+	want=$(printf '%s\n%s\n' "$before" ./out/result.png | LC_ALL=C sort)
+	if [ ! -f "$out" ]; then
+		because "no output file"
+		return 1
+	fi
+	[ "$after" = "$want" ] || because "also left: $(echo "$after" | grep -vxF "$want" | tr '\n' ' ')"
+	return 0
+}
+
 # renders KEY MODE ARGS...: renders data/sky.png with ARGS into
 # $log/KEY.png.  MODE: exact; 565 for the formats that round the sky; or
 # sphere: the equidistant projection bends the straight shore line up
@@ -158,19 +176,7 @@ renders() {
 	key=$1 mode=$2
 	shift 2
 	name="render ${*:-(defaults)}"
-	before=$(snapshot)
-	run --image "$sky" --out "$out" "$@"
-	after=$(snapshot)
-	[ "$rc" -eq 0 ] || because "exit $rc"
-	[ -s "$log/stderr" ] && because "stderr: $(first_err)"
-	[ -s "$log/stdout" ] && because "wrote to stdout"
-	want=$(printf '%s\n%s\n' "$before" ./out/result.png | LC_ALL=C sort)
-	if [ ! -f "$out" ]; then
-		because "no output file"
-	elif [ "$after" != "$want" ]; then
-		because "also left: $(echo "$after" | grep -vxF "$want" | tr '\n' ' ')"
-	fi
-	if [ -f "$out" ]; then
+	if ran_clean --image "$sky" --out "$out" "$@"; then
 		case $mode in
 		565) set -- "$sky_rows" 565 ;;
 		sphere) set -- 260 ;;
@@ -649,17 +655,7 @@ rejects "no blank bottom: --shore auto refused" 1 \
 picture() {
 	name=$1 size=$2
 	shift 2
-	before=$(snapshot)
-	run "$@" --out "$out" --shore 12 --height 3
-	after=$(snapshot)
-	[ "$rc" -eq 0 ] || because "exit $rc"
-	[ -s "$log/stderr" ] && because "stderr: $(first_err)"
-	[ -s "$log/stdout" ] && because "wrote to stdout"
-	want=$(printf '%s\n%s\n' "$before" ./out/result.png | LC_ALL=C sort)
-	if [ ! -f "$out" ]; then
-		because "no output file"
-	else
-		[ "$after" = "$want" ] || because "also left: $(echo "$after" | grep -vxF "$want" | tr '\n' ' ')"
+	if ran_clean "$@" --out "$out" --shore 12 --height 3; then
 		[ "$(ihdr "$out")" = "$size" ] || because "output is $(ihdr "$out"), want $size"
 		mv "$out" "$log/$name.png"
 	fi

@@ -168,6 +168,120 @@ TEST(above_fill_each_rule)
 	}
 }
 
+/* Steep rows, alternating dark and bright, in a different phase per
+ * channel and column band: large slopes whose extension changes on many
+ * rows. */
+static canvas_rgb paint_stripes(int i, int j)
+{
+	canvas_rgb c = 0;
+
+	for (int ch = 0; ch < 3; ch++)
+		c |= (canvas_rgb)(((j + ch + i / 5) & 1) ? 250 - 7 * j : 3 * j) << (8 * ch);
+	return c;
+}
+
+/* Row -e of column i, per channel, as docs/model.md §5.8 states it: the
+ * least-squares line through the pooled top rows, the slope tapered.
+ * Written out pixel by pixel, with the fill's double expressions. */
+static canvas_rgb extend_by_definition(const canvas *sky, int E, const scene_geom *g,
+				       int i, int e)
+{
+	int rows = sky->height - E, W = sky->width;
+	double n = 0, sj = 0, sjj = 0, sc[3] = { 0, 0, 0 }, sjc[3] = { 0, 0, 0 };
+	double den, f = 16 * (double)e / (e + 16);
+	canvas_rgb out = 0;
+
+	for (int x = i - 8; x <= i + 8; x++) {
+		int top;
+
+		if (x < 0 || x >= W)
+			continue;
+		top = scene_first_water_row(g, x);
+		top = top < 1 ? 1 : top > rows ? rows : top;
+		for (int j = 0; j < top && j < 16; j++) {
+			canvas_rgb c = canvas_get(sky, x, E + j);
+
+			n += 1;
+			sj += j;
+			sjj += (double)j * j;
+			for (int ch = 0; ch < 3; ch++) {
+				sc[ch] += chan(c, ch);
+				sjc[ch] += j * chan(c, ch);
+			}
+		}
+	}
+	den = n * sjj - sj * sj;
+	for (int ch = 0; ch < 3; ch++) {
+		double b = den > 0 ? (n * sjc[ch] - sj * sc[ch]) / den : 0;
+		double a = (sc[ch] - b * sj) / n, v = a - b * f;
+		canvas_rgb k = v <= 0 ? 0 : v >= 255 ? 255 : (canvas_rgb)(v + 0.5);
+
+		out |= k << (16 - 8 * ch);
+	}
+	return canvas_unpack(&sky->fmt, canvas_pack(&sky->fmt, out));
+}
+
+/* The fill, which copies the rows where no column changes and writes
+ * only the columns that do, is the definition bit for bit: every
+ * virtual pixel, on skies whose lines change on few rows and on many,
+ * with column tops that differ (the sphere) and that reach above the
+ * fit's 16 rows. */
+TEST(above_extend_is_the_definition_bit_for_bit)
+{
+	static const struct {
+		paint_fn paint;
+		int W, S, shore;
+		const char *format, *projection;
+	} cases[] = {
+		{ paint_noise, 61, 90, 45, "xrgb8888", "rectilinear" },
+		{ paint_stripes, 40, 200, 150, "xrgb8888", "rectilinear" },
+		{ paint_stripes, 17, 30, 20, "rgb565", "rectilinear" },
+		{ paint_ramp, 3, 120, 100, "rgb888", "rectilinear" },
+		{ paint_noise, 101, 99, 50, "bgr888", "sphere" },
+		{ paint_stripes, 87, 120, 70, "xbgr8888", "sphere" },
+	};
+
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		char err[256], row[32];
+		const char *kv[] = { row, "waves=none", NULL };
+		scene sc;
+		scene_geom g;
+		canvas_format f;
+		memfb *m;
+		int M = 1, E, bad = 0;
+
+		snprintf(row, sizeof(row), "shore=%d", cases[k].shore);
+		tu_scene(&sc, kv);
+		REQUIRE(scene_set(&sc, "projection", cases[k].projection, err,
+				  sizeof(err)) == 0);
+		if (!strcmp(cases[k].projection, "sphere"))
+			REQUIRE(scene_set(&sc, "fov", "150", err, sizeof(err)) == 0);
+		if (scene_geom_init(&g, &sc, cases[k].W, cases[k].S, -1, err,
+				    sizeof(err)) < 0) {
+			CHECKF(0, "case %zu: %s", k, err);
+			continue;
+		}
+		for (int i = 0; i < g.W; i++)
+			if (scene_first_water_row(&g, i) > M)
+				M = scene_first_water_row(&g, i);
+		E = above_rows(SCENE_ABOVE_EXTEND, M);
+		canvas_format_by_name(cases[k].format, &f);
+		m = memfb_new(g.W, E + M, &f, 0);
+		REQUIRE(m);
+		for (int j = 0; j < M; j++)
+			for (int i = 0; i < g.W; i++)
+				canvas_put(&m->cv, i, E + j, cases[k].paint(i, j));
+		REQUIRE(above_fill(&m->cv, E, SCENE_ABOVE_EXTEND, &g) == 0);
+		for (int e = 1; e <= E; e++)
+			for (int i = 0; i < g.W; i++)
+				bad += canvas_get(&m->cv, i, E - e) !=
+				       extend_by_definition(&m->cv, E, &g, i, e);
+		CHECKF(bad == 0, "case %zu (%s, %dx%d): %d of %d virtual pixels differ",
+		       k, cases[k].format, g.W, E, bad, g.W * E);
+		memfb_free(m);
+	}
+}
+
 /* Noise in the top rows does not draw a streak up from its column: the
  * fit pools the columns either side, so neighbours differ by little. */
 TEST(above_extend_is_smooth_across_columns)

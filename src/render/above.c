@@ -13,6 +13,13 @@
  * off to black or white.  Sums of whole numbers and plain double
  * arithmetic (no contraction in ISO C mode), so the same bits on every
  * machine.
+ *
+ * The work is fixed per column, not per virtual pixel: the pooled sums
+ * slide along the row, and since each channel is monotone in e it takes
+ * at most 256 values up a column (a few, for a sky's gentle slopes), so
+ * the rows are written upward as copies of the row below with only the
+ * columns that change there computed.  The values are those of the
+ * formula at every pixel, bit for bit (tests/test_above.c).
  */
 #include "render/above.h"
 
@@ -74,71 +81,156 @@ static void column_sums(const canvas *sky, int E, int i, int top,
 	}
 }
 
+/* s += sign x, field by field. */
+static void sums_add(fit_sums *s, const fit_sums *x, int sign)
+{
+	s->n += sign * x->n;
+	s->sj += sign * x->sj;
+	s->sjj += sign * x->sjj;
+	for (int ch = 0; ch < 3; ch++) {
+		s->sc[ch] += sign * x->sc[ch];
+		s->sjc[ch] += sign * x->sjc[ch];
+	}
+}
+
 /* One channel's value: round(v) within 0 .. 255. */
 static inline canvas_rgb channel(double v)
 {
 	return v <= 0 ? 0 : v >= 255 ? 255 : (canvas_rgb)(v + 0.5);
 }
 
-/* Column i's line, from its sums pooled with the columns either side,
- * and the colour it last packed with that colour's native value. */
+/* Column i's line, from its sums pooled with the columns either side. */
 typedef struct fit_line {
 	double a[3], b[3];
-	canvas_rgb last;
-	uint32_t native;
 } fit_line;
 
-/* Column i's line from the sums of every column. */
-static void fit_column(const fit_sums *col, int W, int i, fit_line *line)
+/* The lines of every column: the pooled sums slide along the row, one
+ * column in and one out (whole numbers below 2^53: exact, so the same
+ * sums as added afresh). */
+static void fit_columns(const fit_sums *col, int W, fit_line *line)
 {
 	fit_sums s = { 0, 0, 0, { 0, 0, 0 }, { 0, 0, 0 } };
-	double den;
 
-	for (int x = i - ABOVE_FIT_COLS; x <= i + ABOVE_FIT_COLS; x++) {
-		if (x < 0 || x >= W)
-			continue;
-		s.n += col[x].n;
-		s.sj += col[x].sj;
-		s.sjj += col[x].sjj;
+	for (int x = 0; x < ABOVE_FIT_COLS && x < W; x++)
+		sums_add(&s, &col[x], 1);
+	for (int i = 0; i < W; i++) {
+		double den;
+
+		if (i + ABOVE_FIT_COLS < W)
+			sums_add(&s, &col[i + ABOVE_FIT_COLS], 1);
+		if (i - ABOVE_FIT_COLS - 1 >= 0)
+			sums_add(&s, &col[i - ABOVE_FIT_COLS - 1], -1);
+		den = s.n * s.sjj - s.sj * s.sj;
 		for (int ch = 0; ch < 3; ch++) {
-			s.sc[ch] += col[x].sc[ch];
-			s.sjc[ch] += col[x].sjc[ch];
+			fit_line *l = &line[i];
+
+			l->b[ch] = den > 0 ? (s.n * s.sjc[ch] - s.sj * s.sc[ch]) / den : 0;
+			l->a[ch] = (s.sc[ch] - l->b[ch] * s.sj) / s.n;
 		}
 	}
-	den = s.n * s.sjj - s.sj * s.sj;
-	for (int ch = 0; ch < 3; ch++) {
-		line->b[ch] = den > 0 ? (s.n * s.sjc[ch] - s.sj * s.sc[ch]) / den : 0;
-		line->a[ch] = (s.sc[ch] - line->b[ch] * s.sj) / s.n;
-	}
-	line->last = UINT32_MAX; /* no colour is all ones */
 }
 
-/* Row by row, so that the writes are sequential; neighbouring rows of a
- * column mostly share a colour, packed once.  The taper T e / (e + T) is
- * the same for every column. */
-static void fill_extend(canvas *sky, int E, fit_line *line)
+/* Row -e's taper T e / (e + T): correctly rounded, so it never decreases
+ * as e grows. */
+static inline double taper(int e)
 {
-	unsigned bpp = canvas_bytes_pp(&sky->fmt);
+	return ABOVE_FIT_ROWS * (double)e / (e + ABOVE_FIT_ROWS);
+}
 
+/* Channel ch of row -e of line l (docs/model.md §5.8), before packing. */
+static inline canvas_rgb line_channel(const fit_line *l, int ch, int e)
+{
+	return channel(l->a[ch] - l->b[ch] * taper(e));
+}
+
+static canvas_rgb line_colour(const fit_line *l, int e)
+{
+	return line_channel(l, 0, e) << 16 | line_channel(l, 1, e) << 8 |
+	       line_channel(l, 2, e);
+}
+
+/*
+ * The first row above -e whose colour differs from row -e's, E + 1 if
+ * none does.  Each channel is monotone in e (the taper never decreases,
+ * and a product, a difference and channel() keep order), so it changes
+ * where its line crosses the next rounding edge, v - 0.5 or v + 0.5:
+ * the taper's inverse e = T f / (T - f) guesses the row, and the exact
+ * values step the guess to the first row that differs.
+ */
+static int next_change(const fit_line *l, int e, int E)
+{
+	int first = E + 1;
+
+	for (int ch = 0; ch < 3; ch++) {
+		canvas_rgb v = line_channel(l, ch, e);
+		double b = l->b[ch], f, g;
+		int k;
+
+		if (b == 0 || (b > 0 && v == 0) || (b < 0 && v == 255))
+			continue; /* constant from here on */
+		f = (l->a[ch] - (b > 0 ? v - 0.5 : v + 0.5)) / b;
+		g = f < ABOVE_FIT_ROWS ? ABOVE_FIT_ROWS * f / (ABOVE_FIT_ROWS - f)
+				       : first;
+		k = !(g > e + 1) ? e + 1 : g >= first ? first : (int)g + ((int)g < g);
+		while (k > e + 1 && line_channel(l, ch, k - 1) != v)
+			k--;
+		while (k < first && line_channel(l, ch, k) == v)
+			k++;
+		first = k;
+	}
+	return first;
+}
+
+/* Pixel i of a row, in canvas_put_native's byte order, without a call. */
+static inline void put(uint8_t *row, int i, unsigned bpp, uint32_t native)
+{
+	for (unsigned k = 0; k < bpp; k++)
+		row[(size_t)i * bpp + k] = (uint8_t)(native >> (8 * k));
+}
+
+/*
+ * Row by row, upward, each a copy of the one below it with only the
+ * columns whose colour changes there written anew: far above the edge
+ * the taper levels off and whole rows are copies.  Each column waits in
+ * the list of the row where it next changes (next_change).  0, or -1
+ * with errno ENOMEM.
+ */
+static int fill_extend(canvas *sky, int E, const fit_line *line)
+{
+	int W = sky->width;
+	unsigned bpp = canvas_bytes_pp(&sky->fmt);
+	int *head = malloc(((size_t)E + 2) * sizeof(*head));
+	int *next = malloc((size_t)W * sizeof(*next));
+
+	if (!head || !next) {
+		free(head);
+		free(next);
+		errno = ENOMEM;
+		return -1;
+	}
+	for (int e = 0; e <= E + 1; e++)
+		head[e] = -1;
+	for (int i = W - 1; i >= 0; i--) {
+		next[i] = head[1];
+		head[1] = i;
+	}
 	for (int e = 1; e <= E; e++) {
-		double f = ABOVE_FIT_ROWS * (double)e / (e + ABOVE_FIT_ROWS);
 		uint8_t *row = canvas_row(sky, E - e);
 
-		for (int i = 0; i < sky->width; i++) {
-			fit_line *l = &line[i];
-			canvas_rgb c = channel(l->a[0] - l->b[0] * f) << 16 |
-				       channel(l->a[1] - l->b[1] * f) << 8 |
-				       channel(l->a[2] - l->b[2] * f);
+		if (e > 1)
+			memcpy(row, canvas_row(sky, E - e + 1), (size_t)W * bpp);
+		for (int i = head[e], n; i >= 0; i = n) {
+			int k = next_change(&line[i], e, E);
 
-			if (c != l->last) {
-				l->native = canvas_pack(&sky->fmt, c);
-				l->last = c;
-			}
-			/* canvas_put_native's byte order, without a call */
-			for (unsigned k = 0; k < bpp; k++)
-				row[(size_t)i * bpp + k] = (uint8_t)(l->native >> (8 * k));
+			n = next[i];
+			put(row, i, bpp, canvas_pack(&sky->fmt, line_colour(&line[i], e)));
+			next[i] = head[k];
+			head[k] = i;
 		}
 	}
+	free(head);
+	free(next);
+	return 0;
 }
 
 /*
@@ -176,6 +268,7 @@ int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g)
 	int rows = sky->height - E, W = sky->width;
 	fit_sums *col;
 	fit_line *line;
+	int rc;
 
 	if (E <= 0)
 		return 0;
@@ -191,10 +284,9 @@ int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g)
 	}
 	for (int i = 0; i < W; i++)
 		column_sums(sky, E, i, column_top(g, i, rows), &col[i]);
-	for (int i = 0; i < W; i++)
-		fit_column(col, W, i, &line[i]);
-	fill_extend(sky, E, line);
+	fit_columns(col, W, line);
+	rc = fill_extend(sky, E, line);
 	free(col);
 	free(line);
-	return 0;
+	return rc;
 }

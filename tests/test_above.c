@@ -282,6 +282,36 @@ TEST(above_extend_is_the_definition_bit_for_bit)
 	}
 }
 
+/* Where above_tops_shared says so, every column's first water row is
+ * column 0's, as scene_first_water_row finds it column by column; the
+ * sphere's columns may differ and are asked one by one. */
+TEST(above_tops_shared_only_where_every_column_agrees)
+{
+	static const char *const views[][4] = {
+		{ "shore=40", "height=3", NULL },
+		{ "sky-distance=7", "height=3", NULL },
+		{ "fov=170", "shore=70", NULL },
+		{ "fov=3", "distance=500", "height=9", NULL },
+		{ "projection=sphere", "fov=140", "distance=2", NULL },
+	};
+
+	for (size_t v = 0; v < ARRAY_LEN(views); v++) {
+		scene sc;
+		scene_geom g;
+		char err[256];
+		int differ = 0;
+
+		tu_scene(&sc, views[v]);
+		REQUIRE(scene_geom_init(&g, &sc, 333, 121, -1, err, sizeof(err)) == 0);
+		for (int i = 1; i < g.W; i++)
+			differ += scene_first_water_row(&g, i) !=
+				  scene_first_water_row(&g, 0);
+		CHECKF(above_tops_shared(&g) ? differ == 0
+					     : g.projection == SCENE_SPHERE,
+		       "view %zu: %d columns differ from column 0", v, differ);
+	}
+}
+
 /* Noise in the top rows does not draw a streak up from its column: the
  * fit pools the columns either side, so neighbours differ by little. */
 TEST(above_extend_is_smooth_across_columns)

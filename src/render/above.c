@@ -38,19 +38,34 @@ int above_rows(scene_above rule, int sky_rows)
 	return rule == SCENE_ABOVE_CLAMP || e < 0 ? 0 : e;
 }
 
-/* Column i's sky rows, at least one: R(i) clamped to the saved rows. */
-static int column_top(const scene_geom *g, int i, int rows)
+int above_tops_shared(const scene_geom *g)
 {
-	int r = scene_first_water_row(g, i);
+	return g->projection == SCENE_RECTILINEAR;
+}
 
-	return r < 1 ? 1 : r > rows ? rows : r;
+/* Each column's sky rows, at least one: R(i) clamped to the saved rows. */
+static void column_tops(const scene_geom *g, int rows, int *top)
+{
+	for (int i = 0; i < g->W; i++) {
+		int r = i && above_tops_shared(g) ? top[0]
+						  : scene_first_water_row(g, i);
+
+		top[i] = r < 1 ? 1 : r > rows ? rows : r;
+	}
 }
 
 int above_same_tops(const scene_geom *a, const scene_geom *b, int rows)
 {
-	for (int i = 0; i < a->W; i++)
-		if (column_top(a, i, rows) != column_top(b, i, rows))
+	int n = above_tops_shared(a) && above_tops_shared(b) ? 1 : a->W;
+
+	for (int i = 0; i < n; i++) {
+		int ra = scene_first_water_row(a, i), rb = scene_first_water_row(b, i);
+
+		ra = ra < 1 ? 1 : ra > rows ? rows : ra;
+		rb = rb < 1 ? 1 : rb > rows ? rows : rb;
+		if (ra != rb)
 			return 0;
+	}
 	return 1;
 }
 
@@ -60,23 +75,42 @@ typedef struct fit_sums {
 	double n, sj, sjj, sc[3], sjc[3];
 } fit_sums;
 
-static void column_sums(const canvas *sky, int E, int i, int top,
-			fit_sums *f)
+/* Every column's sums, row by row (the same additions, in the same order
+ * for each column, as column by column), a pixel unpacked only where it
+ * differs from the one before it. */
+static void column_sums(const canvas *sky, int E, const int *top, fit_sums *col)
 {
-	int k = top < ABOVE_FIT_ROWS ? top : ABOVE_FIT_ROWS;
+	unsigned bpp = canvas_bytes_pp(&sky->fmt);
+	uint32_t last = 0;
+	canvas_rgb c = canvas_unpack(&sky->fmt, 0);
 
-	memset(f, 0, sizeof(*f));
-	for (int j = 0; j < k; j++) {
-		canvas_rgb c = canvas_get(sky, i, E + j);
+	int rows = sky->height - E, n = rows < ABOVE_FIT_ROWS ? rows : ABOVE_FIT_ROWS;
 
-		f->n += 1;
-		f->sj += j;
-		f->sjj += (double)j * j;
-		for (int ch = 0; ch < 3; ch++) {
-			double v = (c >> (16 - 8 * ch)) & 0xff;
+	memset(col, 0, (size_t)sky->width * sizeof(*col));
+	for (int j = 0; j < n; j++) {
+		const uint8_t *row = canvas_row(sky, E + j);
 
-			f->sc[ch] += v;
-			f->sjc[ch] += j * v;
+		for (int i = 0; i < sky->width; i++) {
+			fit_sums *f = &col[i];
+			uint32_t v = 0;
+
+			if (j >= top[i])
+				continue;
+			for (unsigned k = 0; k < bpp; k++)
+				v |= (uint32_t)row[(size_t)i * bpp + k] << (8 * k);
+			if (v != last) {
+				c = canvas_unpack(&sky->fmt, v);
+				last = v;
+			}
+			f->n += 1;
+			f->sj += j;
+			f->sjj += (double)j * j;
+			for (int ch = 0; ch < 3; ch++) {
+				double x = (c >> (16 - 8 * ch)) & 0xff;
+
+				f->sc[ch] += x;
+				f->sjc[ch] += j * x;
+			}
 		}
 	}
 }
@@ -247,8 +281,7 @@ static int fill_copy(canvas *sky, int E, scene_above rule, const scene_geom *g)
 		errno = ENOMEM;
 		return -1;
 	}
-	for (int i = 0; i < W; i++)
-		top[i] = column_top(g, i, rows);
+	column_tops(g, rows, top);
 	for (int e = 1; e <= E; e++) {
 		uint8_t *dst = canvas_row(sky, E - e);
 		int j = rule == SCENE_ABOVE_MIRROR ? e - 1 : 0;
@@ -268,7 +301,7 @@ int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g)
 	int rows = sky->height - E, W = sky->width;
 	fit_sums *col;
 	fit_line *line;
-	int rc;
+	int *top, rc;
 
 	if (E <= 0)
 		return 0;
@@ -276,17 +309,19 @@ int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g)
 		return fill_copy(sky, E, rule, g);
 	col = malloc((size_t)W * sizeof(*col));
 	line = malloc((size_t)W * sizeof(*line));
-	if (!col || !line) {
-		free(col);
-		free(line);
+	top = malloc((size_t)W * sizeof(*top));
+	if (!col || !line || !top) {
+		rc = -1;
 		errno = ENOMEM;
-		return -1;
+		goto free_all;
 	}
-	for (int i = 0; i < W; i++)
-		column_sums(sky, E, i, column_top(g, i, rows), &col[i]);
+	column_tops(g, rows, top);
+	column_sums(sky, E, top, col);
 	fit_columns(col, W, line);
 	rc = fill_extend(sky, E, line);
+free_all:
 	free(col);
 	free(line);
+	free(top);
 	return rc;
 }

@@ -35,6 +35,15 @@ int above_rows(scene_above rule, int sky_rows);
  */
 int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g);
 
+/*
+ * 1 when every column of g has the first water row of column 0: a
+ * rectilinear view, whose water test (scene_water_point) reads only d_y
+ * and d_z of the line of sight, which scene_pixel_dir computes without
+ * the column's u (it adds u to d_x alone).  Callers then ask
+ * scene_first_water_row once instead of once a column.
+ */
+int above_tops_shared(const scene_geom *g);
+
 /* 1 when above_fill reads the same rows of every column under a and b
  * (a saved sky of rows rows; a and b of the same width), else 0. */
 int above_same_tops(const scene_geom *a, const scene_geom *b, int rows);

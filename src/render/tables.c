@@ -79,9 +79,22 @@
 #include "base/pi.h"
 #include "render/above.h"
 
+/* ldexp(x, n) without a call: the product with 2^n is exact, or rounded
+ * once as ldexp rounds, wherever 2^n is a normal double. */
+static double times2(double x, int n)
+{
+	uint64_t bits = (uint64_t)(n + 1023) << 52;
+	double p;
+
+	if (n < -1022 || n > 1023)
+		return ldexp(x, n);
+	memcpy(&p, &bits, sizeof(p));
+	return x * p;
+}
+
 int64_t fx_from_double(double x, int frac, int64_t lo, int64_t hi)
 {
-	double v = ldexp(x, frac);
+	double v = times2(x, frac);
 
 	if (!(v > (double)lo))
 		return lo;
@@ -94,7 +107,7 @@ turn32_t fx_turns(double x)
 {
 	double f = x - floor(x);
 
-	return (turn32_t)(uint64_t)ldexp(f, 32);
+	return (turn32_t)(uint64_t)times2(f, 32);
 }
 
 /* x * 2^32 modulo 2^64, for a multiplier of turns in modular products. */
@@ -107,7 +120,7 @@ static uint64_t turns_mod64(double x)
 	/* -1e-16 + 2^32 rounds to 2^32: its product would not fit */
 	if (v >= 4294967296.0)
 		v -= 4294967296.0;
-	return (uint64_t)ldexp(v, 32);
+	return (uint64_t)times2(v, 32);
 }
 
 /* x in [-1, 1] as a tables_coef (tables.h): e from x's binary exponent. */
@@ -131,7 +144,7 @@ static int factor_bits(double x, int lo, int hi)
 {
 	int b = hi;
 
-	while (b > lo && !(ldexp(x, b) < 1073741824.0))
+	while (b > lo && !(times2(x, b) < 1073741824.0))
 		b--;
 	return b;
 }
@@ -173,10 +186,10 @@ static void row_coefficients(tables_row *row, const scene_geom *g,
 		lamu = maxd(lamu, D);
 	}
 	n = lamw > 0 ? (int)ceil(log2(lamw / lam)) : 0;
-	if (ldexp(lam, n) < lamw) /* log2's rounding */
+	if (times2(lam, n) < lamw) /* log2's rounding */
 		n++;
 	n = n < -60 ? -60 : n > 60 ? 60 : n;
-	lamw = ldexp(lam, n);
+	lamw = times2(lam, n);
 	row->nw_shift = n;
 	row->inv_sigma = (q30_t)fx_from_double(1 / sigma, 30, 0, INT32_MAX);
 	row->a1 = coef((H * D + V * V) / lam);
@@ -262,7 +275,7 @@ static void row_rot(tables_row *row, tables *t, int16_t *rot, double *hx,
 	for (int k = 0; k < t->nwaves; k++) {
 		/* cos and sin of j dph (turns, modulo 1 as the phases are),
 		 * by rotation: 16 steps of complex products lose < 1e-15 */
-		double a = ldexp((double)row->dph[k], -32) * 2 * PI;
+		double a = times2((double)row->dph[k], -32) * 2 * PI;
 		double c1 = cos(a), s1 = sin(a), cs[TABLES_BLOCK][2];
 
 		cs[0][0] = 1;
@@ -279,7 +292,7 @@ static void row_rot(tables_row *row, tables *t, int16_t *rot, double *hx,
 				ak = FX_SLOPE_MAX;
 			if (ak < -FX_SLOPE_MAX)
 				ak = -FX_SLOPE_MAX;
-			ak = ldexp(ak, f);
+			ak = times2(ak, f);
 			for (int j = 0; j < TABLES_BLOCK; j++) {
 				int16_t *p = rot + ((k * 2 + o) * TABLES_BLOCK + j) * 2;
 
@@ -290,8 +303,8 @@ static void row_rot(tables_row *row, tables *t, int16_t *rot, double *hx,
 			bound[o] += sqrt(big) * 16385;
 		}
 	}
-	*hx = ldexp(bound[0], -t->slope_q);
-	*hy = ldexp(bound[1], -t->slope_q);
+	*hx = times2(bound[0], -t->slope_q);
+	*hy = times2(bound[1], -t->slope_q);
 }
 
 /*
@@ -366,7 +379,7 @@ static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
 		     double sigma, double T0, double T1, double U, double I,
 		     double Hx, double Hy)
 {
-	const double eps = ldexp(1, -24), lim = 65535;
+	const double eps = times2(1, -24), lim = 65535;
 	double H = g->H, V = g->V, D = g->Y + g->H, dY = D - V * U * sigma;
 	double A1 = H * D + V * V, A2 = V * dY, B1 = V * g->Y, B2 = H * dY;
 	double FL = g->F * g->L, Dm = A1 * U - A2 * I;
@@ -426,17 +439,17 @@ static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
 	 * where the row's d cancels (al1 or al2 much larger than 1) that is
 	 * no longer below 2^-12 px, and the exact path, whose coefficients
 	 * each keep their own bits, takes the row. */
-	delta += ldexp(4, -e);
+	delta += times2(4, -e);
 	if (!(delta < 0.5) ||
 	    maxd(Gm * (U + dsy) + fabs(ga2) * (Tm + dsx),
 		 fabs(be1) * (U + dsy) + fabs(be2) * (I + dsz)) *
-			    ldexp(8, -e) > ldexp(1, -12))
+			    times2(8, -e) > times2(1, -12))
 		return;
 	/* Newton steps for a relative error (delta^(2^(n+1))) of 2^-10 px
 	 * at the screen's edge (half its larger side, the virtual rows
 	 * above it included); a position farther out stays off the screen
 	 * by more than the error. */
-	m = ldexp(1, -10) / (maxd(g->W, g->S + 2.0 * t->above) / 2 + 2);
+	m = times2(1, -10) / (maxd(g->W, g->S + 2.0 * t->above) / 2 + 2);
 	f->newton = pow(delta, 4) <= m ? 1 : pow(delta, 8) <= m ? 2 : 0;
 	/* s_y >= U - |ds_y| and s_z >= I - |ds_z| */
 	f->fallback = !(U - dsy > 0);
@@ -595,9 +608,9 @@ tables *tables_build(const scene *sc, const scene_geom *g)
 	t->first_row = malloc((size_t)g->W * sizeof(*t->first_row));
 	if (!t->first_row)
 		goto free_tables;
-	for (int i = 0; i < g->W; i++) {
-		int r = scene_first_water_row(g, i);
-
+	for (int i = 0, r = 0; i < g->W; i++) {
+		if (!i || !above_tops_shared(g))
+			r = scene_first_water_row(g, i);
 		if (r > t->sky_rows)
 			t->sky_rows = r;
 		t->first_row[i] = (int16_t)(r < 1 ? 1 : r);

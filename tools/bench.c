@@ -8,10 +8,11 @@
  * the figures are ratios that hold on any machine.  Table build time per
  * viewpoint is printed against a 60 Hz frame budget.
  *
- *   reflect-bench [--quick] [--data FILE]
+ *   reflect-bench [--quick] [--builds] [--data FILE]
  *
  * Markdown on stdout; with --data, one line per measurement for gnuplot.
- * --quick uses small screens and few repeats (a smoke test for CI).
+ * --quick uses small screens and few repeats (a smoke test for CI);
+ * --builds prints only the table of table builds.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -299,12 +300,143 @@ static void fill_sky(canvas *c)
 					   0x80);
 }
 
+/* A view's geometry, or -1 after a message. */
+static int view_geom(const scene *sc, const bscene *bs, int W, int S,
+		     scene_geom *g)
+{
+	char err[512];
+
+	if (scene_geom_init(g, sc, W, S, -1, err, sizeof(err)) < 0) {
+		fprintf(stderr, "%s: %s\n", bs->name, err);
+		return -1;
+	}
+	return 0;
+}
+
+/* The median time of n button steps between views a and b by turns
+ * (render_renew, then render_free of the view before, as the frame
+ * loop does), s; *rd is the renderer of the last view.  -1 on failure. */
+static double time_steps(render **rd, const scene view[2],
+			 const scene_geom vg[2], const canvas *screen, int n)
+{
+	char err[512];
+	double t[16];
+
+	for (int k = 0; k < n; k++) {
+		double t0 = now_s();
+		render *next = render_renew(*rd, &view[(k + 1) % 2],
+					    &vg[(k + 1) % 2], screen, err,
+					    sizeof(err));
+
+		if (!next) {
+			fprintf(stderr, "%s\n", err);
+			return -1;
+		}
+		render_free(*rd);
+		t[k] = now_s() - t0;
+		*rd = next;
+	}
+	return median(t, n);
+}
+
+/*
+ * Per scene, the fixed renderer's table build against a 60 Hz frame
+ * (16.7 ms): a fresh one (render_new), a button step that keeps the
+ * shore row (the eye 1.05 times higher and back, render_renew: the
+ * saved sky and its virtual rows are taken over), and one that moves it
+ * (the same steps with the sky plane held at y = H, as far beyond the
+ * point looked at as the eye is before it: the sky is saved and its
+ * virtual rows filled again).
+ */
+static void build_table(int quick)
+{
+	const double budget = 1.0 / 60;
+
+	printf("\n| table build (fixed renderer) | fresh ms | of a 60 Hz frame | "
+	       "step ms | of a 60 Hz frame | shore-moving step ms | "
+	       "of a 60 Hz frame | virtual rows |\n");
+	printf("|---|---|---|---|---|---|---|---|\n");
+	for (size_t i = 0; i < sizeof(scenes) / sizeof(scenes[0]); i++) {
+		const bscene *bs = &scenes[i];
+		int W = quick ? bs->W / 8 : bs->W, S = quick ? bs->S / 8 : bs->S;
+		int n = quick ? 3 : 9;
+		canvas_format fmt;
+		scene view[2], shore[2];
+		scene_geom vg[2], sg[2];
+		memfb *screen;
+		render *rd;
+		double fresh[16], step, moved;
+		int E = 0, moving;
+		char err[512];
+
+		if (set_scene(&view[0], bs, err, sizeof(err)) < 0)
+			continue;
+		view[1] = view[0];
+		view[1].V *= 1.05;
+		shore[0] = view[0];
+		shore[1] = view[1];
+		for (int k = 0; k < 2; k++) {
+			shore[k].shore_mode = SCENE_SHORE_DISTANCE;
+			shore[k].sky_distance = view[0].H;
+		}
+		if (view_geom(&view[0], bs, W, S, &vg[0]) < 0 ||
+		    view_geom(&view[1], bs, W, S, &vg[1]) < 0)
+			continue;
+		/* no such view (a sky plane behind the eye's shore), or one
+		 * whose steps keep its shore row: no figure */
+		moving = scene_geom_init(&sg[0], &shore[0], W, S, -1, err,
+					 sizeof(err)) == 0 &&
+			 scene_geom_init(&sg[1], &shore[1], W, S, -1, err,
+					 sizeof(err)) == 0 &&
+			 sg[0].shore_row != sg[1].shore_row;
+		canvas_format_by_name(bs->format, &fmt);
+		screen = memfb_new(W, S, &fmt, 0);
+		if (!screen)
+			continue;
+		fill_sky(&screen->cv);
+		rd = NULL;
+		for (int k = 0; k < n; k++) {
+			double t0 = now_s();
+			render *next = render_new(RENDER_ENGINE_FIXED, &view[0],
+						  &vg[0], &screen->cv, err,
+						  sizeof(err));
+
+			fresh[k] = now_s() - t0;
+			render_free(rd);
+			rd = next;
+			if (!rd)
+				break;
+		}
+		E = rd ? render_above_rows(rd) : 0;
+		step = rd ? time_steps(&rd, view, vg, &screen->cv, n) : -1;
+		render_free(rd);
+		rd = moving ? render_new(RENDER_ENGINE_FIXED, &shore[0], &sg[0],
+					 &screen->cv, err, sizeof(err))
+			    : NULL;
+		moved = rd ? time_steps(&rd, shore, sg, &screen->cv, n) : -1;
+		if (step >= 0)
+			printf("| %s %dx%d | %.2f | %.0f%% | %.2f | %.0f%% | ",
+			       bs->name, W, S, median(fresh, n) * 1e3,
+			       100 * median(fresh, n) / budget, step * 1e3,
+			       100 * step / budget);
+		if (step >= 0 && moved >= 0)
+			printf("%.2f | %.0f%% | %d |\n", moved * 1e3,
+			       100 * moved / budget, E);
+		else if (step >= 0)
+			printf("- | - | %d |\n", E);
+		fflush(stdout);
+		render_free(rd);
+		memfb_free(screen);
+	}
+}
+
 static volatile uint32_t sink;
 static char summary[8][400];
 static int nsummary;
 
 typedef struct bench_opts {
 	int quick;
+	int builds; /* --builds: only the table builds */
 	const char *only, *only_setting; /* --scene, --renderer, or NULL */
 	FILE *data;			 /* --data, or NULL */
 } bench_opts;
@@ -325,6 +457,8 @@ static int parse_args(int argc, char **argv, bench_opts *o, const char **data_pa
 	for (int a = 1; a < argc; a++) {
 		if (!strcmp(argv[a], "--quick"))
 			o->quick = 1;
+		else if (!strcmp(argv[a], "--builds"))
+			o->builds = 1;
 		else if (!strcmp(argv[a], "--data") && a + 1 < argc)
 			*data_path = argv[++a];
 		else if (!strcmp(argv[a], "--scene") && a + 1 < argc)
@@ -332,7 +466,7 @@ static int parse_args(int argc, char **argv, bench_opts *o, const char **data_pa
 		else if (!strcmp(argv[a], "--renderer") && a + 1 < argc)
 			o->only_setting = argv[++a];
 		else {
-			fprintf(stderr, "usage: reflect-bench [--quick] [--data FILE] [--scene NAME] [--renderer NAME]\n");
+			fprintf(stderr, "usage: reflect-bench [--quick] [--builds] [--data FILE] [--scene NAME] [--renderer NAME]\n");
 			return 2;
 		}
 	}
@@ -515,6 +649,10 @@ int main(int argc, char **argv)
 		perror(data_path);
 		return 1;
 	}
+	if (o.builds) {
+		build_table(o.quick);
+		return 0;
+	}
 	if (o.data)
 		fprintf(o.data, "# scene setting mean_px p99_px max_px frame_ms "
 				"x_memcpy x_gather\n");
@@ -535,6 +673,7 @@ int main(int argc, char **argv)
 			printf("%s\n", summary[k]);
 	}
 	if (!o.only && !o.only_setting) {
+		build_table(o.quick);
 		stage_table(o.quick);
 		extreme_table();
 	}

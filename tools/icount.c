@@ -4,7 +4,8 @@
  * plugin of tools/icount/).
  *
  *   reflect-icount [--frames N] [--size WxH] [--threads N]
- *                  [--baseline gather|memcpy] [--KEY VALUE ...]
+ *                  [--baseline gather|memcpy] [--build fresh|step|shore]
+ *                  [--KEY VALUE ...]
  *
  * Renders N frames of the scene (scene keys as reflect's long options,
  * e.g. --preset breeze --reflectance fresnel), the time 1/60 s further
@@ -13,7 +14,13 @@
  * them: no row is left as it was for being unchanged).  With --baseline,
  * instead of rendering: N plain gathers of the water pixels through a
  * precomputed index, or N memcpys of the water region's bytes, the floors
- * reflect-bench divides by.  The difference between the counts of two
+ * reflect-bench divides by.  With --build, N table builds instead of
+ * frames: fresh renderers (render_new, then render_free), or button
+ * steps (render_renew from the view before, which is then freed, as the
+ * frame loop does) of the eye 1.05 times higher and back by turns, the
+ * shore row kept (step) or moved (shore: the sky plane held at y = H,
+ * as far beyond the point looked at as the eye is before it).
+ * The difference between the counts of two
  * runs, N and N + k, is k frames' work alone (the setup cancels).  Prints
  * "water PIXELS" (W x (S - shore row)).  No clock is read, so the work
  * is the same on every run.
@@ -30,6 +37,7 @@
 typedef struct icount_opts {
 	int frames, W, S, threads;
 	const char *baseline; /* NULL: render */
+	const char *build;    /* NULL: render frames */
 } icount_opts;
 
 static void fill_sky(canvas *c)
@@ -64,6 +72,10 @@ static int parse_args(int argc, char **argv, icount_opts *o, scene *sc)
 			if (strcmp(v, "gather") && strcmp(v, "memcpy"))
 				goto usage;
 			o->baseline = v;
+		} else if (!strcmp(argv[a - 1], "--build")) {
+			if (strcmp(v, "fresh") && strcmp(v, "step") && strcmp(v, "shore"))
+				goto usage;
+			o->build = v;
 		} else if (scene_set(sc, argv[a - 1] + 2, v, err, sizeof(err))) {
 			fprintf(stderr, "reflect-icount: %s\n",
 				err[0] ? err : "not a scene key");
@@ -74,7 +86,8 @@ static int parse_args(int argc, char **argv, icount_opts *o, scene *sc)
 		return 0;
 usage:
 	fprintf(stderr, "usage: reflect-icount [--frames N] [--size WxH] "
-			"[--threads N] [--baseline gather|memcpy] [--KEY VALUE ...]\n");
+			"[--threads N] [--baseline gather|memcpy] "
+			"[--build fresh|step|shore] [--KEY VALUE ...]\n");
 	return 2;
 }
 
@@ -101,6 +114,57 @@ static int baseline(const icount_opts *o, const scene_geom *g, memfb *screen,
 				dst[k] = src[gidx[k]];
 	free(gidx);
 	return 0;
+}
+
+/* The builds of --build: o->frames of them after one render_new. */
+static int builds(const icount_opts *o, scene *sc, const scene_geom *g,
+		  memfb *screen)
+{
+	char err[512];
+	scene view[2] = { *sc, *sc };
+	scene_geom vg[2];
+	render *rd;
+
+	if (!strcmp(o->build, "shore")) {
+		for (int k = 0; k < 2; k++) {
+			view[k].shore_mode = SCENE_SHORE_DISTANCE;
+			view[k].sky_distance = sc->H;
+		}
+	}
+	view[1].V *= 1.05;
+	for (int k = 0; k < 2; k++)
+		if (scene_geom_init(&vg[k], &view[k], g->W, g->S, -1, err,
+				    sizeof(err)) < 0) {
+			fprintf(stderr, "reflect-icount: %s\n", err);
+			return -1;
+		}
+	rd = render_new(RENDER_ENGINE_FIXED, &view[0], &vg[0], &screen->cv, err,
+			sizeof(err));
+	if (!rd)
+		goto fail;
+	for (int b = 0; b < o->frames; b++) {
+		int k = (b + 1) % 2;
+		render *next = strcmp(o->build, "fresh")
+				       ? render_renew(rd, &view[k], &vg[k],
+						      &screen->cv, err, sizeof(err))
+				       : render_new(RENDER_ENGINE_FIXED, &view[k],
+						    &vg[k], &screen->cv, err,
+						    sizeof(err));
+
+		if (!next) {
+			render_free(rd);
+			goto fail;
+		}
+		render_free(rd);
+		rd = next;
+	}
+	fprintf(stderr, "shore rows %d and %d\n", vg[0].shore_row,
+		vg[1].shore_row);
+	render_free(rd);
+	return 0;
+fail:
+	fprintf(stderr, "reflect-icount: %s\n", err);
+	return -1;
 }
 
 static int frames(const icount_opts *o, scene *sc, const scene_geom *g,
@@ -148,7 +212,7 @@ free_render:
 int main(int argc, char **argv)
 {
 	char err[512];
-	icount_opts o = { 1, 800, 480, 1, NULL };
+	icount_opts o = { 1, 800, 480, 1, NULL, NULL };
 	canvas_format fmt;
 	scene sc;
 	scene_geom g;
@@ -171,7 +235,9 @@ int main(int argc, char **argv)
 		goto free_screens;
 	}
 	fill_sky(&screen->cv);
-	if (o.baseline ? baseline(&o, &g, screen, copy) : frames(&o, &sc, &g, screen, copy))
+	if (o.baseline ? baseline(&o, &g, screen, copy)
+	    : o.build  ? builds(&o, &sc, &g, screen)
+		       : frames(&o, &sc, &g, screen, copy))
 		goto free_screens;
 	printf("water %lld\n", (long long)o.W * (o.S - g.shore_row));
 	rc = 0;

@@ -10,13 +10,16 @@
 # instructions per water pixel, per stage by function name (stage() below;
 # "other" is the row loop, the dispatch and the C library).  The same for
 # a plain gather of the same pixels through a precomputed index and for a
-# memcpy of their bytes.  Counts are of executed guest instructions, the
-# same on every run; an emulator's instruction is not a cycle, so these say
-# what the code asks of a Pi's core, not how fast it goes.  Markdown on
-# stdout: the table, then the goals with the measured value of each, then
-# one frame of 1920x1080 breeze over 4 render threads, counted per thread
-# (the plugin's vcpus=on), twice.  The counts by function stay in
-# BUILD_DIR/icount/.
+# memcpy of their bytes.  Then, per build scene, the table builds
+# (reflect-icount --build: a fresh render_new, a button step that keeps
+# the shore row and one that moves it), 3 builds less 1, over 2.  Counts
+# are of executed guest instructions, the same on every run; an
+# emulator's instruction is not a cycle, so these say what the code asks
+# of a Pi's core, not how fast it goes.  Markdown on stdout: the table,
+# then the goals with the measured value of each, then one frame of
+# 1920x1080 breeze over 4 render threads, counted per thread (the
+# plugin's vcpus=on), twice, then the table builds and their goals.  The
+# counts by function stay in BUILD_DIR/icount/.
 set -u
 B=${1:-build}
 cd "$(dirname "$0")/.." || exit 1
@@ -32,6 +35,16 @@ breeze-fresnel 1920x1080 --preset breeze --reflectance fresnel
 waves-none 1920x1080 --waves none
 steep 800x480 --waves none --wave 0.015,1.0,80 --wave 0.008,0.5,130
 sphere 800x480 --projection sphere
+EOF2
+}
+
+# name, size, then the scene options of the table builds
+build_scenes() {
+	cat <<EOF2
+800x480 800x480 --preset breeze
+1920x1080 1920x1080 --preset breeze
+1920x1080-flat 1920x1080 --waves none
+3840x2160 3840x2160 --preset breeze
 EOF2
 }
 
@@ -120,6 +133,29 @@ total_pp() {
 		END { printf "%.2f\n", (t[2] - t[1]) / 2 / water }' "$1" "$2"
 }
 
+# One table build of each kind per build scene, in instructions: lines
+# "ARCH SCENE SIZE FRESH STEP SHORE".
+#   builds DIR QEMU CPU
+builds() {
+	build_scenes | while read -r name size opts; do
+		line="$1 $name $size"
+		for kind in fresh step shore; do
+			for n in 1 3; do
+				# shellcheck disable=SC2086 # the options split on spaces, on purpose
+				if ! run "$1" "$2" "$3" "build-$name-$kind" "$n" --size "$size" \
+					--build "$kind" $opts; then
+					echo "$1 build $name $kind: $(tail -n 1 "$W/$1-build-$name-$kind-$n.out")" >&2
+					exit 1
+				fi
+			done
+			line="$line $(awk 'FNR == 1 { t[++n] = $2 }
+				END { printf "%d", (t[2] - t[1]) / 2 }' \
+				"$W/$1-build-$name-$kind-1.count" "$W/$1-build-$name-$kind-3.count")"
+		done
+		echo "$line"
+	done
+}
+
 # One architecture: lines "ARCH SCENE SIZE WATER g s f ga h o total gather memcpy".
 #   arch TRIPLET DIR QEMU-ARCH CPU
 arch() {
@@ -182,6 +218,10 @@ cat "$W/aarch64.dat" "$W/armhf.dat" >"$W/all.dat"
 if ! { thread_split aarch64 qemu-aarch64 cortex-a72 && thread_split armhf qemu-arm cortex-a7; } \
 	>"$W/threads.dat"; then
 	not_measured "a run on 4 threads failed (see $W/*-threads*.out)."
+fi
+if ! { builds aarch64 qemu-aarch64 cortex-a72 && builds armhf qemu-arm cortex-a7; } \
+	>"$W/builds.dat"; then
+	not_measured "a table build run failed (see $W/*-build-*.out)."
 fi
 cat <<EOF2
 ## Instructions per water pixel on the Raspberry Pi builds
@@ -279,3 +319,25 @@ awk 'function cell(a, i,  lo, hi) {
 		else
 			print "The two runs counted the same per thread."
 	}' "$W/threads.dat"
+echo
+echo "Table builds, counted the same way (\`reflect-icount --build\`, 3 builds"
+echo "less 1, over 2): a fresh renderer (render_new, and render_free of the one"
+echo "before), a button step that keeps the shore row (the eye 1.05 times higher"
+echo "and back, render_renew: the saved sky and its virtual rows taken over) and"
+echo "one that moves it (the same steps with the sky plane held at y = H: the sky"
+echo "saved and its virtual rows filled again).  Instructions per build, millions:"
+echo
+echo "| build | scene | fresh | step | shore-moving step |"
+echo "|---|---|---|---|---|"
+awk '{ printf "| %s | %s | %.2f | %.2f | %.2f |\n", $1, $2 == $3 ? $2 : $2 " " $3,
+	$4 / 1e6, $5 / 1e6, $6 / 1e6 }' "$W/builds.dat"
+echo
+echo "| goal (instructions per table build, 1920x1080) | measured, millions | |"
+echo "|---|---|---|"
+awk '$1 == "aarch64" && ($2 == "1920x1080" || $2 == "1920x1080-flat") {
+		split("fresh step shore-moving", k, " ")
+		for (i = 1; i <= 3; i++)
+			printf "| aarch64 %s %s: <= 10 M | %.2f | %s |\n", $2,
+			       k[i] (i == 3 ? " step" : ""), $(i + 3) / 1e6,
+			       $(i + 3) <= 10e6 ? "met" : "not met"
+	}' "$W/builds.dat"

@@ -87,6 +87,21 @@ lanes), whether anything was blended, and how many rows a second render of
 the same frame left untouched (their pixels were already right).
 EOF2
 	sed -n '/^| scene (fixed renderer)/,/^$/p' "$B/bench.md"
+	cat <<EOF2
+
+## Table builds against the frame budget
+
+What a new viewpoint costs the fixed renderer before its first frame,
+against a 60 Hz frame (16.7 ms): a fresh build (\`render_new\`), a button
+step that keeps the shore row (the eye 1.05 times higher and back,
+\`render_renew\`: the saved sky and its virtual rows are taken over), and
+one that moves it (the same steps with the sky plane held at y = H: the
+sky is saved and its virtual rows, docs/model.md §5.8, filled again);
+medians of 9.  *-*: the steps leave the shore row where it was, or no
+such view.
+
+EOF2
+	sed -n '/^| table build (fixed renderer)/,/^$/p' "$B/bench.md"
 	cat "$B/icount.md"
 	cat <<EOF2
 

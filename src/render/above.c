@@ -75,44 +75,72 @@ typedef struct fit_sums {
 	double n, sj, sjj, sc[3], sjc[3];
 } fit_sums;
 
-/* Every column's sums, row by row (the same additions, in the same order
- * for each column, as column by column), a pixel unpacked only where it
- * differs from the one before it. */
-static void column_sums(const canvas *sky, int E, const int *top, fit_sums *col)
+/* A pixel's native value, in canvas_get_native's byte order. */
+static inline uint32_t native_at(const uint8_t *row, int i, unsigned bpp)
+{
+	const uint8_t *p = row + (size_t)i * bpp;
+
+	if (bpp == 4)
+		return (uint32_t)p[0] | (uint32_t)p[1] << 8 |
+		       (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+	return bpp == 3 ? (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16
+			: (uint32_t)p[0] | (uint32_t)p[1] << 8;
+}
+
+/*
+ * Every column's sums, row by row, a pixel unpacked only where it differs
+ * from the one before it.  Per channel sum c and sum j c in integers
+ * (below 16 x 255 and 120 x 255), and n, sum j and sum j^2 from the
+ * number of rows k = min(16, T(i)): the same whole numbers as added one
+ * by one in doubles.  0, or -1 with errno ENOMEM.
+ */
+static int column_sums(const canvas *sky, int E, const int *top, fit_sums *col)
 {
 	unsigned bpp = canvas_bytes_pp(&sky->fmt);
-	uint32_t last = 0;
+	int W = sky->width, rows = sky->height - E;
+	int n = rows < ABOVE_FIT_ROWS ? rows : ABOVE_FIT_ROWS;
+	uint32_t last = 0, *acc = calloc((size_t)W * 6, sizeof(*acc));
 	canvas_rgb c = canvas_unpack(&sky->fmt, 0);
 
-	int rows = sky->height - E, n = rows < ABOVE_FIT_ROWS ? rows : ABOVE_FIT_ROWS;
-
-	memset(col, 0, (size_t)sky->width * sizeof(*col));
+	if (!acc) {
+		errno = ENOMEM;
+		return -1;
+	}
 	for (int j = 0; j < n; j++) {
 		const uint8_t *row = canvas_row(sky, E + j);
 
-		for (int i = 0; i < sky->width; i++) {
-			fit_sums *f = &col[i];
-			uint32_t v = 0;
+		for (int i = 0; i < W; i++) {
+			uint32_t v, *a = acc + (size_t)i * 6;
 
 			if (j >= top[i])
 				continue;
-			for (unsigned k = 0; k < bpp; k++)
-				v |= (uint32_t)row[(size_t)i * bpp + k] << (8 * k);
+			v = native_at(row, i, bpp);
 			if (v != last) {
 				c = canvas_unpack(&sky->fmt, v);
 				last = v;
 			}
-			f->n += 1;
-			f->sj += j;
-			f->sjj += (double)j * j;
 			for (int ch = 0; ch < 3; ch++) {
-				double x = (c >> (16 - 8 * ch)) & 0xff;
+				uint32_t x = (c >> (16 - 8 * ch)) & 0xff;
 
-				f->sc[ch] += x;
-				f->sjc[ch] += j * x;
+				a[ch] += x;
+				a[3 + ch] += (uint32_t)j * x;
 			}
 		}
 	}
+	for (int i = 0; i < W; i++) {
+		int k = top[i] < n ? top[i] : n;
+		fit_sums *f = &col[i];
+
+		f->n = k;
+		f->sj = k * (k - 1) / 2;
+		f->sjj = (k - 1) * k * (2 * k - 1) / 6;
+		for (int ch = 0; ch < 3; ch++) {
+			f->sc[ch] = acc[(size_t)i * 6 + ch];
+			f->sjc[ch] = acc[(size_t)i * 6 + 3 + ch];
+		}
+	}
+	free(acc);
+	return 0;
 }
 
 /* s += sign x, field by field. */
@@ -316,9 +344,11 @@ int above_fill(canvas *sky, int E, scene_above rule, const scene_geom *g)
 		goto free_all;
 	}
 	column_tops(g, rows, top);
-	column_sums(sky, E, top, col);
-	fit_columns(col, W, line);
-	rc = fill_extend(sky, E, line);
+	rc = column_sums(sky, E, top, col);
+	if (rc == 0) {
+		fit_columns(col, W, line);
+		rc = fill_extend(sky, E, line);
+	}
 free_all:
 	free(col);
 	free(line);

@@ -270,6 +270,55 @@ TEST(loop_view_actions_stay_valid)
 	CHECK(fabs(v.cur.waves[0].amplitude - sc.waves[0].amplitude / 1.25) < 1e-12);
 }
 
+/* A row left as it was at a new time (one the engine says the waves
+ * cannot move, render.c's row_gen_for) shows what a full frame of that
+ * time writes, byte for byte, for both table engines, with and without
+ * Fresnel; some rows are left, and not all. */
+TEST(loop_rows_left_at_a_new_time_are_right)
+{
+	static const char *const kv[2][4] = {
+		{ "preset=calm", "height=3", NULL },
+		{ "preset=calm", "height=3", "reflectance=fresnel", NULL },
+	};
+	static const render_engine eng[2] = { RENDER_ENGINE_FIXED,
+					      RENDER_ENGINE_FLOAT };
+
+	for (int e = 0; e < 2; e++)
+		for (int f = 0; f < 2; f++) {
+			memfb *screen, *full;
+			render *rd = make(kv[f], 320, 240, &screen, eng[e]);
+			const render_stats *st;
+			scene_time t1 = { 5, 0 }, t2 = { 5, 500000000 };
+			canvas *cv;
+			size_t bytes;
+			uint64_t left;
+
+			REQUIRE(rd);
+			cv = &screen->cv;
+			bytes = (size_t)cv->height * cv->stride;
+			full = memfb_new(cv->width, cv->height, &cv->fmt, 8);
+			REQUIRE(full);
+			memcpy(full->cv.pixels, cv->pixels, bytes);
+			st = render_get_stats(rd);
+			render_set_time(rd, t1);
+			render_frame(rd, cv);
+			render_set_time(rd, t2);
+			render_frame(rd, cv);
+			left = st->rows_skipped;
+			/* the other page: every row written at t2 */
+			render_frame(rd, &full->cv);
+			CHECK(st->rows_skipped == 0);
+			CHECKF(f ? left == 0 : left > 0 && left < (uint64_t)render_rows(rd),
+			       "%s%s: %llu of %d rows left",
+			       render_engine_name(eng[e]), f ? " fresnel" : "",
+			       (unsigned long long)left, render_rows(rd));
+			CHECK(!memcmp(cv->pixels, full->cv.pixels, bytes));
+			render_free(rd);
+			memfb_free(screen);
+			memfb_free(full);
+		}
+}
+
 /* A row whose samples did not change is not rewritten; after an
  * invalidation it is. */
 TEST(loop_unchanged_rows_are_not_rewritten)

@@ -471,6 +471,14 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 	st->skipped += t->nwaves > 0 && !waves ? (uint64_t)n : 0;
 }
 
+int rfloat_row_moves(const tables *t, const tables_row *row, int refl)
+{
+	/* rfloat_row's choice: only rect_row skips the slopes */
+	return t->nwaves > 0 &&
+	       (t->projection != SCENE_RECTILINEAR || t->first_const <= 0 ||
+		refl || !row->skip_waves);
+}
+
 void rfloat_row(const tables *t, const rfloat_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
 		engine_stats *st)

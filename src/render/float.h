@@ -28,4 +28,7 @@ void rfloat_row(const tables *t, const rfloat_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
 		engine_stats *st);
 
+/* As rfixed_row_moves (render/fixed/fixed.h), for rfloat_row. */
+int rfloat_row_moves(const tables *t, const tables_row *row, int refl);
+
 #endif

@@ -35,8 +35,9 @@ struct render_scratch {
 	uint64_t ns_gather; /* with stage timing */
 };
 
-#define ROW_STREAK 8
-#define ROW_RETRY 32
+/* row_gen values: what a page's row was last written from. */
+#define GEN_UNKNOWN 0 /* nothing known: write it */
+#define GEN_STILL 1   /* a row that is the same at every time */
 
 struct render {
 	render_engine engine;
@@ -55,16 +56,12 @@ struct render {
 	unsigned engine_flags; /* ENGINE_TIME_STAGES ... for the engines */
 	render_stats stats;
 	/* Rows not rewritten when unchanged: per page (the canvas memory a
-	 * frame goes to), a hash of each row's gather indices as last
-	 * written; 0 = unknown.  8 bytes per row and page. */
+	 * frame goes to), the generation of the inputs each row was last
+	 * written from (row_gen_for); 8 bytes per row and page. */
 	const void *page[2];
-	uint64_t *row_hash[2];
+	uint64_t *row_gen[2];
 	int cur_page;
-	/* Rows that changed in each of the last ROW_STREAK frames are
-	 * written without hashing (the hash would only cost), and tried
-	 * again every ROW_RETRY frames. */
-	uint8_t *streak;
-	unsigned frame_no;
+	uint64_t gen; /* of the current time; > GEN_STILL */
 };
 
 render_scratch *render_scratch_new(const render *rd)
@@ -254,9 +251,8 @@ void render_free(render *rd)
 	reference_free(rd->ref);
 	tables_free(rd->tab);
 	render_scratch_free(rd->main);
-	free(rd->row_hash[0]);
-	free(rd->row_hash[1]);
-	free(rd->streak);
+	free(rd->row_gen[0]);
+	free(rd->row_gen[1]);
 	free(rd);
 }
 
@@ -265,60 +261,26 @@ void render_begin_frame(render *rd, const canvas *out)
 	int slot = -1;
 
 	for (int k = 0; k < 2; k++)
-		if (rd->page[k] == out->pixels && rd->row_hash[k])
+		if (rd->page[k] == out->pixels && rd->row_gen[k])
 			slot = k;
 	for (int k = 0; slot < 0 && k < 2; k++)
 		if (!rd->page[k]) {
-			rd->row_hash[k] = calloc((size_t)render_rows(rd) + 1,
-						 sizeof(uint64_t));
-			if (rd->row_hash[k]) {
+			rd->row_gen[k] = calloc((size_t)render_rows(rd) + 1,
+						sizeof(uint64_t));
+			if (rd->row_gen[k]) {
 				rd->page[k] = out->pixels;
 				slot = k;
 			}
 		}
-	if (!rd->streak)
-		rd->streak = calloc((size_t)render_rows(rd) + 1, 1);
-	if (!rd->streak)
-		slot = -1;
 	rd->cur_page = slot; /* -1: a third page, or no memory: no skipping */
-	rd->frame_no++;
 }
 
 void render_invalidate(render *rd)
 {
 	for (int k = 0; k < 2; k++)
-		if (rd->row_hash[k])
-			memset(rd->row_hash[k], 0,
+		if (rd->row_gen[k])
+			memset(rd->row_gen[k], 0,
 			       ((size_t)render_rows(rd) + 1) * sizeof(uint64_t));
-}
-
-/*
- * A 64-bit hash of a row's indices (and reflectances), in four independent
- * lanes so that the multiplies overlap (a one-lane hash is a chain of
- * multiply latencies); a changed row keeps its old hash with
- * probability ~2^-64.  Not inlined, so that a profile or an instruction
- * count by function (tools/icount.sh) sees it apart from the row loop.
- */
-static __attribute__((noinline)) uint64_t row_hash(const uint32_t *idx, const uint16_t *refl, int n)
-{
-	const uint64_t m = 0x9e3779b97f4a7c15ull;
-	uint64_t h[4] = { 1, 2, 3, 4 }, r;
-	int x = 0;
-
-	for (; x + 4 <= n; x += 4)
-		for (int l = 0; l < 4; l++)
-			h[l] = (h[l] ^ idx[x + l]) * m;
-	for (; x < n; x++)
-		h[0] = (h[0] ^ idx[x]) * m;
-	if (refl)
-		for (x = 0; x < n; x++)
-			h[x & 3] = (h[x & 3] ^ ((uint64_t)refl[x] << 32)) * m;
-	r = h[0] ^ (h[1] << 1 | h[1] >> 63) ^ (h[2] << 2 | h[2] >> 62) ^
-	    (h[3] << 3 | h[3] >> 61);
-	r ^= r >> 33;
-	r *= 0xff51afd7ed558ccdull;
-	r ^= r >> 33;
-	return r ? r : 1;
 }
 
 void render_set_stage_timing(render *rd, int on)
@@ -333,16 +295,26 @@ void render_set_stage_timing(render *rd, int on)
 void render_set_cos_bits(render *rd, unsigned bits)
 {
 	rd->cos_bits = bits;
+	rd->gen++;
 	render_set_time(rd, rd->sc.time);
 }
 
 void render_set_time(render *rd, scene_time t)
 {
+	turn32_t was[SCENE_MAX_WAVES];
+
 	rd->sc.time = t;
 	if (rd->ref)
 		reference_set_time(rd->ref, t);
+	if (rd->gen <= GEN_STILL)
+		rd->gen = GEN_STILL + 1;
 	if (rd->tab) {
+		/* both engines read the time only as these phases */
+		memcpy(was, rd->fr.time, sizeof(was));
 		rfixed_frame_init(&rd->fr, rd->tab, t, rd->cos_bits);
+		if (memcmp(was, rd->fr.time,
+			   (size_t)rd->tab->nwaves * sizeof(was[0])))
+			rd->gen++;
 		rfloat_frame_init(&rd->ffr, rd->tab, t);
 		rd->fr.flags = rd->engine_flags;
 		rd->fr.simd = rd->simd;
@@ -369,6 +341,28 @@ static unsigned const_r_q8(const render *rd)
 int render_rows(const render *rd)
 {
 	return rd->tab ? rd->tab->nrows : rd->g.S;
+}
+
+/*
+ * What row r of a frame is computed from, as a generation: GEN_STILL for a
+ * row that the engine gives the same pixels at every time (calm water's
+ * precomputed gather; a row whose waves it skips, rfixed_row_moves), else
+ * the current time's.  The rest of a row's inputs (the scene, the
+ * viewpoint's tables, the saved sky, the kernel set) are fixed for the
+ * life of rd but for the sky, and render_set_sky forgets every page.  So
+ * a page's row whose stored generation equals this one already shows
+ * exactly the pixels this frame would write: it is neither computed nor
+ * written.  A new time bumps the generation only if some wave's phase
+ * changed (render_set_time), a new cosine table size always.
+ */
+static uint64_t row_gen_for(const render *rd, const tables_row *row,
+			    int calm, int refl)
+{
+	int moves = !calm && (rd->engine == RENDER_ENGINE_FIXED
+				      ? rfixed_row_moves(rd->tab, &rd->fr, row, refl)
+				      : rfloat_row_moves(rd->tab, row, refl));
+
+	return moves ? rd->gen : GEN_STILL;
 }
 
 /*
@@ -410,32 +404,23 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 
 		if (n <= 0)
 			continue;
+		if (rd->cur_page >= 0) {
+			/* what this page shows of the row is what this frame
+			 * would write: nothing to compute, nothing to write */
+			uint64_t *slot = &rd->row_gen[rd->cur_page][r];
+			uint64_t gen = row_gen_for(rd, row, calm != NULL,
+						   refl != NULL);
+
+			if (*slot == gen) {
+				sc->rows_skipped++;
+				continue;
+			}
+			*slot = gen;
+		}
 		if (calm)
 			idx = calm;
 		else
 			engine_row(rd, row, sc, refl);
-		if (rd->cur_page >= 0) {
-			/* the same indices as this page shows: nothing to write
-			 * (calm rows never change: no need to hash them) */
-			uint64_t *slot = &rd->row_hash[rd->cur_page][r];
-			uint8_t *st = &rd->streak[r];
-
-			if (*st >= ROW_STREAK && rd->frame_no % ROW_RETRY) {
-				*slot = 0; /* written unhashed: unknown */
-			} else {
-				uint64_t h = idx != sc->idx ? 1
-							    : row_hash(idx, refl, n);
-
-				if (*slot == h) {
-					sc->rows_skipped++;
-					*st = 0;
-					continue;
-				}
-				*slot = h;
-				if (*st < ROW_STREAK)
-					(*st)++;
-			}
-		}
 		if (rd->engine_flags & ENGINE_TIME_STAGES) {
 			uint64_t t0 = (uint64_t)clock_mono_ns();
 

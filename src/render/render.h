@@ -53,8 +53,9 @@ void render_frame(render *rd, canvas *out);
  */
 typedef struct render_scratch render_scratch;
 /*
- * Before the bands of a frame: which page `out` is.  A row whose gather
- * indices are those this page already shows is not rewritten (writes to
+ * Before the bands of a frame: which page `out` is.  A row this page
+ * already shows as the frame would draw it (the same time, or a row the
+ * waves cannot move) is neither computed nor rewritten (writes to
  * framebuffer memory are the dear part on small boards); render_frame does
  * this itself.  render_invalidate() forgets what the pages show (call it
  * after writing them from elsewhere, e.g. restoring the pristine screen).

@@ -179,6 +179,16 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 	st->skipped += t->nwaves > 0 && !waves ? (uint64_t)n : 0;
 }
 
+int rfixed_row_moves(const tables *t, const rfixed_frame *fr,
+		     const tables_row *row, int refl)
+{
+	/* rect_row's choice: without the slope stage nothing reads the
+	 * frame's time */
+	return t->nwaves > 0 &&
+	       (t->projection != SCENE_RECTILINEAR || refl ||
+		(fr->flags & RFIXED_EXACT) || !row->skip_waves);
+}
+
 void rfixed_row(const tables *t, const rfixed_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
 		engine_stats *st)

@@ -47,6 +47,16 @@ void rfixed_row(const tables *t, const rfixed_frame *fr,
 		const tables_row *row, uint32_t *idx, uint16_t *refl,
 		engine_stats *st);
 
+/*
+ * 0 if rfixed_row gives row the same pixels (and reflectances, if refl) at
+ * every time: a row whose waves cannot move a sample by half a pixel
+ * (tables_row.skip_waves) takes the flat sample without the slope stage,
+ * unless it needs the normals for its reflectance or the frame asks for
+ * RFIXED_EXACT.  1 if its pixels depend on the waves' phases.
+ */
+int rfixed_row_moves(const tables *t, const rfixed_frame *fr,
+		     const tables_row *row, int refl);
+
 /* Fills t->calm with the flat-water gather of every water pixel (for a
  * calm scene, the whole frame), computed by kernel set simd.  -1 with
  * errno ENOMEM. */

@@ -300,7 +300,7 @@ static uint32_t tint_expect(const canvas_format *f, uint32_t native, unsigned r,
 #define TINT_POISON 0x5a
 
 /*
- * gather_row_blend on random sky pixels (every byte random, so the bytes
+ * gather_row_blend (and gather_row) on random sky pixels (every byte random, so the bytes
  * that are no channel must come out cleared), random indices with skipped
  * ones, per-pixel and constant R including 0 and 256, into rows of odd
  * widths and odd stride paddings (misaligned rows take the bytewise
@@ -311,7 +311,7 @@ static uint32_t tint_expect(const canvas_format *f, uint32_t native, unsigned r,
 #define SKY_H 11
 
 /* One row of width W (stride padding pad) blended with per-pixel R (r < 0)
- * or the constant r: the number of pixels that differ from the generic
+ * or the constant r, or gathered without a blend (r > 256): the number of pixels that differ from the generic
  * blend or from the poison they should have kept; -1 if memory ran out or
  * something was written outside the pixels. */
 static long blend_row_errors(const canvas_format *f, const memfb *sky, int W,
@@ -335,14 +335,21 @@ static long blend_row_errors(const canvas_format *f, const memfb *sky, int W,
 				 : (uint32_t)(tint_rng(seed) % (SKY_W * SKY_H));
 		refl[x] = (uint16_t)(x == 0 ? 0 : x == 1 ? 256 : tint_rng(seed) % 257);
 	}
-	gather_row_blend(&sky->cv, &out->cv, 1, first, n, idx, r < 0 ? refl : NULL,
-			 r < 0 ? 0 : (unsigned)r, c);
+	if (r > 256)
+		gather_row(&sky->cv, &out->cv, 1, first, n, idx);
+	else
+		gather_row_blend(&sky->cv, &out->cv, 1, first, n, idx,
+				 r < 0 ? refl : NULL, r < 0 ? 0 : (unsigned)r, c);
 	for (int j = 0; j < 3; j++)
 		for (int i = 0; i < W; i++) {
 			int x = i - first;
 			uint32_t want = poison;
 
-			if (j == 1 && x >= 0 && x < n && idx[x] != GATHER_SKIP)
+			if (j == 1 && x >= 0 && x < n && idx[x] != GATHER_SKIP &&
+			    r > 256)
+				want = canvas_get_native(&sky->cv, (int)(idx[x] % SKY_W),
+							 (int)(idx[x] / SKY_W));
+			else if (j == 1 && x >= 0 && x < n && idx[x] != GATHER_SKIP)
 				want = tint_expect(
 					f,
 					canvas_get_native(&sky->cv, (int)(idx[x] % SKY_W),
@@ -360,7 +367,8 @@ TEST(tint_blend_matches_generic)
 {
 	static const int widths[] = { 1, 7, 23, 64 };
 	static const size_t pads[] = { 0, 1, 2, 3, 5 };
-	static const int rs[] = { -1, 0, 1, 77, 128, 255, 256 }; /* -1: per pixel */
+	/* -1: per pixel; 257: gather_row, no blend */
+	static const int rs[] = { -1, 0, 1, 77, 128, 255, 256, 257 };
 	uint64_t seed = 12345;
 
 	for (size_t fi = 0; fi < ARRAY_LEN(tint_fmts); fi++) {

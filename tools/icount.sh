@@ -39,7 +39,7 @@ EOF2
 # (src/render/fixed/, src/render/slopes*.c, src/render/gather.c).
 stage_awk='
 function stage(f) {
-	if (f == "row_hash") return "hash"
+	if (f == "row_gen_for") return "hash"
 	if (f ~ /fresnel|^fz_/) return "fresnel"
 	if (f ~ /^slopes/) return "slopes"
 	if (f ~ /^gather_|^blend_/) return "gather"
@@ -196,14 +196,16 @@ and a Cortex-A7 (\`-cpu cortex-a7\`, a Pi 2), with the
 instruction-counting plugin of tools/icount/, one thread.
 \`build/ARCH/reflect-icount\` renders 1 frame, then 3 frames, each 1/60 s
 after the one before and every row written (no row left as it was for
-being unchanged, as reflect-bench times them, so the row hash runs on
-every row: what it costs in the first frames after a row starts changing,
-and every 32nd frame after); the second count less the first, over 2
+being unchanged, as reflect-bench times them; the check of whether a row
+can be left, render.c's row_gen_for, still runs on every row); the
+second count less the first, over 2
 frames and W x (S - shore row) water pixels, is one frame's executed
 instructions per water pixel.  Each function's count goes to a stage by
 its name: geometry the fixed engine's rfixed_* and rect_row, slopes
 slopes_*, Fresnel *fresnel*, gather gather_* (with the blend), row hash
-row_hash, other the row loop, the dispatch and the C library.  *plain
+row_gen_for (a comparison a row since rows are left by what they are
+computed from, no longer a hash of their pixels), other the row loop,
+the dispatch and the C library.  *plain
 gather* and *memcpy* are reflect-bench's baselines, counted the same way
 on the same pixels; *x gather* is the total over the plain gather.
 default-calm is the default preset (calm, small waves); waves-none has

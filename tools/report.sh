@@ -162,7 +162,7 @@ and these are the figures behind them.  Rerun \`make report\` for today's.
 | one-by-one table loads in the AVX2 Fresnel kernel | the same | 0.49 ms | 0.60 ms with vpgather (Zen 4) |
 | float engine's Fresnel in chunks (render/float.c) | 800x480 breeze | 0.18 ms a frame (AVX2) | 0.87 ms with a call per pixel and branches |
 | tinted gather per layout (render/gather.c) | 800x480 breeze, Fresnel, 192000 pixels | xrgb8888 0.10 ms, rgb888 0.26, rgb565 0.30 (SSE2 alone 0.21, 0.30, 0.50) | 3.2-3.4 ms through canvas_get/canvas_put; the untinted gather is 0.07 ms |
-| row hash that skips unchanged rows (render/render.c) | any | about 1 ns a pixel | - |
+| rows left as they were by what they are computed from (render/render.c) | any | one comparison a row; a row left is neither computed nor written | a hash of every row's indices, about 1 ns a pixel, with the engine's work done anyway |
 | stage timers (--stats, the report) | any | about 20 ns a stage per row chunk | - |
 
 ## DRM page flips against fbdev's one page (qemu board, vkms)

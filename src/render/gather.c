@@ -23,6 +23,38 @@ static void gather_bytes(const canvas *sky, uint8_t *row, int first, int n,
 			       sky->pixels + bpp * (size_t)idx[x], bpp);
 }
 
+/*
+ * dst[x] = src[idx[x]] for the water pixels of [0, n) of 2- or 4-byte
+ * pixels: four a step with one test of the four indices (no water row but
+ * a sphere's has skipped pixels), so that a pixel costs little more than
+ * its load and store.
+ */
+#define GATHER_LOOP(T)                                                       \
+	do {                                                                 \
+		const T *src = (const T *)(const void *)sky->pixels;         \
+		T *dst = (T *)(void *)row + first;                           \
+		const uint32_t *ix = idx, *end4 = idx + (n & ~3);            \
+                                                                             \
+		for (; ix < end4; ix += 4, dst += 4) {                       \
+			uint32_t a = ix[0], b = ix[1], c = ix[2], d = ix[3]; \
+                                                                             \
+			if (a != GATHER_SKIP && b != GATHER_SKIP &&          \
+			    c != GATHER_SKIP && d != GATHER_SKIP) {          \
+				dst[0] = src[a];                             \
+				dst[1] = src[b];                             \
+				dst[2] = src[c];                             \
+				dst[3] = src[d];                             \
+				continue;                                    \
+			}                                                    \
+			for (int k = 0; k < 4; k++)                          \
+				if (ix[k] != GATHER_SKIP)                    \
+					dst[k] = src[ix[k]];                 \
+		}                                                            \
+		for (int k = 0; k < (n & 3); k++)                            \
+			if (ix[k] != GATHER_SKIP)                            \
+				dst[k] = src[ix[k]];                         \
+	} while (0)
+
 void gather_row(const canvas *sky, canvas *out, int j, int first, int n,
 		const uint32_t *idx)
 {
@@ -34,24 +66,12 @@ void gather_row(const canvas *sky, canvas *out, int j, int first, int n,
 		return;
 	}
 	switch (out->fmt.bpp) {
-	case 32: {
-		const uint32_t *src = (const uint32_t *)(const void *)sky->pixels;
-		uint32_t *dst = (uint32_t *)(void *)row + first;
-
-		for (int x = 0; x < n; x++)
-			if (idx[x] != GATHER_SKIP)
-				dst[x] = src[idx[x]];
+	case 32:
+		GATHER_LOOP(uint32_t);
 		break;
-	}
-	case 16: {
-		const uint16_t *src = (const uint16_t *)(const void *)sky->pixels;
-		uint16_t *dst = (uint16_t *)(void *)row + first;
-
-		for (int x = 0; x < n; x++)
-			if (idx[x] != GATHER_SKIP)
-				dst[x] = src[idx[x]];
+	case 16:
+		GATHER_LOOP(uint16_t);
 		break;
-	}
 	default: {
 		const uint8_t *src = sky->pixels;
 		uint8_t *dst = row + (size_t)first * 3;
@@ -63,6 +83,7 @@ void gather_row(const canvas *sky, canvas *out, int j, int first, int n,
 	}
 	}
 }
+#undef GATHER_LOOP
 
 /*
  * The blend, out = (R sky + (256 - R) c + 128) >> 8 per 8-bit channel

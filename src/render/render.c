@@ -353,10 +353,12 @@ int render_rows(const render *rd)
  * a page's row whose stored generation equals this one already shows
  * exactly the pixels this frame would write: it is neither computed nor
  * written.  A new time bumps the generation only if some wave's phase
- * changed (render_set_time), a new cosine table size always.
+ * changed (render_set_time), a new cosine table size always.  Not
+ * inlined, so that an instruction count by function (tools/icount.sh)
+ * sees what the check costs.
  */
-static uint64_t row_gen_for(const render *rd, const tables_row *row,
-			    int calm, int refl)
+static __attribute__((noinline)) uint64_t
+row_gen_for(const render *rd, const tables_row *row, int calm, int refl)
 {
 	int moves = !calm && (rd->engine == RENDER_ENGINE_FIXED
 				      ? rfixed_row_moves(rd->tab, &rd->fr, row, refl)

@@ -25,37 +25,71 @@ static inline uint64_t sum_u32(uint32x4_t v)
 }
 #endif
 
-/* NEON: four int32 lanes; products widen to two int64x2 halves (smull,
- * smlal) and narrow back by the shift (shrn for constant shifts). */
-static inline int32x4_t nv_mac2(int32x4_t a, int32x4_t b, int32x4_t c,
-				int32x4_t d, int64x2_t negsh)
-{
-	int64x2_t lo = vmlal_s32(vmull_s32(vget_low_s32(a), vget_low_s32(b)),
-				 vget_low_s32(c), vget_low_s32(d));
-	int64x2_t hi = MLAL_HIGH(MULL_HIGH(a, b), c, d);
+/*
+ * NEON: four int32 lanes; products widen to two int64x2 halves (smull,
+ * smlal) and narrow back by the shift (shrn for constant shifts).  The
+ * row's constants sit in the lanes of two vectors, c0 = (U, I, al1, al2)
+ * and c1 = (be1, be2, ga2, 0), multiplied by lane, so that all of them and
+ * the ramps stay in registers (32-bit NEON has sixteen q registers).
+ */
+#if defined(__aarch64__)
+#define MULL_C(a, c, l) vmull_laneq_s32(vget_low_s32(a), (c), (l))
+#define MULL_C_HIGH(a, c, l) vmull_high_laneq_s32((a), (c), (l))
+#define MLAL_C(s, a, c, l) vmlal_laneq_s32((s), vget_low_s32(a), (c), (l))
+#define MLAL_C_HIGH(s, a, c, l) vmlal_high_laneq_s32((s), (a), (c), (l))
+#define SHRN_HIGH(lo, hi, k) vshrn_high_n_s64((lo), (hi), (k))
+#else
+#define C_HALF(c, l) ((l) < 2 ? vget_low_s32(c) : vget_high_s32(c))
+#define MULL_C(a, c, l) vmull_lane_s32(vget_low_s32(a), C_HALF(c, l), (l) & 1)
+#define MULL_C_HIGH(a, c, l) vmull_lane_s32(vget_high_s32(a), C_HALF(c, l), (l) & 1)
+#define MLAL_C(s, a, c, l) vmlal_lane_s32((s), vget_low_s32(a), C_HALF(c, l), (l) & 1)
+#define MLAL_C_HIGH(s, a, c, l)                                          \
+	vmlal_lane_s32((s), vget_high_s32(a), C_HALF(c, l), (l) & 1)
+#define SHRN_HIGH(lo, hi, k) vcombine_s32((lo), vshrn_n_s64((hi), (k)))
+#endif
 
-	return vcombine_s32(vmovn_s64(vshlq_s64(lo, negsh)),
-			    vmovn_s64(vshlq_s64(hi, negsh)));
-}
+/* (lo, hi) >> k narrowed: k a constant from 1 to 32. */
+#define NV_NARROW(lo, hi, k) SHRN_HIGH(vshrn_n_s64((lo), (k)), (hi), (k))
+
+/* (a b + c d) >> k, all four vectors */
+#define NV_VV_VV(a, b, c, d, k)                                              \
+	NV_NARROW(vmlal_s32(vmull_s32(vget_low_s32(a), vget_low_s32(b)),    \
+			    vget_low_s32(c), vget_low_s32(d)),               \
+		  MLAL_HIGH(MULL_HIGH(a, b), c, d), (k))
+/* (a b + c C[l]) >> k, C[l] lane l of constant vector C */
+#define NV_VV_VC(a, b, c, C, l, k)                                           \
+	NV_NARROW(MLAL_C(vmull_s32(vget_low_s32(a), vget_low_s32(b)), c, C, l), \
+		  MLAL_C_HIGH(MULL_HIGH(a, b), c, C, l), (k))
+/* (a C[l] + c C[m]) >> k */
+#define NV_VC_VC(a, C, l, c, m, k)                                           \
+	NV_NARROW(MLAL_C(MULL_C(a, C, l), c, C, m),                         \
+		  MLAL_C_HIGH(MULL_C_HIGH(a, C, l), c, C, m), (k))
 
 #define NV_MULS(a, b, k)                                                     \
-	vcombine_s32(vshrn_n_s64(vmull_s32(vget_low_s32(a), vget_low_s32(b)), \
-				 (k)),                                       \
-		     vshrn_n_s64(MULL_HIGH((a), (b)), (k)))
+	NV_NARROW(vmull_s32(vget_low_s32(a), vget_low_s32(b)), MULL_HIGH((a), (b)), (k))
+
+/* (al1 sy + al2 sz) >> kd, the one variable shift */
+static inline int32x4_t nv_d(int32x4_t sy, int32x4_t sz, int32x4_t c0,
+			     int64x2_t nkd)
+{
+	int64x2_t lo = MLAL_C(MULL_C(sy, c0, 2), sz, c0, 3);
+	int64x2_t hi = MLAL_C_HIGH(MULL_C_HIGH(sy, c0, 2), sz, c0, 3);
+
+	return vcombine_s32(vmovn_s64(vshlq_s64(lo, nkd)),
+			    vmovn_s64(vshlq_s64(hi, nkd)));
+}
 
 static inline __attribute__((always_inline)) int
 fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 	    uint32_t *idx, fastcount *cnt, const int newton, const int fbp,
 	    const int dvp)
 {
-	const int64x2_t n30 = vdupq_n_s64(-30), n31 = vdupq_n_s64(-31),
-			n32 = vdupq_n_s64(-32), nkd = vdupq_n_s64(-f->kd);
-	const int32x4_t U = vdupq_n_s32(f->U), I = vdupq_n_s32(f->I),
-			nI = vdupq_n_s32(-f->I);
+	const int64x2_t nkd = vdupq_n_s64(-f->kd);
+	const int32_t cl0[4] = { f->U, f->I, f->al1, f->al2 },
+		      cl1[4] = { f->be1, f->be2, f->ga2, 0 };
+	const int32x4_t c0 = vld1q_s32(cl0), c1 = vld1q_s32(cl1);
+	const int32x4_t nI = vdupq_n_s32(-f->I);
 	const int32x4_t U29 = vdupq_n_s32(f->U29), I29 = vdupq_n_s32(f->I29);
-	const int32x4_t al1 = vdupq_n_s32(f->al1), al2 = vdupq_n_s32(f->al2);
-	const int32x4_t be1 = vdupq_n_s32(f->be1), be2 = vdupq_n_s32(f->be2);
-	const int32x4_t ga2 = vdupq_n_s32(f->ga2);
 	const int32x4_t one29 = vdupq_n_s32(1 << 29), one30 = vdupq_n_s32(1 << 30);
 	const uint32x4_t two30 = vdupq_n_u32(0x80000000u); /* 2^31, wrapping */
 	const int32x4_t zero = vdupq_n_s32(0);
@@ -77,17 +111,19 @@ fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 		int32x4_t T = vcombine_s32(vshrn_n_s64(t01, 16), vshrn_n_s64(t23, 16));
 		int32x4_t G = vcombine_s32(vshrn_n_s64(g01, 16), vshrn_n_s64(g23, 16));
 		int32x4_t Hx = vld1q_s32(hx + x), Hy = vld1q_s32(hy + x);
-		int32x4_t P2 = nv_mac2(T, Hx, U, Hy, n30);
-		int32x4_t h2 = nv_mac2(Hx, Hx, Hy, Hy, n31);
+		int32x4_t P2 = NV_VV_VC(T, Hx, Hy, c0, 0, 30);
+		int32x4_t h2 = NV_VV_VV(Hx, Hx, Hy, Hy, 31);
 		int32x4_t M = vaddq_s32(one29, h2);
 		int32x4_t Bn = vsubq_s32(nI, P2);
-		int32x4_t sx = nv_mac2(M, T, Bn, Hx, n30);
-		int32x4_t sy = nv_mac2(M, U, Bn, Hy, n30);
-		int32x4_t sz = vaddq_s32(NV_MULS(vsubq_s32(one30, M), I, 30), P2);
+		int32x4_t sx = NV_VV_VV(M, T, Bn, Hx, 30);
+		int32x4_t sy = NV_VV_VC(Bn, Hy, M, c0, 0, 30);
+		int32x4_t sz = vsubq_s32(one30, M);
 		uint32x4_t fb, dv, ok;
 		int32x4_t d, nu, nw, xr, u, w, ii, jj, ic, jc;
 		uint32x4_t id;
 
+		sz = vaddq_s32(NV_NARROW(MULL_C(sz, c0, 1), MULL_C_HIGH(sz, c0, 1), 30),
+			       P2);
 		if (fbp) {
 			fb = vcleq_s32(sy, zero);
 			sx = vbslq_s32(fb, vshrq_n_s32(T, 1), sx);
@@ -100,9 +136,9 @@ fast_neon_n(const fastrow *f, int n, const int32_t *hx, const int32_t *hy,
 			sz = vmaxq_s32(sz, zero);
 			cdv = vsubq_u32(cdv, dv);
 		}
-		d = nv_mac2(al1, sy, al2, sz, nkd);
-		nw = nv_mac2(be1, sy, be2, sz, n32);
-		nu = nv_mac2(G, sy, ga2, sx, n32);
+		d = nv_d(sy, sz, c0, nkd);
+		nw = NV_VC_VC(sy, c1, 0, sz, 1, 32);
+		nu = NV_VV_VC(G, sy, sx, c1, 2, 32);
 		xr = vreinterpretq_s32_u32(vsubq_u32(two30, vreinterpretq_u32_s32(d)));
 		for (int k = 0; k < newton; k++) {
 			int32x4_t y = NV_MULS(d, xr, 30);
@@ -139,6 +175,10 @@ int rfixed_fast_neon(const fastrow *f, int n, const int32_t *hx,
 	return RF_SPECIALISE(fast_neon_n, f, f, n, hx, hy, idx, cnt);
 }
 #undef NV_MULS
+#undef NV_VC_VC
+#undef NV_VV_VC
+#undef NV_VV_VV
+#undef NV_NARROW
 
 /*
  * The reflectance, fresnel_px of kernels.h, four pixels a pass: the

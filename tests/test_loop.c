@@ -114,35 +114,100 @@ TEST(loop_time_is_a_phase_over_long_uptimes)
 	free(b);
 }
 
-/* The same frame, byte for byte, for every thread count. */
+/* One frame of rd into out (poisoned first) at time t: by the pool, or by
+ * render_frame without one. */
+static void frame_at(render *rd, pool *p, memfb *out, scene_time t)
+{
+	render_set_time(rd, t);
+	if (p)
+		CHECK(pool_frame(p, rd, &out->cv) == 0);
+	else
+		render_frame(rd, &out->cv);
+	CHECK(memfb_guard_ok(out) && memfb_padding_ok(out, 0x5a));
+}
+
+/*
+ * The same frames, byte for byte, and the same counts, for every thread
+ * count and any split of the rows: odd sizes (rows fewer than the threads
+ * and chunks too), the exact path, the sphere, on a sky whose every pixel
+ * says where it came from; a second frame into the same page, where the
+ * row hash leaves the rows that did not change.  Each pool serves the
+ * renderers of every case in turn, of different widths, freed between.
+ */
 TEST(loop_threads_give_identical_frames)
 {
-	static const char *const kv[] = { "preset=choppy", "reflectance=fresnel",
-					  NULL };
-	static const int counts[] = { 1, 2, 3, 7 };
-	const int W = 97, S = 71;
-	memfb *screen, *out[ARRAY_LEN(counts)];
-	render *rd = make(kv, W, S, &screen, RENDER_ENGINE_FIXED);
+	static const char *const choppy[] = { "preset=choppy",
+					      "reflectance=fresnel", NULL };
+	static const char *const steep[] = { "waves=none", "wave=0.015,1.0,80",
+					     "wave=0.008,0.5,130", NULL };
+	static const char *const sphere[] = { "preset=breeze",
+					      "projection=sphere", "fov=120", NULL };
+	static const char *const calm[] = { "preset=calm", NULL };
+	static const char *const tiny[] = { "preset=choppy", "shore=3", NULL };
+	static const struct {
+		const char *const *kv;
+		int W, S;
+	} cases[] = { { choppy, 97, 71 },  { steep, 161, 123 }, { sphere, 131, 97 },
+		      { calm, 203, 151 },  { tiny, 7, 5 },    { steep, 53, 37 },
+		      { choppy, 301, 211 } };
+	static const int counts[] = { 1, 2, 3, 4, 7 };
+	pool *p[ARRAY_LEN(counts)];
 
-	REQUIRE(rd);
-	for (size_t c = 0; c < ARRAY_LEN(counts); c++) {
-		pool *p = pool_new(counts[c]);
+	for (size_t c = 0; c < ARRAY_LEN(counts); c++)
+		REQUIRE((p[c] = pool_new(counts[c])));
+	for (size_t k = 0; k < ARRAY_LEN(cases); k++) {
+		const int W = cases[k].W, S = cases[k].S;
+		/* then 2 ms later (some rows change), then the same again */
+		const scene_time t[3] = { { 100, 0 }, { 100, 2000000 }, { 100, 2000000 } };
+		memfb *screen, *ref[3], *out;
+		render *rd = make(cases[k].kv, W, S, &screen, RENDER_ENGINE_FIXED);
+		render_stats st[3];
 
-		out[c] = memfb_new(W, S, &screen->cv.fmt, 8);
-		REQUIRE(p && out[c]);
-		memfb_poison(out[c], 0x5a);
-		CHECK(pool_frame(p, rd, &out[c]->cv) == 0);
-		CHECK(memfb_guard_ok(out[c]) && memfb_padding_ok(out[c], 0x5a));
-		if (c)
-			CHECKF(!memcmp(out[c]->mem, out[0]->mem,
-				       out[0]->body + 2 * MEMFB_GUARD),
-			       "%d threads differ from 1", counts[c]);
-		pool_free(p);
+		REQUIRE(rd);
+		for (int f = 0; f < 3; f++) {
+			REQUIRE((ref[f] = memfb_new(W, S, &screen->cv.fmt, 8)));
+			memfb_poison(ref[f], 0x5a);
+		}
+		memfb_free(screen);
+		/* every frame into one page, as the pool's below */
+		for (int f = 0; f < 3; f++) {
+			frame_at(rd, NULL, ref[2], t[f]);
+			st[f] = *render_get_stats(rd);
+			memcpy(ref[f]->mem, ref[2]->mem, ref[2]->body + 2 * MEMFB_GUARD);
+		}
+		CHECK(st[2].rows_skipped > 0);
+		render_free(rd);
+		for (size_t c = 0; c < ARRAY_LEN(counts); c++) {
+			rd = make(cases[k].kv, W, S, &screen, RENDER_ENGINE_FIXED);
+			REQUIRE(rd);
+			out = memfb_new(W, S, &screen->cv.fmt, 8);
+			memfb_free(screen);
+			REQUIRE(out);
+			memfb_poison(out, 0x5a);
+			for (int f = 0; f < 3; f++) {
+				const render_stats *s = render_get_stats(rd);
+
+				frame_at(rd, p[c], out, t[f]);
+				CHECKF(!memcmp(out->mem, ref[f]->mem,
+					       ref[f]->body + 2 * MEMFB_GUARD),
+				       "%dx%d, frame %d: %d threads differ from one",
+				       W, S, f, counts[c]);
+				CHECKF(s->water == st[f].water &&
+					       s->rows_skipped == st[f].rows_skipped &&
+					       s->normals == st[f].normals &&
+					       s->fallback == st[f].fallback &&
+					       s->fast == st[f].fast,
+				       "%dx%d, frame %d: %d threads count otherwise",
+				       W, S, f, counts[c]);
+			}
+			render_free(rd);
+			memfb_free(out);
+		}
+		for (int f = 0; f < 3; f++)
+			memfb_free(ref[f]);
 	}
 	for (size_t c = 0; c < ARRAY_LEN(counts); c++)
-		memfb_free(out[c]);
-	render_free(rd);
-	memfb_free(screen);
+		pool_free(p[c]);
 }
 
 /* Calm water computes no normals; a scene without tint blends nothing. */

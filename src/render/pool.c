@@ -1,18 +1,25 @@
 /*
  * pool.c - a fixed set of render threads with a per-frame handshake.
+ *
+ * A frame's rows are cut into chunks of a few rows each, and every thread,
+ * the caller's too, takes the next chunk from one atomic counter until
+ * none is left.  Rows cost differently (lengths, the exact path, calm rows,
+ * rows the row hash leaves as they were, a thread the system runs late),
+ * so fixed bands would leave the frame waiting for the dearest; chunks
+ * taken as threads come free end within about one chunk of each other.
  */
 #include "render/pool.h"
 
 #include <errno.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 
 typedef struct worker {
 	pool *p;
 	pthread_t th;
-	int index;
 	render_scratch *sc;
-	const render *sc_for; /* the renderer sc was made for */
+	int sc_width; /* the row width sc was made for; 0: none */
 } worker;
 
 struct pool {
@@ -23,23 +30,37 @@ struct pool {
 	unsigned long generation;
 	int pending;
 	int quit;
+	/* the frame: set by pool_frame before the handshake that starts it */
 	render *rd;
 	canvas *out;
-	int nrows;
-	int bands; /* bands that pay: at most one per POOL_MIN_ROWS rows */
+	int nrows, chunk;
+	atomic_int next; /* the first row of the next chunk to take */
 };
 
-/* Fewer rows than this per band cost more in handshakes than they save. */
+/* Fewer rows than this for each thread cost more in handshakes than
+ * they save. */
 #define POOL_MIN_ROWS 16
+/* Chunks per thread: the threads end within one chunk of each other, and
+ * each chunk costs one atomic add. */
+#define POOL_CHUNKS 16
 
-static void band(const pool *p, int k, int *r0, int *r1)
+/* Takes chunks of the frame's rows until none is left; the counts go to
+ * sc.  Not inlined, so that an instruction count by function
+ * (tools/icount.sh) sees what taking chunks costs. */
+static __attribute__((noinline)) void pool_rows(pool *p, render_scratch *sc)
 {
-	if (k >= p->bands) {
-		*r0 = *r1 = 0;
-		return;
+	const int nrows = p->nrows, chunk = p->chunk;
+
+	render_scratch_clear(sc);
+	for (;;) {
+		int r0 = atomic_fetch_add_explicit(&p->next, chunk,
+						   memory_order_relaxed);
+
+		if (r0 >= nrows)
+			break;
+		render_band(p->rd, p->out, r0, r0 + chunk < nrows ? r0 + chunk : nrows,
+			    sc);
 	}
-	*r0 = (int)((long)p->nrows * k / p->bands);
-	*r1 = (int)((long)p->nrows * (k + 1) / p->bands);
 }
 
 static void *worker_main(void *arg)
@@ -50,16 +71,13 @@ static void *worker_main(void *arg)
 
 	pthread_mutex_lock(&p->mu);
 	for (;;) {
-		int r0, r1;
-
 		while (!p->quit && p->generation == seen)
 			pthread_cond_wait(&p->go, &p->mu);
 		if (p->quit)
 			break;
 		seen = p->generation;
-		band(p, w->index, &r0, &r1);
 		pthread_mutex_unlock(&p->mu);
-		render_band(p->rd, p->out, r0, r1, w->sc);
+		pool_rows(p, w->sc);
 		pthread_mutex_lock(&p->mu);
 		if (--p->pending == 0)
 			pthread_cond_signal(&p->done);
@@ -80,13 +98,12 @@ pool *pool_new(int nthreads)
 		free(p);
 		return NULL;
 	}
+	atomic_init(&p->next, 0);
 	pthread_mutex_init(&p->mu, NULL);
 	pthread_cond_init(&p->go, NULL);
 	pthread_cond_init(&p->done, NULL);
-	for (int k = 0; k < p->n; k++) {
+	for (int k = 0; k < p->n; k++)
 		p->w[k].p = p;
-		p->w[k].index = k;
-	}
 	for (int k = 1; k < p->n; k++)
 		if (pthread_create(&p->w[k].th, NULL, worker_main, &p->w[k])) {
 			p->n = k; /* run with the threads we have */
@@ -119,47 +136,56 @@ int pool_threads(const pool *p)
 	return p->n;
 }
 
-int pool_frame(pool *p, render *rd, canvas *out)
+/* Scratch holds a row of the renderer's width: made anew for another
+ * width (a renderer's address says nothing, as a new one may be where a
+ * freed one was).  0, or -1 with errno ENOMEM. */
+static int fit_scratch(pool *p, const render *rd)
 {
-	int r0, r1;
+	int width = render_sky(rd)->width;
 
-	/* scratch belongs to one renderer's width: renew on a new renderer */
 	for (int k = 0; k < p->n; k++)
-		if (p->w[k].sc_for != rd) {
+		if (p->w[k].sc_width != width) {
 			render_scratch_free(p->w[k].sc);
 			p->w[k].sc = render_scratch_new(rd);
-			p->w[k].sc_for = rd;
+			p->w[k].sc_width = p->w[k].sc ? width : 0;
 			if (!p->w[k].sc) {
-				p->w[k].sc_for = NULL;
 				errno = ENOMEM;
 				return -1;
 			}
 		}
+	return 0;
+}
+
+int pool_frame(pool *p, render *rd, canvas *out)
+{
+	int split;
+
+	if (fit_scratch(p, rd) < 0)
+		return -1;
 	p->rd = rd;
 	p->out = out;
 	p->nrows = render_rows(rd);
-	p->bands = p->nrows / POOL_MIN_ROWS;
-	if (p->bands > p->n)
-		p->bands = p->n;
-	if (p->bands < 1)
-		p->bands = 1;
+	split = p->n > 1 && p->nrows >= 2 * POOL_MIN_ROWS;
+	p->chunk = split ? p->nrows / (p->n * POOL_CHUNKS) : p->nrows;
+	if (p->chunk < 1)
+		p->chunk = 1;
+	atomic_store_explicit(&p->next, 0, memory_order_relaxed);
 	render_begin_frame(rd, out);
-	if (p->bands > 1) {
+	if (split) {
 		pthread_mutex_lock(&p->mu);
 		p->pending = p->n - 1;
 		p->generation++;
 		pthread_cond_broadcast(&p->go);
 		pthread_mutex_unlock(&p->mu);
 	}
-	band(p, 0, &r0, &r1);
-	render_band(rd, out, r0, r1, p->w[0].sc);
-	if (p->bands > 1) {
+	pool_rows(p, p->w[0].sc);
+	if (split) {
 		pthread_mutex_lock(&p->mu);
 		while (p->pending)
 			pthread_cond_wait(&p->done, &p->mu);
 		pthread_mutex_unlock(&p->mu);
 	}
-	for (int k = 0; k < (p->bands > 1 ? p->n : 1); k++)
+	for (int k = 0; k < (split ? p->n : 1); k++)
 		render_add_stats(rd, p->w[k].sc, k == 0);
 	return 0;
 }

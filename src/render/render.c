@@ -385,6 +385,14 @@ static const uint32_t *calm_row(const render *rd, int r)
 	return t->calm + t->calm_off[r];
 }
 
+void render_scratch_clear(render_scratch *sc)
+{
+	memset(&sc->st, 0, sizeof(sc->st));
+	sc->blended = 0;
+	sc->rows_skipped = 0;
+	sc->ns_gather = 0;
+}
+
 void render_band(const render *rd, canvas *out, int r0, int r1,
 		 render_scratch *sc)
 {
@@ -392,10 +400,6 @@ void render_band(const render *rd, canvas *out, int r0, int r1,
 	const canvas *sky = &rd->sky->cv;
 	scene_refl_mode mode = rd->sc.refl;
 
-	memset(&sc->st, 0, sizeof(sc->st));
-	sc->blended = 0;
-	sc->rows_skipped = 0;
-	sc->ns_gather = 0;
 	if (rd->ref) {
 		/* the reference renders whole frames only */
 		if (r0 == 0)
@@ -481,6 +485,7 @@ void render_add_stats(render *rd, const render_scratch *sc, int first)
 void render_frame(render *rd, canvas *out)
 {
 	render_begin_frame(rd, out);
+	render_scratch_clear(rd->main);
 	render_band(rd, out, 0, render_rows(rd), rd->main);
 	render_add_stats(rd, rd->main, 1);
 }

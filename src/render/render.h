@@ -46,10 +46,12 @@ void render_frame(render *rd, canvas *out);
 
 /*
  * Threads: a frame is render_rows() rows (water rows of the tables); each
- * thread renders a band [r0, r1) with its own scratch, then the caller adds
- * the scratches' counts (render_add_stats, first = 1 for the first).  The
- * result is byte-identical for any split.  The reference engine renders
- * whole frames only (band 0 does all).
+ * thread clears its own scratch's counts (render_scratch_clear), renders
+ * any number of disjoint bands [r0, r1) with it, each adding its counts,
+ * then the caller adds the scratches' counts (render_add_stats, first = 1
+ * for the first).  The result is byte-identical for any split.  The
+ * reference engine renders whole frames only (the band from row 0 does
+ * all).
  */
 typedef struct render_scratch render_scratch;
 /*
@@ -64,6 +66,7 @@ void render_invalidate(render *rd);
 render_scratch *render_scratch_new(const render *rd);
 void render_scratch_free(render_scratch *sc);
 int render_rows(const render *rd);
+void render_scratch_clear(render_scratch *sc);
 void render_band(const render *rd, canvas *out, int r0, int r1,
 		 render_scratch *sc);
 void render_add_stats(render *rd, const render_scratch *sc, int first);

@@ -13,6 +13,7 @@
  * Markdown on stdout; with --data, one line per measurement for gnuplot.
  * --quick uses small screens and few repeats (a smoke test for CI).
  */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,6 +21,7 @@
 #include "base/clock.h"
 #include "render/measure.h"
 #include "pixels/memfb.h"
+#include "render/pool.h"
 #include "render/render.h"
 #include "scene/scene.h"
 
@@ -303,6 +305,92 @@ static volatile uint32_t sink;
 static char summary[8][400];
 static int nsummary;
 
+/* Two render threads against one (the render pool of reflect, as the
+ * frame loop drives it): frames of the two taken in turn, each of a pair
+ * at the same time, so that both medians see the same machine; and
+ * whether the two wrote the same bytes.  Returns 0, or -1 out of memory. */
+static int thread_scene(const bscene *bs, int W, int S, int quick, pool *pl[2])
+{
+	char err[512];
+	canvas_format fmt;
+	scene sc;
+	scene_geom g;
+	memfb *screen, *out[2];
+	render *rd = NULL;
+	double t[2][64], start;
+	int n = 0, rc = -1, same;
+
+	canvas_format_by_name(bs->format, &fmt);
+	screen = memfb_new(W, S, &fmt, 0);
+	out[0] = memfb_new(W, S, &fmt, 0);
+	out[1] = memfb_new(W, S, &fmt, 0);
+	if (!screen || !out[0] || !out[1])
+		goto free_screens;
+	rc = 0;
+	if (set_scene(&sc, bs, err, sizeof(err)) < 0 ||
+	    scene_geom_init(&g, &sc, W, S, -1, err, sizeof(err)) < 0)
+		goto free_screens;
+	fill_sky(&screen->cv);
+	rd = render_new(RENDER_ENGINE_FIXED, &sc, &g, &screen->cv, err, sizeof(err));
+	if (!rd)
+		goto free_screens;
+	start = now_s();
+	while (n < 3 || (n < (quick ? 3 : 41) && now_s() - start < 0.6)) {
+		sc.time.nsec = (int32_t)(n * 16666667);
+		render_set_time(rd, sc.time);
+		for (int k = 0; k < 2; k++) {
+			int c = (n + k) & 1; /* which goes first alternates */
+			double t0;
+
+			render_invalidate(rd); /* every row written */
+			t0 = now_s();
+			if (pool_frame(pl[c], rd, &out[c]->cv) < 0) {
+				rc = -1;
+				goto free_render;
+			}
+			t[c][n] = now_s() - t0;
+		}
+		n++;
+	}
+	same = !memcmp(out[0]->cv.pixels, out[1]->cv.pixels,
+		       (size_t)S * out[0]->cv.stride);
+	{
+		double m1 = median(t[0], n), m2 = median(t[1], n);
+
+		printf("| %s %dx%d | %.3f | %.3f | %.2f | %s |\n", bs->name, W, S,
+		       m1 * 1e3, m2 * 1e3, m1 / m2, same ? "yes" : "NO");
+	}
+	fflush(stdout);
+free_render:
+	render_free(rd);
+free_screens:
+	memfb_free(screen);
+	memfb_free(out[0]);
+	memfb_free(out[1]);
+	return rc;
+}
+
+static void thread_table(int quick)
+{
+	pool *pl[2] = { pool_new(1), pool_new(2) };
+
+	printf("\n| scene (2 threads over 1, fixed renderer) | 1 thread ms | "
+	       "2 threads ms | speed-up | same bytes |\n");
+	printf("|---|---|---|---|---|\n");
+	for (size_t i = 0; pl[0] && pl[1] && i < sizeof(scenes) / sizeof(scenes[0]); i++) {
+		const bscene *bs = &scenes[i];
+
+		if (thread_scene(bs, quick ? bs->W / 8 : bs->W,
+				 quick ? bs->S / 8 : bs->S, quick, pl) < 0) {
+			fprintf(stderr, "%s: 2 threads against 1: %s\n", bs->name,
+				strerror(errno));
+			break;
+		}
+	}
+	pool_free(pl[0]);
+	pool_free(pl[1]);
+}
+
 typedef struct bench_opts {
 	int quick;
 	const char *only, *only_setting; /* --scene, --renderer, or NULL */
@@ -536,6 +624,7 @@ int main(int argc, char **argv)
 	}
 	if (!o.only && !o.only_setting) {
 		stage_table(o.quick);
+		thread_table(o.quick);
 		extreme_table();
 	}
 	if (o.data)

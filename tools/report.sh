@@ -87,6 +87,21 @@ lanes), whether anything was blended, and how many rows a second render of
 the same frame left untouched (their pixels were already right).
 EOF2
 	sed -n '/^| scene (fixed renderer)/,/^$/p' "$B/bench.md"
+	cat <<EOF2
+
+## Two render threads against one
+
+The speed-up of the render pool of reflect (\`--threads 2\` against
+\`--threads 1\`, the fixed renderer, every row written) on each scene:
+the median time per frame of each, measured in the same run, frames of
+the two taken in turn, and the ratio of the medians.  The threads take
+chunks of rows from one counter as they come free; *same bytes* says
+whether the two wrote the same frame (they must).  On a machine whose
+cores other work shares too, the second thread is often not running when
+it is woken: these ratios say what this machine gave, on this day; the
+instruction counts per thread below say how evenly the work was split.
+EOF2
+	sed -n '/^| scene (2 threads over 1/,/^$/p' "$B/bench.md"
 	cat "$B/icount.md"
 	cat <<EOF2
 

@@ -9,7 +9,7 @@
  * Renders N frames of the scene (scene keys as reflect's long options,
  * e.g. --preset breeze --reflectance fresnel), the time 1/60 s further
  * each frame, one thread (or --threads N: the render pool of reflect,
- * N threads, each one band of rows), every row written (as reflect-bench times
+ * N threads taking chunks of rows), every row written (as reflect-bench times
  * them: no row is left as it was for being unchanged).  With --baseline,
  * instead of rendering: N plain gathers of the water pixels through a
  * precomputed index, or N memcpys of the water region's bytes, the floors

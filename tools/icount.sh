@@ -14,9 +14,9 @@
 # same on every run; an emulator's instruction is not a cycle, so these say
 # what the code asks of a Pi's core, not how fast it goes.  Markdown on
 # stdout: the table, then the goals with the measured value of each, then
-# one frame of 1920x1080 breeze over 4 render threads, counted per thread
-# (the plugin's vcpus=on), twice.  The counts by function stay in
-# BUILD_DIR/icount/.
+# frames of each of reflect-bench's scenes over 2 and 4 render threads,
+# counted per thread (the plugin's vcpus=on), twice.  The counts by
+# function stay in BUILD_DIR/icount/.
 set -u
 B=${1:-build}
 cd "$(dirname "$0")/.." || exit 1
@@ -81,36 +81,75 @@ per_pixel() {
 		}' "$f1" "$f3"
 }
 
-# One frame of 1920x1080 breeze on 4 render threads, counted per thread,
-# for each of 2 runs: lines "ARCH RUN T0 T1 T2 T3 MAIN-ONLY" (instructions
-# per frame; T0 the main thread, which also renders band 0; MAIN-ONLY its
-# part in functions no other thread ran in those frames: the dispatch and
-# the frame's setup).
-#   split DIR QEMU CPU
+# The scenes counted per render thread: reflect-bench's (tools/bench.c),
+# as name, size, then reflect-icount's scene options.
+thread_scenes() {
+	cat <<EOF2
+1920x1080 1920x1080 --preset breeze
+1920x1080-calm 1920x1080 --preset calm
+flat 800x480 --waves none
+gentle 800x480 --preset breeze
+steep 800x480 --waves none --wave 0.015,1.0,80 --wave 0.008,0.5,130 --wave 0.004,0.3,40
+grazing 800x480 --preset breeze --height 0.3 --distance 200
+far-shore 800x480 --preset breeze --height 2 --sky-distance 20000
+sphere 800x480 --preset breeze --projection sphere --fov 120
+EOF2
+}
+
+# One scene on NT render threads, counted per thread: prints "MAIN-ONLY T0
+# T1 ..." (instructions per frame).  T0 is the main thread, which also
+# renders.  Which thread takes which rows changes from run to run, so the
+# threads' counts are a run of 3 frames less a run of none, over 3 (only
+# the setup differs between those two runs).  MAIN-ONLY is the main
+# thread's part in functions no other thread ran, the dispatch and the
+# frame's setup, and in the pool's own loop over row chunks, pool_rows,
+# which every thread runs: a run of 3 frames less one of 1, over 2, so
+# that the first frame's allocations are not counted.
+#   thread_pair DIR QEMU CPU NAME NT RUN SIZE OPTIONS...
+thread_pair() {
+	tdir=$1 tqemu=$2 tcpu=$3 tr=$W/$1-threads-$4-$5-$6 tnt=$5 tsize=$7
+	shift 7
+	for n in 0 1 3; do
+		"$tqemu" -cpu "$tcpu" -plugin "build/icount.so,syms=$W/$tdir.syms,out=$tr-$n.count,vcpus=on" \
+			"build/$tdir/reflect-icount" --frames "$n" --size "$tsize" "$@" \
+			--threads "$tnt" >"$tr-$n.out" 2>&1 || return 1
+	done
+	awk -v nt="$tnt" '
+		FNR == 1 { run++ }
+		$1 != "vcpu" || $3 == "total" { next }
+		{ f = $4; for (i = 5; i <= NF; i++) f = f " " $i
+		  c[run, $2, f] = $3; seen[$2, f] = 1 }
+		END {
+			for (key in seen) {
+				split(key, kf, SUBSEP)
+				d = (c[3, kf[1], kf[2]] - c[1, kf[1], kf[2]]) / 3
+				t[kf[1]] += d
+				if (kf[1] > 0 && d > 0) worker[kf[2]] = 1
+			}
+			for (key in seen) {
+				split(key, kf, SUBSEP)
+				if (kf[1] == 0 && (!(kf[2] in worker) || kf[2] ~ /^pool_rows/))
+					main += (c[3, 0, kf[2]] - c[2, 0, kf[2]]) / 2
+			}
+			printf "%d", main
+			for (i = 0; i < nt; i++) printf " %d", t[i]
+			printf "\n"
+		}' "$tr-0.count" "$tr-1.count" "$tr-3.count"
+}
+
+# Each of thread_scenes on 2 and on 4 render threads, 2 runs each: lines
+# "ARCH SCENE SIZE THREADS RUN MAIN-ONLY T0 T1 ...".
+#   thread_split DIR QEMU CPU
 thread_split() {
-	for k in 1 2; do
-		for n in 1 3; do
-			r=$W/$1-threads$k-$n
-			"$2" -cpu "$3" -plugin "build/icount.so,syms=$W/$1.syms,out=$r.count,vcpus=on" \
-				"build/$1/reflect-icount" --frames "$n" --size 1920x1080 \
-				--preset breeze --threads 4 >"$r.out" 2>&1 || return 1
+	thread_scenes | while read -r name size opts; do
+		for nt in 2 4; do
+			for k in 1 2; do
+				# shellcheck disable=SC2086 # the options split on spaces, on purpose
+				c=$(thread_pair "$1" "$2" "$3" "$name" "$nt" "$k" "$size" $opts) ||
+					exit 1
+				echo "$1 $name $size $nt $k $c"
+			done
 		done
-		awk -v arch="$1" -v run="$k" '
-			$1 != "vcpu" || $3 == "total" { next }
-			{ f = $4; for (i = 5; i <= NF; i++) f = f " " $i
-			  d[$2, f] += (FNR == NR ? -$3 : $3) / 2; seen[$2, f] = 1 }
-			END {
-				for (key in seen) {
-					split(key, kf, SUBSEP)
-					t[kf[1]] += d[key]
-					if (kf[1] > 0 && d[key] > 0) worker[kf[2]] = 1
-				}
-				for (key in seen) {
-					split(key, kf, SUBSEP)
-					if (kf[1] == 0 && !(kf[2] in worker)) main += d[key]
-				}
-				printf "%s %s %d %d %d %d %d\n", arch, run, t[0], t[1], t[2], t[3], main
-			}' "$W/$1-threads$k-1.count" "$W/$1-threads$k-3.count"
 	done
 }
 
@@ -242,40 +281,41 @@ awk 'function goal(what, v, ok) {
 			goal(a[k] " breeze: row hash < 1", hash[a[k], "breeze"], hash[a[k], "breeze"] < 1)
 	}' "$W/all.dat"
 echo
-echo "One frame of 1920x1080 breeze on 4 render threads (\`--threads 4\`, the"
-echo "render pool of reflect, one band of rows each; a Pi 4 or Zero 2 W has 4"
-echo "cores), counted per guest thread (qemu-user's vCPU; the plugin's"
-echo "\`vcpus=on\`) the same way: 3 frames less 1, over 2.  Thread 0 is the main"
-echo "thread, which dispatches and renders band 0; *main only* is its part in"
-echo "functions no other thread ran (the dispatch, the frame's setup, the"
-echo "handshake).  The bound is the total over the busiest thread: the speed-up"
-echo "4 cores could give at best if instructions were time.  Two runs, $(date -u +%Y-%m-%d):"
-echo
-echo "| build | thread 0 (main) | of it main only | thread 1 | thread 2 | thread 3 | total | busiest share | bound (total / busiest) |"
+cat <<EOF2
+Each of reflect-bench's scenes on 2 and on 4 render threads (\`--threads
+N\`, the render pool of reflect; a Pi 4 or Zero 2 W has 4 cores), counted
+per guest thread (qemu-user's vCPU; the plugin's \`vcpus=on\`), every row
+written: a run of 3 frames less a run of none, over 3.  Thread 0 is the
+main thread, which dispatches and renders too; *main only* is its part in
+functions no other thread ran (the dispatch, the frame's setup, the
+handshake) and in the pool's loop that takes the next chunk of rows (3
+frames less 1, over 2).  The threads take chunks of rows as they come
+free, so which thread renders which rows follows how the host ran the
+emulated threads (here: on a machine of $(nproc) cores, with whatever else
+ran): two runs of each.  The *busiest share* is the busiest thread's part
+of the total (ideal 1/2 and 1/4); the *bound*, the total over the busiest
+thread, is the speed-up the cores could have given if instructions were
+time.  Counted $(date -u +%Y-%m-%d):
+
+EOF2
+echo "| build | scene | threads | thread 0 (main) | of it main only | threads 1... | total | busiest share | bound (total / busiest) |"
 echo "|---|---|---|---|---|---|---|---|---|"
-awk 'function cell(a, i,  lo, hi) {
-		lo = v[a, 1, i]; hi = v[a, 2, i]
-		if (lo > hi) { lo = hi; hi = v[a, 1, i] }
-		return lo == hi ? lo : lo "-" hi
-	}
-	{ for (i = 3; i <= 7; i++) v[$1, $2, i] = $i
-	  tot = $3 + $4 + $5 + $6; mx = $3
-	  for (i = 4; i <= 6; i++) if ($i > mx) mx = $i
-	  sh[$1, $2] = mx / tot; bd[$1, $2] = tot / mx; v[$1, $2, 8] = tot
-	  if ($2 == 1) order[++n] = $1 }
+awk 'function range(a, b) { return a == b ? a : (a < b ? a "-" b : b "-" a) }
+	{ key = $1 " " $2 " " $3 " " $4; r = $5
+	  tot = 0; mx = 0; others = ""
+	  for (i = 7; i <= NF; i++) { tot += $i; if ($i > mx) mx = $i }
+	  for (i = 8; i <= NF; i++) others = others (i > 8 ? " / " : "") $i
+	  if (r == 1) order[++n] = key
+	  m[key, r] = $6; t0[key, r] = $7; o[key, r] = others; all[key, r] = tot
+	  sh[key, r] = sprintf("%.3f", mx / tot); bd[key, r] = sprintf("%.2f", tot / mx) }
 	END {
 		for (k = 1; k <= n; k++) {
-			a = order[k]
-			s1 = sprintf("%.3f", sh[a, 1]); s2 = sprintf("%.3f", sh[a, 2])
-			b1 = sprintf("%.2f", bd[a, 1]); b2 = sprintf("%.2f", bd[a, 2])
-			printf "| %s | %s | %s | %s | %s | %s | %s | %s | **%s** |\n", a,
-			       cell(a, 3), cell(a, 7), cell(a, 4), cell(a, 5), cell(a, 6),
-			       cell(a, 8), s1 == s2 ? s1 : s1 "-" s2, b1 == b2 ? b1 : b1 "-" b2
-			for (i = 3; i <= 8; i++) if (v[a, 1, i] != v[a, 2, i]) differ = 1
+			x = order[k]; split(x, f, " ")
+			printf "| %s | %s %s | %s | %s | %s | %s | %s | %s | **%s** |\n",
+			       f[1], f[2], f[3], f[4],
+			       range(t0[x, 1], t0[x, 2]), range(m[x, 1], m[x, 2]),
+			       o[x, 1] " (run 1); " o[x, 2] " (run 2)",
+			       range(all[x, 1], all[x, 2]), range(sh[x, 1], sh[x, 2]),
+			       range(bd[x, 1], bd[x, 2])
 		}
-		print ""
-		if (differ)
-			print "The split differs between the two runs (where a thread waits on a lock depends on scheduling): ranges over both."
-		else
-			print "The two runs counted the same per thread."
 	}' "$W/threads.dat"

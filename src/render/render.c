@@ -25,7 +25,7 @@
 #include "render/simd.h"
 #include "render/tables.h"
 
-/* Per-thread working memory for one band of rows. */
+/* Per-thread working memory for the bands of rows it renders. */
 struct render_scratch {
 	uint32_t *idx;  /* one row of gather indices */
 	uint16_t *refl; /* one row of Fresnel reflectances, Q8 */

@@ -201,6 +201,15 @@ static const row_case row_cases[] = {
 	{ "sphere", { "projection=sphere", "fov=120", "preset=breeze", NULL }, 120,
 	  80 },
 	{ "odd", { "preset=breeze", NULL }, 23, 7 },
+	/* slopes of a few tenths: delta up to ~0.4, three Newton steps; a
+	 * chunk of RF_CHUNK and an odd one per row */
+	{ "choppy-three-steps",
+	  { "waves=none", "wave=0.015,1.0,80", "wave=0.008,0.5,130",
+	    "wave=0.004,0.3,40", NULL },
+	  613, 96 },
+	/* an eye 1 m back: rows on two and three Newton steps, and exact
+	 * ones */
+	{ "near", { "preset=breeze", "distance=1", NULL }, 331, 200 },
 };
 
 typedef struct rowrun {
@@ -375,24 +384,47 @@ TEST(fixed_fast_path_matches_exact_path)
 	}
 }
 
-/* Which rows the fast path takes is a performance contract: all of the
- * breeze preset's, none of the steep scene's (slopes beyond 1/2). */
-TEST(fixed_fast_path_admission)
+/* The fast rows of row case k, and how many take each Newton count. */
+static int fast_rows(size_t k, int steps[4])
 {
 	scene_geom g;
-	tables *t = row_tables(&row_cases[0], &g);
+	tables *t = row_tables(&row_cases[k], &g);
 	int fast = 0;
 
-	REQUIRE(t);
-	for (int r = 0; r < t->nrows; r++)
+	steps[0] = steps[1] = steps[2] = steps[3] = 0;
+	if (!t)
+		return -1;
+	for (int r = 0; r < t->nrows; r++) {
 		fast += t->rows[r].fast.newton > 0;
-	CHECKF(fast == t->nrows, "breeze: %d of %d rows fast", fast, t->nrows);
+		steps[t->rows[r].fast.newton & 3]++;
+	}
 	tables_free(t);
-	t = row_tables(&row_cases[3], &g);
-	REQUIRE(t);
-	for (int r = 0; r < t->nrows; r++)
-		CHECK(t->rows[r].fast.newton == 0);
-	tables_free(t);
+	return fast;
+}
+
+/* Which rows the fast path takes is a performance contract: all of the
+ * breeze preset's, all of a choppy scene's (slopes of a few tenths, three
+ * Newton steps), none of the steep scene's (slopes beyond 1/2), and the
+ * near shore's rows on two and three steps and on the exact path. */
+TEST(fixed_fast_path_admission)
+{
+	int n[4], k;
+
+	CHECKF(fast_rows(0, n) == n[1], "breeze: %d of %d rows on one step",
+	       n[1], n[0] + n[1] + n[2] + n[3]);
+	CHECK(n[0] == 0);
+	CHECK(fast_rows(3, n) == 0);
+	for (k = 0; k < (int)ARRAY_LEN(row_cases); k++)
+		if (!strcmp(row_cases[k].name, "choppy-three-steps"))
+			break;
+	REQUIRE(k < (int)ARRAY_LEN(row_cases));
+	CHECK(fast_rows((size_t)k, n) > 0);
+	CHECKF(n[0] == 0 && n[3] > 0, "choppy: %d exact, %d on three steps",
+	       n[0], n[3]);
+	CHECK(fast_rows((size_t)k + 1, n) > 0);
+	CHECKF(n[0] && n[2] && n[3],
+	       "near: %d exact, %d and %d on two and three steps", n[0], n[2],
+	       n[3]);
 }
 
 /* wave_reach is an upper bound: at several times, every water pixel's

@@ -61,7 +61,7 @@
  * - The fast path's constants and its admission (row_fast, whose comment
  *   derives them): the row's coefficients divided by its flat-water Dn, so
  *   that Dn / Dn0 = d stays within delta of 1 for every slope within the
- *   bounds, and one or two Newton steps give 1/d without a division.  A
+ *   bounds, and one to three Newton steps give 1/d without a division.  A
  *   row is admitted only if every intermediate of the fast arithmetic
  *   provably fits its format for all such slopes; the same bounds give the
  *   row's wave_reach (how far any slope can move any of its samples) and
@@ -435,9 +435,13 @@ static void row_fast(tables_row *row, const tables *t, const scene_geom *g,
 	/* Newton steps for a relative error (delta^(2^(n+1))) of 2^-10 px
 	 * at the screen's edge (half its larger side, the virtual rows
 	 * above it included); a position farther out stays off the screen
-	 * by more than the error. */
+	 * by more than the error.  A third step admits a delta up to about
+	 * 0.45 (two reach 0.2 at 800 px): waves of a few tenths of slope,
+	 * or a near shore, whose rows the exact path would take at many
+	 * times the cost. */
 	m = ldexp(1, -10) / (maxd(g->W, g->S + 2.0 * t->above) / 2 + 2);
-	f->newton = pow(delta, 4) <= m ? 1 : pow(delta, 8) <= m ? 2 : 0;
+	f->newton = pow(delta, 4) <= m ? 1 : pow(delta, 8) <= m ? 2 :
+		    pow(delta, 16) <= m ? 3 : 0;
 	/* s_y >= U - |ds_y| and s_z >= I - |ds_z| */
 	f->fallback = !(U - dsy > 0);
 	f->dive = !(I - dsz > 0);

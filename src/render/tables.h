@@ -37,7 +37,7 @@
  * exact path.
  */
 typedef struct tables_fast {
-	int newton;       /* Newton steps after x0 = 2 - d: 1 or 2; 0 = exact */
+	int newton;       /* Newton steps after x0 = 2 - d: 1 to 3; 0 = exact */
 	int kd;           /* d = (al1 sy + al2 sz) >> kd, Q30 */
 	int32_t al1, al2; /* A1 / Dm and -A2 / Dm, Q(kd + 1) */
 	int32_t be1, be2; /* F B1 / Dm, F B2 / Dm, pixels, Q15 */

@@ -12,7 +12,15 @@
  *    arithmetic that SIMD lanes can reproduce (kernels_c.c derives it and
  *    bounds its error, about 1e-3 px).  The exact path (other rows, sphere
  *    rows, RFIXED_EXACT) follows docs/model.md §5 per pixel in 64-bit integers
- *    with any slope up to FX_SLOPE_MAX (exact.c).
+ *    with any slope up to FX_SLOPE_MAX (exact.c).  Waves of slopes of a
+ *    few tenths, and the water near a close eye, keep their rows on the
+ *    fast path by a third Newton step (tables.c, row_fast): what sent
+ *    them to the exact path was the spread of d = Dn / Dn0 (delta), not
+ *    the slopes' bound, and the step costs two products a pixel in the
+ *    same lanes, where the exact path's 64-bit normalisations, table
+ *    reciprocals and 64 x 64-bit products have no lanes on armhf's NEON
+ *    and few on AVX2.  Rows whose delta reaches 1/2 (slopes beyond 1/2,
+ *    or a Dn that cancels) stay exact.
  * 3. Reflectance, when the scene asks for Fresnel (fresnel.c).
  *
  * Rows whose wave_reach (tables.c: a bound on how far any slope of the

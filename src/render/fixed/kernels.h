@@ -48,19 +48,16 @@ typedef struct fastcount {
 	uint64_t fallback, dive, clamped;
 } fastcount;
 
-/* One specialisation per Newton count and per possible case. */
+/* One specialisation per Newton count (1 to 3) and per possible case. */
+#define RF_SPECIALISE_N(fn, f, nt, ...)                                     \
+	((f)->fallback ? ((f)->dive ? fn(__VA_ARGS__, nt, 1, 1)             \
+				    : fn(__VA_ARGS__, nt, 1, 0))            \
+		       : ((f)->dive ? fn(__VA_ARGS__, nt, 0, 1)             \
+				    : fn(__VA_ARGS__, nt, 0, 0)))
 #define RF_SPECIALISE(fn, f, ...)                                           \
-	((f)->newton == 1                                                   \
-		 ? ((f)->fallback                                           \
-			    ? ((f)->dive ? fn(__VA_ARGS__, 1, 1, 1)         \
-					 : fn(__VA_ARGS__, 1, 1, 0))        \
-			    : ((f)->dive ? fn(__VA_ARGS__, 1, 0, 1)         \
-					 : fn(__VA_ARGS__, 1, 0, 0)))       \
-		 : ((f)->fallback                                           \
-			    ? ((f)->dive ? fn(__VA_ARGS__, 2, 1, 1)         \
-					 : fn(__VA_ARGS__, 2, 1, 0))        \
-			    : ((f)->dive ? fn(__VA_ARGS__, 2, 0, 1)         \
-					 : fn(__VA_ARGS__, 2, 0, 0))))
+	((f)->newton == 1   ? RF_SPECIALISE_N(fn, f, 1, __VA_ARGS__)        \
+	 : (f)->newton == 2 ? RF_SPECIALISE_N(fn, f, 2, __VA_ARGS__)        \
+			    : RF_SPECIALISE_N(fn, f, 3, __VA_ARGS__))
 
 /* Pixels [x0, n) of a chunk (kernels_c.c): a SIMD kernel's tail. */
 void rfixed_fast_tail(const fastrow *f, int x0, int n, const int32_t *hx,

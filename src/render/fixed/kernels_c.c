@@ -22,8 +22,8 @@
  *   d  = (al1 sy + al2 sz) >> kd      Q30           |d - 1| <= delta
  *   nw = (be1 sy + be2 sz) >> 32      Q12 px        < 2^17 px
  *   nu = (G sy + ga2 sx) >> 32        Q12 px        < 2^17 px
- *   x  = 2 - d, then newton times x = x (2 - d x)   Q30, ~ 1/d < 1.2
- *   u' = nu x >> 30, w' = nw x >> 30  Q12 px        < 2^17.3 px
+ *   x  = 2 - d, then newton times x = x (2 - d x)   Q30, ~ 1/d < 2
+ *   u' = nu x >> 30, w' = nw x >> 30  Q12 px        < 2^18 px
  *   i' = (u' + 2^11 W) >> 12, j' = (2^11 S - w') >> 12, clamped
  *
  * The bounds in the right column are tables.c's admission conditions
@@ -31,9 +31,10 @@
  * int32 (2 - d and 2 - d x are below 2^31 although 2 is not: SIMD lanes
  * compute them as uint32 differences from 2^31, C in int64).  d > 0 on
  * an admitted row: v.f <= 0 cannot happen there.
- * Error: x has relative error delta^(2^(newton+1)), newton chosen so
- * that this moves no position on the screen by more than 2^-10 px
- * (tables.c); each shift floors (a few units of 2^-29 in s, 2^-12 px
+ * Error: x has relative error delta^(2^(newton+1)), newton (1 to 3)
+ * chosen so that this moves no position on the screen by more than
+ * 2^-10 px (tables.c; x approaches 1/d from below, so delta < 1/2 keeps
+ * it under 2); each shift floors (a few units of 2^-29 in s, 2^-12 px
  * in the position), the Q15 coefficients add < 2^-14 px and the Q(kd + 1)
  * ones, al1 and al2, at most 2^-12 px (tables.c admits no row where they
  * could move more): about 1e-3 px in all.
@@ -92,9 +93,12 @@ void rfixed_fast_tail(const fastrow *f, int x0, int n, const int32_t *hx,
 	if (f->newton == 1)
 		for (int x = x0; x < n; x++)
 			idx[x] = fast_pixel(f, x, hx[x], hy[x], 1, cnt);
-	else
+	else if (f->newton == 2)
 		for (int x = x0; x < n; x++)
 			idx[x] = fast_pixel(f, x, hx[x], hy[x], 2, cnt);
+	else
+		for (int x = x0; x < n; x++)
+			idx[x] = fast_pixel(f, x, hx[x], hy[x], 3, cnt);
 }
 
 int rfixed_fast_c(const fastrow *f, int n, const int32_t *hx,

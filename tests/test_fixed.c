@@ -210,6 +210,12 @@ static const row_case row_cases[] = {
 	/* an eye 1 m back: rows on two and three Newton steps, and exact
 	 * ones */
 	{ "near", { "preset=breeze", "distance=1", NULL }, 331, 200 },
+	/* slopes saturated at FX_SLOPE_MAX, most pixels falling back: the
+	 * exact kernels' lanes left to C */
+	{ "saturated",
+	  { "waves=none", "wave=1,1.0,80", "wave=0.8,0.7,100", "wave=0.5,0.5,20",
+	    NULL },
+	  97, 60 },
 };
 
 typedef struct rowrun {
@@ -283,20 +289,22 @@ static tables *row_tables(const row_case *c, scene_geom *g)
 	return tables_build(&sc, g);
 }
 
-/* Kernel set s against C on every row of t at time sec. */
+/* Kernel set s against C on every row of t at time sec, with the frame
+ * flags given (RFIXED_EXACT: every row by the exact path). */
 static void check_set(const tables *t, const char *name, double sec,
-		      simd_set s)
+		      simd_set s, unsigned flags)
 {
 	size_t stride = (size_t)t->W + ROW_GUARD, diff = 0;
 	rowrun a, b;
 
-	CHECKF(run_rows_k(t, sec, 0, s, &a) == 0, "%s: guard (%s)", name,
+	CHECKF(run_rows_k(t, sec, flags, s, &a) == 0, "%s: guard (%s)", name,
 	       simd_name(s));
-	CHECKF(run_rows_k(t, sec, 0, SIMD_C, &b) == 0, "%s: guard (c)", name);
+	CHECKF(run_rows_k(t, sec, flags, SIMD_C, &b) == 0, "%s: guard (c)",
+	       name);
 	for (size_t q = 0; q < (size_t)t->nrows * stride; q++)
 		diff += a.idx && b.idx && a.idx[q] != b.idx[q];
-	CHECKF(diff == 0, "%s t=%g: %zu indices differ (%s vs c)", name, sec,
-	       diff, simd_name(s));
+	CHECKF(diff == 0, "%s t=%g flags %u: %zu indices differ (%s vs c)", name,
+	       sec, flags, diff, simd_name(s));
 	CHECKF(!memcmp(&a.st, &b.st, sizeof(a.st)),
 	       "%s %s: counts differ (fallback %llu/%llu dive %llu/%llu "
 	       "clamped %llu/%llu)",
@@ -332,8 +340,10 @@ TEST(fixed_kernels_agree_bit_for_bit)
 			float_rows(t, s, fa);
 			CHECKF(!memcmp(fa, fb, n * sizeof(*fa)),
 			       "%s: float rows differ (%s vs c)", c->name, simd_name(s));
-			for (double sec = 0; sec < 30; sec += 7.3)
-				check_set(t, c->name, sec, s);
+			for (double sec = 0; sec < 30; sec += 7.3) {
+				check_set(t, c->name, sec, s, 0);
+				check_set(t, c->name, sec, s, RFIXED_EXACT);
+			}
 		}
 		free(fa);
 		free(fb);

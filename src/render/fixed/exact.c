@@ -27,6 +27,19 @@
  *
  * Its error (docs/accuracy.md): the cosine table dominates, ~2 F |A K|
  * 2e-4 px; the ratios keep 23 bits, 1e-4 px at u' = 2000.
+ *
+ * Rectilinear chunks.  The C loop below (exact_range) is the definition;
+ * a kernel set's exact kernel (kernels.h, exrow) reproduces it bit for
+ * bit in 64-bit lanes and leaves to it the pixels whose ray falls back or
+ * whose ratio saturates (well under one in a hundred where such rows
+ * occur: slopes beyond the fast path's 1/2, and the water below a close
+ * eye, whose Dn cancels).  Only AVX-512 has one: its lanes have the
+ * arithmetic shifts, leading-zero counts, gathers and unsigned compares
+ * of 64-bit values that the C takes for granted, where AVX2 would build
+ * each from several instructions and NEON has two lanes and, on armhf,
+ * neither 64-bit compares nor a gather.  The rows that such scenes sent
+ * here with slopes of a few tenths take the fast path instead (a third
+ * Newton step, tables.c), on every instruction set.
  */
 #include "render/fixed/kernels.h"
 #include "base/clock.h"
@@ -478,16 +491,17 @@ static inline int64_t raw_to_q24(int32_t raw, int slope_q)
 	return sat_slope((int64_t)raw) * ((int64_t)1 << (24 - slope_q));
 }
 
-/* The exact path for pixels [x0, x0 + n) of a rectilinear row. */
-void rfixed_exact_chunk(const tables *t, const tables_row *row, int x0, int n,
-			const int32_t *hx, const int32_t *hy, int waves,
-			uint32_t *idx, engine_stats *st)
+/* The exact path for pixels [xa, xb) of a rectilinear chunk from x0: the
+ * definition that an exact kernel reproduces. */
+static void exact_range(const tables *t, const tables_row *row, int x0,
+			int xa, int xb, const int32_t *hx, const int32_t *hy,
+			int waves, uint32_t *idx, engine_stats *st)
 {
-	int64_t tx = row->tx0 + (int64_t)(row->first + x0) * row->dtx;
+	int64_t tx = row->tx0 + (int64_t)(row->first + x0 + xa) * row->dtx;
 	coefs c;
 
 	pixel_coefs(row, row->ty, &c);
-	for (int x = 0; x < n; x++, tx += row->dtx) {
+	for (int x = xa; x < xb; x++, tx += row->dtx) {
 		int64_t sx = waves ? raw_to_q24(hx[x], t->slope_q) : 0;
 		int64_t sy = waves ? raw_to_q24(hy[x], t->slope_q) : 0;
 		kinds kd;
@@ -496,6 +510,78 @@ void rfixed_exact_chunk(const tables *t, const tables_row *row, int x0, int n,
 			       row->ty, sx, sy, &kd, st);
 		count(st, &kd);
 	}
+}
+
+static inline int fits32(int64_t v)
+{
+	return v >= INT32_MIN && v <= INT32_MAX;
+}
+
+/* exrow for a chunk from x0; 0 if the row is not one an exact kernel
+ * takes (kernels.h). */
+static int exact_setup(const tables *t, const tables_row *row, int x0,
+		       exrow *e)
+{
+	coefs c;
+
+	pixel_coefs(row, row->ty, &c);
+	if (t->slope_q < 24 || !t->first_const || row->fu < 0 || t->f_q < 0 ||
+	    !fits32(c.a1) || !fits32(c.a2) || !fits32(c.b1) || !fits32(c.b2) ||
+	    !fits32(c.g1) || !fits32(c.g2))
+		return 0;
+	e->tx = row->tx0 + (int64_t)(row->first + x0) * row->dtx;
+	e->dtx = row->dtx;
+	e->fu = row->fu;
+	e->fq = t->f_q;
+	e->ty = row->ty;
+	e->is = row->inv_sigma;
+	e->a1 = (int32_t)c.a1;
+	e->a2 = (int32_t)c.a2;
+	e->b1 = (int32_t)c.b1;
+	e->b2 = (int32_t)c.b2;
+	e->g1 = (int32_t)c.g1;
+	e->g2 = (int32_t)c.g2;
+	e->ea1 = c.ea1;
+	e->ea2 = c.ea2;
+	e->eb1 = c.eb1;
+	e->eb2 = c.eb2;
+	e->eg1 = c.eg1;
+	e->eg2 = c.eg2;
+	e->ws = row->nw_shift;
+	e->fus = 16 + row->fu_bits;
+	e->fqs = 16 + t->f_bits;
+	e->rs = t->slope_q - 24;
+	e->i0 = row->first + x0;
+	e->W = t->W;
+	e->S = t->S;
+	e->above = t->above;
+	e->top = t->first_const;
+	return 1;
+}
+
+/* The exact path for pixels [x0, x0 + n) of a rectilinear row: the kernel
+ * set's exact kernel where it has one and the row allows it, then C for
+ * the pixels it left and the tail. */
+void rfixed_exact_chunk(const rfixed_kernels *k, const tables *t,
+			const tables_row *row, int x0, int n, const int32_t *hx,
+			const int32_t *hy, int waves, uint32_t *idx,
+			engine_stats *st)
+{
+	uint16_t redo[RF_CHUNK];
+	exactcount cnt = { 0, 0, 0 };
+	exrow e;
+	int done = 0, nredo = 0;
+
+	if (k->exact && waves && n <= RF_CHUNK && exact_setup(t, row, x0, &e)) {
+		done = k->exact(&e, n, hx, hy, idx, &cnt, redo, &nredo);
+		st->dive += cnt.dive;
+		st->above += cnt.above;
+		st->clamped += cnt.clamped;
+		for (int r = 0; r < nredo; r++)
+			exact_range(t, row, x0, redo[r], redo[r] + 1, hx, hy, waves,
+				    idx, st);
+	}
+	exact_range(t, row, x0, done, n, hx, hy, waves, idx, st);
 }
 
 void rfixed_sphere_row(const tables *t, const rfixed_frame *fr,

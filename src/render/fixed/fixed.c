@@ -61,14 +61,15 @@ void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 
 /* The kernel sets this build has; the others stay empty. */
 static const rfixed_kernels kernel_sets[SIMD_NSETS] = {
-	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c },
+	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c, NULL },
 #if SIMD_X86
-	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c },
-	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2 },
-	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512 },
+	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c, NULL },
+	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2, NULL },
+	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512,
+			  rfixed_exact_avx512 },
 #endif
 #if SIMD_ARM_NEON
-	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_neon },
+	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_neon, NULL },
 #endif
 };
 
@@ -157,8 +158,8 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 		if (fast)
 			geometry_fast(ks, t, row, x0, cn, hx, hy, idx + x0, st);
 		else
-			rfixed_exact_chunk(t, row, x0, cn, hx, hy, waves, idx + x0,
-					   st);
+			rfixed_exact_chunk(ks, t, row, x0, cn, hx, hy, waves,
+					   idx + x0, st);
 		t2 = timing ? (uint64_t)clock_mono_ns() : 0;
 		if (refl) {
 			/* The reflectance needs the normals even where the

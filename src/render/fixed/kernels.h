@@ -76,10 +76,43 @@ int rfixed_fast_neon(const fastrow *f, int n, const int32_t *hx,
 /* The exact path (exact.c).                                           */
 
 /* Pixels [x0, x0 + n) of a rectilinear row from the slope stage's raw
- * slopes (Q(slope_q); unused if !waves). */
-void rfixed_exact_chunk(const tables *t, const tables_row *row, int x0, int n,
-			const int32_t *hx, const int32_t *hy, int waves,
-			uint32_t *idx, engine_stats *st);
+ * slopes (Q(slope_q); unused if !waves), with kernel set k's exact
+ * kernel where the row allows it (exact.c, rfixed_exact_chunk). */
+void rfixed_exact_chunk(const rfixed_kernels *k, const tables *t,
+			const tables_row *row, int x0, int n, const int32_t *hx,
+			const int32_t *hy, int waves, uint32_t *idx,
+			engine_stats *st);
+
+/*
+ * What an exact kernel needs of a rectilinear chunk: exact.c's per-pixel
+ * arithmetic (its C loop is the definition) on a row whose every column
+ * has the same first water row (top), whose coefficients fit int32 and
+ * whose fu and F are not negative, with slopes from the slope stage in
+ * Q(24 + rs), rs >= 0.  t'_x of pixel x is (tx + x dtx) >> 16 and its
+ * column i0 + x.
+ */
+typedef struct exrow {
+	int64_t tx, dtx;
+	int64_t fu, fq; /* u' = ru fu >> fus, w' = rw fq >> fqs */
+	int32_t ty, is;
+	int32_t a1, a2, b1, b2, g1, g2; /* the row's coefs (exact.c) */
+	int ea1, ea2, eb1, eb2, eg1, eg2;
+	int ws; /* nw_shift */
+	int fus, fqs, rs;
+	int i0, W, S, above, top;
+} exrow;
+
+typedef struct exactcount {
+	uint64_t dive, above, clamped;
+} exactcount;
+
+/* The leading pixels of [0, n) of such a chunk; returns how many.  The
+ * pixels among them that the kernel leaves to C (a fallback, a ratio
+ * saturated beyond 128) are listed in redo (*nredo of them), their
+ * indices and counts not written. */
+int rfixed_exact_avx512(const exrow *e, int n, const int32_t *hx,
+			const int32_t *hy, uint32_t *idx, exactcount *cnt,
+			uint16_t *redo, int *nredo);
 /* A whole sphere row, pixel by pixel, with its reflectances if refl. */
 void rfixed_sphere_row(const tables *t, const rfixed_frame *fr,
 		       const tables_row *row, uint32_t *idx, uint16_t *refl,
@@ -174,7 +207,8 @@ int rfixed_fresnel_neon(const fzrow *f, int n, const int32_t *hx,
 /*
  * One kernel set: a kernel per stage.  Sets without a SIMD kernel for a
  * stage hold the C one (SSE2 has no Fresnel kernel and no fast geometry,
- * AVX-512 takes AVX2's slope stage).
+ * AVX-512 takes AVX2's slope stage); exact is NULL where exact.c's own
+ * loop does every pixel (all sets but AVX-512).
  */
 struct rfixed_kernels {
 	slopes_kernel *slopes;
@@ -182,6 +216,9 @@ struct rfixed_kernels {
 		    const int32_t *hy, uint32_t *idx, fastcount *cnt);
 	int (*fresnel)(const fzrow *f, int n, const int32_t *hx,
 		       const int32_t *hy, uint16_t *refl);
+	int (*exact)(const exrow *e, int n, const int32_t *hx,
+		     const int32_t *hy, uint32_t *idx, exactcount *cnt,
+		     uint16_t *redo, int *nredo);
 };
 
 /* The set s, which must be available (simd_available). */

@@ -208,4 +208,185 @@ FZ_TARGET_AVX512 int rfixed_fresnel_avx512(const fzrow *f, int n,
 	}
 	return x;
 }
+
+/*
+ * AVX-512F with CD: exact.c's rectilinear pixel in eight 64-bit lanes,
+ * every step the C one (kernels.h, exrow): the products are 32 x 32-bit
+ * ones (vpmuldq; the ray, the slopes and the coefficients fit int32 by
+ * exact.c's bounds), the normalisations vplzcntq, the shifts per lane
+ * vpsravq / vpsllvq (which, like shr_any, give the sign from 64 on), the
+ * reciprocal a gather.  Two products have a 33-bit factor: r (e >> 23),
+ * r < 2^32 unsigned, takes the unsigned product less r 2^32 where e < 0;
+ * ru fu (|ru| <= 2^32, fu >= 0) is lo fu + (hi fu) 2^32.  A lane whose
+ * ray falls back (s_y <= 0) or whose ratio saturates (shl_sat, or |Nu|,
+ * |Nw| reaching 2^31 after the shift) goes to redo for C.
+ */
+#define RX_AVX512 __attribute__((target("avx512f,avx512cd")))
+
+RX_AVX512 static inline __attribute__((always_inline)) __m512i
+rx_mac(__m512i a, __m512i m, __m128i e)
+{
+	return _mm512_sra_epi64(_mm512_mul_epi32(a, m), e);
+}
+
+/* x fu >> sh for |x| <= 2^32 and 0 <= fu < 2^31. */
+RX_AVX512 static inline __attribute__((always_inline)) __m512i
+rx_mul33(__m512i x, __m512i fu, __m128i sh)
+{
+	__m512i hi = _mm512_mul_epi32(_mm512_srai_epi64(x, 32), fu);
+
+	return _mm512_sra_epi64(
+		_mm512_add_epi64(_mm512_mul_epu32(x, fu), _mm512_slli_epi64(hi, 32)),
+		sh);
+}
+
+/* The C slope conversion: raw >> rs saturated to +-FX_SLOPE_MAX. */
+RX_AVX512 static inline __attribute__((always_inline)) __m512i
+rx_slope(const int32_t *raw, __m128i rs)
+{
+	const __m512i lim = _mm512_set1_epi64(FX_SLOPE_MAX * FX_ONE24);
+	__m512i v = _mm512_cvtepi32_epi64(
+		_mm256_loadu_si256((const __m256i *)(const void *)raw));
+
+	v = _mm512_sra_epi64(v, rs);
+	return _mm512_max_epi64(_mm512_min_epi64(v, lim), _mm512_sub_epi64(_mm512_setzero_si512(), lim));
+}
+
+RX_AVX512 int rfixed_exact_avx512(const exrow *e, int n, const int32_t *hx,
+				  const int32_t *hy, uint32_t *idx,
+				  exactcount *cnt, uint16_t *redo, int *nredo)
+{
+	const __m512i zero = _mm512_setzero_si512(),
+		      one24 = _mm512_set1_epi64(FX_ONE24),
+		      b31 = _mm512_set1_epi64((int64_t)1 << 31),
+		      two55 = _mm512_set1_epi64((int64_t)1 << 55),
+		      rmask = _mm512_set1_epi64(FX_RECIP_SIZE - 1);
+	const __m512i ty = _mm512_set1_epi64(e->ty), is = _mm512_set1_epi64(e->is);
+	uint32_t aty = e->ty < 0 ? -(uint32_t)e->ty : (uint32_t)e->ty;
+	const __m512i mrow = _mm512_set1_epi64(
+		aty > (uint32_t)e->is ? aty : (uint32_t)e->is);
+	const __m512i a1 = _mm512_set1_epi64(e->a1), a2 = _mm512_set1_epi64(e->a2),
+		      b1 = _mm512_set1_epi64(e->b1), b2 = _mm512_set1_epi64(e->b2),
+		      g1 = _mm512_set1_epi64(e->g1), g2 = _mm512_set1_epi64(e->g2);
+	const __m128i ea1 = _mm_cvtsi32_si128(e->ea1), ea2 = _mm_cvtsi32_si128(e->ea2),
+		      eb1 = _mm_cvtsi32_si128(e->eb1), eb2 = _mm_cvtsi32_si128(e->eb2),
+		      eg1 = _mm_cvtsi32_si128(e->eg1), eg2 = _mm_cvtsi32_si128(e->eg2),
+		      rs = _mm_cvtsi32_si128(e->rs), fus = _mm_cvtsi32_si128(e->fus),
+		      fqs = _mm_cvtsi32_si128(e->fqs);
+	const __m512i ws = _mm512_set1_epi64(e->ws), c34 = _mm512_set1_epi64(34),
+		      c40 = _mm512_set1_epi64(40);
+	const __m512i fu = _mm512_set1_epi64(e->fu), fq = _mm512_set1_epi64(e->fq),
+		      offw = _mm512_set1_epi64((int64_t)e->W * 128),
+		      offs = _mm512_set1_epi64((int64_t)e->S * 128),
+		      wmax = _mm512_set1_epi64(e->W - 1),
+		      jlo = _mm512_set1_epi64(-e->above),
+		      jhi = _mm512_set1_epi64(e->top - 1),
+		      jadd = _mm512_set1_epi64(e->above), wv = _mm512_set1_epi64(e->W);
+	const __m512i lane = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7);
+	__m512i t46 = _mm512_add_epi64(
+		_mm512_set1_epi64(e->tx),
+		_mm512_setr_epi64(0, e->dtx, 2 * e->dtx, 3 * e->dtx, 4 * e->dtx,
+				  5 * e->dtx, 6 * e->dtx, 7 * e->dtx));
+	__m512i col = _mm512_add_epi64(_mm512_set1_epi64(e->i0), lane);
+	const __m512i d8 = _mm512_set1_epi64(8 * e->dtx), c8 = _mm512_set1_epi64(8);
+	int x;
+
+	for (x = 0; x + 8 <= n; x += 8) {
+		/* t'_x: (tx >> 16) as int32 */
+		__m512i tx = _mm512_srai_epi64(_mm512_slli_epi64(t46, 16), 32);
+		__m512i hxv = rx_slope(hx + x, rs), hyv = rx_slope(hy + x, rs);
+		__m512i m = _mm512_max_epu64(_mm512_abs_epi64(tx), mrow);
+		__m512i k = _mm512_maskz_mov_epi64(
+			_mm512_test_epi64_mask(m, m),
+			_mm512_max_epi64(_mm512_sub_epi64(_mm512_lzcnt_epi64(m), c34),
+					 zero));
+		__m512i txk = _mm512_sllv_epi64(tx, k), tyk = _mm512_sllv_epi64(ty, k),
+			isk = _mm512_sllv_epi64(is, k);
+		__m512i h2 = _mm512_srai_epi64(
+			_mm512_add_epi64(_mm512_mul_epi32(hxv, hxv),
+					 _mm512_mul_epi32(hyv, hyv)),
+			24);
+		__m512i P = _mm512_srai_epi64(
+			_mm512_add_epi64(_mm512_mul_epi32(txk, hxv),
+					 _mm512_mul_epi32(tyk, hyv)),
+			30);
+		__m512i B = _mm512_add_epi64(P, _mm512_srai_epi64(isk, 6));
+		__m512i M2 = _mm512_add_epi64(one24, h2);
+		__m512i sx = _mm512_sub_epi64(
+			_mm512_srai_epi64(_mm512_mul_epi32(M2, txk), 30),
+			_mm512_slli_epi64(_mm512_srai_epi64(_mm512_mul_epi32(B, hxv), 24), 1));
+		__m512i sy = _mm512_sub_epi64(
+			_mm512_srai_epi64(_mm512_mul_epi32(M2, tyk), 30),
+			_mm512_slli_epi64(_mm512_srai_epi64(_mm512_mul_epi32(B, hyv), 24), 1));
+		__m512i sz = _mm512_add_epi64(
+			_mm512_srai_epi64(_mm512_mul_epi32(_mm512_sub_epi64(one24, h2), isk),
+					  30),
+			_mm512_slli_epi64(P, 1));
+		__mmask8 exc = _mm512_cmple_epi64_mask(sy, zero);
+		__mmask8 dv = _mm512_cmplt_epi64_mask(sz, zero), ab, cl, pos, posw;
+		__m512i dn, nw, nu, ee, sw, r, s, inv, ru, rw, ii, jj, id;
+
+		sz = _mm512_max_epi64(sz, zero);
+		dn = _mm512_sub_epi64(rx_mac(sy, a1, ea1), rx_mac(sz, a2, ea2));
+		nw = _mm512_add_epi64(rx_mac(sy, b1, eb1), rx_mac(sz, b2, eb2));
+		nu = _mm512_add_epi64(
+			rx_mac(sy, _mm512_srai_epi64(_mm512_mul_epi32(tx, g1), 30), eg1),
+			rx_mac(sx, g2, eg2));
+		ab = _mm512_cmple_epi64_mask(dn, zero);
+		/* ratios: dn to [2^23, 2^24) by e = 40 - clz */
+		ee = _mm512_sub_epi64(c40, _mm512_lzcnt_epi64(dn));
+		pos = _mm512_cmpge_epi64_mask(ee, zero);
+		sw = _mm512_sub_epi64(ee, ws);
+		posw = _mm512_cmpge_epi64_mask(sw, zero);
+		exc |= (__mmask8)~ab &
+		       (_mm512_mask_cmpge_epu64_mask(
+				(__mmask8)~pos, _mm512_abs_epi64(nu),
+				_mm512_srlv_epi64(b31, _mm512_sub_epi64(zero, ee))) |
+			_mm512_mask_cmpge_epu64_mask(
+				(__mmask8)~posw & _mm512_test_epi64_mask(nw, nw),
+				_mm512_abs_epi64(nw),
+				_mm512_srlv_epi64(b31, _mm512_sub_epi64(zero, sw))));
+		dn = _mm512_mask_blend_epi64(pos, _mm512_sllv_epi64(dn, _mm512_sub_epi64(zero, ee)),
+					     _mm512_srav_epi64(dn, ee));
+		nu = _mm512_mask_blend_epi64(pos, _mm512_sllv_epi64(nu, _mm512_sub_epi64(zero, ee)),
+					     _mm512_srav_epi64(nu, ee));
+		nw = _mm512_mask_blend_epi64(posw, _mm512_sllv_epi64(nw, _mm512_sub_epi64(zero, sw)),
+					     _mm512_srav_epi64(nw, sw));
+		exc |= (__mmask8)~ab &
+		       (_mm512_cmpge_epu64_mask(_mm512_abs_epi64(nu), b31) |
+			_mm512_cmpge_epu64_mask(_mm512_abs_epi64(nw), b31));
+		/* recip47 */
+		r = _mm512_cvtepu32_epi64(_mm512_i64gather_epi32(
+			_mm512_and_si512(_mm512_srli_epi64(dn, 23 - FX_RECIP_BITS), rmask),
+			(const void *)fx_recip_table, 4));
+		s = _mm512_srai_epi64(_mm512_sub_epi64(two55, _mm512_mul_epu32(dn, r)), 23);
+		{
+			__m512i p = _mm512_mul_epu32(r, s);
+
+			p = _mm512_mask_sub_epi64(p, _mm512_cmplt_epi64_mask(s, zero), p,
+						  _mm512_slli_epi64(r, 32));
+			inv = _mm512_srai_epi64(_mm512_add_epi64(r, _mm512_srai_epi64(p, 32)),
+						8);
+		}
+		ru = _mm512_srai_epi64(_mm512_mul_epi32(nu, inv), 23);
+		rw = _mm512_srai_epi64(_mm512_mul_epi32(nw, inv), 23);
+		ii = _mm512_srai_epi64(_mm512_add_epi64(rx_mul33(ru, fu, fus), offw), 8);
+		jj = _mm512_srai_epi64(_mm512_sub_epi64(offs, rx_mul33(rw, fq, fqs)), 8);
+		cl = _mm512_cmplt_epi64_mask(ii, zero) | _mm512_cmpgt_epi64_mask(ii, wmax) |
+		     _mm512_cmplt_epi64_mask(jj, jlo) | _mm512_cmpgt_epi64_mask(jj, jhi);
+		ii = _mm512_min_epi64(_mm512_max_epi64(ii, zero), wmax);
+		jj = _mm512_min_epi64(_mm512_max_epi64(jj, jlo), jhi);
+		id = _mm512_add_epi64(_mm512_mul_epu32(_mm512_add_epi64(jj, jadd), wv), ii);
+		id = _mm512_mask_blend_epi64(ab, id, col);
+		_mm256_storeu_si256((__m256i *)(void *)(idx + x), _mm512_cvtepi64_epi32(id));
+		cnt->dive += (uint64_t)__builtin_popcount((unsigned)(dv & ~ab & ~exc));
+		cnt->above += (uint64_t)__builtin_popcount((unsigned)(ab & ~exc));
+		cnt->clamped += (uint64_t)__builtin_popcount((unsigned)(cl & ~ab & ~exc));
+		for (unsigned q = exc; q; q &= q - 1)
+			redo[(*nredo)++] = (uint16_t)(x + __builtin_ctz(q));
+		t46 = _mm512_add_epi64(t46, d8);
+		col = _mm512_add_epi64(col, c8);
+	}
+	return x;
+}
 #endif

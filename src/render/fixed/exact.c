@@ -31,9 +31,8 @@
  * Rectilinear chunks.  The C loop below (exact_range) is the definition;
  * a kernel set's exact kernel (kernels.h, exrow) reproduces it bit for
  * bit in 64-bit lanes and leaves to it the pixels whose ray falls back or
- * whose ratio saturates (well under one in a hundred where such rows
- * occur: slopes beyond the fast path's 1/2, and the water below a close
- * eye, whose Dn cancels).  Only AVX-512 has one: its lanes have the
+ * whose ratio saturates (under one in a hundred on the rows below a
+ * close eye, whose Dn cancels; most pixels where the slopes saturate).  Only AVX-512 has one: its lanes have the
  * arithmetic shifts, leading-zero counts, gathers and unsigned compares
  * of 64-bit values that the C takes for granted, where AVX2 would build
  * each from several instructions and NEON has two lanes and, on armhf,

@@ -64,7 +64,8 @@ static const rfixed_kernels kernel_sets[SIMD_NSETS] = {
 	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c, NULL },
 #if SIMD_X86
 	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c, NULL },
-	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2, NULL },
+	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2,
+			rfixed_exact_avx2 },
 	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512,
 			  rfixed_exact_avx512 },
 #endif

@@ -238,4 +238,240 @@ FZ_TARGET_AVX2 int rfixed_fresnel_avx2(const fzrow *f, int n, const int32_t *hx,
 	return x;
 }
 
+
+/*
+ * AVX2: exact.c's rectilinear pixel in four 64-bit lanes, every step the
+ * C one, as rfixed_exact_avx512 does it in eight; AVX2 lacks the 64-bit
+ * arithmetic shifts (the logical ones on x ^ sign, which give the sign
+ * from 64 on, as shr_any does), min, max, unsigned compares and the
+ * leading-zero count (a binary search of six steps), and takes them from
+ * a few instructions each.  Rows whose 1/sigma and t'_y are both below
+ * 1/2 (ray_shift may scale some pixels) are left to C.  Masks are lanes
+ * of all ones.
+ */
+#define RX_AVX2 __attribute__((target("avx2")))
+#define RX_INLINE RX_AVX2 static inline __attribute__((always_inline))
+
+RX_INLINE __m256i rx2_sign(__m256i x)
+{
+	return _mm256_cmpgt_epi64(_mm256_setzero_si256(), x);
+}
+
+RX_INLINE __m256i rx2_sra(__m256i x, __m128i n)
+{
+	__m256i s = rx2_sign(x);
+
+	return _mm256_xor_si256(_mm256_srl_epi64(_mm256_xor_si256(x, s), n), s);
+}
+
+RX_INLINE __m256i rx2_srav(__m256i x, __m256i n)
+{
+	__m256i s = rx2_sign(x);
+
+	return _mm256_xor_si256(_mm256_srlv_epi64(_mm256_xor_si256(x, s), n), s);
+}
+
+RX_INLINE __m256i rx2_abs(__m256i x)
+{
+	__m256i s = rx2_sign(x);
+
+	return _mm256_sub_epi64(_mm256_xor_si256(x, s), s);
+}
+
+RX_INLINE __m256i rx2_max(__m256i a, __m256i b)
+{
+	return _mm256_blendv_epi8(a, b, _mm256_cmpgt_epi64(b, a));
+}
+
+RX_INLINE __m256i rx2_min(__m256i a, __m256i b)
+{
+	return _mm256_blendv_epi8(a, b, _mm256_cmpgt_epi64(a, b));
+}
+
+/* a >= b as unsigned 64-bit values */
+RX_INLINE __m256i rx2_geu(__m256i a, __m256i b)
+{
+	const __m256i top = _mm256_set1_epi64x(INT64_MIN);
+
+	return _mm256_xor_si256(_mm256_cmpgt_epi64(_mm256_xor_si256(b, top),
+						   _mm256_xor_si256(a, top)),
+				_mm256_set1_epi64x(-1));
+}
+
+RX_INLINE __m256i rx2_lzcnt(__m256i x)
+{
+	const __m256i zero = _mm256_setzero_si256();
+	__m256i n = zero, m;
+
+	for (int s = 32; s; s >>= 1) {
+		m = _mm256_cmpeq_epi64(_mm256_srli_epi64(x, 64 - s), zero);
+		x = _mm256_blendv_epi8(x, _mm256_sll_epi64(x, _mm_cvtsi32_si128(s)), m);
+		n = _mm256_add_epi64(n, _mm256_and_si256(m, _mm256_set1_epi64x(s)));
+	}
+	return _mm256_sub_epi64(n, _mm256_cmpeq_epi64(_mm256_srli_epi64(x, 63), zero));
+}
+
+RX_INLINE __m256i rx2_mac(__m256i a, __m256i m, __m128i e)
+{
+	return rx2_sra(_mm256_mul_epi32(a, m), e);
+}
+
+RX_INLINE __m256i rx2_srai(__m256i x, int n)
+{
+	return rx2_sra(x, _mm_cvtsi32_si128(n));
+}
+
+/* x fu >> sh for |x| <= 2^32 and 0 <= fu < 2^31. */
+RX_INLINE __m256i rx2_mul33(__m256i x, __m256i fu, __m128i sh)
+{
+	__m256i hi = _mm256_mul_epi32(rx2_srai(x, 32), fu);
+
+	return rx2_sra(_mm256_add_epi64(_mm256_mul_epu32(x, fu),
+					_mm256_slli_epi64(hi, 32)),
+		       sh);
+}
+
+RX_INLINE __m256i rx2_slope(const int32_t *raw, __m128i rs)
+{
+	const __m256i lim = _mm256_set1_epi64x(FX_SLOPE_MAX * FX_ONE24);
+	__m256i v = _mm256_cvtepi32_epi64(
+		_mm_loadu_si128((const __m128i *)(const void *)raw));
+
+	v = rx2_sra(v, rs);
+	return rx2_max(rx2_min(v, lim), _mm256_sub_epi64(_mm256_setzero_si256(), lim));
+}
+
+RX_INLINE int rx2_bits(__m256i m)
+{
+	return _mm256_movemask_pd(_mm256_castsi256_pd(m));
+}
+
+RX_AVX2 int rfixed_exact_avx2(const exrow *e, int n, const int32_t *hx,
+			      const int32_t *hy, uint32_t *idx, exactcount *cnt,
+			      uint16_t *redo, int *nredo)
+{
+	const __m256i zero = _mm256_setzero_si256(),
+		      one24 = _mm256_set1_epi64x(FX_ONE24),
+		      b31 = _mm256_set1_epi64x((int64_t)1 << 31),
+		      two55 = _mm256_set1_epi64x((int64_t)1 << 55),
+		      rmask = _mm256_set1_epi64x(FX_RECIP_SIZE - 1);
+	const __m256i ty = _mm256_set1_epi64x(e->ty), is = _mm256_set1_epi64x(e->is);
+	const __m256i a1 = _mm256_set1_epi64x(e->a1), a2 = _mm256_set1_epi64x(e->a2),
+		      b1 = _mm256_set1_epi64x(e->b1), b2 = _mm256_set1_epi64x(e->b2),
+		      g1 = _mm256_set1_epi64x(e->g1), g2 = _mm256_set1_epi64x(e->g2);
+	const __m128i ea1 = _mm_cvtsi32_si128(e->ea1), ea2 = _mm_cvtsi32_si128(e->ea2),
+		      eb1 = _mm_cvtsi32_si128(e->eb1), eb2 = _mm_cvtsi32_si128(e->eb2),
+		      eg1 = _mm_cvtsi32_si128(e->eg1), eg2 = _mm_cvtsi32_si128(e->eg2),
+		      rs = _mm_cvtsi32_si128(e->rs), fus = _mm_cvtsi32_si128(e->fus),
+		      fqs = _mm_cvtsi32_si128(e->fqs);
+	const __m256i ws = _mm256_set1_epi64x(e->ws), c40 = _mm256_set1_epi64x(40);
+	const __m256i fu = _mm256_set1_epi64x(e->fu), fq = _mm256_set1_epi64x(e->fq),
+		      offw = _mm256_set1_epi64x((int64_t)e->W * 128),
+		      offs = _mm256_set1_epi64x((int64_t)e->S * 128),
+		      wmax = _mm256_set1_epi64x(e->W - 1),
+		      jlo = _mm256_set1_epi64x(-e->above),
+		      jhi = _mm256_set1_epi64x(e->top - 1),
+		      jadd = _mm256_set1_epi64x(e->above), wv = _mm256_set1_epi64x(e->W);
+	const __m256i pack = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+	const __m256i d4 = _mm256_set1_epi64x(4 * e->dtx), c4 = _mm256_set1_epi64x(4);
+	uint32_t aty = e->ty < 0 ? -(uint32_t)e->ty : (uint32_t)e->ty;
+	__m256i t46 = _mm256_add_epi64(_mm256_set1_epi64x(e->tx),
+				       _mm256_setr_epi64x(0, e->dtx, 2 * e->dtx,
+							  3 * e->dtx));
+	__m256i col = _mm256_add_epi64(_mm256_set1_epi64x(e->i0),
+				       _mm256_setr_epi64x(0, 1, 2, 3));
+	int x;
+
+	if (aty < (1u << 29) && (uint32_t)e->is < (1u << 29))
+		return 0;
+	for (x = 0; x + 4 <= n; x += 4) {
+		/* t'_x: (tx >> 16) as int32; ray_shift is 0 on these rows */
+		__m256i tx = rx2_srai(_mm256_slli_epi64(t46, 16), 32);
+		__m256i hxv = rx2_slope(hx + x, rs), hyv = rx2_slope(hy + x, rs);
+		__m256i h2 = rx2_srai(_mm256_add_epi64(_mm256_mul_epi32(hxv, hxv),
+						       _mm256_mul_epi32(hyv, hyv)),
+				      24);
+		__m256i P = rx2_srai(_mm256_add_epi64(_mm256_mul_epi32(tx, hxv),
+						      _mm256_mul_epi32(ty, hyv)),
+				     30);
+		__m256i B = _mm256_add_epi64(P, rx2_srai(is, 6));
+		__m256i M2 = _mm256_add_epi64(one24, h2);
+		__m256i sx = _mm256_sub_epi64(
+			rx2_srai(_mm256_mul_epi32(M2, tx), 30),
+			_mm256_slli_epi64(rx2_srai(_mm256_mul_epi32(B, hxv), 24), 1));
+		__m256i sy = _mm256_sub_epi64(
+			rx2_srai(_mm256_mul_epi32(M2, ty), 30),
+			_mm256_slli_epi64(rx2_srai(_mm256_mul_epi32(B, hyv), 24), 1));
+		__m256i sz = _mm256_add_epi64(
+			rx2_srai(_mm256_mul_epi32(_mm256_sub_epi64(one24, h2), is), 30),
+			_mm256_slli_epi64(P, 1));
+		__m256i exc = _mm256_xor_si256(_mm256_cmpgt_epi64(sy, zero),
+					       _mm256_set1_epi64x(-1));
+		__m256i dv = rx2_sign(sz), ab, cl, pos, posw, bad, nab;
+		__m256i dn, nw, nu, ee, sw, r, s, p, inv, ru, rw, ii, jj, id;
+		int ex, kab;
+
+		sz = rx2_max(sz, zero);
+		dn = _mm256_sub_epi64(rx2_mac(sy, a1, ea1), rx2_mac(sz, a2, ea2));
+		nw = _mm256_add_epi64(rx2_mac(sy, b1, eb1), rx2_mac(sz, b2, eb2));
+		nu = _mm256_add_epi64(
+			rx2_mac(sy, rx2_srai(_mm256_mul_epi32(tx, g1), 30), eg1),
+			rx2_mac(sx, g2, eg2));
+		nab = _mm256_cmpgt_epi64(dn, zero);
+		ab = _mm256_xor_si256(nab, _mm256_set1_epi64x(-1));
+		ee = _mm256_sub_epi64(c40, rx2_lzcnt(dn));
+		pos = _mm256_cmpgt_epi64(ee, _mm256_set1_epi64x(-1));
+		sw = _mm256_sub_epi64(ee, ws);
+		posw = _mm256_cmpgt_epi64(sw, _mm256_set1_epi64x(-1));
+		bad = _mm256_or_si256(
+			_mm256_andnot_si256(pos, rx2_geu(rx2_abs(nu),
+							 _mm256_srlv_epi64(b31, _mm256_sub_epi64(zero, ee)))),
+			_mm256_andnot_si256(
+				_mm256_or_si256(posw, _mm256_cmpeq_epi64(nw, zero)),
+				rx2_geu(rx2_abs(nw),
+					_mm256_srlv_epi64(b31, _mm256_sub_epi64(zero, sw)))));
+		dn = _mm256_blendv_epi8(_mm256_sllv_epi64(dn, _mm256_sub_epi64(zero, ee)),
+					rx2_srav(dn, ee), pos);
+		nu = _mm256_blendv_epi8(_mm256_sllv_epi64(nu, _mm256_sub_epi64(zero, ee)),
+					rx2_srav(nu, ee), pos);
+		nw = _mm256_blendv_epi8(_mm256_sllv_epi64(nw, _mm256_sub_epi64(zero, sw)),
+					rx2_srav(nw, sw), posw);
+		bad = _mm256_or_si256(bad, _mm256_or_si256(rx2_geu(rx2_abs(nu), b31),
+							   rx2_geu(rx2_abs(nw), b31)));
+		exc = _mm256_or_si256(exc, _mm256_and_si256(nab, bad));
+		/* recip47 */
+		r = _mm256_cvtepu32_epi64(_mm256_i64gather_epi32(
+			(const int *)(const void *)fx_recip_table,
+			_mm256_and_si256(_mm256_srli_epi64(dn, 23 - FX_RECIP_BITS), rmask),
+			4));
+		s = rx2_srai(_mm256_sub_epi64(two55, _mm256_mul_epu32(dn, r)), 23);
+		p = _mm256_mul_epu32(r, s);
+		p = _mm256_sub_epi64(p, _mm256_and_si256(rx2_sign(s), _mm256_slli_epi64(r, 32)));
+		inv = rx2_srai(_mm256_add_epi64(r, rx2_srai(p, 32)), 8);
+		ru = rx2_srai(_mm256_mul_epi32(nu, inv), 23);
+		rw = rx2_srai(_mm256_mul_epi32(nw, inv), 23);
+		ii = rx2_srai(_mm256_add_epi64(rx2_mul33(ru, fu, fus), offw), 8);
+		jj = rx2_srai(_mm256_sub_epi64(offs, rx2_mul33(rw, fq, fqs)), 8);
+		cl = _mm256_or_si256(
+			_mm256_or_si256(rx2_sign(ii), _mm256_cmpgt_epi64(ii, wmax)),
+			_mm256_or_si256(_mm256_cmpgt_epi64(jlo, jj), _mm256_cmpgt_epi64(jj, jhi)));
+		ii = rx2_min(rx2_max(ii, zero), wmax);
+		jj = rx2_min(rx2_max(jj, jlo), jhi);
+		id = _mm256_add_epi64(_mm256_mul_epu32(_mm256_add_epi64(jj, jadd), wv), ii);
+		id = _mm256_blendv_epi8(id, col, ab);
+		id = _mm256_permutevar8x32_epi32(id, pack);
+		_mm_storeu_si128((__m128i *)(void *)(idx + x), _mm256_castsi256_si128(id));
+		ex = rx2_bits(exc);
+		kab = rx2_bits(ab);
+		cnt->dive += (uint64_t)__builtin_popcount((unsigned)(rx2_bits(dv) & ~kab & ~ex));
+		cnt->above += (uint64_t)__builtin_popcount((unsigned)(kab & ~ex));
+		cnt->clamped += (uint64_t)__builtin_popcount((unsigned)(rx2_bits(cl) & ~kab & ~ex));
+		for (unsigned q = (unsigned)ex; q; q &= q - 1)
+			redo[(*nredo)++] = (uint16_t)(x + __builtin_ctz(q));
+		t46 = _mm256_add_epi64(t46, d4);
+		col = _mm256_add_epi64(col, c4);
+	}
+	return x;
+}
+
 #endif

@@ -30,15 +30,14 @@
  *
  * Rectilinear chunks.  The C loop below (exact_range) is the definition;
  * a kernel set's exact kernel (kernels.h, exrow) reproduces it bit for
- * bit in 64-bit lanes and leaves to it the pixels whose ray falls back or
- * whose ratio saturates (under one in a hundred on the rows below a
- * close eye, whose Dn cancels; most pixels where the slopes saturate).  Only AVX-512 has one: its lanes have the
- * arithmetic shifts, leading-zero counts, gathers and unsigned compares
- * of 64-bit values that the C takes for granted, where AVX2 would build
- * each from several instructions and NEON has two lanes and, on armhf,
- * neither 64-bit compares nor a gather.  The rows that such scenes sent
- * here with slopes of a few tenths take the fast path instead (a third
- * Newton step, tables.c), on every instruction set.
+ * bit in 64-bit lanes, and leaves to it the pixels whose ray falls back
+ * or whose ratio saturates (under one in a hundred on the rows below a
+ * close eye, whose Dn cancels; most pixels where slopes saturate).
+ * AVX-512 and AVX2 have one; NEON has not: two 64-bit lanes without a
+ * leading-zero count or a gather, and on armhf without 64-bit compares,
+ * against a scalar loop that aarch64 runs in 64-bit registers.  The rows
+ * that waves of slopes of a few tenths sent here take the fast path
+ * instead (a third Newton step, tables.c), on every instruction set.
  */
 #include "render/fixed/kernels.h"
 #include "base/clock.h"

@@ -17,10 +17,9 @@
  *    fast path by a third Newton step (tables.c, row_fast): what sent
  *    them to the exact path was the spread of d = Dn / Dn0 (delta), not
  *    the slopes' bound, and the step costs two products a pixel in the
- *    same lanes, where the exact path's 64-bit normalisations, table
- *    reciprocals and 64 x 64-bit products have no lanes on armhf's NEON
- *    and few on AVX2.  Rows whose delta reaches 1/2 (slopes beyond 1/2,
- *    or a Dn that cancels) stay exact.
+ *    same int32 lanes, where the exact path needs 64-bit ones (AVX2 and
+ *    AVX-512 have its kernel, NEON not: exact.c).  Rows whose delta
+ *    reaches 1/2 (slopes beyond 1/2, or a Dn that cancels) stay exact.
  * 3. Reflectance, when the scene asks for Fresnel (fresnel.c).
  *
  * Rows whose wave_reach (tables.c: a bound on how far any slope of the
@@ -29,8 +28,9 @@
  *
  * Kernels.  A frame's kernel set (render/simd.h) indexes one table of
  * kernel pointers (kernel_sets below): the C kernels (kernels_c.c, and
- * slopes_c) define the arithmetic; SSE2 (slopes only), AVX2 and AVX-512
- * (every stage) and NEON (slopes and geometry) reproduce it bit for bit:
+ * slopes_c, and exact.c's loop for the exact path) define the arithmetic;
+ * SSE2 (slopes only), AVX2 and AVX-512 (every stage) and NEON (slopes,
+ * the fast geometry, Fresnel) reproduce it bit for bit:
  * tests/test_fixed.c and tests/test_gather.c compare every set the machine
  * runs with C, and the NEON and SSE2 kernels were also checked that way
  * under qemu.  Each fast kernel is specialised at compile time on the

@@ -290,12 +290,14 @@ static tables *row_tables(const row_case *c, scene_geom *g)
 }
 
 /* Kernel set s against C on every row of t at time sec, with the frame
- * flags given (RFIXED_EXACT: every row by the exact path). */
-static void check_set(const tables *t, const char *name, double sec,
-		      simd_set s, unsigned flags)
+ * flags given (RFIXED_EXACT: every row by the exact path); returns the
+ * pixels that s did in an exact kernel's lanes. */
+static uint64_t check_set(const tables *t, const char *name, double sec,
+			  simd_set s, unsigned flags)
 {
 	size_t stride = (size_t)t->W + ROW_GUARD, diff = 0;
 	rowrun a, b;
+	uint64_t lanes;
 
 	CHECKF(run_rows_k(t, sec, flags, s, &a) == 0, "%s: guard (%s)", name,
 	       simd_name(s));
@@ -305,6 +307,9 @@ static void check_set(const tables *t, const char *name, double sec,
 		diff += a.idx && b.idx && a.idx[q] != b.idx[q];
 	CHECKF(diff == 0, "%s t=%g flags %u: %zu indices differ (%s vs c)", name,
 	       sec, flags, diff, simd_name(s));
+	CHECK(b.st.exact_lanes == 0);
+	lanes = a.st.exact_lanes;
+	a.st.exact_lanes = 0;
 	CHECKF(!memcmp(&a.st, &b.st, sizeof(a.st)),
 	       "%s %s: counts differ (fallback %llu/%llu dive %llu/%llu "
 	       "clamped %llu/%llu)",
@@ -314,6 +319,7 @@ static void check_set(const tables *t, const char *name, double sec,
 	       (unsigned long long)b.st.clamped);
 	free(a.idx);
 	free(b.idx);
+	return lanes;
 }
 
 /* Every SIMD kernel set this machine runs against the portable C one:
@@ -341,7 +347,13 @@ TEST(fixed_kernels_agree_bit_for_bit)
 			CHECKF(!memcmp(fa, fb, n * sizeof(*fa)),
 			       "%s: float rows differ (%s vs c)", c->name, simd_name(s));
 			for (double sec = 0; sec < 30; sec += 7.3) {
-				check_set(t, c->name, sec, s, 0);
+				uint64_t lanes = check_set(t, c->name, sec, s, 0);
+
+				/* the near shore's exact rows run in the lanes */
+				if (!strcmp(c->name, "near") &&
+				    (s == SIMD_AVX2 || s == SIMD_AVX512))
+					CHECKF(lanes > 0, "near: no exact pixel in %s lanes",
+					       simd_name(s));
 				check_set(t, c->name, sec, s, RFIXED_EXACT);
 			}
 		}

@@ -134,8 +134,9 @@ static void stage_table(int quick)
 
 	printf("\n| scene (fixed renderer) | frame ms | slopes ms | geometry ms | "
 	       "Fresnel ms | gather/blend ms | normals computed | fast path | "
-	       "blend | rows left as they were, same frame again |\n");
-	printf("|---|---|---|---|---|---|---|---|---|---|\n");
+	       "exact path in SIMD lanes | blend | rows left as they were, same "
+	       "frame again |\n");
+	printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
 	for (size_t i = 0; i < sizeof(scenes) / sizeof(scenes[0]); i++) {
 		const bscene *bs = &scenes[i];
 		int W = quick ? bs->W / 8 : bs->W, S = quick ? bs->S / 8 : bs->S;
@@ -187,11 +188,12 @@ static void stage_table(int quick)
 		sum.water = st->water;
 		sum.normals = st->normals;
 		sum.fast = st->fast;
+		sum.exact_lanes = st->exact_lanes;
 		sum.blended = st->blended;
 		render_frame(rd, &screen->cv); /* the same frame again */
 		st = render_get_stats(rd);
 		printf("| %s %dx%d | %.3f | %.3f | %.3f | %.3f | %.3f | %s | %.0f%% | "
-		       "%s | %llu of %d |\n",
+		       "%.0f%% | %s | %llu of %d |\n",
 		       bs->name, W, S, frame / n * 1e3,
 		       (double)sum.ns_slopes / n * 1e-6,
 		       (double)sum.ns_geometry / n * 1e-6,
@@ -199,6 +201,7 @@ static void stage_table(int quick)
 		       (double)sum.ns_gather / n * 1e-6,
 		       sum.normals ? "yes" : "no (calm: one gather)",
 		       sum.water ? 100.0 * (double)sum.fast / (double)sum.water : 0,
+		       sum.water ? 100.0 * (double)sum.exact_lanes / (double)sum.water : 0,
 		       sum.blended ? "yes" : "no",
 		       (unsigned long long)st->rows_skipped, render_rows(rd));
 		fflush(stdout);

@@ -25,6 +25,8 @@ typedef struct engine_stats {
 	uint64_t slow;     /* sphere, > 82.9 degrees off axis: atan2 path */
 	uint64_t normals;  /* pixels whose normal was computed */
 	uint64_t fast;     /* pixels of the fixed engine's fast path */
+	uint64_t exact_lanes; /* of its exact path, in an exact kernel's
+			       * lanes (not left to C) */
 	uint64_t skipped;  /* pixels of rows whose waves could not move a
 			    * sample by half a pixel: the flat sample */
 	/* With ENGINE_TIME_STAGES: nanoseconds in each stage (the monotonic

@@ -471,6 +471,7 @@ void render_add_stats(render *rd, const render_scratch *sc, int first)
 	rd->stats.blended += sc->blended;
 	rd->stats.rows_skipped += sc->rows_skipped;
 	rd->stats.fast += sc->st.fast;
+	rd->stats.exact_lanes += sc->st.exact_lanes;
 	rd->stats.skipped_waves += sc->st.skipped;
 	rd->stats.ns_slopes += sc->st.ns_slopes;
 	rd->stats.ns_geometry += sc->st.ns_geometry;

@@ -74,6 +74,7 @@ typedef struct render_stats {
 	uint64_t blended; /* pixels that went through the colour blend */
 	uint64_t rows_skipped; /* rows left as they were: nothing changed */
 	uint64_t fast;          /* pixels on the fixed renderer's fast path */
+	uint64_t exact_lanes;   /* of its exact path, in SIMD lanes */
 	uint64_t skipped_waves; /* pixels whose row's waves cannot move a
 				 * sample by half a pixel: no normals */
 	/* With render_set_stage_timing(): nanoseconds per stage, all bands. */

@@ -575,6 +575,7 @@ void rfixed_exact_chunk(const rfixed_kernels *k, const tables *t,
 		st->dive += cnt.dive;
 		st->above += cnt.above;
 		st->clamped += cnt.clamped;
+		st->exact_lanes += (uint64_t)(done - nredo);
 		for (int r = 0; r < nredo; r++)
 			exact_range(t, row, x0, redo[r], redo[r] + 1, hx, hy, waves,
 				    idx, st);

@@ -350,8 +350,7 @@ TEST(fixed_kernels_agree_bit_for_bit)
 				uint64_t lanes = check_set(t, c->name, sec, s, 0);
 
 				/* the near shore's exact rows run in the lanes */
-				if (!strcmp(c->name, "near") &&
-				    (s == SIMD_AVX2 || s == SIMD_AVX512))
+				if (!strcmp(c->name, "near") && s == SIMD_AVX512)
 					CHECKF(lanes > 0, "near: no exact pixel in %s lanes",
 					       simd_name(s));
 				check_set(t, c->name, sec, s, RFIXED_EXACT);

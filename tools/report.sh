@@ -83,9 +83,9 @@ The fixed renderer with its stage timers on (they cost a little, so the
 frame times here are a bit above the table's): time per frame in each
 stage, whether normals were computed at all, the share of pixels on the
 fast path (rectilinear rows whose every intermediate provably fits 32-bit
-lanes), the share on the exact path in SIMD lanes (its AVX2 or AVX-512
-kernel; the exact path's other pixels, sphere rows and those that fall
-back or saturate a ratio, run in C), whether anything was blended, and
+lanes), the share on the exact path in SIMD lanes (its AVX-512 kernel;
+the exact path's other pixels, sphere rows and those that fall back or
+saturate a ratio, and every pixel of it on other kernel sets, run in C), whether anything was blended, and
 how many rows a second render of the same frame left untouched (their
 pixels were already right).
 EOF2

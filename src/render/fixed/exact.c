@@ -33,11 +33,15 @@
  * bit in 64-bit lanes, and leaves to it the pixels whose ray falls back
  * or whose ratio saturates (under one in a hundred on the rows below a
  * close eye, whose Dn cancels; most pixels where slopes saturate).
- * AVX-512 and AVX2 have one; NEON has not: two 64-bit lanes without a
- * leading-zero count or a gather, and on armhf without 64-bit compares,
- * against a scalar loop that aarch64 runs in 64-bit registers.  The rows
- * that waves of slopes of a few tenths sent here take the fast path
- * instead (a third Newton step, tables.c), on every instruction set.
+ * Only AVX-512 has one, whose lanes have the 64-bit arithmetic shifts,
+ * leading-zero counts, min, max and unsigned compares that the C takes
+ * for granted: AVX2 builds each from a few instructions, which leaves
+ * four lanes nothing over the scalar loop, and NEON has two 64-bit lanes
+ * without a leading-zero count or a gather (on armhf without 64-bit
+ * compares either), against a scalar loop in 64-bit registers on
+ * aarch64.  The rows that waves of slopes of a few tenths sent here take
+ * the fast path instead (a third Newton step, tables.c), on every
+ * instruction set.
  */
 #include "render/fixed/kernels.h"
 #include "base/clock.h"

@@ -17,8 +17,8 @@
  *    fast path by a third Newton step (tables.c, row_fast): what sent
  *    them to the exact path was the spread of d = Dn / Dn0 (delta), not
  *    the slopes' bound, and the step costs two products a pixel in the
- *    same int32 lanes, where the exact path needs 64-bit ones (AVX2 and
- *    AVX-512 have its kernel, NEON not: exact.c).  Rows whose delta
+ *    same int32 lanes, where the exact path needs 64-bit ones (only
+ *    AVX-512 has its kernel: exact.c says why).  Rows whose delta
  *    reaches 1/2 (slopes beyond 1/2, or a Dn that cancels) stay exact.
  * 3. Reflectance, when the scene asks for Fresnel (fresnel.c).
  *
@@ -64,8 +64,7 @@ static const rfixed_kernels kernel_sets[SIMD_NSETS] = {
 	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c, NULL },
 #if SIMD_X86
 	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c, NULL },
-	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2,
-			rfixed_exact_avx2 },
+	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2, NULL },
 	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512,
 			  rfixed_exact_avx512 },
 #endif

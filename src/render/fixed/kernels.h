@@ -110,9 +110,6 @@ typedef struct exactcount {
  * pixels among them that the kernel leaves to C (a fallback, a ratio
  * saturated beyond 128) are listed in redo (*nredo of them), their
  * indices and counts not written. */
-int rfixed_exact_avx2(const exrow *e, int n, const int32_t *hx,
-		      const int32_t *hy, uint32_t *idx, exactcount *cnt,
-		      uint16_t *redo, int *nredo);
 int rfixed_exact_avx512(const exrow *e, int n, const int32_t *hx,
 			const int32_t *hy, uint32_t *idx, exactcount *cnt,
 			uint16_t *redo, int *nredo);
@@ -211,7 +208,7 @@ int rfixed_fresnel_neon(const fzrow *f, int n, const int32_t *hx,
  * One kernel set: a kernel per stage.  Sets without a SIMD kernel for a
  * stage hold the C one (SSE2 has no Fresnel kernel and no fast geometry,
  * AVX-512 takes AVX2's slope stage); exact is NULL where exact.c's own
- * loop does every pixel (all sets but AVX2 and AVX-512).
+ * loop does every pixel (all sets but AVX-512).
  */
 struct rfixed_kernels {
 	slopes_kernel *slopes;

@@ -201,6 +201,21 @@ static const row_case row_cases[] = {
 	{ "sphere", { "projection=sphere", "fov=120", "preset=breeze", NULL }, 120,
 	  80 },
 	{ "odd", { "preset=breeze", NULL }, 23, 7 },
+	/* slopes of a few tenths: delta up to ~0.4, three Newton steps; a
+	 * chunk of RF_CHUNK and an odd one per row */
+	{ "choppy-three-steps",
+	  { "waves=none", "wave=0.015,1.0,80", "wave=0.008,0.5,130",
+	    "wave=0.004,0.3,40", NULL },
+	  613, 96 },
+	/* an eye 1 m back: rows on two and three Newton steps, and exact
+	 * ones */
+	{ "near", { "preset=breeze", "distance=1", NULL }, 331, 200 },
+	/* slopes saturated at FX_SLOPE_MAX, most pixels falling back: the
+	 * exact kernels' lanes left to C */
+	{ "saturated",
+	  { "waves=none", "wave=1,1.0,80", "wave=0.8,0.7,100", "wave=0.5,0.5,20",
+	    NULL },
+	  97, 60 },
 };
 
 typedef struct rowrun {
@@ -274,20 +289,27 @@ static tables *row_tables(const row_case *c, scene_geom *g)
 	return tables_build(&sc, g);
 }
 
-/* Kernel set s against C on every row of t at time sec. */
-static void check_set(const tables *t, const char *name, double sec,
-		      simd_set s)
+/* Kernel set s against C on every row of t at time sec, with the frame
+ * flags given (RFIXED_EXACT: every row by the exact path); returns the
+ * pixels that s did in an exact kernel's lanes. */
+static uint64_t check_set(const tables *t, const char *name, double sec,
+			  simd_set s, unsigned flags)
 {
 	size_t stride = (size_t)t->W + ROW_GUARD, diff = 0;
 	rowrun a, b;
+	uint64_t lanes;
 
-	CHECKF(run_rows_k(t, sec, 0, s, &a) == 0, "%s: guard (%s)", name,
+	CHECKF(run_rows_k(t, sec, flags, s, &a) == 0, "%s: guard (%s)", name,
 	       simd_name(s));
-	CHECKF(run_rows_k(t, sec, 0, SIMD_C, &b) == 0, "%s: guard (c)", name);
+	CHECKF(run_rows_k(t, sec, flags, SIMD_C, &b) == 0, "%s: guard (c)",
+	       name);
 	for (size_t q = 0; q < (size_t)t->nrows * stride; q++)
 		diff += a.idx && b.idx && a.idx[q] != b.idx[q];
-	CHECKF(diff == 0, "%s t=%g: %zu indices differ (%s vs c)", name, sec,
-	       diff, simd_name(s));
+	CHECKF(diff == 0, "%s t=%g flags %u: %zu indices differ (%s vs c)", name,
+	       sec, flags, diff, simd_name(s));
+	CHECK(b.st.exact_lanes == 0);
+	lanes = a.st.exact_lanes;
+	a.st.exact_lanes = 0;
 	CHECKF(!memcmp(&a.st, &b.st, sizeof(a.st)),
 	       "%s %s: counts differ (fallback %llu/%llu dive %llu/%llu "
 	       "clamped %llu/%llu)",
@@ -297,6 +319,7 @@ static void check_set(const tables *t, const char *name, double sec,
 	       (unsigned long long)b.st.clamped);
 	free(a.idx);
 	free(b.idx);
+	return lanes;
 }
 
 /* Every SIMD kernel set this machine runs against the portable C one:
@@ -323,8 +346,15 @@ TEST(fixed_kernels_agree_bit_for_bit)
 			float_rows(t, s, fa);
 			CHECKF(!memcmp(fa, fb, n * sizeof(*fa)),
 			       "%s: float rows differ (%s vs c)", c->name, simd_name(s));
-			for (double sec = 0; sec < 30; sec += 7.3)
-				check_set(t, c->name, sec, s);
+			for (double sec = 0; sec < 30; sec += 7.3) {
+				uint64_t lanes = check_set(t, c->name, sec, s, 0);
+
+				/* the near shore's exact rows run in the lanes */
+				if (!strcmp(c->name, "near") && s == SIMD_AVX512)
+					CHECKF(lanes > 0, "near: no exact pixel in %s lanes",
+					       simd_name(s));
+				check_set(t, c->name, sec, s, RFIXED_EXACT);
+			}
 		}
 		free(fa);
 		free(fb);
@@ -375,24 +405,47 @@ TEST(fixed_fast_path_matches_exact_path)
 	}
 }
 
-/* Which rows the fast path takes is a performance contract: all of the
- * breeze preset's, none of the steep scene's (slopes beyond 1/2). */
-TEST(fixed_fast_path_admission)
+/* The fast rows of row case k, and how many take each Newton count. */
+static int fast_rows(size_t k, int steps[4])
 {
 	scene_geom g;
-	tables *t = row_tables(&row_cases[0], &g);
+	tables *t = row_tables(&row_cases[k], &g);
 	int fast = 0;
 
-	REQUIRE(t);
-	for (int r = 0; r < t->nrows; r++)
+	steps[0] = steps[1] = steps[2] = steps[3] = 0;
+	if (!t)
+		return -1;
+	for (int r = 0; r < t->nrows; r++) {
 		fast += t->rows[r].fast.newton > 0;
-	CHECKF(fast == t->nrows, "breeze: %d of %d rows fast", fast, t->nrows);
+		steps[t->rows[r].fast.newton & 3]++;
+	}
 	tables_free(t);
-	t = row_tables(&row_cases[3], &g);
-	REQUIRE(t);
-	for (int r = 0; r < t->nrows; r++)
-		CHECK(t->rows[r].fast.newton == 0);
-	tables_free(t);
+	return fast;
+}
+
+/* Which rows the fast path takes is a performance contract: all of the
+ * breeze preset's, all of a choppy scene's (slopes of a few tenths, three
+ * Newton steps), none of the steep scene's (slopes beyond 1/2), and the
+ * near shore's rows on two and three steps and on the exact path. */
+TEST(fixed_fast_path_admission)
+{
+	int n[4], k;
+
+	CHECKF(fast_rows(0, n) == n[1], "breeze: %d of %d rows on one step",
+	       n[1], n[0] + n[1] + n[2] + n[3]);
+	CHECK(n[0] == 0);
+	CHECK(fast_rows(3, n) == 0);
+	for (k = 0; k < (int)ARRAY_LEN(row_cases); k++)
+		if (!strcmp(row_cases[k].name, "choppy-three-steps"))
+			break;
+	REQUIRE(k < (int)ARRAY_LEN(row_cases));
+	CHECK(fast_rows((size_t)k, n) > 0);
+	CHECKF(n[0] == 0 && n[3] > 0, "choppy: %d exact, %d on three steps",
+	       n[0], n[3]);
+	CHECK(fast_rows((size_t)k + 1, n) > 0);
+	CHECKF(n[0] && n[2] && n[3],
+	       "near: %d exact, %d and %d on two and three steps", n[0], n[2],
+	       n[3]);
 }
 
 /* wave_reach is an upper bound: at several times, every water pixel's

@@ -12,7 +12,14 @@
  *    arithmetic that SIMD lanes can reproduce (kernels_c.c derives it and
  *    bounds its error, about 1e-3 px).  The exact path (other rows, sphere
  *    rows, RFIXED_EXACT) follows docs/model.md §5 per pixel in 64-bit integers
- *    with any slope up to FX_SLOPE_MAX (exact.c).
+ *    with any slope up to FX_SLOPE_MAX (exact.c).  Waves of slopes of a
+ *    few tenths, and the water near a close eye, keep their rows on the
+ *    fast path by a third Newton step (tables.c, row_fast): what sent
+ *    them to the exact path was the spread of d = Dn / Dn0 (delta), not
+ *    the slopes' bound, and the step costs two products a pixel in the
+ *    same int32 lanes, where the exact path needs 64-bit ones (only
+ *    AVX-512 has its kernel: exact.c says why).  Rows whose delta
+ *    reaches 1/2 (slopes beyond 1/2, or a Dn that cancels) stay exact.
  * 3. Reflectance, when the scene asks for Fresnel (fresnel.c).
  *
  * Rows whose wave_reach (tables.c: a bound on how far any slope of the
@@ -21,8 +28,9 @@
  *
  * Kernels.  A frame's kernel set (render/simd.h) indexes one table of
  * kernel pointers (kernel_sets below): the C kernels (kernels_c.c, and
- * slopes_c) define the arithmetic; SSE2 (slopes only), AVX2 and AVX-512
- * (every stage) and NEON (slopes and geometry) reproduce it bit for bit:
+ * slopes_c, and exact.c's loop for the exact path) define the arithmetic;
+ * SSE2 (slopes only), AVX2 and AVX-512 (every stage) and NEON (slopes,
+ * the fast geometry, Fresnel) reproduce it bit for bit:
  * tests/test_fixed.c and tests/test_gather.c compare every set the machine
  * runs with C, and the NEON and SSE2 kernels were also checked that way
  * under qemu.  Each fast kernel is specialised at compile time on the
@@ -53,14 +61,15 @@ void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 
 /* The kernel sets this build has; the others stay empty. */
 static const rfixed_kernels kernel_sets[SIMD_NSETS] = {
-	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c },
+	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c, NULL },
 #if SIMD_X86
-	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c },
-	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2 },
-	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512 },
+	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c, NULL },
+	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2, NULL },
+	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512,
+			  rfixed_exact_avx512 },
 #endif
 #if SIMD_ARM_NEON
-	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_neon },
+	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_neon, NULL },
 #endif
 };
 
@@ -149,8 +158,8 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 		if (fast)
 			geometry_fast(ks, t, row, x0, cn, hx, hy, idx + x0, st);
 		else
-			rfixed_exact_chunk(t, row, x0, cn, hx, hy, waves, idx + x0,
-					   st);
+			rfixed_exact_chunk(ks, t, row, x0, cn, hx, hy, waves,
+					   idx + x0, st);
 		t2 = timing ? (uint64_t)clock_mono_ns() : 0;
 		if (refl) {
 			/* The reflectance needs the normals even where the

@@ -247,15 +247,21 @@ typedef struct engine_setting {
 	const char *name;
 	render_engine engine;
 	unsigned cos_bits;
+	render_accuracy acc; /* --accuracy (docs/model.md §10.7) */
 } engine_setting;
 
 static const engine_setting settings[] = {
-	{ "reference", RENDER_ENGINE_REFERENCE, 0 },
-	{ "fixed", RENDER_ENGINE_FIXED, 14 },
-	{ "fixed-cos12", RENDER_ENGINE_FIXED, 12 },
-	{ "fixed-cos10", RENDER_ENGINE_FIXED, 10 },
-	{ "fixed-cos8", RENDER_ENGINE_FIXED, 8 },
-	{ "float", RENDER_ENGINE_FLOAT, 0 },
+	{ "reference", RENDER_ENGINE_REFERENCE, 0, RENDER_ACCURACY_EXACT },
+	{ "fixed", RENDER_ENGINE_FIXED, 14, RENDER_ACCURACY_EXACT },
+	{ "fixed-cos12", RENDER_ENGINE_FIXED, 12, RENDER_ACCURACY_EXACT },
+	{ "fixed-cos10", RENDER_ENGINE_FIXED, 10, RENDER_ACCURACY_EXACT },
+	{ "fixed-cos8", RENDER_ENGINE_FIXED, 8, RENDER_ACCURACY_EXACT },
+	{ "fixed-half-rate", RENDER_ENGINE_FIXED, 14, RENDER_ACCURACY_HALF_RATE },
+	{ "fixed-first-order", RENDER_ENGINE_FIXED, 14,
+	  RENDER_ACCURACY_FIRST_ORDER },
+	{ "fixed-first-order-half-rate", RENDER_ENGINE_FIXED, 14,
+	  RENDER_ACCURACY_FIRST_ORDER_HALF_RATE },
+	{ "float", RENDER_ENGINE_FLOAT, 0, RENDER_ACCURACY_EXACT },
 };
 
 static double now_s(void)
@@ -401,7 +407,7 @@ static void print_row(const bench_opts *o, const bench_run *r, const engine_sett
 			t_frame / r->t_memcpy, t_frame / r->t_gather);
 	fflush(stdout);
 	if (!strncmp(bs->name, "1920x1080", 9) && st->engine == RENDER_ENGINE_FIXED &&
-	    st->cos_bits == 14 && nsummary < 8) {
+	    st->cos_bits == 14 && !st->acc && nsummary < 8) {
 		snprintf(summary[nsummary++], sizeof(summary[0]),
 			 "- %s, fixed renderer, one core: %.2f ms a frame "
 			 "= %.0f frames/s; %.1f x a memcpy and %.2f x a "
@@ -424,8 +430,8 @@ static int bench_setting(const bench_opts *o, bench_run *r, const engine_setting
 	render *rd = NULL;
 	scene_time t0 = r->sc.time;
 
-	if (measure_compare(st->engine, &r->sc, r->W, r->S, -1, st->cos_bits, &m,
-			    err, sizeof(err)) < 0) {
+	if (measure_compare_setting(st->engine, st->acc, &r->sc, r->W, r->S, -1,
+				    st->cos_bits, &m, err, sizeof(err)) < 0) {
 		fprintf(stderr, "%s/%s: %s\n", r->bs->name, st->name, err);
 		return -1;
 	}
@@ -433,8 +439,10 @@ static int bench_setting(const bench_opts *o, bench_run *r, const engine_setting
 		render_free(rd);
 		rd = render_new(st->engine, &r->sc, &r->g, &r->screen->cv, err,
 				sizeof(err));
-		if (!rd) {
+		if (!rd || (st->acc && render_set_accuracy(rd, st->acc, err,
+							  sizeof(err)) < 0)) {
 			fprintf(stderr, "%s\n", err);
+			render_free(rd);
 			return -1;
 		}
 	});
@@ -494,6 +502,8 @@ static int bench_scene(const bench_opts *o, const bscene *bs)
 		if (st->engine == RENDER_ENGINE_FIXED && st->cos_bits < 14 &&
 		    r.W * r.S > 1000000)
 			continue; /* settings are compared on the small screens */
+		if (st->acc && r.W * r.S > 3000000)
+			continue; /* and the accuracy settings up to 1920x1080 */
 		if (bench_setting(o, &r, st) < 0)
 			goto free_screens;
 	}

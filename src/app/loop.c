@@ -171,6 +171,12 @@ static int rebuild(state *s)
 				  s->err, sizeof(s->err))
 		   : render_new(s->cfg->engine, &s->v->cur, &s->v->g,
 				s->d->pristine, s->err, sizeof(s->err));
+	/* a view render_renew made keeps the accuracy of the one before */
+	if (rd && !s->rd && s->cfg->accuracy &&
+	    render_set_accuracy(rd, s->cfg->accuracy, s->err, sizeof(s->err)) < 0) {
+		render_free(rd);
+		rd = NULL;
+	}
 	if (!rd) {
 		if (s->following)
 			skywatch_fini(&w);

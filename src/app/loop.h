@@ -55,6 +55,7 @@ typedef struct loop_config {
 	int paced;        /* 1: real time; 0: as fast as possible, frame k at
 			   * time t0 + k / fps (image output) */
 	render_engine engine;
+	render_accuracy accuracy; /* the fixed engine's (0: exact) */
 	FILE *log;        /* stats and action messages (stderr) */
 	const loop_clock *clock; /* NULL: the real one */
 	/* --follow-sky: a sky another program repaints is noticed

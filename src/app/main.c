@@ -420,6 +420,13 @@ int main(int argc, char **argv)
 		}
 		return 0;
 	}
+	if (o.accuracy != RENDER_ACCURACY_EXACT && o.renderer != RENDER_ENGINE_FIXED) {
+		fprintf(stderr, "reflect: --accuracy %s is a setting of the fixed "
+				"renderer, not of --renderer %s\n",
+			render_accuracy_names[o.accuracy],
+			render_engine_name(o.renderer));
+		return 2;
+	}
 	if (o.image && o.frames == 0) {
 		fprintf(stderr, "reflect: --frames 0 (until stopped) needs a "
 				"display; with --image give N >= 1\n");
@@ -449,6 +456,7 @@ int main(int argc, char **argv)
 	cfg.follow_sky = o.follow_sky;
 	cfg.threads = o.threads ? o.threads : online_cpus();
 	cfg.engine = o.renderer;
+	cfg.accuracy = o.accuracy;
 	cfg.log = stderr;
 	snap = snapshot_new(snapshot_dir(&o, state_dir, sizeof(state_dir)),
 			    stderr, NULL);
@@ -462,9 +470,10 @@ int main(int argc, char **argv)
 		goto free_snapshot;
 	if (o.stats)
 		fprintf(stderr,
-			"reflect: %s, %s renderer, %d thread(s), %.3g fps; "
-			"%s\n",
+			"reflect: %s, %s renderer (accuracy %s), %d thread(s), "
+			"%.3g fps; %s\n",
 			display_describe(d), render_engine_name(o.renderer),
+			render_accuracy_names[o.accuracy],
 			cfg.threads, cfg.fps, why);
 	if (o.stats && touch_why[0])
 		fprintf(stderr, "reflect: %s\n", touch_why);

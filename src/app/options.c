@@ -110,6 +110,7 @@ static int set_renderer(void *obj, const setting_value *v, char *why,
 	return 0;
 }
 
+SETTER(set_accuracy, accuracy, (render_accuracy)v->word)
 SETTER(set_fb, fb, v->text)
 SETTER(set_drm, drm, v->text)
 SETTER(set_paint, paint, v->text)
@@ -211,6 +212,13 @@ static const setting prog_settings[] = {
 	{ "renderer", SETTING_WORD, 0, 0, renderers,
 	  "fixed, float or reference", set_renderer, NULL, 0, G_SCREEN,
 	  "NAME", "fixed (default), float or reference" },
+	{ "accuracy", SETTING_WORD, 0, 0, render_accuracy_names,
+	  "exact, half-rate, first-order or first-order-half-rate",
+	  set_accuracy, NULL, 0, G_SCREEN, "NAME",
+	  "the fixed renderer's: exact (default), or for\n"
+	  "slower boards half-rate (slopes at every second\n"
+	  "pixel), first-order (positions linear in the\n"
+	  "slopes) or first-order-half-rate" },
 
 	TEXT("fb", "a path", set_fb, 0, G_DEVICE, "PATH",
 	     "the framebuffer (default /dev/fb0); given, fbdev\n"

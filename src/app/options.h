@@ -28,6 +28,7 @@ typedef struct options {
 	int width, height;  /* --size, for --image; 0: the picture's */
 	image_fit fit;      /* --fit: a picture of another size on a screen */
 	render_engine renderer;
+	render_accuracy accuracy; /* --accuracy, the fixed renderer's */
 	int help, version;
 	int list_options;   /* --list-options (hidden): every key, for tests */
 	/* the device */

@@ -139,6 +139,12 @@ static double clamp_reach(const condition *c, double su, double sw, double d)
 
 double condition_at(const condition *c, int i, int j)
 {
+	return condition_at_widened(c, i, j, 0, 0);
+}
+
+double condition_at_widened(const condition *c, int i, int j, double wx,
+			    double wy)
+{
 	double q[3], hx, hy, ex, ey, su, sw, worst = 0;
 
 	if (!reference_slopes_at(c->ref, i, j, q, &hx, &hy))
@@ -148,6 +154,8 @@ double condition_at(const condition *c, int i, int j)
 	if (c->saturated)
 		return INFINITY;
 	condition_slope_error(c, j, q, &ex, &ey);
+	ex += wx;
+	ey += wy;
 	if (fabs(hx) + ex >= FX_SLOPE_MAX || fabs(hy) + ey >= FX_SLOPE_MAX)
 		return INFINITY;
 	for (int corner = 0; corner < 4; corner++) {

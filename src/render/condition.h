@@ -53,5 +53,9 @@ void condition_slope_error(const condition *c, int j, const double q[3],
  * docs/model.md §6.6.
  */
 double condition_at(const condition *c, int i, int j);
+/* The same with the box widened by (wx, wy) per slope component: what a
+ * coarser accuracy setting adds (docs/model.md §10.7). */
+double condition_at_widened(const condition *c, int i, int j, double wx,
+			    double wy);
 
 #endif

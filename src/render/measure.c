@@ -39,6 +39,15 @@ int measure_compare(render_engine engine, const scene *sc, int W, int S,
 		    int sky_end, unsigned cos_bits, measure_result *out,
 		    char *err, size_t errlen)
 {
+	return measure_compare_setting(engine, RENDER_ACCURACY_EXACT, sc, W, S,
+				       sky_end, cos_bits, out, err, errlen);
+}
+
+int measure_compare_setting(render_engine engine, render_accuracy acc,
+			    const scene *sc, int W, int S, int sky_end,
+			    unsigned cos_bits, measure_result *out, char *err,
+			    size_t errlen)
+{
 	canvas_format fmt;
 	scene_geom g;
 	condition cd;
@@ -68,6 +77,8 @@ int measure_compare(render_engine engine, const scene *sc, int W, int S,
 		goto free_all;
 	if (cos_bits)
 		render_set_cos_bits(rd, cos_bits);
+	if (acc && render_set_accuracy(rd, acc, err, errlen) < 0)
+		goto free_all;
 	render_samples(rd, map);
 	if (condition_init(&cd, sc, &g, ref) < 0) {
 		snprintf(err, errlen, "out of memory");

@@ -34,6 +34,12 @@ typedef struct measure_result {
 int measure_compare(render_engine engine, const scene *sc, int W, int S,
 		    int sky_end, unsigned cos_bits, measure_result *out,
 		    char *err, size_t errlen);
+/* The same for the fixed renderer's accuracy setting acc
+ * (render_set_accuracy). */
+int measure_compare_setting(render_engine engine, render_accuracy acc,
+			    const scene *sc, int W, int S, int sky_end,
+			    unsigned cos_bits, measure_result *out, char *err,
+			    size_t errlen);
 
 /* Whether docs/model.md §10.2 excludes a water pixel of the reference:
  * a fallback or a clamp decided its sample. */

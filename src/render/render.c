@@ -20,6 +20,7 @@
 #include "render/gather.h"
 #include "pixels/memfb.h"
 #include "render/reference.h"
+#include "render/fixed/approx.h"
 #include "render/fixed/fixed.h"
 #include "render/float.h"
 #include "render/simd.h"
@@ -50,6 +51,8 @@ struct render {
 	tables *tab;    /* fixed and float engines */
 	rfixed_frame fr;
 	rfloat_frame ffr;
+	render_accuracy accuracy;
+	rfixed_approx *approx; /* NULL: the exact default */
 	unsigned cos_bits;
 	render_scratch *main; /* the calling thread's scratch */
 	unsigned engine_flags; /* ENGINE_TIME_STAGES ... for the engines */
@@ -91,6 +94,10 @@ void render_scratch_free(render_scratch *sc)
 	free(sc);
 }
 
+const char *const render_accuracy_names[] = { "exact", "half-rate",
+					      "first-order",
+					      "first-order-half-rate", NULL };
+
 const char *render_engine_name(render_engine engine)
 {
 	switch (engine) {
@@ -117,6 +124,9 @@ static void describe(render *rd)
 			 rd->engine == RENDER_ENGINE_FIXED
 				 ? "one flat gather"
 				 : "the fixed engine's flat gather");
+	else if (rd->engine == RENDER_ENGINE_FIXED && rd->accuracy)
+		snprintf(rd->desc, sizeof(rd->desc), "fixed, %s kernels, accuracy %s",
+			 k, render_accuracy_names[rd->accuracy]);
 	else if (rd->engine == RENDER_ENGINE_FIXED)
 		snprintf(rd->desc, sizeof(rd->desc), "fixed, %s kernels", k);
 	else
@@ -160,6 +170,24 @@ static int sky_fits(const render *prev, const render *rd, int rows,
 	       (rd->above == 0 || above_same_tops(&prev->g, &rd->g, rows));
 }
 
+/* The setting's tables for rd's view (approx.h): 0, or -1 with errno. */
+static int build_accuracy(render *rd, render_accuracy a)
+{
+	rfixed_approx *ap = NULL;
+
+	if (a != RENDER_ACCURACY_EXACT) {
+		ap = rfixed_approx_new(rd->tab, &rd->g,
+				       a != RENDER_ACCURACY_FIRST_ORDER,
+				       a != RENDER_ACCURACY_HALF_RATE);
+		if (!ap)
+			return -1;
+	}
+	rfixed_approx_free(rd->approx);
+	rd->approx = ap;
+	rd->accuracy = a;
+	return 0;
+}
+
 static render *create(render_engine engine, const scene *sc, const scene_geom *g,
 		      const canvas *screen, render *prev, char *err,
 		      size_t errlen)
@@ -195,6 +223,8 @@ static render *create(render_engine engine, const scene *sc, const scene_geom *g
 			goto free_rd;
 		if (sc->nwaves == 0 && rfixed_build_calm(rd->tab, rd->simd) < 0)
 			goto free_engine;
+		if (prev && build_accuracy(rd, prev->accuracy) < 0)
+			goto free_engine;
 		rows = rd->tab->sky_rows;
 		above = rd->tab->above;
 	}
@@ -223,6 +253,7 @@ static render *create(render_engine engine, const scene *sc, const scene_geom *g
 free_sky:
 	memfb_free(rd->sky);
 free_engine:
+	rfixed_approx_free(rd->approx);
 	render_scratch_free(rd->main);
 	tables_free(rd->tab);
 	reference_free(rd->ref);
@@ -252,6 +283,7 @@ void render_free(render *rd)
 		return;
 	memfb_free(rd->sky);
 	reference_free(rd->ref);
+	rfixed_approx_free(rd->approx);
 	tables_free(rd->tab);
 	render_scratch_free(rd->main);
 	free(rd->row_hash[0]);
@@ -330,6 +362,46 @@ void render_set_stage_timing(render *rd, int on)
 	render_set_time(rd, rd->sc.time);
 }
 
+int render_set_accuracy(render *rd, render_accuracy a, char *err,
+			size_t errlen)
+{
+	if (a != RENDER_ACCURACY_EXACT && rd->engine != RENDER_ENGINE_FIXED) {
+		errno = EINVAL;
+		return err_set(err, errlen,
+			       "accuracy %s: a setting of the fixed renderer, not the %s",
+			       render_accuracy_names[a],
+			       render_engine_name(rd->engine));
+	}
+	if (rd->tab && build_accuracy(rd, a) < 0)
+		return err_set(err, errlen, "cannot set up the renderer: %s",
+			       strerror(ENOMEM));
+	render_set_time(rd, rd->sc.time);
+	describe(rd);
+	return 0;
+}
+
+render_accuracy render_get_accuracy(const render *rd)
+{
+	return rd->accuracy;
+}
+
+void render_accuracy_bound(const render *rd, int j, double *ex, double *ey,
+			   double *pos)
+{
+	const rfixed_approx *ap = rd->approx;
+	int r = rd->tab && rd->tab->nrows ? j - rd->tab->rows[0].j : -1;
+
+	*ex = *ey = *pos = 0;
+	if (!ap || r < 0 || r >= ap->nrows || rd->tab->rows[r].skip_waves)
+		return;
+	if (ap->rows[r].half_on) {
+		*ex = ap->rows[r].ex;
+		*ey = ap->rows[r].ey;
+	}
+	if (ap->rows[r].fo.on)
+		*pos = ap->rows[r].fo.bound;
+}
+
 void render_set_cos_bits(render *rd, unsigned bits)
 {
 	rd->cos_bits = bits;
@@ -346,6 +418,7 @@ void render_set_time(render *rd, scene_time t)
 		rfloat_frame_init(&rd->ffr, rd->tab, t);
 		rd->fr.flags = rd->engine_flags;
 		rd->fr.simd = rd->simd;
+		rd->fr.approx = rd->approx;
 		rd->ffr.flags = rd->engine_flags;
 		rd->ffr.simd = rd->simd;
 	}

@@ -26,6 +26,21 @@ typedef enum render_engine {
 
 typedef struct render render;
 
+/*
+ * The fixed renderer's accuracy settings (--accuracy; docs/model.md
+ * §10.7): the exact default, slopes at every second pixel, positions of
+ * first order in the slopes, or both.  In the order of
+ * render_accuracy_names.
+ */
+typedef enum render_accuracy {
+	RENDER_ACCURACY_EXACT,
+	RENDER_ACCURACY_HALF_RATE,
+	RENDER_ACCURACY_FIRST_ORDER,
+	RENDER_ACCURACY_FIRST_ORDER_HALF_RATE
+} render_accuracy;
+/* "exact", "half-rate", "first-order", "first-order-half-rate", NULL. */
+extern const char *const render_accuracy_names[];
+
 /* NULL with a message in err (ENOMEM, a scene the engine cannot do,
  * EINVAL for a REFLECT_KERNEL this machine cannot run). */
 render *render_new(render_engine engine, const scene *sc, const scene_geom *g,
@@ -92,6 +107,22 @@ const render_stats *render_get_stats(const render *rd);
  * report: the same computation as render_frame without the pixels.
  */
 int render_samples(render *rd, int32_t *map);
+
+/*
+ * The fixed renderer's accuracy setting, for this view and the views
+ * render_renew makes from it.  0; -1 with a message (EINVAL: another
+ * engine; ENOMEM).
+ */
+int render_set_accuracy(render *rd, render_accuracy a, char *err,
+			size_t errlen);
+render_accuracy render_get_accuracy(const render *rd);
+/*
+ * What the setting adds at the water pixels of screen row j (docs/model.md
+ * §10.7): a slope error per component (ex, ey), which widens the box of
+ * §10.3, and a position error in px (pos).  All 0 for the default.
+ */
+void render_accuracy_bound(const render *rd, int j, double *ex, double *ey,
+			   double *pos);
 
 /* Accuracy knob of the table engines (report): 2^bits cosine entries. */
 void render_set_cos_bits(render *rd, unsigned bits);

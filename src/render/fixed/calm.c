@@ -10,7 +10,7 @@
 int rfixed_build_calm(tables *t, simd_set simd)
 {
 	tables calm = *t;
-	rfixed_frame fr = { { 0 }, FX_COS_BITS, 0, simd };
+	rfixed_frame fr = { { 0 }, FX_COS_BITS, 0, simd, NULL };
 	engine_stats st = { 0 };
 	size_t n = 0;
 

@@ -35,6 +35,7 @@
  */
 #include "render/fixed/fixed.h"
 #include "base/clock.h"
+#include "render/fixed/approx.h"
 #include "render/fixed/kernels.h"
 
 #include <string.h>
@@ -49,6 +50,7 @@ void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 		fr->cos_bits = FX_COS_BITS;
 	fr->flags = 0;
 	fr->simd = simd_best();
+	fr->approx = NULL;
 }
 
 /* The kernel sets this build has; the others stay empty. */
@@ -104,7 +106,7 @@ static void fast_setup(const tables *t, const tables_row *row, int x0,
 	f->R = t->first_const + t->above;
 }
 
-static void geometry_fast(const rfixed_kernels *k, const tables *t,
+void rfixed_geometry_fast(const rfixed_kernels *k, const tables *t,
 			  const tables_row *row, int x0, int n,
 			  const int32_t *hx, const int32_t *hy, uint32_t *idx,
 			  engine_stats *st)
@@ -147,7 +149,7 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 			memset(hx, 0, sizeof(hx)), memset(hy, 0, sizeof(hy));
 		t1 = timing ? (uint64_t)clock_mono_ns() : 0;
 		if (fast)
-			geometry_fast(ks, t, row, x0, cn, hx, hy, idx + x0, st);
+			rfixed_geometry_fast(ks, t, row, x0, cn, hx, hy, idx + x0, st);
 		else
 			rfixed_exact_chunk(t, row, x0, cn, hx, hy, waves, idx + x0,
 					   st);
@@ -184,6 +186,8 @@ void rfixed_row(const tables *t, const rfixed_frame *fr,
 		engine_stats *st)
 {
 	if (row->last <= row->first)
+		return;
+	if (fr->approx && rfixed_approx_row(t, fr, row, idx, refl, st))
 		return;
 	if (t->projection == SCENE_RECTILINEAR)
 		rect_row(t, fr, row, idx, refl, st);

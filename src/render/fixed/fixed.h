@@ -25,6 +25,8 @@
 #define RFIXED_EXACT 2u /* no fast path, no skipped rows: the exact
 			 * per-pixel path everywhere (tests, report) */
 
+struct rfixed_approx;
+
 /* One frame's time: each wave's omega t, in turns. */
 typedef struct rfixed_frame {
 	turn32_t time[SCENE_MAX_WAVES];
@@ -33,6 +35,9 @@ typedef struct rfixed_frame {
 	simd_set simd;     /* the kernel set; rfixed_frame_init sets the
 			    * best one (simd_best), and any available set
 			    * gives the same result, bit for bit */
+	/* a coarser accuracy setting (render/fixed/approx.h); NULL after
+	 * rfixed_frame_init: the default */
+	const struct rfixed_approx *approx;
 } rfixed_frame;
 
 void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,

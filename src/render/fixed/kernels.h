@@ -75,6 +75,13 @@ int rfixed_fast_avx512(const fastrow *f, int n, const int32_t *hx,
 int rfixed_fast_neon(const fastrow *f, int n, const int32_t *hx,
 		     const int32_t *hy, uint32_t *idx, fastcount *cnt);
 
+/* Pixels [x0, x0 + n) of a rectilinear row by the fast path (fixed.c),
+ * from Q30 slopes. */
+void rfixed_geometry_fast(const rfixed_kernels *k, const tables *t,
+			  const tables_row *row, int x0, int n,
+			  const int32_t *hx, const int32_t *hy, uint32_t *idx,
+			  engine_stats *st);
+
 /* ------------------------------------------------------------------ */
 /* The exact path (exact.c).                                           */
 

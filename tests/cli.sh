@@ -40,6 +40,7 @@ image EMPTY
 out EMPTY
 format rgb332
 renderer gpu
+accuracy coarse
 fb EMPTY
 drm EMPTY
 paint EMPTY
@@ -248,6 +249,7 @@ png zero-width "$W/zero-width.png"
 mkdir "$W/dir.png"
 printf '# calm\nwaves = none\n' >"$W/calm.scene"
 printf 'fov = 30\nwaves = none\n' >"$W/fov30.scene"
+printf 'preset = breeze\naccuracy = first-order-half-rate\n' >"$W/accuracy.scene"
 printf 'wave = 0.05,2,90\nwave = 0.01,0.5,20\n' >"$W/waves.scene"
 printf 'wave = 0.01,1.7,80\n' >"$W/onewave.scene"
 i=0
@@ -329,6 +331,8 @@ rejects "--fov abc"               2 "fov: bad value 'abc' (1 .. 170)" +sky --fov
 rejects "--fov 0"                 2 "fov: bad value '0' (1 .. 170)" +sky --fov 0
 rejects "--shore -1"              2 "shore: bad value '-1'"   +sky --shore -1
 rejects "--above sideways"        2 "above: bad value 'sideways' (clamp, extend or mirror)" +sky --above sideways
+rejects "--accuracy bogus"        2 "accuracy: bad value 'bogus' (exact, half-rate, first-order or first-order-half-rate)" +sky --accuracy bogus
+rejects "--accuracy, not fixed"   2 "--accuracy half-rate&fixed renderer&--renderer float" +sky --accuracy half-rate --renderer float
 rejects "--wave 0.1"              2 "wave: bad value '0.1' (AMPLITUDE" +sky --wave 0.1
 rejects "--button quit (no quit button)" 2 "button: bad value 'quit=17' (unknown action" \
 	+sky --button quit=17
@@ -497,6 +501,11 @@ for f in $formats; do
 done
 renders default         exact
 renders reference       exact --renderer reference
+renders accuracy-exact  exact --accuracy exact --preset breeze
+renders accuracy-half   exact --accuracy half-rate --preset breeze
+renders accuracy-first  exact --accuracy first-order --preset breeze
+renders accuracy-both   exact --accuracy first-order-half-rate --preset choppy
+renders accuracy-file   exact --scene "$W/accuracy.scene"
 renders sphere          sphere --projection sphere
 renders time            exact --time 1.5
 renders preset-calm     exact --preset calm

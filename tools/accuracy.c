@@ -13,12 +13,13 @@
  * is printed: `--seed S --only K` (or the printed options, given to
  * reflect) repeats a scene.  Scenes are drawn until N (320) are; a scene
  * the model refuses is counted, and its reason checked.  Each drawn scene
- * is rendered by the fixed and float renderers, and at most P (20000)
- * pixels of it (a fixed stride through the screen) are held to the claim
- * against the reference by the sample each shows (the saved sky's pixel
- * or virtual row, docs/model.md §5.8).  Scene k takes the rule clamp,
- * extend or mirror by k mod 3.  The figures are Markdown;
- * the last line is "N passed, N failed", one test a scene.
+ * is rendered by the fixed and float renderers, and by the fixed one at
+ * its coarser settings (each held to its own bound, docs/model.md §10.7),
+ * and at most P (20000) pixels of it (a fixed stride through the screen)
+ * are held to the claim against the reference by the sample each shows
+ * (the saved sky's pixel or virtual row, docs/model.md §5.8).  Scene k
+ * takes the rule clamp, extend or mirror by k mod 3.  The figures are
+ * Markdown; the last line is "N passed, N failed", one test a scene.
  */
 #include <math.h>
 #include <stdio.h>
@@ -229,18 +230,40 @@ static double bin_edge(int b)
 	return b == CBINS - 1 ? HUGE_VAL : b == 0 ? 1e-9 : 1e-9 * pow(10, b / 10.0);
 }
 
-static const render_engine engines[2] = { RENDER_ENGINE_FIXED,
-					  RENDER_ENGINE_FLOAT };
+/* The renderers held to the claim: the two engines, and the fixed
+ * engine's coarser settings to theirs (docs/model.md §10.7). */
+typedef struct held {
+	const char *name;
+	render_engine engine;
+	render_accuracy acc;
+} held;
+
+static const held engines[] = {
+	{ "fixed", RENDER_ENGINE_FIXED, RENDER_ACCURACY_EXACT },
+	{ "float", RENDER_ENGINE_FLOAT, RENDER_ACCURACY_EXACT },
+	{ "fixed-half-rate", RENDER_ENGINE_FIXED, RENDER_ACCURACY_HALF_RATE },
+	{ "fixed-first-order", RENDER_ENGINE_FIXED, RENDER_ACCURACY_FIRST_ORDER },
+	{ "fixed-first-order-half-rate", RENDER_ENGINE_FIXED,
+	  RENDER_ACCURACY_FIRST_ORDER_HALF_RATE },
+};
+#define NENG ((int)(sizeof(engines) / sizeof(engines[0])))
+
+/* A setting's bound at one screen row (render_accuracy_bound). */
+typedef struct row_bound {
+	double ex, ey, pos;
+} row_bound;
 
 /*
- * Engine e's samples of sc: the saved sky's pixel (j' + E) W + i' that
+ * Renderer e's samples of sc: the saved sky's pixel (j' + E) W + i' that
  * each water pixel shows, as the frame draws it (render_samples), -1 for
  * sky; E is the virtual rows above the sky (docs/model.md §5.8).  The
  * index, not the colour: a virtual row of extend is no sky pixel, and
- * two of its rows may have one colour.  0, or -1 with a message.
+ * two of its rows may have one colour.  With each row's bound of its
+ * setting in rb.  0, or -1 with a message.
  */
-static int draw(render_engine e, const scene *sc, const scene_geom *g,
-		int32_t *out, int *above, char *err, size_t errlen)
+static int draw(const held *e, const scene *sc, const scene_geom *g,
+		int32_t *out, int *above, row_bound *rb, char *err,
+		size_t errlen)
 {
 	canvas_format fmt;
 	memfb *fb;
@@ -252,12 +275,15 @@ static int draw(render_engine e, const scene *sc, const scene_geom *g,
 		snprintf(err, errlen, "out of memory");
 		return -1;
 	}
-	rd = render_new(e, sc, g, &fb->cv, err, errlen);
-	if (!rd) {
+	rd = render_new(e->engine, sc, g, &fb->cv, err, errlen);
+	if (!rd || render_set_accuracy(rd, e->acc, err, errlen) < 0) {
+		render_free(rd);
 		memfb_free(fb);
 		return -1;
 	}
 	render_samples(rd, out);
+	for (int j = 0; j < g->S; j++)
+		render_accuracy_bound(rd, j, &rb[j].ex, &rb[j].ey, &rb[j].pos);
 	*above = render_above_rows(rd);
 	render_free(rd);
 	memfb_free(fb);
@@ -296,21 +322,27 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 		       char *err, size_t errlen)
 {
 	size_t n = (size_t)g->W * (size_t)g->S, stride = (n + pixels - 1) / pixels;
-	int32_t *map[2] = { malloc(n * sizeof(int32_t)),
-			    malloc(n * sizeof(int32_t)) };
-	int above[2] = { 0, 0 };
+	int32_t *map[NENG];
+	row_bound *rb[NENG];
+	int above[NENG], nomem = 0;
 	reference *ref = reference_new(sc, g);
 	condition cd;
 	int bad = 0, rc = -1;
 
+	for (int e = 0; e < NENG; e++) {
+		map[e] = malloc(n * sizeof(int32_t));
+		rb[e] = malloc((size_t)g->S * sizeof(row_bound));
+		nomem |= !map[e] || !rb[e];
+	}
 	if (stride > 1 && stride % (size_t)g->W == 0)
 		stride++; /* not the same columns on every row */
-	if (!map[0] || !map[1] || !ref) {
+	if (nomem || !ref) {
 		snprintf(err, errlen, "out of memory");
 		goto free_all;
 	}
-	for (int e = 0; e < 2; e++)
-		if (draw(engines[e], sc, g, map[e], &above[e], err, errlen) < 0)
+	for (int e = 0; e < NENG; e++)
+		if (draw(&engines[e], sc, g, map[e], &above[e], rb[e], err,
+			 errlen) < 0)
 			goto free_all;
 	if (condition_init(&cd, sc, g, ref) < 0) {
 		snprintf(err, errlen, "out of memory");
@@ -319,18 +351,18 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 	for (size_t p = (size_t)k % stride; p < n; p += stride) {
 		int i = (int)(p % (size_t)g->W), j = (int)(p / (size_t)g->W);
 		reference_sample s;
-		double c;
+		double c0, c, wx = 0, wy = 0, cw = 0;
 
 		if (reference_sample_at(ref, i, j, &s) == REF_SKY)
 			continue;
 		if (measure_excluded(ref, g, &s)) {
-			t[0].excluded++;
-			t[1].excluded++;
+			for (int e = 0; e < NENG; e++)
+				t[e].excluded++;
 			continue;
 		}
-		c = condition_at(&cd, i, j);
-		cond_hist[cond_bin(c)]++;
-		for (int e = 0; e < 2; e++) {
+		c0 = condition_at(&cd, i, j);
+		cond_hist[cond_bin(c0)]++;
+		for (int e = 0; e < NENG; e++) {
 			int32_t v = map[e][p];
 			int si = v < 0 ? 0 : v % g->W,
 			    sj = v < 0 ? 0 : v / g->W - above[e];
@@ -343,6 +375,18 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 					   : fmax(abs(si - s.si), abs(sj - s.sj));
 			char where[200];
 
+			/* the setting's own bound (docs/model.md §10.7): the box
+			 * widened by its slope error, plus its position error */
+			c = c0;
+			if (rb[e][j].ex > 0 || rb[e][j].ey > 0) {
+				if (rb[e][j].ex != wx || rb[e][j].ey != wy) {
+					wx = rb[e][j].ex;
+					wy = rb[e][j].ey;
+					cw = condition_at_widened(&cd, i, j, wx, wy);
+				}
+				c = cw;
+			}
+			c += rb[e][j].pos;
 			snprintf(where, sizeof(where),
 				 "scene %d pixel (%d, %d): (%d, %d) for (%d, %d)",
 				 k, i, j, si, sj, s.si, s.sj);
@@ -355,7 +399,7 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 					print_scene(r, k, stdout);
 				if (bad < 6)
 					printf("FAIL %s %s, conditioning %.3g px\n",
-					       render_engine_name(engines[e]), where, c);
+					       engines[e].name, where, c);
 				bad++;
 			}
 		}
@@ -364,8 +408,10 @@ static int check_scene(const rscene *r, int k, const scene *sc,
 	condition_free(&cd);
 free_all:
 	reference_free(ref);
-	free(map[0]);
-	free(map[1]);
+	for (int e = 0; e < NENG; e++) {
+		free(map[e]);
+		free(rb[e]);
+	}
 	return rc;
 }
 
@@ -404,53 +450,67 @@ static void err_quantile(const tally *t, double q, char *out, size_t len)
 	snprintf(out, len, "-");
 }
 
+/* One row of the summary: a label, then per renderer a field. */
+#define ROW(label, fmt, expr)                                            \
+	do {                                                             \
+		printf("| %s |", label);                                 \
+		for (int e = 0; e < NENG; e++)                           \
+			printf(" " fmt " |", expr);                      \
+		printf("\n");                                            \
+	} while (0)
+
 static void summary(const tally *t, int checked, int refused)
 {
 	static const double qs[4] = { 0.99, 0.999, 0.9999, 0.99999 };
 	static const char *const err_names[5] = { "0 px", "1 px", "2 px",
 						  "3 .. 9 px", "10 px or more" };
+	char label[96];
 
-	printf("\n| random scenes: %d drawn, %d refused | fixed | float |\n",
-	       checked, refused);
-	printf("|---|---|---|\n");
-	printf("| pixels held to the claim | %zu | %zu |\n", t[0].checked,
-	       t[1].checked);
-	printf("| of which the reference samples a row above the top (§5.8) | %zu | %zu |\n",
-	       t[0].virt, t[1].virt);
-	printf("| excluded (docs/model.md §10.2) | %zu | %zu |\n", t[0].excluded,
-	       t[1].excluded);
-	for (int b = 0; b < 5; b++)
-		printf("| error per axis %s | %.4f%% | %.4f%% |\n", err_names[b],
-		       100.0 * (double)t[0].by_err[b] / (double)(t[0].checked + !t[0].checked),
-		       100.0 * (double)t[1].by_err[b] / (double)(t[1].checked + !t[1].checked));
-	for (int k = 0; k < 4; k++) {
-		char a[16], b[16];
-
-		err_quantile(&t[0], qs[k], a, sizeof(a));
-		err_quantile(&t[1], qs[k], b, sizeof(b));
-		printf("| error per axis, %g %% of pixels within | %s px | %s px |\n",
-		       100 * qs[k], a, b);
+	printf("\n| random scenes: %d drawn, %d refused |", checked, refused);
+	for (int e = 0; e < NENG; e++)
+		printf(" %s |", engines[e].name);
+	printf("\n|---|");
+	for (int e = 0; e < NENG; e++)
+		printf("---|");
+	printf("\n");
+	ROW("pixels held to the claim", "%zu", t[e].checked);
+	ROW("of which the reference samples a row above the top (§5.8)", "%zu",
+	    t[e].virt);
+	ROW("excluded (docs/model.md §10.2)", "%zu", t[e].excluded);
+	for (int b = 0; b < 5; b++) {
+		snprintf(label, sizeof(label), "error per axis %s", err_names[b]);
+		ROW(label, "%.4f%%",
+		    100.0 * (double)t[e].by_err[b] /
+			    (double)(t[e].checked + !t[e].checked));
 	}
-	printf("| conditioning >= 1 px | %zu | %zu |\n", t[0].ill, t[1].ill);
-	printf("| of which unbounded (a case or a saturation within reach) | %zu | %zu |\n",
-	       t[0].unbounded, t[1].unbounded);
-	printf("| largest error where conditioning < 1 px | %.0f px | %.0f px |\n",
-	       t[0].max_well, t[1].max_well);
-	printf("| largest error less conditioning | %.3f px | %.3f px |\n",
-	       t[0].max_excess, t[1].max_excess);
-	printf("| pixels breaking (a): error > 1 px, conditioning < 1 px | %zu | %zu |\n",
-	       t[0].bad_a, t[1].bad_a);
-	printf("| pixels breaking (b): error > conditioning + 1 px | %zu | %zu |\n",
-	       t[0].bad_b, t[1].bad_b);
+	for (int k = 0; k < 4; k++) {
+		printf("| error per axis, %g %% of pixels within |", 100 * qs[k]);
+		for (int e = 0; e < NENG; e++) {
+			char a[16];
+
+			err_quantile(&t[e], qs[k], a, sizeof(a));
+			printf(" %s px |", a);
+		}
+		printf("\n");
+	}
+	ROW("conditioning >= 1 px (with a setting: its bound, docs/model.md §10.7)",
+	    "%zu", t[e].ill);
+	ROW("of which unbounded (a case or a saturation within reach)", "%zu",
+	    t[e].unbounded);
+	ROW("largest error where conditioning < 1 px", "%.0f px", t[e].max_well);
+	ROW("largest error less conditioning", "%.3f px", t[e].max_excess);
+	ROW("pixels breaking (a): error > 1 px, conditioning < 1 px", "%zu",
+	    t[e].bad_a);
+	ROW("pixels breaking (b): error > conditioning + 1 px", "%zu", t[e].bad_b);
 	printf("\nConditioning of the checked pixels, px (upper edges of "
 	       "tenth-of-a-decade bins): p50 %.3g, p90 %.3g, p99 %.3g, "
 	       "p99.9 %.3g, p99.99 %.3g.\n",
 	       cond_quantile(0.5), cond_quantile(0.9), cond_quantile(0.99),
 	       cond_quantile(0.999), cond_quantile(0.9999));
-	for (int e = 0; e < 2; e++)
+	for (int e = 0; e < NENG; e++)
 		if (t[e].max_err > 0)
-			printf("Largest error, %s: %.0f px, %s.\n",
-			       render_engine_name(engines[e]), t[e].max_err, t[e].worst);
+			printf("Largest error, %s: %.0f px, %s.\n", engines[e].name,
+			       t[e].max_err, t[e].worst);
 }
 
 static int parse_args(int argc, char **argv, int *nscenes, uint64_t *seed,
@@ -483,7 +543,7 @@ int main(int argc, char **argv)
 	    failed = 0;
 	size_t pixels = 20000;
 	uint64_t seed;
-	tally t[2];
+	tally t[NENG];
 
 	if (parse_args(argc, argv, &nscenes, &seed, &only, &pixels) < 0) {
 		fprintf(stderr, "usage: reflect-accuracy [--scenes N] [--seed S] "

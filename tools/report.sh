@@ -16,9 +16,15 @@ sh tools/icount.sh "$B" >"$B/icount.md"
 if command -v gnuplot >/dev/null 2>&1; then
 	awk '$1 == "800x480" || $1 == "gentle" || $1 == "steep" || $1 == "grazing" || $1 == "far-shore" || $1 == "sphere"' "$B/bench.dat" >"$B/plot.dat"
 	plots=""
-	for s in reference fixed fixed-cos12 fixed-cos10 fixed-cos8 float; do
+	# a colour and a shape each: the accuracy settings are squares,
+	# triangles and diamonds
+	for sp in reference:7:#9400d3 fixed:7:#009e73 fixed-cos12:7:#56b4e9 \
+		fixed-cos10:7:#e69f00 fixed-cos8:7:#f0e442 \
+		fixed-half-rate:5:#0072b2 fixed-first-order:9:#d55e00 \
+		fixed-first-order-half-rate:13:#000000 float:7:#cc79a7; do
+		s=${sp%%:*} pc=${sp#*:}
 		awk -v s="$s" '$2 == s' "$B/plot.dat" >"$B/plot-$s.dat"
-		plots="$plots${plots:+, }\"$B/plot-$s.dat\" using 6:(\$3>0?\$3:1e-5) with points pt 7 ps 1.4 title \"$s\""
+		plots="$plots${plots:+, }\"$B/plot-$s.dat\" using 6:(\$3>0?\$3:1e-5) with points pt ${pc%%:*} ps 1.4 lc rgb \"${pc#*:}\" title \"$s\""
 	done
 	gnuplot <<GP
 set terminal pngcairo size 900,560 noenhanced font ",11"
@@ -61,7 +67,11 @@ of the same pixels through a precomputed index, both measured in the same
 run on the same buffers, so the ratios hold on other machines; *x
 reference* is the reference's time over the renderer's.  *build ms* is the
 table build per viewpoint (what a held button costs per step; a 60 Hz
-frame is 16.7 ms).  *fixed-cosN* uses a cosine table of 2^N entries.
+frame is 16.7 ms).  *fixed-cosN* uses a cosine table of 2^N entries;
+*fixed-half-rate*, *fixed-first-order* and *fixed-first-order-half-rate*
+are the fixed renderer's coarser settings (\`--accuracy\`, docs/model.md
+§10.7: the slopes at every second pixel, the sample position linear in
+the slopes, both), measured up to 1920x1080.
 
 ## Headline figures
 
@@ -121,7 +131,10 @@ EOF2
 The claim of docs/model.md §10.4, checked by \`make check\` (the accuracy
 group, tools/accuracy.c): at every water pixel outside the exclusions, the
 error per axis, max(|di|, |dj|), is at most 1 px where the conditioning c
-is below 1 px, and at most c + 1 px everywhere.  This run's scenes (sizes
+is below 1 px, and at most c + 1 px everywhere; the fixed renderer's
+coarser settings are held to their own form of it (docs/model.md §10.7:
+c over a box widened by the half rate's slope error, plus the first
+order's bound per row).  This run's scenes (sizes
 2 to 2000 each way, both projections, 0 to 8 waves, extreme heights,
 distances, fovs and times; scene k under the rule clamp, extend or mirror
 of docs/model.md §5.8 by k mod 3, each renderer's sample read as the

@@ -38,16 +38,16 @@ static void rot_bound(const tables *t, const int16_t *rot, double *hx,
 
 	for (int k = 0; k < t->nwaves; k++)
 		for (int o = 0; o < 2; o++) {
-			double big = 0;
+			int32_t big = 0; /* 2 32767^2 < 2^31 */
 
 			for (int j = 0; j < TABLES_BLOCK; j++) {
 				const int16_t *p =
 					rot + ((k * 2 + o) * TABLES_BLOCK + j) * 2;
+				int32_t v = p[0] * p[0] + p[1] * p[1];
 
-				big = fmax(big, (double)p[0] * p[0] +
-							(double)p[1] * p[1]);
+				big = v > big ? v : big;
 			}
-			b[o] += sqrt(big) * 16385;
+			b[o] += sqrt((double)big) * 16385;
 		}
 	*hx = ldexp(b[0], -t->slope_q);
 	*hy = ldexp(b[1], -t->slope_q);

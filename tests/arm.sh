@@ -34,6 +34,10 @@ scenes() {
 		echo "$size-none $base --waves none"
 		echo "$size-fresnel $base --preset breeze --reflectance fresnel --water-colour 203848"
 		echo "$size-rgb565 $base --preset breeze --format rgb565"
+		# the accuracy settings: the first order's single precision
+		# gives the same bits on every machine (docs/model.md §10.7)
+		echo "$size-first-order $base --preset choppy --accuracy first-order"
+		echo "$size-first-order-half-rate $base --preset breeze --accuracy first-order-half-rate"
 	done
 	for renderer in float reference; do
 		base="--image SKY480x320 --shore 160 --time 12.3 --preset choppy --renderer $renderer"

@@ -21,7 +21,7 @@
 /* The largest position error, px, that the first-order geometry may add
  * on a row (its remainder bound, docs/model.md §10.7); rows above it take
  * the default geometry. */
-#define APPROX_FIRST_ORDER_PX 2.0
+#define APPROX_FIRST_ORDER_PX 4.0
 /* Half rate: the most the interpolation's slope error may move a sample
  * of the row at first order, px; rows above it take every pixel's slope. */
 #define APPROX_HALF_RATE_PX 0.25

@@ -106,7 +106,7 @@ static void fast_setup(const tables *t, const tables_row *row, int x0,
 	f->R = t->first_const + t->above;
 }
 
-void rfixed_geometry_fast(const rfixed_kernels *k, const tables *t,
+static void geometry_fast(const rfixed_kernels *k, const tables *t,
 			  const tables_row *row, int x0, int n,
 			  const int32_t *hx, const int32_t *hy, uint32_t *idx,
 			  engine_stats *st)
@@ -121,6 +121,14 @@ void rfixed_geometry_fast(const rfixed_kernels *k, const tables *t,
 	st->dive += cnt.dive;
 	st->clamped += cnt.clamped;
 	st->fast += (uint64_t)n;
+}
+
+void rfixed_geometry_fast(const rfixed_kernels *k, const tables *t,
+			  const tables_row *row, int x0, int n,
+			  const int32_t *hx, const int32_t *hy, uint32_t *idx,
+			  engine_stats *st)
+{
+	geometry_fast(k, t, row, x0, n, hx, hy, idx, st);
 }
 
 static void rect_row(const tables *t, const rfixed_frame *fr,
@@ -149,7 +157,7 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 			memset(hx, 0, sizeof(hx)), memset(hy, 0, sizeof(hy));
 		t1 = timing ? (uint64_t)clock_mono_ns() : 0;
 		if (fast)
-			rfixed_geometry_fast(ks, t, row, x0, cn, hx, hy, idx + x0, st);
+			geometry_fast(ks, t, row, x0, cn, hx, hy, idx + x0, st);
 		else
 			rfixed_exact_chunk(t, row, x0, cn, hx, hy, waves, idx + x0,
 					   st);

@@ -10,12 +10,12 @@
  *
  * First order.  The sample position is the flat one plus the derivative
  * of docs/model.md §5.3-§5.6 at flat water times the slopes.  Along a
- * rectilinear row it is u' = T (k + c h_y) + h_x (a + b T^2), w' = w0 +
- * h_x d T + e h_y (§10.7), so a pixel is eight int32 x int32 products and
- * no reciprocal.  A row takes it only where §10.7's remainder bound over
- * every slope the row can have is at most APPROX_FIRST_ORDER_PX, where no
- * slope can make it fall back or dive, and where the slopes fit Q30 (|h|
- * <= 1/2) and the coefficients Q12 px or finer.
+ * rectilinear row it is u' = t (k + c h_y) + h_x (a + b t^2), w' = w0 +
+ * h_x d t + e h_y (§10.7), so a pixel is eight products in single
+ * precision and no reciprocal.  A row takes it only where §10.7's
+ * remainder bound over every slope the row can have is at most
+ * APPROX_FIRST_ORDER_PX, where no such slope can make it fall back or
+ * dive, and where the slopes fit Q30 (|h| <= 1/2).
  */
 #include "render/fixed/approx.h"
 
@@ -53,6 +53,8 @@ static void rot_bound(const tables *t, const int16_t *rot, double *hx,
 	*hy = ldexp(b[1], -t->slope_q);
 }
 
+/* The rotations' format: x rounded half away from zero and saturated to
+ * int16's symmetric range, as tables.c rounds its pairs. */
 static int16_t q16(double x)
 {
 	if (!(x < 32767))
@@ -75,8 +77,16 @@ static void half_row(const tables *t, const tables_row *row, int16_t *rot,
 	ar->ex = ar->ey = ldexp(1, -(t->slope_q < 30 ? t->slope_q : 30));
 	for (int k = 0; k < t->nwaves; k++) {
 		double a = ldexp((double)row->dph[k], -32) * 2 * PI;
+		double c1 = cos(2 * a), s1 = sin(2 * a), cs[TABLES_BLOCK][2];
 
 		ar->half.dph[k] = row->dph[k] * 2;
+		/* cos and sin of 2 j a by rotation, as tables.c's row_rot */
+		cs[0][0] = 1;
+		cs[0][1] = 0;
+		for (int j = 1; j < TABLES_BLOCK; j++) {
+			cs[j][0] = cs[j - 1][0] * c1 - cs[j - 1][1] * s1;
+			cs[j][1] = cs[j - 1][0] * s1 + cs[j - 1][1] * c1;
+		}
 		for (int o = 0; o < 2; o++) {
 			double ak = (o ? t->wk[k].sin_a : t->wk[k].cos_a) *
 				    t->wk[k].K * t->amp[k];
@@ -86,8 +96,8 @@ static void half_row(const tables *t, const tables_row *row, int16_t *rot,
 			for (int j = 0; j < TABLES_BLOCK; j++) {
 				int16_t *p = rot + ((k * 2 + o) * TABLES_BLOCK + j) * 2;
 
-				p[0] = q16(ldexp(ak * cos(2 * a * j), f));
-				p[1] = q16(ldexp(-ak * sin(2 * a * j), f));
+				p[0] = q16(ldexp(ak * cs[j][0], f));
+				p[1] = q16(ldexp(-ak * cs[j][1], f));
 			}
 		}
 	}

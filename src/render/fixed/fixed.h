@@ -1,5 +1,6 @@
 /*
- * fixed.h - the fixed-point renderer: integers only per frame.
+ * fixed.h - the fixed-point renderer: integers only per frame (but for the
+ * first-order accuracy setting, render/fixed/approx.h).
  *
  * Per water pixel: the wave slopes (one cosine lookup per wave per 16
  * pixels and a rotation, render/slopes.h), the reflected ray, and the sky

@@ -4,7 +4,8 @@
  * plugin of tools/icount/).
  *
  *   reflect-icount [--frames N] [--size WxH] [--threads N]
- *                  [--baseline gather|memcpy] [--KEY VALUE ...]
+ *                  [--accuracy NAME] [--baseline gather|memcpy]
+ *                  [--KEY VALUE ...]
  *
  * Renders N frames of the scene (scene keys as reflect's long options,
  * e.g. --preset breeze --reflectance fresnel), the time 1/60 s further
@@ -29,6 +30,7 @@
 
 typedef struct icount_opts {
 	int frames, W, S, threads;
+	render_accuracy acc; /* --accuracy, as reflect's */
 	const char *baseline; /* NULL: render */
 } icount_opts;
 
@@ -60,6 +62,15 @@ static int parse_args(int argc, char **argv, icount_opts *o, scene *sc)
 		else if (!strcmp(argv[a - 1], "--size")) {
 			if (sscanf(v, "%dx%d", &o->W, &o->S) != 2)
 				goto usage;
+		} else if (!strcmp(argv[a - 1], "--accuracy")) {
+			int k = 0;
+
+			while (render_accuracy_names[k] &&
+			       strcmp(render_accuracy_names[k], v))
+				k++;
+			if (!render_accuracy_names[k])
+				goto usage;
+			o->acc = (render_accuracy)k;
 		} else if (!strcmp(argv[a - 1], "--baseline")) {
 			if (strcmp(v, "gather") && strcmp(v, "memcpy"))
 				goto usage;
@@ -74,7 +85,8 @@ static int parse_args(int argc, char **argv, icount_opts *o, scene *sc)
 		return 0;
 usage:
 	fprintf(stderr, "usage: reflect-icount [--frames N] [--size WxH] "
-			"[--threads N] [--baseline gather|memcpy] [--KEY VALUE ...]\n");
+			"[--threads N] [--accuracy NAME] [--baseline gather|memcpy] "
+			"[--KEY VALUE ...]\n");
 	return 2;
 }
 
@@ -112,8 +124,9 @@ static int frames(const icount_opts *o, scene *sc, const scene_geom *g,
 	pool *pl = NULL;
 	int rc = -1;
 
-	if (!rd) {
+	if (!rd || render_set_accuracy(rd, o->acc, err, sizeof(err)) < 0) {
 		fprintf(stderr, "reflect-icount: %s\n", err);
+		render_free(rd);
 		return -1;
 	}
 	/* the threads start before the first frame, so their start is setup */
@@ -148,7 +161,7 @@ free_render:
 int main(int argc, char **argv)
 {
 	char err[512];
-	icount_opts o = { 1, 800, 480, 1, NULL };
+	icount_opts o = { 1, 800, 480, 1, RENDER_ACCURACY_EXACT, NULL };
 	canvas_format fmt;
 	scene sc;
 	scene_geom g;

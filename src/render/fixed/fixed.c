@@ -43,6 +43,7 @@
  */
 #include "render/fixed/fixed.h"
 #include "base/clock.h"
+#include "render/fixed/approx.h"
 #include "render/fixed/kernels.h"
 
 #include <string.h>
@@ -57,6 +58,7 @@ void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 		fr->cos_bits = FX_COS_BITS;
 	fr->flags = 0;
 	fr->simd = simd_best();
+	fr->approx = NULL;
 }
 
 /* The kernel sets this build has; the others stay empty. */
@@ -128,6 +130,14 @@ static void geometry_fast(const rfixed_kernels *k, const tables *t,
 	st->dive += cnt.dive;
 	st->clamped += cnt.clamped;
 	st->fast += (uint64_t)n;
+}
+
+void rfixed_geometry_fast(const rfixed_kernels *k, const tables *t,
+			  const tables_row *row, int x0, int n,
+			  const int32_t *hx, const int32_t *hy, uint32_t *idx,
+			  engine_stats *st)
+{
+	geometry_fast(k, t, row, x0, n, hx, hy, idx, st);
 }
 
 static void rect_row(const tables *t, const rfixed_frame *fr,
@@ -203,6 +213,8 @@ void rfixed_row(const tables *t, const rfixed_frame *fr,
 		engine_stats *st)
 {
 	if (row->last <= row->first)
+		return;
+	if (fr->approx && rfixed_approx_row(t, fr, row, idx, refl, st))
 		return;
 	if (t->projection == SCENE_RECTILINEAR)
 		rect_row(t, fr, row, idx, refl, st);

@@ -29,7 +29,6 @@
  * 2e-4 px; the ratios keep 23 bits, 1e-4 px at u' = 2000.
  */
 #include "render/fixed/kernels.h"
-#include "base/clock.h"
 
 enum { K_WATER, K_DIVE, K_ABOVE, K_FALLBACK };
 
@@ -452,23 +451,6 @@ static inline void count(engine_stats *st, const kinds *kd)
 	st->clamped += (uint64_t)kd->clamped;
 }
 
-/* Slopes of all waves at phases ph, one lookup per wave (sphere rows),
- * Q24. */
-static inline void slopes(const tables *t, const turn32_t *ph, unsigned bits,
-			  int64_t *hx, int64_t *hy)
-{
-	int64_t ax = 0, ay = 0;
-
-	for (int k = 0; k < t->nwaves; k++) {
-		int64_t cv = fx_cos_table[fx_cos_index(ph[k], bits)];
-
-		ax += t->akc[k] * cv;
-		ay += t->aks[k] * cv;
-	}
-	*hx = sat_slope(ax >> 14);
-	*hy = sat_slope(ay >> 14);
-}
-
 /* A raw slope of the slope stage, Q(slope_q), as Q24 saturated to
  * +-FX_SLOPE_MAX. */
 static inline int64_t raw_to_q24(int32_t raw, int slope_q)
@@ -498,39 +480,17 @@ void rfixed_exact_chunk(const tables *t, const tables_row *row, int x0, int n,
 	}
 }
 
-void rfixed_sphere_row(const tables *t, const rfixed_frame *fr,
-		       const tables_row *row, uint32_t *idx, uint16_t *refl,
-		       engine_stats *st)
+/* One pixel of a sphere row, its coefficients from its own t'_y. */
+uint32_t rfixed_exact_sphere_pixel(const tables *t, const tables_row *row, int i,
+				   q30_t tx, q30_t ty, int64_t hx, int64_t hy,
+				   engine_stats *st)
 {
-	turn32_t ph[SCENE_MAX_WAVES];
-	unsigned bits = fr->cos_bits;
-	int n = row->last - row->first;
-	int timing = (fr->flags & ENGINE_TIME_STAGES) != 0;
-	uint64_t t0 = timing ? (uint64_t)clock_mono_ns() : 0;
 	coefs c;
+	kinds kd;
+	uint32_t idx;
 
-	for (int x = 0; x < n; x++) {
-		const tables_pix *px = &t->pix[row->pix + (size_t)x];
-		int64_t hx = 0, hy = 0;
-		kinds kd;
-
-		if (px->tx == TABLES_NOT_WATER) {
-			idx[x] = ENGINE_SKY;
-			continue;
-		}
-		pixel_coefs(row, px->ty, &c);
-		if (t->nwaves) {
-			slopes_pixel_phases(t, row, fr->time, px->tx, px->ty, ph);
-			slopes(t, ph, bits, &hx, &hy);
-			st->normals++;
-		}
-		idx[x] = pixel(t, row, &c, row->first + x, px->tx, px->ty, hx, hy,
-			       &kd, st);
-		count(st, &kd);
-		if (refl)
-			refl[x] = fresnel_px(px->tx, px->ty, row->inv_sigma, hx, hy);
-		st->water++;
-	}
-	if (timing)
-		st->ns_geometry += (uint64_t)clock_mono_ns() - t0; /* one stage: all of it */
+	pixel_coefs(row, ty, &c);
+	idx = pixel(t, row, &c, i, tx, ty, hx, hy, &kd, st);
+	count(st, &kd);
+	return idx;
 }

@@ -83,6 +83,15 @@ int rfixed_fast_neon(const fastrow *f, int n, const int32_t *hx,
 void rfixed_exact_chunk(const tables *t, const tables_row *row, int x0, int n,
 			const int32_t *hx, const int32_t *hy, int waves,
 			uint32_t *idx, engine_stats *st);
+/* One pixel (column i) of a sphere row with line of sight (tx, ty) and
+ * slopes (hx, hy), Q24: its gather index, its kind counted in st. */
+uint32_t rfixed_exact_sphere_pixel(const tables *t, const tables_row *row, int i,
+				   q30_t tx, q30_t ty, int64_t hx, int64_t hy,
+				   engine_stats *st);
+
+/* ------------------------------------------------------------------ */
+/* Sphere rows (sphere.c).                                             */
+
 /* A whole sphere row, pixel by pixel, with its reflectances if refl. */
 void rfixed_sphere_row(const tables *t, const rfixed_frame *fr,
 		       const tables_row *row, uint32_t *idx, uint16_t *refl,

@@ -62,6 +62,9 @@ static const bscene scenes[] = {
 	  800, 480, "xrgb8888" },
 	{ "1920x1080-clamp", { "preset=breeze", "above=clamp", NULL }, 1920,
 	  1080, "xrgb8888" },
+	{ "sphere-1920x1080", { "preset=breeze", "projection=sphere", "fov=120",
+				NULL },
+	  1920, 1080, "xrgb8888" },
 };
 
 /* Stiff and extreme cases (tests/test_render.c holds them to the bound

@@ -78,6 +78,7 @@
 
 #include "base/pi.h"
 #include "render/above.h"
+#include "render/tables_sphere.h"
 
 int64_t fx_from_double(double x, int frac, int64_t lo, int64_t hi)
 {
@@ -519,67 +520,50 @@ static int build_rect_rows(tables *t, const scene_geom *g)
 
 static int build_sphere_rows(tables *t, const scene_geom *g)
 {
-	int jmin = g->S;
+	tables_sphere_line ln;
+	double *tx = malloc(2 * (size_t)g->W * sizeof(*tx)), *ty = tx + g->W;
+	int jmin = g->S, rc = -1;
 	size_t n = 0;
 
+	if (!tx)
+		return -1;
 	/* first_row[] is clamped to >= 1 for sampling; rows need the true
-	 * minimum */
-	for (int i = 0; i < g->W; i++) {
-		int r = scene_first_water_row(g, i);
-
-		if (r < jmin)
-			jmin = r;
+	 * minimum, 0 where row 0 has water */
+	for (int i = 0; i < g->W; i++)
+		if (t->first_row[i] < jmin)
+			jmin = t->first_row[i];
+	if (jmin == 1) {
+		tables_sphere_scan(g, 0, tx, ty, &ln);
+		jmin = ln.last > ln.first ? 0 : 1;
 	}
 	t->nrows = g->S - jmin;
 	if (t->nrows <= 0)
-		return -1;
+		goto free_scratch;
 	t->rows = calloc((size_t)t->nrows, sizeof(*t->rows));
 	t->pix = calloc((size_t)t->nrows * (size_t)g->W, sizeof(*t->pix));
 	if (!t->rows || !t->pix)
-		return -1;
+		goto free_scratch;
 	for (int j = jmin; j < g->S; j++) {
 		tables_row *row = &t->rows[j - jmin];
-		double sigma = 1, dy_max = 0, D = g->Y + g->H;
-		int first = -1, last = -1;
 
-		for (int i = 0; i < g->W; i++) {
-			double tx, ty;
-
-			if (!pixel_t(g, i, j, &tx, &ty))
-				continue;
-			if (first < 0)
-				first = i;
-			last = i + 1;
-			sigma = maxd(sigma, maxd(fabs(tx), fabs(ty)));
-			dy_max = maxd(dy_max, fabs(D - g->V * ty));
-		}
+		tables_sphere_scan(g, j, tx, ty, &ln);
 		row->j = j;
 		row->pix = n;
-		if (first < 0) {
-			row->first = row->last = 0;
+		row->first = ln.first;
+		row->last = ln.last;
+		if (ln.last <= ln.first)
 			continue;
-		}
-		row->first = first;
-		row->last = last;
-		for (int i = first; i < last; i++) {
-			tables_pix *px = &t->pix[n++];
-			double tx, ty;
-
-			if (!pixel_t(g, i, j, &tx, &ty)) {
-				px->tx = TABLES_NOT_WATER;
-				continue;
-			}
-			px->tx = (q30_t)fx_from_double(tx / sigma, 30, -INT32_MAX,
-						       INT32_MAX);
-			px->ty = (q30_t)fx_from_double(ty / sigma, 30, -INT32_MAX,
-						       INT32_MAX);
-		}
-		row_coefficients(row, g, sigma, dy_max, 1);
-		row_waves(row, t, g, sigma, 0, 0, 0);
+		tables_sphere_pix(&ln, tx, ty, t->pix + n);
+		n += (size_t)(ln.last - ln.first);
+		row_coefficients(row, g, ln.sigma, ln.dy_max, 1);
+		row_waves(row, t, g, ln.sigma, 0, 0, 0);
 		row->wave_reach = t->nwaves ? INFINITY : 0;
 	}
 	t->npix = n;
-	return 0;
+	rc = 0;
+free_scratch:
+	free(tx);
+	return rc;
 }
 
 tables *tables_build(const scene *sc, const scene_geom *g)

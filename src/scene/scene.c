@@ -413,11 +413,10 @@ int scene_project(const scene_geom *g, const double v[3], double *u,
 	return 0;
 }
 
-int scene_water_point(const scene_geom *g, double u, double w, double r[3])
+int scene_water_dir(const scene_geom *g, const double d[3], double r[3])
 {
-	double d[3], k, ry;
+	double k, ry;
 
-	scene_pixel_dir(g, u, w, d);
 	if (!(d[2] < 0))
 		return 0;
 	k = g->V / -d[2];
@@ -430,6 +429,14 @@ int scene_water_point(const scene_geom *g, double u, double w, double r[3])
 		r[2] = 0;
 	}
 	return 1;
+}
+
+int scene_water_point(const scene_geom *g, double u, double w, double r[3])
+{
+	double d[3];
+
+	scene_pixel_dir(g, u, w, d);
+	return scene_water_dir(g, d, r);
 }
 
 static int is_water(const scene_geom *g, int i, int j)

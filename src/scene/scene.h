@@ -174,6 +174,8 @@ int scene_project(const scene_geom *g, const double v[3], double *u,
 /* Where the line of sight of pixel centre (u, w) meets z = 0 with y < Y:
  * 1 (and the point r, if not NULL), else 0 (a sky pixel). */
 int scene_water_point(const scene_geom *g, double u, double w, double r[3]);
+/* The same for the line of sight d of a pixel (scene_pixel_dir). */
+int scene_water_dir(const scene_geom *g, const double d[3], double r[3]);
 
 /* R(i): the first water row of column i (S if it has none; 0 if it has no
  * sky).  Exact with respect to scene_water_point at pixel centres. */

@@ -541,8 +541,10 @@ static int build_sphere_rows(tables *t, const scene_geom *g)
 		goto free_scratch;
 	t->rows = calloc((size_t)t->nrows, sizeof(*t->rows));
 	t->pix = calloc((size_t)t->nrows * (size_t)g->W, sizeof(*t->pix));
-	if (!t->rows || !t->pix)
+	t->sr = calloc((size_t)t->nrows * (size_t)g->W, sizeof(*t->sr));
+	if (!t->rows || !t->pix || !t->sr)
 		goto free_scratch;
+	tables_sphere_waves(t);
 	for (int j = jmin; j < g->S; j++) {
 		tables_row *row = &t->rows[j - jmin];
 
@@ -554,10 +556,11 @@ static int build_sphere_rows(tables *t, const scene_geom *g)
 		if (ln.last <= ln.first)
 			continue;
 		tables_sphere_pix(&ln, tx, ty, t->pix + n);
-		n += (size_t)(ln.last - ln.first);
 		row_coefficients(row, g, ln.sigma, ln.dy_max, 1);
 		row_waves(row, t, g, ln.sigma, 0, 0, 0);
 		row->wave_reach = t->nwaves ? INFINITY : 0;
+		tables_sphere_fast(t, row, t->pix + n, t->sr + n);
+		n += (size_t)(ln.last - ln.first);
 	}
 	t->npix = n;
 	rc = 0;
@@ -623,7 +626,7 @@ tables *tables_build(const scene *sc, const scene_geom *g)
 		   (t->rot ? (size_t)t->nrows * (size_t)t->nwaves * 2 *
 				     TABLES_BLOCK * 2 * sizeof(*t->rot)
 			   : 0) +
-		   t->npix * sizeof(*t->pix) +
+		   t->npix * (sizeof(*t->pix) + (t->sr ? sizeof(*t->sr) : 0)) +
 		   (size_t)g->W * sizeof(*t->first_row);
 	return t;
 
@@ -641,6 +644,7 @@ void tables_free(tables *t)
 	free(t->rows);
 	free(t->rot);
 	free(t->pix);
+	free(t->sr);
 	free(t->calm);
 	free(t->calm_off);
 	free(t);

@@ -47,6 +47,22 @@ typedef struct tables_fast {
 	int dive;         /* 1 if s_z < 0 can happen on the row */
 } tables_fast;
 
+/*
+ * The sphere's fast path of the fixed engine for one row (tables_sphere.c
+ * derives it and the bounds that admit the row): the exact path's three
+ * sums with one int32 scale for the row, Q29 rays in, and each pixel's
+ * flat-water Dn divided out by its tables.sr entry, so that d = Dn / Dn0
+ * is within delta of 1 for every slope the scene can make.  newton = 0:
+ * the row takes the exact path.
+ */
+typedef struct tables_sfast {
+	int newton;            /* Newton steps after x0 = 2 - d: 1 or 2 */
+	int32_t a1, a20, a21;  /* Dn  = (sy a1 + sz a20 + qz a21) >> 32 */
+	int32_t b1, b20, b21;  /* Nw' = (sy b1 + sz b20 + qz b21) >> 32 */
+	int32_t g1, g20, g21;  /* Nu' = (qt g1 + sx g20 + qx g21) >> 32 */
+	int kr;                /* d = (Dn r) >> kr, Q30; 0 .. 26 */
+} tables_sfast;
+
 /* Pixels per slope rotation block (the slope stage's unit). */
 #define TABLES_BLOCK 16
 
@@ -116,6 +132,7 @@ typedef struct tables_row {
 	 * tables.c), nwaves * 2 * TABLES_BLOCK pairs of int16. */
 	const int16_t *rot;
 	tables_fast fast;
+	tables_sfast sfast; /* sphere */
 } tables_row;
 
 /* Sphere: one water pixel's line of sight; tx = TABLES_NOT_WATER marks a
@@ -162,6 +179,12 @@ typedef struct tables {
 	uint32_t *calm;
 	size_t *calm_off; /* where each row's indices start in calm */
 	size_t bytes; /* memory of everything above */
+	/* Sphere fast path: per water pixel (as pix) r = 2^(30 + kr) / Dn0,
+	 * its row's flat-water Dn in the row's int unit, 0 for a sky pixel
+	 * (tables_sfast); per wave A K cos a and A K sin a as int16,
+	 * Q(slope_q - 14), saturated like akc and aks. */
+	int32_t *sr;
+	int16_t sak[SCENE_MAX_WAVES][2];
 } tables;
 
 /* The rectilinear slope stage's format for these waves (amplitudes and

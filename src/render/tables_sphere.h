@@ -27,4 +27,12 @@ void tables_sphere_scan(const scene_geom *g, int j, double *tx, double *ty,
 void tables_sphere_pix(const tables_sphere_line *ln, const double *tx,
 		       const double *ty, tables_pix *pix);
 
+/* t->sak from the waves (t->slope_q set). */
+void tables_sphere_waves(tables *t);
+
+/* The row's fast path (row->sfast) and its pixels' r (sr, as pix), once
+ * its coefficients are set; row->sfast.newton = 0 if it is not admitted. */
+void tables_sphere_fast(tables *t, tables_row *row, const tables_pix *pix,
+			int32_t *sr);
+
 #endif

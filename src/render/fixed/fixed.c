@@ -53,14 +53,19 @@ void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 
 /* The kernel sets this build has; the others stay empty. */
 static const rfixed_kernels kernel_sets[SIMD_NSETS] = {
-	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c },
+	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c,
+		     rfixed_sphere_slopes_c, rfixed_sphere_fast_c },
 #if SIMD_X86
-	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c },
-	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2 },
-	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512 },
+	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c,
+			rfixed_sphere_slopes_c, rfixed_sphere_fast_c },
+	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2,
+			rfixed_sphere_slopes_avx2, rfixed_sphere_fast_avx2 },
+	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512,
+			  rfixed_sphere_slopes_avx2, rfixed_sphere_fast_avx2 },
 #endif
 #if SIMD_ARM_NEON
-	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_neon },
+	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_neon,
+			rfixed_sphere_slopes_c, rfixed_sphere_fast_c },
 #endif
 };
 

@@ -181,6 +181,61 @@ int rfixed_fresnel_neon(const fzrow *f, int n, const int32_t *hx,
 			const int32_t *hy, uint16_t *refl);
 
 /* ------------------------------------------------------------------ */
+/* The sphere's fast path (sphere.c drives it, kernels_c.c defines it).  */
+
+/*
+ * The slopes of a sphere chunk, one cosine lookup per wave and pixel:
+ * wave k's phase at line of sight (T, U) (Q30) is base + ((phx T + phy U)
+ * >> 30) modulo 2^32 (render/slopes.h, slopes_pixel_phases), taken in
+ * 32-bit pieces: with phx = xhi 2^32 + xlo (xlo read as int32, xhi
+ * carrying its sign bit), (phx T) >> 30 = 4 xhi T + ((xlo T) >> 30)
+ * modulo 2^32, so the phase is base + 4 (xhi T + yhi U) + ((xlo T + ylo U)
+ * >> 30), the last sum in 64 bits, bit for bit the 64-bit product's.
+ * Raw slopes sum_k C_k ak_k (Q14 cosine, int16 ak of tables.sak,
+ * Q(slope_q), |raw| < 2^29), shifted right by hs = slope_q - 30 to Q30.
+ */
+typedef struct sfslopes {
+	const tables_pix *pix; /* the chunk's pixels */
+	int nwaves;
+	uint32_t base[SCENE_MAX_WAVES], xhi[SCENE_MAX_WAVES],
+		yhi[SCENE_MAX_WAVES];
+	int32_t xlo[SCENE_MAX_WAVES], ylo[SCENE_MAX_WAVES];
+	int32_t akx[SCENE_MAX_WAVES], aky[SCENE_MAX_WAVES];
+	unsigned bits; /* cosine entries used: 2^bits */
+	int hs;
+} sfslopes;
+
+/* What a sphere geometry pass needs (tables.h, tables_sfast). */
+typedef struct sfrow {
+	const tables_pix *pix; /* the chunk's pixels */
+	const int32_t *r;      /* their r, 0 for a sky pixel */
+	const int16_t *top;    /* R(i) per column (tables.first_row) */
+	int32_t I;
+	int32_t a1, a20, a21, b1, b20, b21, g1, g20, g21;
+	int kr, newton;
+	int32_t f8;            /* F, Q8, below 2^28 */
+	int32_t W, S, above;
+} sfrow;
+
+/* Slopes of pixels [x0, n) of a chunk (kernels_c.c): a SIMD kernel's tail. */
+void rfixed_sphere_slopes_tail(const sfslopes *s, int x0, int n, int32_t *hx,
+			       int32_t *hy);
+/* The leading pixels of [0, n); returns how many (C: all). */
+int rfixed_sphere_slopes_c(const sfslopes *s, int n, int32_t *hx, int32_t *hy);
+int rfixed_sphere_slopes_avx2(const sfslopes *s, int n, int32_t *hx,
+			      int32_t *hy);
+
+/* Gather indices of pixels [x0, n) of a chunk from their Q30 slopes
+ * (ENGINE_SKY where r = 0), clamped samples counted (kernels_c.c). */
+void rfixed_sphere_fast_tail(const sfrow *f, int x0, int n, const int32_t *hx,
+			     const int32_t *hy, uint32_t *idx, uint64_t *clamped);
+/* The leading pixels of [0, n); returns how many (C: all). */
+int rfixed_sphere_fast_c(const sfrow *f, int n, const int32_t *hx,
+			 const int32_t *hy, uint32_t *idx, uint64_t *clamped);
+int rfixed_sphere_fast_avx2(const sfrow *f, int n, const int32_t *hx,
+			    const int32_t *hy, uint32_t *idx, uint64_t *clamped);
+
+/* ------------------------------------------------------------------ */
 /* The table.                                                          */
 
 /*
@@ -194,6 +249,10 @@ struct rfixed_kernels {
 		    const int32_t *hy, uint32_t *idx, fastcount *cnt);
 	int (*fresnel)(const fzrow *f, int n, const int32_t *hx,
 		       const int32_t *hy, uint16_t *refl);
+	int (*sphere_slopes)(const sfslopes *s, int n, int32_t *hx,
+			     int32_t *hy);
+	int (*sphere_fast)(const sfrow *f, int n, const int32_t *hx,
+			   const int32_t *hy, uint32_t *idx, uint64_t *clamped);
 };
 
 /* The set s, which must be available (simd_available). */

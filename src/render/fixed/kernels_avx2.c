@@ -238,4 +238,192 @@ FZ_TARGET_AVX2 int rfixed_fresnel_avx2(const fzrow *f, int n, const int32_t *hx,
 	return x;
 }
 
+/*
+ * The sphere's fast path (kernels_c.c, sf_pixel and
+ * rfixed_sphere_slopes_tail), four pixels per vector as fast_avx2_n: a
+ * pixel's (T, U) pair is one 64-bit lane, T in its low half, so vpmuldq
+ * takes T and, after a 32-bit shift, U.
+ */
+#define SF_TARGET __attribute__((target("avx2")))
+#define SF_MULS(a, b, k) _mm256_srli_epi64(_mm256_mul_epi32((a), (b)), (k))
+#define SF_MAC2(a, b, c, d, k)                                              \
+	_mm256_srli_epi64(_mm256_add_epi64(_mm256_mul_epi32((a), (b)),        \
+					   _mm256_mul_epi32((c), (d))),       \
+			  (k))
+#define SF_MAC3(a, b, c, d, e, f, k)                                        \
+	_mm256_srli_epi64(                                                   \
+		_mm256_add_epi64(_mm256_add_epi64(_mm256_mul_epi32((a), (b)), \
+						  _mm256_mul_epi32((c), (d))), \
+				 _mm256_mul_epi32((e), (f))),                 \
+		(k))
+
+/* Four int32 as the low halves of 64-bit lanes, and back. */
+SF_TARGET static inline __m256i sf_load4(const int32_t *p)
+{
+	return _mm256_cvtepi32_epi64(
+		_mm_loadu_si128((const __m128i *)(const void *)p));
+}
+
+SF_TARGET static inline void sf_store4(void *p, __m256i v)
+{
+	const __m256i pack = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+
+	_mm_storeu_si128((__m128i *)p,
+			 _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(v, pack)));
+}
+
+SF_TARGET int rfixed_sphere_slopes_avx2(const sfslopes *s, int n, int32_t *hx,
+					int32_t *hy)
+{
+	const __m128i sb = _mm_cvtsi32_si128(32 - (int)s->bits),
+		      sl = _mm_cvtsi32_si128(FX_COS_BITS - (int)s->bits),
+		      hs = _mm_cvtsi32_si128(s->hs);
+	const __m256i half = _mm256_set1_epi32((int32_t)(1u << (31 - s->bits))),
+		      lo = _mm256_set1_epi64x(0xffffffff);
+	int x;
+
+	for (x = 0; x + 4 <= n; x += 4) {
+		__m256i P = _mm256_loadu_si256(
+			(const __m256i *)(const void *)&s->pix[x]);
+		__m256i T = P, U = _mm256_srli_epi64(P, 32);
+		__m256i rx = _mm256_setzero_si256(), ry = rx;
+
+		for (int k = 0; k < s->nwaves; k++) {
+			__m256i a = _mm256_add_epi32(
+				_mm256_mullo_epi32(T, _mm256_set1_epi32((int32_t)s->xhi[k])),
+				_mm256_mullo_epi32(U, _mm256_set1_epi32((int32_t)s->yhi[k])));
+			__m256i b = SF_MAC2(T, _mm256_set1_epi32(s->xlo[k]), U,
+					    _mm256_set1_epi32(s->ylo[k]), 30);
+			__m256i ph = _mm256_add_epi32(
+				_mm256_add_epi32(_mm256_set1_epi32((int32_t)s->base[k]),
+						 _mm256_slli_epi32(a, 2)),
+				b);
+			__m256i ix = _mm256_sll_epi32(
+				_mm256_srl_epi32(_mm256_add_epi32(ph, half), sb), sl);
+			__m128i v = _mm256_i64gather_epi32(
+				(const int *)(const void *)fx_cossin_table,
+				_mm256_and_si256(ix, lo), 4);
+			__m256i c = _mm256_cvtepi32_epi64(
+				_mm_srai_epi32(_mm_slli_epi32(v, 16), 16));
+
+			rx = _mm256_add_epi32(rx, _mm256_mullo_epi32(
+							  c, _mm256_set1_epi32(s->akx[k])));
+			ry = _mm256_add_epi32(ry, _mm256_mullo_epi32(
+							  c, _mm256_set1_epi32(s->aky[k])));
+		}
+		sf_store4(hx + x, _mm256_sra_epi32(rx, hs));
+		sf_store4(hy + x, _mm256_sra_epi32(ry, hs));
+	}
+	return x;
+}
+
+SF_TARGET static inline __attribute__((always_inline)) int
+sphere_fast_avx2_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
+		   uint32_t *idx, uint64_t *clamped, const int newton)
+{
+	const __m128i skr = _mm_cvtsi32_si128(f->kr),
+		      skr6 = _mm_cvtsi32_si128(f->kr + 6);
+	const __m256i I = _mm256_set1_epi32(f->I), nI = _mm256_set1_epi32(-f->I);
+	const __m256i a1 = _mm256_set1_epi32(f->a1), a20 = _mm256_set1_epi32(f->a20),
+		      a21 = _mm256_set1_epi32(f->a21), b1 = _mm256_set1_epi32(f->b1),
+		      b20 = _mm256_set1_epi32(f->b20), b21 = _mm256_set1_epi32(f->b21),
+		      g1 = _mm256_set1_epi32(f->g1), g20 = _mm256_set1_epi32(f->g20),
+		      g21 = _mm256_set1_epi32(f->g21), f8 = _mm256_set1_epi32(f->f8);
+	const __m256i one29 = _mm256_set1_epi32(1 << 29),
+		      one30 = _mm256_set1_epi32(1 << 30),
+		      two30 = _mm256_set1_epi32(INT32_MIN); /* 2^31, wrapping */
+	const __m256i zero = _mm256_setzero_si256(),
+		      lo = _mm256_set1_epi64x(0xffffffff),
+		      fmask = _mm256_set1_epi32((1 << 18) - 1);
+	const __m256i offw = _mm256_set1_epi32(f->W * 128),
+		      offs = _mm256_set1_epi32(f->S * 128),
+		      wmax = _mm256_set1_epi32(f->W - 1),
+		      nab = _mm256_set1_epi32(-f->above),
+		      ab = _mm256_set1_epi32(f->above), wv = _mm256_set1_epi32(f->W),
+		      sky = _mm256_set1_epi32(-1);
+	__m256i cbad = zero;
+	int x;
+
+	for (x = 0; x + 4 <= n; x += 4) {
+		__m256i P = _mm256_loadu_si256(
+			(const __m256i *)(const void *)&f->pix[x]);
+		__m256i T = P, U = _mm256_srli_epi64(P, 32), R = sf_load4(f->r + x);
+		__m256i Hx = sf_load4(hx + x), Hy = sf_load4(hy + x);
+		__m256i P2, h2, M, Bn, sx, sy, sz, qz, qx, qt, dn, nw, nu, d, x0, y0;
+		__m256i xr, X, Y, s2, k, g0, g1v, g, u, w, ii, jj, ic, jc, top, ok,
+			id, water;
+		int32_t c4[8];
+
+		P2 = SF_MAC2(T, Hx, U, Hy, 30);
+		h2 = SF_MAC2(Hx, Hx, Hy, Hy, 31);
+		M = _mm256_add_epi32(one29, h2);
+		Bn = _mm256_sub_epi32(nI, P2);
+		sx = SF_MAC2(M, T, Bn, Hx, 30);
+		sy = SF_MAC2(M, U, Bn, Hy, 30);
+		sz = _mm256_add_epi32(SF_MULS(_mm256_sub_epi32(one30, M), I, 30), P2);
+		qz = SF_MULS(sz, U, 30);
+		qx = SF_MULS(sx, U, 30);
+		qt = SF_MULS(sy, T, 30);
+		dn = SF_MAC3(sy, a1, sz, a20, qz, a21, 30);
+		nw = SF_MAC3(sy, b1, sz, b20, qz, b21, 30);
+		nu = SF_MAC3(qt, g1, sx, g20, qx, g21, 30);
+		d = _mm256_srl_epi64(_mm256_mul_epi32(dn, R), skr);
+		x0 = _mm256_srl_epi64(_mm256_mul_epi32(nu, R), skr6);
+		y0 = _mm256_srl_epi64(_mm256_mul_epi32(nw, R), skr6);
+		xr = _mm256_sub_epi32(two30, d);
+		for (int j = 0; j < newton; j++)
+			xr = SF_MULS(xr, _mm256_sub_epi32(two30, SF_MULS(d, xr, 30)),
+				     30);
+		X = SF_MULS(x0, xr, 30);
+		Y = SF_MULS(y0, xr, 30);
+		s2 = SF_MAC2(X, X, Y, Y, 24);
+		/* r = 0 (a sky pixel): any lane value, index 0 for the table */
+		water = _mm256_cmpgt_epi32(R, zero);
+		k = _mm256_and_si256(_mm256_and_si256(_mm256_srli_epi32(s2, 18), lo),
+				     water);
+		g0 = _mm256_cvtepi32_epi64(_mm256_i64gather_epi32(fx_atanr_table, k, 4));
+		g1v = _mm256_cvtepi32_epi64(
+			_mm256_i64gather_epi32(fx_atanr_table + 1, k, 4));
+		g = _mm256_add_epi32(g0, SF_MULS(_mm256_sub_epi32(g1v, g0),
+						 _mm256_and_si256(s2, fmask), 18));
+		u = SF_MULS(SF_MULS(X, g, 30), f8, 24);
+		w = SF_MULS(SF_MULS(Y, g, 30), f8, 24);
+		ii = _mm256_srai_epi32(_mm256_add_epi32(u, offw), 8);
+		jj = _mm256_srai_epi32(_mm256_sub_epi32(offs, w), 8);
+		ic = _mm256_min_epi32(_mm256_max_epi32(ii, zero), wmax);
+		_mm256_storeu_si256((__m256i *)(void *)c4, ic);
+		top = _mm256_setr_epi32(f->top[c4[0]], 0, f->top[c4[2]], 0,
+					f->top[c4[4]], 0, f->top[c4[6]], 0);
+		jc = _mm256_min_epi32(_mm256_max_epi32(jj, nab),
+				      _mm256_add_epi32(top, sky));
+		ok = _mm256_and_si256(_mm256_cmpeq_epi32(ic, ii),
+				      _mm256_cmpeq_epi32(jc, jj));
+		id = _mm256_add_epi32(_mm256_mul_epu32(_mm256_add_epi32(jc, ab), wv),
+				      ic);
+		id = _mm256_blendv_epi8(sky, id, water);
+		sf_store4(idx + x, id);
+		cbad = _mm256_sub_epi32(cbad, _mm256_andnot_si256(ok, water));
+	}
+	{
+		int64_t v[4];
+
+		_mm256_storeu_si256((__m256i *)(void *)v, _mm256_and_si256(cbad, lo));
+		*clamped += (uint64_t)(v[0] + v[1] + v[2] + v[3]);
+	}
+	return x;
+}
+
+SF_TARGET int rfixed_sphere_fast_avx2(const sfrow *f, int n, const int32_t *hx,
+				      const int32_t *hy, uint32_t *idx,
+				      uint64_t *clamped)
+{
+	return f->newton == 1
+		       ? sphere_fast_avx2_n(f, n, hx, hy, idx, clamped, 1)
+		       : sphere_fast_avx2_n(f, n, hx, hy, idx, clamped, 2);
+}
+#undef SF_MULS
+#undef SF_MAC2
+#undef SF_MAC3
+#undef SF_TARGET
+
 #endif

@@ -146,3 +146,125 @@ int rfixed_fresnel_c(const fzrow *f, int n, const int32_t *hx,
 	rfixed_fresnel_tail(f, 0, n, hx, hy, refl);
 	return n;
 }
+
+/* ------------------------------------------------------------------ */
+/* The sphere's fast path (tables_sphere.c derives the bounds).         */
+
+void rfixed_sphere_slopes_tail(const sfslopes *s, int x0, int n, int32_t *hx,
+			       int32_t *hy)
+{
+	for (int x = x0; x < n; x++) {
+		const tables_pix *p = &s->pix[x];
+		int32_t rx = 0, ry = 0;
+
+		for (int k = 0; k < s->nwaves; k++) {
+			uint32_t ph = s->base[k] +
+				      4 * (s->xhi[k] * (uint32_t)p->tx +
+					   s->yhi[k] * (uint32_t)p->ty) +
+				      (uint32_t)(((int64_t)s->xlo[k] * p->tx +
+						  (int64_t)s->ylo[k] * p->ty) >> 30);
+			int32_t c = fx_cossin_c(
+				fx_cossin_table[fx_cos_index(ph, s->bits)]);
+
+			rx += c * s->akx[k];
+			ry += c * s->aky[k];
+		}
+		hx[x] = rx >> s->hs;
+		hy[x] = ry >> s->hs;
+	}
+}
+
+int rfixed_sphere_slopes_c(const sfslopes *s, int n, int32_t *hx, int32_t *hy)
+{
+	rfixed_sphere_slopes_tail(s, 0, n, hx, hy);
+	return n;
+}
+
+/*
+ * One sphere pixel by the fast path, the normative arithmetic: the
+ * reflection of fast_pixel above (Q29 ray s from Q30 T, U, I, h), then
+ *   qz = (s_z U) >> 30, qx = (s_x U) >> 30, qt = (s_y T) >> 30    Q29
+ *   Dn  = (s_y a1 + s_z a20 + qz a21) >> 30    units of tables_sfast
+ *   Nw' = (s_y b1 + s_z b20 + qz b21) >> 30    (< 2^30: tables_sphere.c)
+ *   Nu' = (qt g1 + s_x g20 + qx g21) >> 30
+ *   d = (Dn r) >> kr                  Q30, |d - 1| < 1/2
+ *   x0 = (Nu' r) >> (kr + 6), y0 = (Nw' r) >> (kr + 6)     Q24, < 12
+ *   xr = 2 - d, then newton times xr = xr (2 - d xr)       Q30, ~ 1/d
+ *   X = (x0 xr) >> 30, Y = (y0 xr) >> 30   Q24, |X|, |Y| < 7.5 + rounding
+ *   s2 = (X^2 + Y^2) >> 24                 Q24, < 63.5
+ *   g = atanr(s2), the table interpolated in 2^18 steps   Q30
+ *   u = (((X g) >> 30) F) >> 24, w likewise               Q8 px, < 2^31
+ *   i' = (u + 128 W) >> 8, j' = (128 S - w) >> 8, clamped as exact.c's
+ * Every product is 32 x 32 -> 64 bits, every shift at most 32.
+ */
+static inline __attribute__((always_inline)) uint32_t
+sf_pixel(const sfrow *f, int x, int32_t hx, int32_t hy, int newton,
+	 uint64_t *clamped)
+{
+	int32_t T = f->pix[x].tx, U = f->pix[x].ty, I = f->I, r = f->r[x];
+	int32_t P2, h2, M, Bn, sx, sy, sz, qz, qx, qt, dn, nw, nu, d, x0, y0;
+	int32_t xr, X, Y, s2, g, u, w, ii, jj, ic, jc, top;
+	uint32_t k;
+
+	if (!r)
+		return ENGINE_SKY;
+	P2 = (int32_t)(((int64_t)T * hx + (int64_t)U * hy) >> 30);
+	h2 = (int32_t)(((int64_t)hx * hx + (int64_t)hy * hy) >> 31);
+	M = (1 << 29) + h2;
+	Bn = -I - P2;
+	sx = (int32_t)(((int64_t)M * T + (int64_t)Bn * hx) >> 30);
+	sy = (int32_t)(((int64_t)M * U + (int64_t)Bn * hy) >> 30);
+	sz = (int32_t)(((int64_t)((1 << 30) - M) * I) >> 30) + P2;
+	qz = (int32_t)(((int64_t)sz * U) >> 30);
+	qx = (int32_t)(((int64_t)sx * U) >> 30);
+	qt = (int32_t)(((int64_t)sy * T) >> 30);
+	dn = (int32_t)(((int64_t)sy * f->a1 + (int64_t)sz * f->a20 +
+			(int64_t)qz * f->a21) >> 30);
+	nw = (int32_t)(((int64_t)sy * f->b1 + (int64_t)sz * f->b20 +
+			(int64_t)qz * f->b21) >> 30);
+	nu = (int32_t)(((int64_t)qt * f->g1 + (int64_t)sx * f->g20 +
+			(int64_t)qx * f->g21) >> 30);
+	d = (int32_t)(((int64_t)dn * r) >> f->kr);
+	x0 = (int32_t)(((int64_t)nu * r) >> (f->kr + 6));
+	y0 = (int32_t)(((int64_t)nw * r) >> (f->kr + 6));
+	xr = (int32_t)(((int64_t)1 << 31) - d);
+	for (int n = 0; n < newton; n++) {
+		int32_t y = (int32_t)(((int64_t)d * xr) >> 30);
+
+		xr = (int32_t)(((int64_t)xr * (((int64_t)1 << 31) - y)) >> 30);
+	}
+	X = (int32_t)(((int64_t)x0 * xr) >> 30);
+	Y = (int32_t)(((int64_t)y0 * xr) >> 30);
+	s2 = (int32_t)(((int64_t)X * X + (int64_t)Y * Y) >> 24);
+	k = (uint32_t)s2 >> 18;
+	g = fx_atanr_table[k] +
+	    (int32_t)(((int64_t)(fx_atanr_table[k + 1] - fx_atanr_table[k]) *
+		       (s2 & ((1 << 18) - 1))) >> 18);
+	u = (int32_t)(((int64_t)(int32_t)(((int64_t)X * g) >> 30) * f->f8) >> 24);
+	w = (int32_t)(((int64_t)(int32_t)(((int64_t)Y * g) >> 30) * f->f8) >> 24);
+	ii = (u + f->W * 128) >> 8;
+	jj = (f->S * 128 - w) >> 8;
+	ic = ii < 0 ? 0 : ii > f->W - 1 ? f->W - 1 : ii;
+	top = f->top[ic];
+	jc = jj < -f->above ? -f->above : jj > top - 1 ? top - 1 : jj;
+	*clamped += (uint64_t)(ic != ii || jc != jj);
+	return (uint32_t)(jc + f->above) * (uint32_t)f->W + (uint32_t)ic;
+}
+
+void rfixed_sphere_fast_tail(const sfrow *f, int x0, int n, const int32_t *hx,
+			     const int32_t *hy, uint32_t *idx, uint64_t *clamped)
+{
+	if (f->newton == 1)
+		for (int x = x0; x < n; x++)
+			idx[x] = sf_pixel(f, x, hx[x], hy[x], 1, clamped);
+	else
+		for (int x = x0; x < n; x++)
+			idx[x] = sf_pixel(f, x, hx[x], hy[x], 2, clamped);
+}
+
+int rfixed_sphere_fast_c(const sfrow *f, int n, const int32_t *hx,
+			 const int32_t *hy, uint32_t *idx, uint64_t *clamped)
+{
+	rfixed_sphere_fast_tail(f, 0, n, hx, hy, idx, clamped);
+	return n;
+}

@@ -200,6 +200,13 @@ static const row_case row_cases[] = {
 	  131, 90 },
 	{ "sphere", { "projection=sphere", "fov=120", "preset=breeze", NULL }, 120,
 	  80 },
+	/* an odd width (the centre column, the SIMD tails), calm water, and
+	 * a tall wide view whose columns hold water as a band */
+	{ "sphere-odd", { "projection=sphere", "fov=120", "preset=breeze", NULL },
+	  121, 77 },
+	{ "sphere-calm", { "projection=sphere", "preset=calm", NULL }, 97, 61 },
+	{ "sphere-band", { "projection=sphere", "fov=170", "preset=breeze", NULL },
+	  61, 150 },
 	{ "odd", { "preset=breeze", NULL }, 23, 7 },
 };
 
@@ -393,6 +400,34 @@ TEST(fixed_fast_path_admission)
 	for (int r = 0; r < t->nrows; r++)
 		CHECK(t->rows[r].fast.newton == 0);
 	tables_free(t);
+}
+
+/* The sphere's fast path takes nearly every row of a breeze at fov 120
+ * (not the few at the shore, where the sums cancel) and every row of
+ * calm water (the bit-for-bit test of the kernels takes every row, the
+ * first water row and the rows the fast path leaves to the exact one). */
+TEST(fixed_sphere_fast_path_admission)
+{
+	static const struct {
+		size_t k;
+		int least; /* percent of the water rows */
+	} want[] = { { 8, 90 }, { 9, 90 }, { 10, 100 } };
+
+	for (size_t q = 0; q < ARRAY_LEN(want); q++) {
+		const row_case *c = &row_cases[want[q].k];
+		scene_geom g;
+		tables *t = row_tables(c, &g);
+		int fast = 0, rows = 0;
+
+		REQUIRE(t);
+		for (int r = 0; r < t->nrows; r++) {
+			rows += t->rows[r].last > t->rows[r].first;
+			fast += t->rows[r].sfast.newton > 0;
+		}
+		CHECKF(fast * 100 >= rows * want[q].least, "%s: %d of %d rows fast",
+		       c->name, fast, rows);
+		tables_free(t);
+	}
 }
 
 /* wave_reach is an upper bound: at several times, every water pixel's

@@ -67,9 +67,10 @@ int condition_init(condition *c, const scene *sc, const scene_geom *g,
 		    fabs(c->ak[k] * wk[k].sin_a) > FX_SLOPE_MAX)
 			c->saturated = 1;
 	}
-	c->pair = g->projection == SCENE_SPHERE
-			  ? 0
-			  : ldexp(1, 14 - tables_slope_q(sc->nwaves, amp, wk));
+	/* both projections: the rectilinear slope stage's rotation pairs
+	 * and the sphere fast path's int16 A K cos a, A K sin a have the
+	 * same unit (tables.c, tables_sphere.c) */
+	c->pair = ldexp(1, 14 - tables_slope_q(sc->nwaves, amp, wk));
 	return 0;
 }
 
@@ -106,8 +107,9 @@ void condition_slope_error(const condition *c, int j, const double q[3],
 
 		e = c->ak[k] * (e < 2 ? e : 2);
 		/* and the wave's coefficients A K cos a, A K sin a in Q24;
-		 * in rectilinear rows its two rotation pairs, half a unit
-		 * each, whatever the wave's own size */
+		 * its two rotation pairs in rectilinear rows, half a unit
+		 * each, and its int16 coefficients on the sphere's fast
+		 * rows, half a unit, whatever the wave's own size */
 		*ex += e * fabs(c->cos_a[k]) + COND_SLOPE_LSB + c->pair;
 		*ey += e * fabs(c->sin_a[k]) + COND_SLOPE_LSB + c->pair;
 	}

@@ -147,10 +147,10 @@ static int sf_pixel(const sf_row *c, double T, double U, double *dn0,
  *   Nw' = s_y b1 + s_z (b20 + b21 U)        2^n (b1, b2_0, -b2_1)
  *   Nu' = s_y T g1 + s_x (g20 + g21 U)      kappa (g1, g2_0, -g2_1)
  * The nine terms take one scale 2^kc, the largest with each sum's three
- * coefficients adding to at most 2^29; since |s| < 3.9 on an admitted row
- * (|h| <= 1/2, |t'| <= 1: render/fixed/kernels_c.c), each sum of three
- * 32 x 32-bit products is below 2^60 and, shifted right by 30, below
- * 2^30: one unit of a sum is 2^-(kc - 1).  Each sum is off by at most 4
+ * coefficients adding to less than 2^30; since |s| < 3.9 on an admitted
+ * row (|h| <= 1/2, |t'| <= 1: render/fixed/kernels_c.c), each sum of three
+ * 32 x 32-bit products is below 2^61 and, shifted right by 30, below
+ * 2^31: one unit of a sum is 2^-(kc - 1).  Each sum is off by at most 4
  * units (its floor, the coefficients' half unit of 2^-kc times |s| for
  * three terms, the floors of s_z U, s_x U and s_y T).
  *
@@ -160,9 +160,10 @@ static int sf_pixel(const sf_row *c, double T, double U, double *dn0,
  * |x|, |y| < 7.5 and x^2 + y^2 < 63, inside the arctangent table's range
  * 64 with room for the roundings.  r = round(2^(30 + kr) / Dn0), Dn0 in
  * units, kr the largest up to 26 that keeps r <= 2^30 over the row.  A
- * position then moves by at most F (4 + 4 |x|) / Dn for the sums' errors
- * (Dn in units): the row is admitted if that is at most 2^-11 px for the
- * smallest Dn0 (1 - delta) of the row, and the Newton steps are chosen as
+ * position then moves by at most F (4 + 4 max(|x|, |y|)) / Dn for the
+ * sums' errors (Dn in units): the row is admitted if that is at most
+ * 2^-11 px for the row's bounds on |x|, |y| and its smallest Dn0 (1 -
+ * delta), and the Newton steps are chosen as
  * row_fast's for an error of 2^-10 px at rho = 1.46 F (atan(sqrt 63)).
  */
 void tables_sphere_fast(tables *t, tables_row *row, const tables_pix *pix,
@@ -170,7 +171,7 @@ void tables_sphere_fast(tables *t, tables_row *row, const tables_pix *pix,
 {
 	int n = row->last - row->first, kc, kr, e;
 	double kap = ldexp((double)row->kappa, -row->kappa_bits), m;
-	double wsh = ldexp(1, row->nw_shift), dmin = INFINITY;
+	double wsh = ldexp(1, row->nw_shift), dmin = INFINITY, pmax = 0;
 	double dl = 0, F = ldexp((double)t->f_q8, -8);
 	tables_sfast *f = &row->sfast;
 	sf_row c;
@@ -195,7 +196,7 @@ void tables_sphere_fast(tables *t, tables_row *row, const tables_pix *pix,
 	    !isfinite(m) || t->f_q8 >= ((int64_t)1 << 28))
 		return;
 	(void)frexp(m, &e); /* m in [2^(e-1), 2^e) */
-	kc = 29 - e;
+	kc = 30 - e;
 	for (int x = 0; x < n; x++) {
 		double T, U, dn0, delta, xb, yb;
 
@@ -207,9 +208,11 @@ void tables_sphere_fast(tables *t, tables_row *row, const tables_pix *pix,
 			return;
 		dn0 = ldexp(dn0, kc - 1); /* in units */
 		dmin = fmin(dmin, dn0 * (1 - delta));
+		pmax = fmax(pmax, fmax(xb, yb));
 		dl = fmax(dl, delta);
 	}
-	if (!(dmin >= ldexp(1, 20)) || !(F * 36 / dmin <= ldexp(1, -11)))
+	if (!(dmin >= ldexp(1, 20)) ||
+	    !(F * (4 + 4 * pmax) / dmin <= ldexp(1, -11)))
 		return;
 	(void)frexp(dmin, &e); /* the smallest Dn0 is at least 2^(e-1) */
 	kr = e - 1 > 26 ? 26 : e - 1;

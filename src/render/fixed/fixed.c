@@ -65,7 +65,7 @@ static const rfixed_kernels kernel_sets[SIMD_NSETS] = {
 #endif
 #if SIMD_ARM_NEON
 	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_neon,
-			rfixed_sphere_slopes_c, rfixed_sphere_fast_c },
+			rfixed_sphere_slopes_neon, rfixed_sphere_fast_neon },
 #endif
 };
 

@@ -224,6 +224,8 @@ void rfixed_sphere_slopes_tail(const sfslopes *s, int x0, int n, int32_t *hx,
 int rfixed_sphere_slopes_c(const sfslopes *s, int n, int32_t *hx, int32_t *hy);
 int rfixed_sphere_slopes_avx2(const sfslopes *s, int n, int32_t *hx,
 			      int32_t *hy);
+int rfixed_sphere_slopes_neon(const sfslopes *s, int n, int32_t *hx,
+			      int32_t *hy);
 
 /* Gather indices of pixels [x0, n) of a chunk from their Q30 slopes
  * (ENGINE_SKY where r = 0), clamped samples counted (kernels_c.c). */
@@ -233,6 +235,8 @@ void rfixed_sphere_fast_tail(const sfrow *f, int x0, int n, const int32_t *hx,
 int rfixed_sphere_fast_c(const sfrow *f, int n, const int32_t *hx,
 			 const int32_t *hy, uint32_t *idx, uint64_t *clamped);
 int rfixed_sphere_fast_avx2(const sfrow *f, int n, const int32_t *hx,
+			    const int32_t *hy, uint32_t *idx, uint64_t *clamped);
+int rfixed_sphere_fast_neon(const sfrow *f, int n, const int32_t *hx,
 			    const int32_t *hy, uint32_t *idx, uint64_t *clamped);
 
 /* ------------------------------------------------------------------ */

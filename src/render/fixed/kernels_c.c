@@ -185,7 +185,7 @@ int rfixed_sphere_slopes_c(const sfslopes *s, int n, int32_t *hx, int32_t *hy)
  * reflection of fast_pixel above (Q29 ray s from Q30 T, U, I, h), then
  *   qz = (s_z U) >> 30, qx = (s_x U) >> 30, qt = (s_y T) >> 30    Q29
  *   Dn  = (s_y a1 + s_z a20 + qz a21) >> 30    units of tables_sfast
- *   Nw' = (s_y b1 + s_z b20 + qz b21) >> 30    (< 2^30: tables_sphere.c)
+ *   Nw' = (s_y b1 + s_z b20 + qz b21) >> 30    (< 2^31: tables_sphere.c)
  *   Nu' = (qt g1 + s_x g20 + qx g21) >> 30
  *   d = (Dn r) >> kr                  Q30, |d - 1| < 1/2
  *   x0 = (Nu' r) >> (kr + 6), y0 = (Nw' r) >> (kr + 6)     Q24, < 12

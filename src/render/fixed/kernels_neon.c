@@ -247,4 +247,181 @@ int rfixed_fresnel_neon(const fzrow *f, int n, const int32_t *hx,
 	}
 	return x;
 }
+/*
+ * The sphere's fast path (kernels_c.c, sf_pixel and
+ * rfixed_sphere_slopes_tail), four pixels a vector; the table look-ups
+ * lane by lane.
+ */
+#define SF_MULS(a, b, k)                                                     \
+	vcombine_s32(vshrn_n_s64(vmull_s32(vget_low_s32(a), vget_low_s32(b)), \
+				 (k)),                                       \
+		     vshrn_n_s64(MULL_HIGH((a), (b)), (k)))
+
+static inline int32x4_t nv_mac3(int32x4_t a, int32x4_t b, int32x4_t c,
+				int32x4_t d, int32x4_t e, int32x4_t f,
+				int64x2_t negsh)
+{
+	int64x2_t lo = vmlal_s32(vmlal_s32(vmull_s32(vget_low_s32(a),
+						     vget_low_s32(b)),
+					   vget_low_s32(c), vget_low_s32(d)),
+				 vget_low_s32(e), vget_low_s32(f));
+	int64x2_t hi = MLAL_HIGH(MLAL_HIGH(MULL_HIGH(a, b), c, d), e, f);
+
+	return vcombine_s32(vmovn_s64(vshlq_s64(lo, negsh)),
+			    vmovn_s64(vshlq_s64(hi, negsh)));
+}
+
+/* (a b) >> k for a shift k in a register (negsh = -k). */
+static inline int32x4_t nv_muls_v(int32x4_t a, int32x4_t b, int64x2_t negsh)
+{
+	return vcombine_s32(
+		vmovn_s64(vshlq_s64(vmull_s32(vget_low_s32(a), vget_low_s32(b)),
+				    negsh)),
+		vmovn_s64(vshlq_s64(MULL_HIGH(a, b), negsh)));
+}
+
+int rfixed_sphere_slopes_neon(const sfslopes *s, int n, int32_t *hx,
+			      int32_t *hy)
+{
+	const int32x4_t sb = vdupq_n_s32(-(32 - (int)s->bits)),
+			sl = vdupq_n_s32(FX_COS_BITS - (int)s->bits),
+			hs = vdupq_n_s32(-s->hs);
+	const int64x2_t n30 = vdupq_n_s64(-30);
+	const uint32x4_t half = vdupq_n_u32(1u << (31 - s->bits));
+	int x;
+
+	for (x = 0; x + 4 <= n; x += 4) {
+		int32x4x2_t P = vld2q_s32((const int32_t *)(const void *)&s->pix[x]);
+		int32x4_t T = P.val[0], U = P.val[1];
+		int32x4_t rx = vdupq_n_s32(0), ry = rx;
+
+		for (int k = 0; k < s->nwaves; k++) {
+			uint32x4_t a = vmlaq_n_u32(
+				vmulq_n_u32(vreinterpretq_u32_s32(T), s->xhi[k]),
+				vreinterpretq_u32_s32(U), s->yhi[k]);
+			int32x4_t b = nv_mac2(T, vdupq_n_s32(s->xlo[k]), U,
+					      vdupq_n_s32(s->ylo[k]), n30);
+			uint32x4_t ph = vaddq_u32(
+				vaddq_u32(vdupq_n_u32(s->base[k]), vshlq_n_u32(a, 2)),
+				vreinterpretq_u32_s32(b));
+			uint32x4_t ix = vshlq_u32(vshlq_u32(vaddq_u32(ph, half), sb), sl);
+			int32_t cv[4];
+			int32x4_t c;
+
+			cv[0] = fx_cossin_c(fx_cossin_table[vgetq_lane_u32(ix, 0)]);
+			cv[1] = fx_cossin_c(fx_cossin_table[vgetq_lane_u32(ix, 1)]);
+			cv[2] = fx_cossin_c(fx_cossin_table[vgetq_lane_u32(ix, 2)]);
+			cv[3] = fx_cossin_c(fx_cossin_table[vgetq_lane_u32(ix, 3)]);
+			c = vld1q_s32(cv);
+			rx = vmlaq_n_s32(rx, c, s->akx[k]);
+			ry = vmlaq_n_s32(ry, c, s->aky[k]);
+		}
+		vst1q_s32(hx + x, vshlq_s32(rx, hs));
+		vst1q_s32(hy + x, vshlq_s32(ry, hs));
+	}
+	return x;
+}
+
+static inline __attribute__((always_inline)) int
+sphere_fast_neon_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
+		   uint32_t *idx, uint64_t *clamped, const int newton)
+{
+	const int64x2_t n18 = vdupq_n_s64(-18), n24 = vdupq_n_s64(-24),
+			n30 = vdupq_n_s64(-30), n31 = vdupq_n_s64(-31),
+			nkr = vdupq_n_s64(-f->kr), nkr6 = vdupq_n_s64(-(f->kr + 6));
+	const int32x4_t I = vdupq_n_s32(f->I), nI = vdupq_n_s32(-f->I);
+	const int32x4_t a1 = vdupq_n_s32(f->a1), a20 = vdupq_n_s32(f->a20),
+			a21 = vdupq_n_s32(f->a21), b1 = vdupq_n_s32(f->b1),
+			b20 = vdupq_n_s32(f->b20), b21 = vdupq_n_s32(f->b21),
+			g1 = vdupq_n_s32(f->g1), g20 = vdupq_n_s32(f->g20),
+			g21 = vdupq_n_s32(f->g21), f8 = vdupq_n_s32(f->f8);
+	const int32x4_t one29 = vdupq_n_s32(1 << 29), one30 = vdupq_n_s32(1 << 30);
+	const uint32x4_t two30 = vdupq_n_u32(0x80000000u); /* 2^31, wrapping */
+	const int32x4_t zero = vdupq_n_s32(0), fmask = vdupq_n_s32((1 << 18) - 1);
+	const int32x4_t offw = vdupq_n_s32(f->W * 128),
+			offs = vdupq_n_s32(f->S * 128),
+			wmax = vdupq_n_s32(f->W - 1), nab = vdupq_n_s32(-f->above),
+			ab = vdupq_n_s32(f->above), m1 = vdupq_n_s32(-1);
+	uint32x4_t cbad = vdupq_n_u32(0);
+	int x;
+
+	for (x = 0; x + 4 <= n; x += 4) {
+		int32x4x2_t P = vld2q_s32((const int32_t *)(const void *)&f->pix[x]);
+		int32x4_t T = P.val[0], U = P.val[1], R = vld1q_s32(f->r + x);
+		int32x4_t Hx = vld1q_s32(hx + x), Hy = vld1q_s32(hy + x);
+		int32x4_t P2 = nv_mac2(T, Hx, U, Hy, n30);
+		int32x4_t h2 = nv_mac2(Hx, Hx, Hy, Hy, n31);
+		int32x4_t M = vaddq_s32(one29, h2);
+		int32x4_t Bn = vsubq_s32(nI, P2);
+		int32x4_t sx = nv_mac2(M, T, Bn, Hx, n30);
+		int32x4_t sy = nv_mac2(M, U, Bn, Hy, n30);
+		int32x4_t sz = vaddq_s32(SF_MULS(vsubq_s32(one30, M), I, 30), P2);
+		int32x4_t qz = SF_MULS(sz, U, 30), qx = SF_MULS(sx, U, 30),
+			  qt = SF_MULS(sy, T, 30);
+		int32x4_t dn = nv_mac3(sy, a1, sz, a20, qz, a21, n30);
+		int32x4_t nw = nv_mac3(sy, b1, sz, b20, qz, b21, n30);
+		int32x4_t nu = nv_mac3(qt, g1, sx, g20, qx, g21, n30);
+		int32x4_t d = nv_muls_v(dn, R, nkr), x0 = nv_muls_v(nu, R, nkr6),
+			  y0 = nv_muls_v(nw, R, nkr6);
+		int32x4_t xr, X, Y, s2, g0, gd, g, u, w, ii, jj, ic, jc, top;
+		uint32x4_t water = vcgtq_s32(R, zero), ok, k, id;
+		int32_t t0[4], t1[4], tp[4];
+
+		xr = vreinterpretq_s32_u32(vsubq_u32(two30, vreinterpretq_u32_s32(d)));
+		for (int j = 0; j < newton; j++) {
+			int32x4_t y = SF_MULS(d, xr, 30);
+
+			y = vreinterpretq_s32_u32(
+				vsubq_u32(two30, vreinterpretq_u32_s32(y)));
+			xr = SF_MULS(xr, y, 30);
+		}
+		X = SF_MULS(x0, xr, 30);
+		Y = SF_MULS(y0, xr, 30);
+		s2 = nv_mac2(X, X, Y, Y, n24);
+		/* r = 0 (a sky pixel): any lane value, index 0 for the table */
+		k = vandq_u32(vshrq_n_u32(vreinterpretq_u32_s32(s2), 18), water);
+		t0[0] = fx_atanr_table[vgetq_lane_u32(k, 0)];
+		t1[0] = fx_atanr_table[vgetq_lane_u32(k, 0) + 1];
+		t0[1] = fx_atanr_table[vgetq_lane_u32(k, 1)];
+		t1[1] = fx_atanr_table[vgetq_lane_u32(k, 1) + 1];
+		t0[2] = fx_atanr_table[vgetq_lane_u32(k, 2)];
+		t1[2] = fx_atanr_table[vgetq_lane_u32(k, 2) + 1];
+		t0[3] = fx_atanr_table[vgetq_lane_u32(k, 3)];
+		t1[3] = fx_atanr_table[vgetq_lane_u32(k, 3) + 1];
+		g0 = vld1q_s32(t0);
+		gd = vsubq_s32(vld1q_s32(t1), g0);
+		g = vaddq_s32(g0, nv_muls_v(gd, vandq_s32(s2, fmask), n18));
+		u = nv_muls_v(SF_MULS(X, g, 30), f8, n24);
+		w = nv_muls_v(SF_MULS(Y, g, 30), f8, n24);
+		ii = vshrq_n_s32(vaddq_s32(u, offw), 8);
+		jj = vshrq_n_s32(vsubq_s32(offs, w), 8);
+		ic = vminq_s32(vmaxq_s32(ii, zero), wmax);
+		tp[0] = f->top[vgetq_lane_s32(ic, 0)];
+		tp[1] = f->top[vgetq_lane_s32(ic, 1)];
+		tp[2] = f->top[vgetq_lane_s32(ic, 2)];
+		tp[3] = f->top[vgetq_lane_s32(ic, 3)];
+		top = vld1q_s32(tp);
+		jc = vminq_s32(vmaxq_s32(jj, nab), vaddq_s32(top, m1));
+		ok = vandq_u32(vceqq_s32(ic, ii), vceqq_s32(jc, jj));
+		id = vmlaq_n_u32(vreinterpretq_u32_s32(ic),
+				 vreinterpretq_u32_s32(vaddq_s32(jc, ab)),
+				 (uint32_t)f->W);
+		id = vbslq_u32(water, id, vdupq_n_u32(UINT32_MAX));
+		vst1q_u32(idx + x, id);
+		cbad = vsubq_u32(cbad, vbicq_u32(water, ok));
+	}
+	*clamped += SUM_U32(cbad);
+	return x;
+}
+
+int rfixed_sphere_fast_neon(const sfrow *f, int n, const int32_t *hx,
+			    const int32_t *hy, uint32_t *idx, uint64_t *clamped)
+{
+	return f->newton == 1
+		       ? sphere_fast_neon_n(f, n, hx, hy, idx, clamped, 1)
+		       : sphere_fast_neon_n(f, n, hx, hy, idx, clamped, 2);
+}
+
+#undef SF_MULS
+
 #endif

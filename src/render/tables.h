@@ -11,8 +11,9 @@
  *   rectilinear: sizeof(tables_row) per water row (~0.5 KB) plus the slope
  *     rotations, 128 bytes per wave per row, + 2 bytes per column: 0.5 MB
  *     for four waves at 1920x1080, 0.5 bytes per water pixel.
- *   sphere: the same plus 8 bytes per water pixel (its line of sight, which
- *     is not linear along a row): 8.6 bytes per water pixel.
+ *   sphere: the same plus 12 bytes per water pixel (its line of sight,
+ *     which is not linear along a row, and its flat-water reciprocal for
+ *     the fast path): 12.6 bytes per water pixel.
  *   calm water (either projection) adds the 4-byte gather index of every
  *     water pixel: the frame is one precomputed gather.
  * The constant tables of render/fixed/fx.h are shared by every viewpoint:

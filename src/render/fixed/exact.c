@@ -1,6 +1,6 @@
 /*
- * exact.c - the fixed renderer's exact path, for the rectilinear rows that
- * the fast path does not admit, for every sphere row, and everywhere under
+ * exact.c - the fixed renderer's exact path, for the rows that the fast
+ * paths do not admit (rectilinear and sphere), and everywhere under
  * RFIXED_EXACT: docs/model.md §5 per pixel in 64-bit integers with any slope up
  * to FX_SLOPE_MAX.
  *

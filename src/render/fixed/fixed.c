@@ -10,9 +10,10 @@
  * 2. Geometry: reflection, projection, sample index, by one of two paths.
  *    The fast path (rows that tables.c admits, tables_fast) is int32
  *    arithmetic that SIMD lanes can reproduce (kernels_c.c derives it and
- *    bounds its error, about 1e-3 px).  The exact path (other rows, sphere
- *    rows, RFIXED_EXACT) follows docs/model.md §5 per pixel in 64-bit integers
- *    with any slope up to FX_SLOPE_MAX (exact.c).
+ *    bounds its error, about 1e-3 px).  The exact path (other rows,
+ *    RFIXED_EXACT) follows docs/model.md §5 per pixel in 64-bit integers
+ *    with any slope up to FX_SLOPE_MAX (exact.c).  Sphere rows have a fast
+ *    path of their own and the exact path for the others (sphere.c).
  * 3. Reflectance, when the scene asks for Fresnel (fresnel.c).
  *
  * Rows whose wave_reach (tables.c: a bound on how far any slope of the

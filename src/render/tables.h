@@ -62,6 +62,7 @@ typedef struct tables_sfast {
 	int32_t b1, b20, b21;  /* Nw' = (sy b1 + sz b20 + qz b21) >> 32 */
 	int32_t g1, g20, g21;  /* Nu' = (qt g1 + sx g20 + qx g21) >> 32 */
 	int kr;                /* d = (Dn r) >> kr, Q30; 0 .. 26 */
+	int water;             /* the row's water pixels */
 } tables_sfast;
 
 /* Pixels per slope rotation block (the slope stage's unit). */

@@ -120,8 +120,8 @@ static int sf_pixel(const sf_row *c, double T, double U, double *dn0,
 	       g2 = c->g20 + c->g21 * U;
 	double nu0, nw0, den;
 
-	if (!(U - dsy > 0) || !(I - dsz > 0))
-		return 0; /* a fallback or a dive could happen */
+	if (!(U - dsy > 0))
+		return 0; /* a fallback could happen */
 	*dn0 = U * c->a1 + I * a2;
 	if (!(*dn0 > 0))
 		return 0;
@@ -155,8 +155,9 @@ static int sf_pixel(const sf_row *c, double T, double U, double *dn0,
  * three terms, the floors of s_z U, s_x U and s_y T).
  *
  * Per pixel, as row_fast's bounds in tables.c but with the pixel's own T
- * and U (sf_pixel): no fallback (s_y > 0) and no dive (s_z > 0) for any
- * slope within Hx, Hy; the flat Dn0 > 0 and |Dn / Dn0 - 1| <= delta < 1/2;
+ * and U (sf_pixel): no fallback (s_y > 0) for any slope within Hx, Hy (a
+ * dive's s_z := 0 moves s_z by less than the bound); the flat Dn0 > 0 and
+ * |Dn / Dn0 - 1| <= delta < 1/2;
  * |x|, |y| < 7.5 and x^2 + y^2 < 63, inside the arctangent table's range
  * 64 with room for the roundings.  r = round(2^(30 + kr) / Dn0), Dn0 in
  * units, kr the largest up to 26 that keeps r <= 2^30 over the row.  A
@@ -222,6 +223,7 @@ void tables_sphere_fast(tables *t, tables_row *row, const tables_pix *pix,
 		sr[x] = 0;
 		if (pix[x].tx == TABLES_NOT_WATER)
 			continue;
+		f->water++;
 		dn0 = (ldexp((double)pix[x].ty, -30) * c.a1 +
 		       c.I * (c.a20 + c.a21 * ldexp((double)pix[x].ty, -30)));
 		sr[x] = (int32_t)fx_from_double(1 / ldexp(dn0, kc - 1), 30 + kr,

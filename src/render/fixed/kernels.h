@@ -228,16 +228,17 @@ int rfixed_sphere_slopes_neon(const sfslopes *s, int n, int32_t *hx,
 			      int32_t *hy);
 
 /* Gather indices of pixels [x0, n) of a chunk from their Q30 slopes
- * (ENGINE_SKY where r = 0), clamped samples counted (kernels_c.c). */
+ * (ENGINE_SKY where r = 0), dives and clamped samples counted
+ * (kernels_c.c). */
 void rfixed_sphere_fast_tail(const sfrow *f, int x0, int n, const int32_t *hx,
-			     const int32_t *hy, uint32_t *idx, uint64_t *clamped);
+			     const int32_t *hy, uint32_t *idx, fastcount *cnt);
 /* The leading pixels of [0, n); returns how many (C: all). */
 int rfixed_sphere_fast_c(const sfrow *f, int n, const int32_t *hx,
-			 const int32_t *hy, uint32_t *idx, uint64_t *clamped);
+			 const int32_t *hy, uint32_t *idx, fastcount *cnt);
 int rfixed_sphere_fast_avx2(const sfrow *f, int n, const int32_t *hx,
-			    const int32_t *hy, uint32_t *idx, uint64_t *clamped);
+			    const int32_t *hy, uint32_t *idx, fastcount *cnt);
 int rfixed_sphere_fast_neon(const sfrow *f, int n, const int32_t *hx,
-			    const int32_t *hy, uint32_t *idx, uint64_t *clamped);
+			    const int32_t *hy, uint32_t *idx, fastcount *cnt);
 
 /* ------------------------------------------------------------------ */
 /* The table.                                                          */
@@ -256,7 +257,7 @@ struct rfixed_kernels {
 	int (*sphere_slopes)(const sfslopes *s, int n, int32_t *hx,
 			     int32_t *hy);
 	int (*sphere_fast)(const sfrow *f, int n, const int32_t *hx,
-			   const int32_t *hy, uint32_t *idx, uint64_t *clamped);
+			   const int32_t *hy, uint32_t *idx, fastcount *cnt);
 };
 
 /* The set s, which must be available (simd_available). */

@@ -272,6 +272,12 @@ SF_TARGET static inline void sf_store4(void *p, __m256i v)
 			 _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(v, pack)));
 }
 
+/*
+ * The slopes eight pixels a vector: lane order 0 4 1 5 2 6 3 7 (pixel x
+ * and x + 4 of a 64-bit lane's halves), so that the 64-bit products take
+ * the even and then the odd halves, and one permutation restores the
+ * order at the store.
+ */
 SF_TARGET int rfixed_sphere_slopes_avx2(const sfslopes *s, int n, int32_t *hx,
 					int32_t *hy)
 {
@@ -279,47 +285,56 @@ SF_TARGET int rfixed_sphere_slopes_avx2(const sfslopes *s, int n, int32_t *hx,
 		      sl = _mm_cvtsi32_si128(FX_COS_BITS - (int)s->bits),
 		      hs = _mm_cvtsi32_si128(s->hs);
 	const __m256i half = _mm256_set1_epi32((int32_t)(1u << (31 - s->bits))),
-		      lo = _mm256_set1_epi64x(0xffffffff);
+		      order = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
 	int x;
 
-	for (x = 0; x + 4 <= n; x += 4) {
-		__m256i P = _mm256_loadu_si256(
+	for (x = 0; x + 8 <= n; x += 8) {
+		__m256i v0 = _mm256_loadu_si256(
 			(const __m256i *)(const void *)&s->pix[x]);
-		__m256i T = P, U = _mm256_srli_epi64(P, 32);
+		__m256i v1 = _mm256_loadu_si256(
+			(const __m256i *)(const void *)&s->pix[x + 4]);
+		__m256i T = _mm256_blend_epi32(v0, _mm256_slli_epi64(v1, 32), 0xaa);
+		__m256i U = _mm256_blend_epi32(_mm256_srli_epi64(v0, 32), v1, 0xaa);
+		__m256i To = _mm256_srli_epi64(T, 32), Uo = _mm256_srli_epi64(U, 32);
 		__m256i rx = _mm256_setzero_si256(), ry = rx;
 
 		for (int k = 0; k < s->nwaves; k++) {
+			__m256i xl = _mm256_set1_epi32(s->xlo[k]),
+				yl = _mm256_set1_epi32(s->ylo[k]);
 			__m256i a = _mm256_add_epi32(
 				_mm256_mullo_epi32(T, _mm256_set1_epi32((int32_t)s->xhi[k])),
 				_mm256_mullo_epi32(U, _mm256_set1_epi32((int32_t)s->yhi[k])));
-			__m256i b = SF_MAC2(T, _mm256_set1_epi32(s->xlo[k]), U,
-					    _mm256_set1_epi32(s->ylo[k]), 30);
+			__m256i be = SF_MAC2(T, xl, U, yl, 30),
+				bo = SF_MAC2(To, xl, Uo, yl, 30);
+			__m256i b = _mm256_blend_epi32(be, _mm256_slli_epi64(bo, 32), 0xaa);
 			__m256i ph = _mm256_add_epi32(
 				_mm256_add_epi32(_mm256_set1_epi32((int32_t)s->base[k]),
 						 _mm256_slli_epi32(a, 2)),
 				b);
 			__m256i ix = _mm256_sll_epi32(
 				_mm256_srl_epi32(_mm256_add_epi32(ph, half), sb), sl);
-			__m128i v = _mm256_i64gather_epi32(
-				(const int *)(const void *)fx_cossin_table,
-				_mm256_and_si256(ix, lo), 4);
-			__m256i c = _mm256_cvtepi32_epi64(
-				_mm_srai_epi32(_mm_slli_epi32(v, 16), 16));
+			__m256i v = _mm256_i32gather_epi32(
+				(const int *)(const void *)fx_cossin_table, ix, 4);
+			__m256i c = _mm256_srai_epi32(_mm256_slli_epi32(v, 16), 16);
 
 			rx = _mm256_add_epi32(rx, _mm256_mullo_epi32(
 							  c, _mm256_set1_epi32(s->akx[k])));
 			ry = _mm256_add_epi32(ry, _mm256_mullo_epi32(
 							  c, _mm256_set1_epi32(s->aky[k])));
 		}
-		sf_store4(hx + x, _mm256_sra_epi32(rx, hs));
-		sf_store4(hy + x, _mm256_sra_epi32(ry, hs));
+		_mm256_storeu_si256((__m256i *)(void *)(hx + x),
+				    _mm256_permutevar8x32_epi32(
+					    _mm256_sra_epi32(rx, hs), order));
+		_mm256_storeu_si256((__m256i *)(void *)(hy + x),
+				    _mm256_permutevar8x32_epi32(
+					    _mm256_sra_epi32(ry, hs), order));
 	}
 	return x;
 }
 
 SF_TARGET static inline __attribute__((always_inline)) int
 sphere_fast_avx2_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
-		   uint32_t *idx, uint64_t *clamped, const int newton)
+		   uint32_t *idx, fastcount *cnt, const int newton)
 {
 	const __m128i skr = _mm_cvtsi32_si128(f->kr),
 		      skr6 = _mm_cvtsi32_si128(f->kr + 6);
@@ -341,7 +356,7 @@ sphere_fast_avx2_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
 		      nab = _mm256_set1_epi32(-f->above),
 		      ab = _mm256_set1_epi32(f->above), wv = _mm256_set1_epi32(f->W),
 		      sky = _mm256_set1_epi32(-1);
-	__m256i cbad = zero;
+	__m256i cbad = zero, cdv = zero;
 	int x;
 
 	for (x = 0; x + 4 <= n; x += 4) {
@@ -361,6 +376,10 @@ sphere_fast_avx2_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
 		sx = SF_MAC2(M, T, Bn, Hx, 30);
 		sy = SF_MAC2(M, U, Bn, Hy, 30);
 		sz = _mm256_add_epi32(SF_MULS(_mm256_sub_epi32(one30, M), I, 30), P2);
+		water = _mm256_cmpgt_epi32(R, zero);
+		cdv = _mm256_sub_epi32(cdv, _mm256_and_si256(_mm256_cmpgt_epi32(zero, sz),
+							     water));
+		sz = _mm256_max_epi32(sz, zero);
 		qz = SF_MULS(sz, U, 30);
 		qx = SF_MULS(sx, U, 30);
 		qt = SF_MULS(sy, T, 30);
@@ -378,7 +397,6 @@ sphere_fast_avx2_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
 		Y = SF_MULS(y0, xr, 30);
 		s2 = SF_MAC2(X, X, Y, Y, 24);
 		/* r = 0 (a sky pixel): any lane value, index 0 for the table */
-		water = _mm256_cmpgt_epi32(R, zero);
 		k = _mm256_and_si256(_mm256_and_si256(_mm256_srli_epi32(s2, 18), lo),
 				     water);
 		g0 = _mm256_cvtepi32_epi64(_mm256_i64gather_epi32(fx_atanr_table, k, 4));
@@ -408,18 +426,20 @@ sphere_fast_avx2_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
 		int64_t v[4];
 
 		_mm256_storeu_si256((__m256i *)(void *)v, _mm256_and_si256(cbad, lo));
-		*clamped += (uint64_t)(v[0] + v[1] + v[2] + v[3]);
+		cnt->clamped += (uint64_t)(v[0] + v[1] + v[2] + v[3]);
+		_mm256_storeu_si256((__m256i *)(void *)v, _mm256_and_si256(cdv, lo));
+		cnt->dive += (uint64_t)(v[0] + v[1] + v[2] + v[3]);
 	}
 	return x;
 }
 
 SF_TARGET int rfixed_sphere_fast_avx2(const sfrow *f, int n, const int32_t *hx,
 				      const int32_t *hy, uint32_t *idx,
-				      uint64_t *clamped)
+				      fastcount *cnt)
 {
 	return f->newton == 1
-		       ? sphere_fast_avx2_n(f, n, hx, hy, idx, clamped, 1)
-		       : sphere_fast_avx2_n(f, n, hx, hy, idx, clamped, 2);
+		       ? sphere_fast_avx2_n(f, n, hx, hy, idx, cnt, 1)
+		       : sphere_fast_avx2_n(f, n, hx, hy, idx, cnt, 2);
 }
 #undef SF_MULS
 #undef SF_MAC2

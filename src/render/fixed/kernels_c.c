@@ -182,7 +182,9 @@ int rfixed_sphere_slopes_c(const sfslopes *s, int n, int32_t *hx, int32_t *hy)
 
 /*
  * One sphere pixel by the fast path, the normative arithmetic: the
- * reflection of fast_pixel above (Q29 ray s from Q30 T, U, I, h), then
+ * reflection of fast_pixel above (Q29 ray s from Q30 T, U, I, h; a dive,
+ * s_z < 0, takes s_z = 0; a fallback cannot happen on an admitted row),
+ * then
  *   qz = (s_z U) >> 30, qx = (s_x U) >> 30, qt = (s_y T) >> 30    Q29
  *   Dn  = (s_y a1 + s_z a20 + qz a21) >> 30    units of tables_sfast
  *   Nw' = (s_y b1 + s_z b20 + qz b21) >> 30    (< 2^31: tables_sphere.c)
@@ -199,7 +201,7 @@ int rfixed_sphere_slopes_c(const sfslopes *s, int n, int32_t *hx, int32_t *hy)
  */
 static inline __attribute__((always_inline)) uint32_t
 sf_pixel(const sfrow *f, int x, int32_t hx, int32_t hy, int newton,
-	 uint64_t *clamped)
+	 fastcount *cnt)
 {
 	int32_t T = f->pix[x].tx, U = f->pix[x].ty, I = f->I, r = f->r[x];
 	int32_t P2, h2, M, Bn, sx, sy, sz, qz, qx, qt, dn, nw, nu, d, x0, y0;
@@ -215,6 +217,10 @@ sf_pixel(const sfrow *f, int x, int32_t hx, int32_t hy, int newton,
 	sx = (int32_t)(((int64_t)M * T + (int64_t)Bn * hx) >> 30);
 	sy = (int32_t)(((int64_t)M * U + (int64_t)Bn * hy) >> 30);
 	sz = (int32_t)(((int64_t)((1 << 30) - M) * I) >> 30) + P2;
+	if (sz < 0) {
+		sz = 0; /* a dive */
+		cnt->dive++;
+	}
 	qz = (int32_t)(((int64_t)sz * U) >> 30);
 	qx = (int32_t)(((int64_t)sx * U) >> 30);
 	qt = (int32_t)(((int64_t)sy * T) >> 30);
@@ -247,24 +253,24 @@ sf_pixel(const sfrow *f, int x, int32_t hx, int32_t hy, int newton,
 	ic = ii < 0 ? 0 : ii > f->W - 1 ? f->W - 1 : ii;
 	top = f->top[ic];
 	jc = jj < -f->above ? -f->above : jj > top - 1 ? top - 1 : jj;
-	*clamped += (uint64_t)(ic != ii || jc != jj);
+	cnt->clamped += (uint64_t)(ic != ii || jc != jj);
 	return (uint32_t)(jc + f->above) * (uint32_t)f->W + (uint32_t)ic;
 }
 
 void rfixed_sphere_fast_tail(const sfrow *f, int x0, int n, const int32_t *hx,
-			     const int32_t *hy, uint32_t *idx, uint64_t *clamped)
+			     const int32_t *hy, uint32_t *idx, fastcount *cnt)
 {
 	if (f->newton == 1)
 		for (int x = x0; x < n; x++)
-			idx[x] = sf_pixel(f, x, hx[x], hy[x], 1, clamped);
+			idx[x] = sf_pixel(f, x, hx[x], hy[x], 1, cnt);
 	else
 		for (int x = x0; x < n; x++)
-			idx[x] = sf_pixel(f, x, hx[x], hy[x], 2, clamped);
+			idx[x] = sf_pixel(f, x, hx[x], hy[x], 2, cnt);
 }
 
 int rfixed_sphere_fast_c(const sfrow *f, int n, const int32_t *hx,
-			 const int32_t *hy, uint32_t *idx, uint64_t *clamped)
+			 const int32_t *hy, uint32_t *idx, fastcount *cnt)
 {
-	rfixed_sphere_fast_tail(f, 0, n, hx, hy, idx, clamped);
+	rfixed_sphere_fast_tail(f, 0, n, hx, hy, idx, cnt);
 	return n;
 }

@@ -324,7 +324,7 @@ int rfixed_sphere_slopes_neon(const sfslopes *s, int n, int32_t *hx,
 
 static inline __attribute__((always_inline)) int
 sphere_fast_neon_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
-		   uint32_t *idx, uint64_t *clamped, const int newton)
+		   uint32_t *idx, fastcount *cnt, const int newton)
 {
 	const int64x2_t n18 = vdupq_n_s64(-18), n24 = vdupq_n_s64(-24),
 			n30 = vdupq_n_s64(-30), n31 = vdupq_n_s64(-31),
@@ -342,7 +342,7 @@ sphere_fast_neon_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
 			offs = vdupq_n_s32(f->S * 128),
 			wmax = vdupq_n_s32(f->W - 1), nab = vdupq_n_s32(-f->above),
 			ab = vdupq_n_s32(f->above), m1 = vdupq_n_s32(-1);
-	uint32x4_t cbad = vdupq_n_u32(0);
+	uint32x4_t cbad = vdupq_n_u32(0), cdv = cbad;
 	int x;
 
 	for (x = 0; x + 4 <= n; x += 4) {
@@ -355,7 +355,9 @@ sphere_fast_neon_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
 		int32x4_t Bn = vsubq_s32(nI, P2);
 		int32x4_t sx = nv_mac2(M, T, Bn, Hx, n30);
 		int32x4_t sy = nv_mac2(M, U, Bn, Hy, n30);
-		int32x4_t sz = vaddq_s32(SF_MULS(vsubq_s32(one30, M), I, 30), P2);
+		int32x4_t sz0 = vaddq_s32(SF_MULS(vsubq_s32(one30, M), I, 30), P2);
+		uint32x4_t water = vcgtq_s32(R, zero);
+		int32x4_t sz = vmaxq_s32(sz0, zero);
 		int32x4_t qz = SF_MULS(sz, U, 30), qx = SF_MULS(sx, U, 30),
 			  qt = SF_MULS(sy, T, 30);
 		int32x4_t dn = nv_mac3(sy, a1, sz, a20, qz, a21, n30);
@@ -364,7 +366,7 @@ sphere_fast_neon_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
 		int32x4_t d = nv_muls_v(dn, R, nkr), x0 = nv_muls_v(nu, R, nkr6),
 			  y0 = nv_muls_v(nw, R, nkr6);
 		int32x4_t xr, X, Y, s2, g0, gd, g, u, w, ii, jj, ic, jc, top;
-		uint32x4_t water = vcgtq_s32(R, zero), ok, k, id;
+		uint32x4_t ok, k, id;
 		int32_t t0[4], t1[4], tp[4];
 
 		xr = vreinterpretq_s32_u32(vsubq_u32(two30, vreinterpretq_u32_s32(d)));
@@ -409,17 +411,19 @@ sphere_fast_neon_n(const sfrow *f, int n, const int32_t *hx, const int32_t *hy,
 		id = vbslq_u32(water, id, vdupq_n_u32(UINT32_MAX));
 		vst1q_u32(idx + x, id);
 		cbad = vsubq_u32(cbad, vbicq_u32(water, ok));
+		cdv = vsubq_u32(cdv, vandq_u32(vcltq_s32(sz0, zero), water));
 	}
-	*clamped += SUM_U32(cbad);
+	cnt->clamped += SUM_U32(cbad);
+	cnt->dive += SUM_U32(cdv);
 	return x;
 }
 
 int rfixed_sphere_fast_neon(const sfrow *f, int n, const int32_t *hx,
-			    const int32_t *hy, uint32_t *idx, uint64_t *clamped)
+			    const int32_t *hy, uint32_t *idx, fastcount *cnt)
 {
 	return f->newton == 1
-		       ? sphere_fast_neon_n(f, n, hx, hy, idx, clamped, 1)
-		       : sphere_fast_neon_n(f, n, hx, hy, idx, clamped, 2);
+		       ? sphere_fast_neon_n(f, n, hx, hy, idx, cnt, 1)
+		       : sphere_fast_neon_n(f, n, hx, hy, idx, cnt, 2);
 }
 
 #undef SF_MULS

@@ -122,7 +122,7 @@ static void fast_row(const tables *t, const rfixed_frame *fr,
 	const rfixed_kernels *ks = rfixed_kernels_for(fr->simd);
 	int n = row->last - row->first;
 	int timing = (fr->flags & ENGINE_TIME_STAGES) != 0;
-	uint64_t water = 0;
+	uint64_t water = (uint64_t)row->sfast.water;
 	sfslopes sl;
 	sfrow f;
 
@@ -130,7 +130,7 @@ static void fast_row(const tables *t, const rfixed_frame *fr,
 	for (int x0 = 0; x0 < n; x0 += RF_CHUNK) {
 		int cn = n - x0 < RF_CHUNK ? n - x0 : RF_CHUNK;
 		uint64_t t0 = timing ? (uint64_t)clock_mono_ns() : 0, t1, t2;
-		uint64_t clamped = 0;
+		fastcount cnt = { 0, 0, 0 };
 
 		sl.pix = f.pix = &t->pix[row->pix + (size_t)x0];
 		f.r = &t->sr[row->pix + (size_t)x0];
@@ -141,19 +141,16 @@ static void fast_row(const tables *t, const rfixed_frame *fr,
 			memset(hx, 0, sizeof(hx)), memset(hy, 0, sizeof(hy));
 		t1 = timing ? (uint64_t)clock_mono_ns() : 0;
 		rfixed_sphere_fast_tail(&f, ks->sphere_fast(&f, cn, hx, hy, idx + x0,
-							    &clamped),
-					cn, hx, hy, idx + x0, &clamped);
-		st->clamped += clamped;
+							    &cnt),
+					cn, hx, hy, idx + x0, &cnt);
+		st->clamped += cnt.clamped;
+		st->dive += cnt.dive;
 		t2 = timing ? (uint64_t)clock_mono_ns() : 0;
-		for (int x = 0; x < cn; x++) {
-			if (!f.r[x])
-				continue;
-			water++;
-			if (refl)
+		for (int x = 0; refl && x < cn; x++)
+			if (f.r[x])
 				refl[x0 + x] = fresnel_px(f.pix[x].tx, f.pix[x].ty,
 							  row->inv_sigma, hx[x] >> 6,
 							  hy[x] >> 6);
-		}
 		if (timing) {
 			uint64_t t3 = (uint64_t)clock_mono_ns();
 

@@ -52,6 +52,20 @@ void tables_sphere_scan(const scene_geom *g, int j, double *tx, double *ty,
 	}
 }
 
+/* fx_from_double(x, 30, -INT32_MAX, INT32_MAX) for |x| <= 1, without a
+ * libm call: x 2^30 is exact, and rounding half away from zero is the
+ * truncation plus one where the fraction, exact below 2^52, is a half or
+ * more. */
+static q30_t q30_round(double x)
+{
+	double v = fabs(x) * 0x1p30;
+	int64_t r = (int64_t)v;
+
+	r += v - (double)r >= 0.5;
+	r = r > INT32_MAX ? INT32_MAX : r;
+	return (q30_t)(x < 0 ? -r : r);
+}
+
 void tables_sphere_pix(const tables_sphere_line *ln, const double *tx,
 		       const double *ty, tables_pix *pix)
 {
@@ -60,10 +74,8 @@ void tables_sphere_pix(const tables_sphere_line *ln, const double *tx,
 			pix->tx = TABLES_NOT_WATER;
 			continue;
 		}
-		pix->tx = (q30_t)fx_from_double(tx[i] / ln->sigma, 30, -INT32_MAX,
-						INT32_MAX);
-		pix->ty = (q30_t)fx_from_double(ty[i] / ln->sigma, 30, -INT32_MAX,
-						INT32_MAX);
+		pix->tx = q30_round(tx[i] / ln->sigma);
+		pix->ty = q30_round(ty[i] / ln->sigma);
 	}
 }
 
@@ -106,34 +118,49 @@ typedef struct sf_row {
 	double I, Hx, Hy, H2;
 } sf_row;
 
-/* One pixel's flat Dn0 and its bounds (the note of tables_sphere_fast);
- * 0 if the pixel keeps the row off the fast path. */
-static int sf_pixel(const sf_row *c, double T, double U, double *dn0,
-		    double *delta, double *xb, double *yb)
+/* The larger magnitude of a + b U over U in [u0, u1] (at an end). */
+static double lin_max(double a, double b, double u0, double u1)
+{
+	return fmax(fabs(a + b * u0), fabs(a + b * u1));
+}
+
+/*
+ * The row's flat Dn0 (its smallest) and bounds (the note of
+ * tables_sphere_fast) for every pixel with |T| <= Tm and U in [u0, u1]:
+ * Dn0 and each coefficient of a sum are linear in U, so their extremes are
+ * at the ends.  0 if the row stays off the fast path.
+ */
+static int sf_bounds(const sf_row *c, double Tm, double u0, double u1,
+		     double *dn0, double *delta, double *pm)
 {
 	const double eps = ldexp(1, -24);
-	double I = c->I, Pm = fabs(T) * c->Hx + fabs(U) * c->Hy + eps;
-	double dsx = fabs(T) * c->H2 + 2 * (Pm + I) * c->Hx + eps;
-	double dsy = fabs(U) * c->H2 + 2 * (Pm + I) * c->Hy + eps;
+	double I = c->I, Um = fmax(fabs(u0), fabs(u1));
+	double Pm = Tm * c->Hx + Um * c->Hy + eps;
+	double dsx = Tm * c->H2 + 2 * (Pm + I) * c->Hx + eps;
+	double dsy = Um * c->H2 + 2 * (Pm + I) * c->Hy + eps;
 	double dsz = I * c->H2 + 2 * Pm + eps;
-	double a2 = c->a20 + c->a21 * U, b2 = c->b20 + c->b21 * U,
-	       g2 = c->g20 + c->g21 * U;
-	double nu0, nw0, den;
+	double a2 = lin_max(c->a20, c->a21, u0, u1),
+	       b2 = lin_max(c->b20, c->b21, u0, u1),
+	       g2 = lin_max(c->g20, c->g21, u0, u1);
+	double nu0, nw0, den, xb, yb;
 
-	if (!(U - dsy > 0))
+	if (!(u0 - dsy > 0))
 		return 0; /* a fallback could happen */
-	*dn0 = U * c->a1 + I * a2;
+	*dn0 = fmin(u0 * c->a1 + I * (c->a20 + c->a21 * u0),
+		    u1 * c->a1 + I * (c->a20 + c->a21 * u1));
 	if (!(*dn0 > 0))
 		return 0;
-	*delta = (fabs(c->a1) * dsy + fabs(a2) * dsz) / *dn0 + eps;
+	*delta = (fabs(c->a1) * dsy + a2 * dsz) / *dn0 + eps;
 	if (!(*delta < 0.5))
 		return 0;
 	den = *dn0 * (1 - *delta);
-	nu0 = fabs(U * T * c->g1 + T * g2);
-	nw0 = fabs(U * c->b1 + I * b2);
-	*xb = (nu0 + fabs(c->g1 * T) * dsy + fabs(g2) * dsx) / den;
-	*yb = (nw0 + fabs(c->b1) * dsy + fabs(b2) * dsz) / den;
-	return *xb < 7.5 && *yb < 7.5 && *xb * *xb + *yb * *yb < 63;
+	/* Nu0 = T (U g1 + g2(U)), Nw0 = U b1 + I b2(U) */
+	nu0 = Tm * lin_max(c->g20, c->g1 + c->g21, u0, u1);
+	nw0 = lin_max(I * c->b20, c->b1 + I * c->b21, u0, u1);
+	xb = (nu0 + fabs(c->g1) * Tm * dsy + g2 * dsx) / den;
+	yb = (nw0 + fabs(c->b1) * dsy + b2 * dsz) / den;
+	*pm = fmax(xb, yb);
+	return xb < 7.5 && yb < 7.5 && xb * xb + yb * yb < 63;
 }
 
 /*
@@ -154,10 +181,10 @@ static int sf_pixel(const sf_row *c, double T, double U, double *dn0,
  * units (its floor, the coefficients' half unit of 2^-kc times |s| for
  * three terms, the floors of s_z U, s_x U and s_y T).
  *
- * Per pixel, as row_fast's bounds in tables.c but with the pixel's own T
- * and U (sf_pixel): no fallback (s_y > 0) for any slope within Hx, Hy (a
- * dive's s_z := 0 moves s_z by less than the bound); the flat Dn0 > 0 and
- * |Dn / Dn0 - 1| <= delta < 1/2;
+ * For the row, as row_fast's bounds in tables.c over the row's range of
+ * T and U (sf_bounds): no fallback (s_y > 0) for any slope within Hx, Hy
+ * (a dive's s_z := 0 moves s_z by less than the bound); the flat Dn0 > 0
+ * and |Dn / Dn0 - 1| <= delta < 1/2;
  * |x|, |y| < 7.5 and x^2 + y^2 < 63, inside the arctangent table's range
  * 64 with room for the roundings.  r = round(2^(30 + kr) / Dn0), Dn0 in
  * units, kr the largest up to 26 that keeps r <= 2^30 over the row.  A
@@ -172,8 +199,9 @@ void tables_sphere_fast(tables *t, tables_row *row, const tables_pix *pix,
 {
 	int n = row->last - row->first, kc, kr, e;
 	double kap = ldexp((double)row->kappa, -row->kappa_bits), m;
-	double wsh = ldexp(1, row->nw_shift), dmin = INFINITY, pmax = 0;
-	double dl = 0, F = ldexp((double)t->f_q8, -8);
+	double wsh = ldexp(1, row->nw_shift), dmin, pmax, dl;
+	double F = ldexp((double)t->f_q8, -8), unit, rs;
+	double tm = 0, u0 = INFINITY, u1 = -INFINITY;
 	tables_sfast *f = &row->sfast;
 	sf_row c;
 
@@ -198,36 +226,36 @@ void tables_sphere_fast(tables *t, tables_row *row, const tables_pix *pix,
 		return;
 	(void)frexp(m, &e); /* m in [2^(e-1), 2^e) */
 	kc = 30 - e;
+	unit = ldexp(1, kc - 1);
 	for (int x = 0; x < n; x++) {
-		double T, U, dn0, delta, xb, yb;
+		double a = fabs((double)pix[x].tx), u = (double)pix[x].ty;
 
 		if (pix[x].tx == TABLES_NOT_WATER)
 			continue;
-		T = ldexp((double)pix[x].tx, -30);
-		U = ldexp((double)pix[x].ty, -30);
-		if (!sf_pixel(&c, T, U, &dn0, &delta, &xb, &yb))
-			return;
-		dn0 = ldexp(dn0, kc - 1); /* in units */
-		dmin = fmin(dmin, dn0 * (1 - delta));
-		pmax = fmax(pmax, fmax(xb, yb));
-		dl = fmax(dl, delta);
+		tm = a > tm ? a : tm;
+		u0 = u < u0 ? u : u0;
+		u1 = u > u1 ? u : u1;
 	}
+	if (!sf_bounds(&c, tm * 0x1p-30, u0 * 0x1p-30, u1 * 0x1p-30, &dmin, &dl,
+		       &pmax))
+		return;
+	dmin *= unit * (1 - dl); /* in units */
 	if (!(dmin >= ldexp(1, 20)) ||
 	    !(F * (4 + 4 * pmax) / dmin <= ldexp(1, -11)))
 		return;
 	(void)frexp(dmin, &e); /* the smallest Dn0 is at least 2^(e-1) */
 	kr = e - 1 > 26 ? 26 : e - 1;
+	rs = ldexp(1, 30 + kr) / unit;
 	for (int x = 0; x < n; x++) {
-		double dn0;
+		double U = (double)pix[x].ty * 0x1p-30, r;
 
 		sr[x] = 0;
 		if (pix[x].tx == TABLES_NOT_WATER)
 			continue;
 		f->water++;
-		dn0 = (ldexp((double)pix[x].ty, -30) * c.a1 +
-		       c.I * (c.a20 + c.a21 * ldexp((double)pix[x].ty, -30)));
-		sr[x] = (int32_t)fx_from_double(1 / ldexp(dn0, kc - 1), 30 + kr,
-						1, (int64_t)1 << 30);
+		/* 2^(30 + kr) / Dn0 in units, rounded, in [1, 2^30] */
+		r = rs / (U * c.a1 + c.I * (c.a20 + c.a21 * U)) + 0.5;
+		sr[x] = r < 1 ? 1 : r > 0x1p30 ? (int32_t)1 << 30 : (int32_t)r;
 	}
 	m = ldexp(1, -10) / (1.46 * F + 2);
 	f->newton = pow(dl, 4) <= m ? 1 : pow(dl, 8) <= m ? 2 : 0;

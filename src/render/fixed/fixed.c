@@ -10,8 +10,8 @@
  * 2. Geometry: reflection, projection, sample index, by one of two paths.
  *    The fast path (rows that tables.c admits, tables_fast) is int32
  *    arithmetic that SIMD lanes can reproduce (kernels_c.c derives it and
- *    bounds its error, about 1e-3 px).  The exact path (other rows, sphere
- *    rows, RFIXED_EXACT) follows docs/model.md §5 per pixel in 64-bit integers
+ *    bounds its error, about 1e-3 px).  The exact path (other rows,
+ *    RFIXED_EXACT) follows docs/model.md §5 per pixel in 64-bit integers
  *    with any slope up to FX_SLOPE_MAX (exact.c).  Waves of slopes of a
  *    few tenths, and the water near a close eye, keep their rows on the
  *    fast path by a third Newton step (tables.c, row_fast): what sent
@@ -20,6 +20,8 @@
  *    same int32 lanes, where the exact path needs 64-bit ones (only
  *    AVX-512 has its kernel: exact.c says why).  Rows whose delta
  *    reaches 1/2 (slopes beyond 1/2, or a Dn that cancels) stay exact.
+ *    Sphere rows have a fast path of their own and the exact path for
+ *    the others (sphere.c).
  * 3. Reflectance, when the scene asks for Fresnel (fresnel.c).
  *
  * Rows whose wave_reach (tables.c: a bound on how far any slope of the
@@ -63,15 +65,20 @@ void rfixed_frame_init(rfixed_frame *fr, const tables *t, scene_time time,
 
 /* The kernel sets this build has; the others stay empty. */
 static const rfixed_kernels kernel_sets[SIMD_NSETS] = {
-	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c, NULL },
+	[SIMD_C] = { slopes_c, rfixed_fast_c, rfixed_fresnel_c, NULL,
+		     rfixed_sphere_slopes_c, rfixed_sphere_fast_c },
 #if SIMD_X86
-	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c, NULL },
-	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2, NULL },
+	[SIMD_SSE2] = { slopes_sse2, rfixed_fast_c, rfixed_fresnel_c, NULL,
+			rfixed_sphere_slopes_c, rfixed_sphere_fast_c },
+	[SIMD_AVX2] = { slopes_avx2, rfixed_fast_avx2, rfixed_fresnel_avx2, NULL,
+			rfixed_sphere_slopes_avx2, rfixed_sphere_fast_avx2 },
 	[SIMD_AVX512] = { slopes_avx2, rfixed_fast_avx512, rfixed_fresnel_avx512,
-			  rfixed_exact_avx512 },
+			  rfixed_exact_avx512, rfixed_sphere_slopes_avx2,
+			  rfixed_sphere_fast_avx2 },
 #endif
 #if SIMD_ARM_NEON
-	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_neon, NULL },
+	[SIMD_NEON] = { slopes_neon, rfixed_fast_neon, rfixed_fresnel_neon, NULL,
+			rfixed_sphere_slopes_neon, rfixed_sphere_fast_neon },
 #endif
 };
 

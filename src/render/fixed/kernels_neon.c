@@ -68,6 +68,19 @@ static inline uint64_t sum_u32(uint32x4_t v)
 #define NV_MULS(a, b, k)                                                     \
 	NV_NARROW(vmull_s32(vget_low_s32(a), vget_low_s32(b)), MULL_HIGH((a), (b)), (k))
 
+/* (a b + c d) >> -negsh, lane by lane: the sphere kernel's sums, whose
+ * shift is the row's (a vector, not a constant) */
+static inline int32x4_t nv_mac2(int32x4_t a, int32x4_t b, int32x4_t c,
+				int32x4_t d, int64x2_t negsh)
+{
+	int64x2_t lo = vmlal_s32(vmull_s32(vget_low_s32(a), vget_low_s32(b)),
+				 vget_low_s32(c), vget_low_s32(d));
+	int64x2_t hi = MLAL_HIGH(MULL_HIGH(a, b), c, d);
+
+	return vcombine_s32(vmovn_s64(vshlq_s64(lo, negsh)),
+			    vmovn_s64(vshlq_s64(hi, negsh)));
+}
+
 /* (al1 sy + al2 sz) >> kd, the one variable shift */
 static inline int32x4_t nv_d(int32x4_t sy, int32x4_t sz, int32x4_t c0,
 			     int64x2_t nkd)

@@ -8,6 +8,8 @@
 
 #include <stdint.h>
 
+#include "base/clock.h"
+
 /* A gather index for a sky pixel inside a row's water span. */
 #define ENGINE_SKY UINT32_MAX
 
@@ -35,5 +37,19 @@ typedef struct engine_stats {
 	uint64_t ns_geometry; /* reflection, projection, sample index */
 	uint64_t ns_fresnel;  /* reflectance, when asked for */
 } engine_stats;
+
+/* A chunk's stage times into st, from the clock read before its slopes
+ * (t0), its geometry (t1) and its reflectance (t2), and now; a stage that
+ * did not run (no refl) costs nothing. */
+static inline void engine_stage_times(engine_stats *st, uint64_t t0,
+				      uint64_t t1, uint64_t t2, int refl)
+{
+	uint64_t t3 = (uint64_t)clock_mono_ns();
+
+	st->ns_slopes += t1 - t0;
+	st->ns_geometry += t2 - t1;
+	if (refl)
+		st->ns_fresnel += t3 - t2;
+}
 
 #endif

@@ -453,14 +453,8 @@ static void rect_row(const tables *t, const rfloat_frame *fr,
 					     x0, cn, rx, ry);
 			fresnel_chunk(&c, cn, rx, ry, refl + x0);
 		}
-		if (timing) {
-			uint64_t t3 = (uint64_t)clock_mono_ns();
-
-			st->ns_slopes += t1 - t0;
-			st->ns_geometry += t2 - t1;
-			if (refl)
-				st->ns_fresnel += t3 - t2;
-		}
+		if (timing)
+			engine_stage_times(st, t0, t1, t2, refl != NULL);
 	}
 	st->fallback += cnt.fallback;
 	st->dive += cnt.dive;

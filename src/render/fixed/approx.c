@@ -385,12 +385,8 @@ int rfixed_approx_row(const tables *t, const rfixed_frame *fr,
 		if (refl)
 			rfixed_fresnel_chunk(ks, row, x0, cn, fast ? 30 : t->slope_q,
 					     hx, hy, refl + x0);
-		if (timing) {
-			st->ns_slopes += t1 - t0;
-			st->ns_geometry += t2 - t1;
-			if (refl)
-				st->ns_fresnel += (uint64_t)clock_mono_ns() - t2;
-		}
+		if (timing)
+			engine_stage_times(st, t0, t1, t2, refl != NULL);
 	}
 	st->water += (uint64_t)n;
 	st->normals += (uint64_t)n;

@@ -191,14 +191,8 @@ static void rect_row(const tables *t, const rfixed_frame *fr,
 			rfixed_fresnel_chunk(ks, row, x0, cn, fast ? 30 : t->slope_q,
 					     hx, hy, refl + x0);
 		}
-		if (timing) {
-			uint64_t t3 = (uint64_t)clock_mono_ns();
-
-			st->ns_slopes += t1 - t0;
-			st->ns_geometry += t2 - t1;
-			if (refl) /* a stage that did not run costs nothing */
-				st->ns_fresnel += t3 - t2;
-		}
+		if (timing)
+			engine_stage_times(st, t0, t1, t2, refl != NULL);
 	}
 	st->water += (uint64_t)n;
 	st->normals += waves ? (uint64_t)n : 0;

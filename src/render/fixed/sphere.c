@@ -151,14 +151,8 @@ static void fast_row(const tables *t, const rfixed_frame *fr,
 				refl[x0 + x] = fresnel_px(f.pix[x].tx, f.pix[x].ty,
 							  row->inv_sigma, hx[x] >> 6,
 							  hy[x] >> 6);
-		if (timing) {
-			uint64_t t3 = (uint64_t)clock_mono_ns();
-
-			st->ns_slopes += t1 - t0;
-			st->ns_geometry += t2 - t1;
-			if (refl)
-				st->ns_fresnel += t3 - t2;
-		}
+		if (timing)
+			engine_stage_times(st, t0, t1, t2, refl != NULL);
 	}
 	st->water += water;
 	st->fast += water;
